@@ -1,0 +1,46 @@
+//! # railsim-kernel
+//!
+//! A `no_std`, allocation-free, panic-free rail vehicle–track dynamics kernel, generic
+//! over the scalar type (`f32` on a microcontroller, `f64` as the reference), with
+//! bit-reproducible results on every platform.
+//!
+//! ## Architecture
+//!
+//! ```text
+//!  seed ──► noise (xoshiro, Box–Muller) ──► track::filter (exact discrete shaping filter)
+//!                                                │  one per channel: alignment, gauge,
+//!                                                ▼  vertical, cross level
+//!  track::spectrum (FRA, ERRI, rational) ──► track::stream (fixed window, Hermite C¹)
+//!  track::geometry (tangent, spiral, curve) ─┐       │
+//!  track::defects (cosine, sine, joints) ────┴──► track::Track::at(s) → per-rail deviations
+//! ```
+//!
+//! * [`scalar`]: the `Real` bundle; all transcendental math through `libm`.
+//! * [`distance`]: position along the track as Q32.32 fixed point (no float accumulator).
+//! * [`noise`]: seeded Gaussian streams in lock-step across precisions.
+//! * [`track`]: geometry, spectra, shaping filters, streaming window, defects.
+//!
+//! ## Rules this crate keeps
+//!
+//! * `#![no_std]`, no `alloc`: proven by linking the firmware smoke image
+//!   (`firmware/smoke`) without a global allocator.
+//! * No `unsafe`; `unwrap`, `expect`, `panic!` and indexing-by-panic are denied by clippy
+//!   on the library; every fallible constructor returns a typed error.
+//! * Determinism: no `mul_add`, no std float methods (see `kernel/clippy.toml`), integer
+//!   counters for position and samples, canonical bits for hashing.
+//! * SI units inside; the unit of every field is in its doc comment.
+#![no_std]
+#![forbid(unsafe_code)]
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::todo, clippy::unimplemented)]
+#![cfg_attr(not(test), deny(clippy::indexing_slicing))]
+
+mod fmt;
+
+pub mod distance;
+pub(crate) mod linalg;
+pub mod noise;
+pub mod scalar;
+pub mod track;
+
+pub use distance::Distance;
+pub use scalar::Real;

@@ -1,0 +1,129 @@
+//! The track as a vehicle sees it: deliberate geometry ([`geometry`]), the streamed
+//! stochastic irregularities ([`spectrum`] → [`filter`] → [`stream`]) and the
+//! deterministic defects ([`defects`]), combined per rail at any distance s.
+//!
+//! Per-rail deviations (y left, z up): left/right lateral = alignment ± gauge/2,
+//! left/right vertical = vertical ± cross level/2.
+
+pub mod defects;
+pub mod filter;
+pub mod geometry;
+pub mod spectrum;
+pub mod stream;
+
+use crate::distance::Distance;
+use crate::scalar::Real;
+use defects::{Defect, DefectError, DefectParams, MAX_DEFECTS, ValueSlope};
+use geometry::{GeometryError, GeometryPoint, Layout, SectionParams};
+use heapless::Vec;
+use stream::{IrregularityStream, StreamError, StreamParams};
+
+/// Everything needed to build a [`Track`] (f64, SI).
+#[derive(Clone, Copy, Debug)]
+pub struct TrackParams<'a> {
+    pub sections: &'a [SectionParams],
+    /// Rail-centre distance e [m].
+    pub rail_centres: f64,
+    pub stream: StreamParams,
+    pub defects: &'a [DefectParams],
+}
+
+/// Why a track could not be built or read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum TrackError {
+    Geometry(GeometryError),
+    Stream(StreamError),
+    Defect(DefectError),
+}
+
+impl core::fmt::Display for TrackError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            TrackError::Geometry(e) => write!(f, "{e}"),
+            TrackError::Stream(e) => write!(f, "{e}"),
+            TrackError::Defect(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl core::error::Error for TrackError {}
+
+impl From<GeometryError> for TrackError {
+    fn from(e: GeometryError) -> Self {
+        TrackError::Geometry(e)
+    }
+}
+impl From<StreamError> for TrackError {
+    fn from(e: StreamError) -> Self {
+        TrackError::Stream(e)
+    }
+}
+impl From<DefectError> for TrackError {
+    fn from(e: DefectError) -> Self {
+        TrackError::Defect(e)
+    }
+}
+
+/// The track at one point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackPoint<T: Real> {
+    pub geometry: GeometryPoint<T>,
+    /// Channels (stochastic + defects) in [`spectrum::Channel`] order.
+    pub channels: [ValueSlope<T>; 4],
+    pub left_lateral: ValueSlope<T>,
+    pub right_lateral: ValueSlope<T>,
+    pub left_vertical: ValueSlope<T>,
+    pub right_vertical: ValueSlope<T>,
+}
+
+/// A validated track with an irregularity window of `W` samples.
+#[derive(Clone, Debug)]
+pub struct Track<T: Real, const W: usize> {
+    pub layout: Layout<T>,
+    pub stream: IrregularityStream<T, W>,
+    defects: Vec<Defect<T>, MAX_DEFECTS>,
+}
+
+impl<T: Real, const W: usize> Track<T, W> {
+    /// Validates everything; the window starts at `rear`.
+    pub fn new_checked(p: &TrackParams<'_>, rear: Distance) -> Result<Self, TrackError> {
+        let layout = Layout::new_checked(p.sections, p.rail_centres)?;
+        let mut defects = Vec::new();
+        for (i, d) in p.defects.iter().enumerate() {
+            let d = Defect::new_checked(d, p.stream.seed, i)?;
+            if defects.push(d).is_err() {
+                return Err(DefectError { index: i.min(255) as u8, kind: defects::DefectErrorKind::TooMany }.into());
+            }
+        }
+        let stream = IrregularityStream::new_checked(&p.stream, rear)?;
+        Ok(Self { layout, stream, defects })
+    }
+
+    /// Keeps the window over [`rear`, `front`].
+    #[inline]
+    pub fn advance(&mut self, rear: Distance, front: Distance) -> Result<(), TrackError> {
+        Ok(self.stream.advance(rear, front)?)
+    }
+
+    /// Geometry, channels and per-rail deviations at `s`.
+    #[inline]
+    pub fn at(&self, s: Distance) -> Result<TrackPoint<T>, TrackError> {
+        let mut ch = self.stream.at(s)?;
+        for d in &self.defects {
+            d.add_to(s, &mut ch);
+        }
+        let half = |v: ValueSlope<T>| ValueSlope { value: v.value * T::HALF, slope: v.slope * T::HALF };
+        let plus = |a: ValueSlope<T>, b: ValueSlope<T>| ValueSlope { value: a.value + b.value, slope: a.slope + b.slope };
+        let minus = |a: ValueSlope<T>, b: ValueSlope<T>| ValueSlope { value: a.value - b.value, slope: a.slope - b.slope };
+        let (al, ga, ve, cr) = (ch[0], ch[1], ch[2], ch[3]);
+        Ok(TrackPoint {
+            geometry: self.layout.at(s),
+            channels: ch,
+            left_lateral: plus(al, half(ga)),
+            right_lateral: minus(al, half(ga)),
+            left_vertical: plus(ve, half(cr)),
+            right_vertical: minus(ve, half(cr)),
+        })
+    }
+}
