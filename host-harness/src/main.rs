@@ -1,1 +1,190 @@
-fn main() {}
+//! `railsim`: the command-line front end.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use railsim_harness::scenario::{IrregularitySpec, Scenario, ScenarioError};
+use railsim_harness::trackgen::{self, TrackInput};
+use railsim_harness::units::Length;
+use railsim_harness::{plot, welch};
+use railsim_kernel::track::spectrum::{Channel, Preset};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(name = "railsim", version, about = "Rail vehicle-track dynamics: kernel harness")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
+enum Precision {
+    F32,
+    F64,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Generate a track (geometry + irregularities + defects) as CSV, from a scenario or flags.
+    Track {
+        /// Scenario file (its [track], [irregularities], [[defects]] and [run]).
+        scenario: Option<PathBuf>,
+        /// Spectrum preset: fra-1 … fra-6, erri-low, erri-high (overrides the scenario's).
+        #[arg(long)]
+        spectrum: Option<String>,
+        /// Length to generate [m] (overrides [run].distance).
+        #[arg(long)]
+        length: Option<f64>,
+        /// Sample spacing [m] (overrides the scenario's).
+        #[arg(long)]
+        dx: Option<f64>,
+        /// Seed (overrides the scenario's).
+        #[arg(long)]
+        seed: Option<u64>,
+        #[arg(long, value_enum, default_value = "f64")]
+        precision: Precision,
+        /// Output CSV (default: stdout summary only).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Plot the profiles and the Welch PSD over the target PSD.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            if e.downcast_ref::<ScenarioError>().is_some() { ExitCode::from(2) } else { ExitCode::from(1) }
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.cmd {
+        Cmd::Track { scenario, spectrum, length, dx, seed, precision, out, plot, json } => {
+            let path = scenario.clone().unwrap_or_else(|| PathBuf::from("<flags>"));
+            let mut sc = match &scenario {
+                Some(p) => Scenario::load(p)?,
+                None => Scenario::default(),
+            };
+            if let Some(s) = seed {
+                sc.seed = s;
+            }
+            if spectrum.is_some() || sc.irregularities.is_none() {
+                let name = spectrum.clone().unwrap_or_else(|| "fra-4".into());
+                let mut irr = sc.irregularities.clone().unwrap_or(IrregularitySpec {
+                    spectrum: name.clone(),
+                    scale: 1.0,
+                    dx: Length(0.25),
+                    lambda_max: None,
+                    lambda_min: None,
+                    channels: None,
+                    user: Vec::new(),
+                });
+                irr.spectrum = name;
+                sc.irregularities = Some(irr);
+            }
+            if let (Some(d), Some(irr)) = (dx, sc.irregularities.as_mut()) {
+                irr.dx = Length(d);
+            }
+            if let Some(l) = length {
+                sc.run.distance = Length(l);
+            }
+            let input = TrackInput {
+                sections: sc.sections(&path)?,
+                rail_centres: sc.track.rail_centres.0,
+                stream: sc.stream_params(&path)?,
+                defects: sc.defect_params(&path)?,
+            };
+            let d = input.stream.dx;
+            let n = (sc.run.distance.0 / d).floor();
+            if !(n.is_finite() && n >= 2.0 && n <= 1e9) {
+                return Err(ScenarioError {
+                    file: path.clone(),
+                    line: None,
+                    column: None,
+                    field: "run.distance".into(),
+                    reason: format!("must give 2 ..= 1e9 samples at dx = {d} m"),
+                }
+                .into());
+            }
+            let n = n as usize;
+            let t0 = std::time::Instant::now();
+            let rec = match precision {
+                Precision::F32 => trackgen::generate::<f32>(&input, sc.run.start.0, n)?,
+                Precision::F64 => trackgen::generate::<f64>(&input, sc.run.start.0, n)?,
+            };
+            let secs = t0.elapsed().as_secs_f64();
+            if let Some(o) = &out {
+                trackgen::write_csv(o, &rec, precision == Precision::F32)?;
+            }
+            let preset = sc.irregularities.as_ref().and_then(|i| Preset::from_name(&i.spectrum));
+            let stats: Vec<(String, f64, f64)> = Channel::ALL
+                .iter()
+                .map(|c| {
+                    let x = rec.col(c.name());
+                    let m = x.iter().sum::<f64>() / x.len() as f64;
+                    let v = x.iter().map(|y| (y - m) * (y - m)).sum::<f64>() / x.len() as f64;
+                    let target = input.stream.spectra[*c as usize]
+                        .and_then(|p| railsim_kernel::track::filter::FilterDesign::new(&p, d).ok())
+                        .map(|f| f.variance.sqrt())
+                        .unwrap_or(0.0);
+                    (c.name().to_string(), v.sqrt(), target)
+                })
+                .collect();
+            if json {
+                let ch: Vec<_> = stats
+                    .iter()
+                    .map(|(n, r, t)| serde_json::json!({"channel": n, "rms_m": r, "target_rms_m": t}))
+                    .collect();
+                println!(
+                    "{}",
+                    serde_json::json!({"samples": n, "dx_m": d, "seed": sc.seed, "hash": format!("{:016x}", rec.hash),
+                        "seconds": secs, "channels": ch})
+                );
+            } else {
+                println!("railsim track: {n} samples, dx = {d} m, seed = {}, hash {:016x} ({secs:.3} s)", sc.seed, rec.hash);
+                println!("{:<12} {:>12} {:>16}", "channel", "rms [mm]", "target rms [mm]");
+                for (name, r, t) in &stats {
+                    println!("{name:<12} {:>12.4} {:>16.4}", r * 1e3, t * 1e3);
+                }
+            }
+            if let Some(pp) = &plot {
+                plot_track(pp, &rec, &input, preset, d)?;
+            }
+            Ok(())
+        }
+    }
+}
+
+fn plot_track(path: &Path, rec: &trackgen::Record, input: &TrackInput, preset: Option<Preset>, dx: f64) -> anyhow::Result<()> {
+    let s = rec.col("s");
+    let show = s.len().min((2000.0 / dx) as usize).max(2);
+    let names = ["alignment", "vertical", "gauge", "crosslevel"];
+    let profiles: Vec<plot::Series> =
+        names.iter().map(|n| plot::Series { name: n, x: &s[..show], y: &rec.col(n)[..show] }).collect();
+    let nper = (s.len() / 8).clamp(16, 8192).next_power_of_two().min(s.len());
+    let mut est = Vec::new();
+    let mut tgt = Vec::new();
+    for n in names {
+        let ch = Channel::ALL.iter().find(|c| c.name() == n).copied().unwrap_or(Channel::Alignment);
+        let Some(psd) = input.stream.spectra[ch as usize] else { continue };
+        let w = welch::welch(rec.col(n), dx, nper)?;
+        let keep: Vec<usize> = (1..w.omega.len()).collect();
+        let om: Vec<f64> = keep.iter().map(|&i| w.omega[i]).collect();
+        let se: Vec<f64> = keep.iter().map(|&i| w.s[i]).collect();
+        let st: Vec<f64> = om.iter().map(|&o| psd.eval(o)).collect();
+        est.push((n.to_string(), om.clone(), se));
+        tgt.push((format!("{n} target"), om, st));
+    }
+    let est_s: Vec<plot::Series> = est.iter().map(|(n, x, y)| plot::Series { name: n, x, y }).collect();
+    let tgt_s: Vec<plot::Series> = tgt.iter().map(|(n, x, y)| plot::Series { name: n, x, y }).collect();
+    let title = format!("railsim track: {} (dx = {dx} m)", preset.map(|p| format!("{p:?}")).unwrap_or_else(|| "user".into()));
+    plot::profile_and_psd(path, &title, &profiles, &est_s, &tgt_s)
+}

@@ -63,7 +63,7 @@ pub fn cholesky(a: &Mat, n: usize) -> Option<Mat> {
         for k in 0..j {
             d -= l[(j, k)] * l[(j, k)];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        if d.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) || !d.is_finite() {
             return None;
         }
         let djj = libm::sqrt(d);

@@ -38,7 +38,7 @@ impl<T: Real> GaussianStream<T> {
 
     /// Next N(0, 1) variate. Two draws of `u64` per pair of variates.
     #[inline]
-    pub fn next(&mut self) -> T {
+    pub fn gaussian(&mut self) -> T {
         if let Some(z) = self.spare.take() {
             return z;
         }

@@ -215,10 +215,8 @@ impl<T: Real> Defect<T> {
                 if !(0.0..=1.0).contains(&amplitude_cv) || !(0.0..=1.0).contains(&length_cv) {
                     return Err(e(DefectErrorKind::BadVariation));
                 }
-                if let Some(z) = damping {
-                    if !(z > 0.0 && z <= 2.0) {
-                        return Err(e(DefectErrorKind::BadVariation));
-                    }
+                if damping.is_some_and(|z| !(z > 0.0 && z <= 2.0)) {
+                    return Err(e(DefectErrorKind::BadVariation));
                 }
                 let support = if damping.is_some() { 3.0 } else { 1.0 };
                 let max_rel = if length_cv > 0.0 { JOINT_LEN_MAX } else { 1.0 };
@@ -350,7 +348,7 @@ fn resolve_alternating<T: Real>(target: Target, k: T, x: T, cycles: u32) -> Targ
             let cycle = (k * x / (T::TWO * T::PI)).floor();
             // Last point of the last cycle belongs to that cycle.
             let n = (cycle.to_f64() as u32).min(cycles.saturating_sub(1));
-            match (vertical, n % 2 == 0) {
+            match (vertical, n.is_multiple_of(2)) {
                 (true, true) => Target::LeftVertical,
                 (true, false) => Target::RightVertical,
                 (false, true) => Target::LeftLateral,

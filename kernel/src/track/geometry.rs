@@ -10,7 +10,9 @@
 //!   - `Quadratic`: two second-order polynomials (Schramm/Helmert "biquadratic"
 //!     parabola), f(u) = 2u² for u < ½ and 1 − 2(1 − u)² after: C¹, so curvature rate and
 //!     twist start and end at zero (studies.md S1's second-order-polynomial spiral);
-//!   the same law applies to curvature and to cant height;
+//!
+//!   The same law applies to curvature and to cant height.
+//!
 //! * before s = 0 the first section's start values hold; after the end, the last
 //!   section's end values (an infinite tangent or curve).
 //!

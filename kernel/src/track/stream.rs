@@ -122,7 +122,7 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
         for (i, ch) in Channel::ALL.iter().enumerate() {
             if let Some(psd) = &p.spectra[i] {
                 let n = &mut noise[i];
-                filters[i] = ShapingFilter::new_checked(psd, dx_used, &mut || n.next())
+                filters[i] = ShapingFilter::new_checked(psd, dx_used, &mut || n.gaussian())
                     .map_err(|error| StreamError::Filter { channel: *ch, error })?;
             }
         }
@@ -178,7 +178,7 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
     #[inline]
     fn step_filters(&mut self) {
         for (f, n) in self.filters.iter_mut().zip(self.noise.iter_mut()) {
-            f.advance(&mut || n.next());
+            f.advance(&mut || n.gaussian());
         }
     }
 

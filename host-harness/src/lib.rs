@@ -1,0 +1,13 @@
+//! # railsim-harness
+//!
+//! The std host side of railsim: scenario files (TOML, engineering units at the
+//! boundary), track generation, spectral analysis, plots, and the `railsim` CLI.
+//! It runs the same `railsim-kernel` in f32 and f64 in one process.
+
+pub mod curves;
+pub mod plot;
+pub mod scenario;
+pub mod studies;
+pub mod trackgen;
+pub mod units;
+pub mod welch;

@@ -1,0 +1,496 @@
+//! Scenario files (TOML). This module holds the track part: layout, irregularities,
+//! defects and the span to generate; it grows with the vehicle and solver.
+//!
+//! Every table rejects unknown fields; every quantity accepts engineering units
+//! (see [`crate::units`]); errors carry the file, line, column and field path.
+
+use crate::curves;
+use crate::studies;
+use crate::units::{Angle, Length, Speed};
+use railsim_kernel::track::defects::{DefectParams, JointShape, Target};
+use railsim_kernel::track::geometry::{DEFAULT_RAIL_CENTRES, SectionParams, SpiralLaw};
+use railsim_kernel::track::spectrum::{Channel, FRA_LAMBDA_MAX, Preset, RationalPsd};
+use railsim_kernel::track::stream::StreamParams;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// A whole scenario file.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Scenario seed (all random streams derive from it).
+    #[serde(default)]
+    pub seed: u64,
+    #[serde(default)]
+    pub track: TrackSpec,
+    #[serde(default)]
+    pub irregularities: Option<IrregularitySpec>,
+    #[serde(default)]
+    pub defects: Vec<DefectSpec>,
+    #[serde(default)]
+    pub run: RunSpec,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrackSpec {
+    /// Rail-centre distance e (default 1.5 m).
+    #[serde(default = "default_e")]
+    pub rail_centres: Length,
+    #[serde(default)]
+    pub sections: Vec<SectionSpec>,
+}
+
+impl Default for TrackSpec {
+    fn default() -> Self {
+        Self { rail_centres: default_e(), sections: Vec::new() }
+    }
+}
+
+fn default_e() -> Length {
+    Length(DEFAULT_RAIL_CENTRES)
+}
+
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    Left,
+    Right,
+}
+
+/// Cant of a curve: a height, or "balanced" for zero cant deficiency at `speed`.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(untagged)]
+pub enum CantSpec {
+    Height(Length),
+    Keyword(String),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+pub enum SectionSpec {
+    Tangent {
+        length: Length,
+        #[serde(default)]
+        gradient: f64,
+    },
+    Spiral {
+        length: Length,
+        #[serde(default = "default_law")]
+        law: LawSpec,
+        #[serde(default)]
+        gradient: f64,
+    },
+    Curve {
+        length: Length,
+        /// Radius (give this or `degree`).
+        radius: Option<Length>,
+        /// Degree of curve, chord definition [deg].
+        degree: Option<f64>,
+        #[serde(default = "default_dir")]
+        direction: Direction,
+        /// Cant height, or "balanced" (needs `speed`).
+        #[serde(default = "zero_cant")]
+        cant: CantSpec,
+        /// Speed used by `cant = "balanced"`.
+        speed: Option<Speed>,
+        #[serde(default)]
+        gradient: f64,
+    },
+}
+
+fn default_law() -> LawSpec {
+    LawSpec::Clothoid
+}
+fn default_dir() -> Direction {
+    Direction::Left
+}
+fn zero_cant() -> CantSpec {
+    CantSpec::Height(Length(0.0))
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+pub enum LawSpec {
+    Clothoid,
+    Quadratic,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct IrregularitySpec {
+    /// `fra-1` … `fra-6`, `erri-low`, `erri-high`, or `user` (then give `user`).
+    pub spectrum: String,
+    /// Amplitude scale factor (PSD × scale²).
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// Sample spacing Δx.
+    #[serde(default = "default_dx")]
+    pub dx: Length,
+    /// Long-wavelength regularisation of the FRA Ω⁻² pole (default 304.8 m).
+    pub lambda_max: Option<Length>,
+    /// Optional short-wavelength band limit (first-order, −3 dB at λ_min).
+    pub lambda_min: Option<Length>,
+    /// Channels to generate (default: all four).
+    pub channels: Option<Vec<String>>,
+    /// User-defined spectra per channel (`spectrum = "user"`).
+    #[serde(default)]
+    pub user: Vec<UserSpectrum>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_dx() -> Length {
+    Length(0.25)
+}
+
+/// A user spectrum: rational factored form in SI, or the CMU two-pole form in US units.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(tag = "form", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum UserSpectrum {
+    /// S(Ω) = gain·Π(Ω²+z²)/Π(Ω²+p²), Ω in rad/m, S in m²/(rad/m).
+    Rational { channel: String, gain: f64, #[serde(default)] zeros: Vec<f64>, poles: Vec<f64> },
+    /// S(ν) = A·ν2²/((ν²+ν1²)(ν²+ν2²)) in in²/(cycle/ft), ν in cycle/ft (studies.md S1).
+    CmuTwoPole { channel: String, a: f64, nu1: f64, nu2: f64 },
+}
+
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetSpec {
+    Alignment,
+    Gauge,
+    Vertical,
+    Crosslevel,
+    LeftLateral,
+    RightLateral,
+    LeftVertical,
+    RightVertical,
+    AlternatingVertical,
+    AlternatingLateral,
+}
+
+#[derive(Debug, Deserialize, Clone)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum DefectSpec {
+    Cosine { target: TargetSpec, start: Length, wavelength: Length, #[serde(default = "one_u32")] cycles: u32, amplitude: Length },
+    Sine { target: TargetSpec, start: Length, length: Length, wavelength: Length, amplitude: Length, #[serde(default)] phase: Angle },
+    Joints {
+        #[serde(default = "vertical")]
+        direction: String,
+        #[serde(default)]
+        first: Length,
+        spacing: Length,
+        #[serde(default)]
+        stagger: Length,
+        #[serde(default)]
+        count: u32,
+        #[serde(default = "cusp")]
+        shape: String,
+        #[serde(default = "default_damping")]
+        damping: f64,
+        amplitude: Length,
+        length: Length,
+        #[serde(default)]
+        amplitude_cv: f64,
+        #[serde(default)]
+        length_cv: f64,
+    },
+    /// A case of the studies.md S2 table (T11 … T62), optionally shifted.
+    S2Case { code: String, #[serde(default)] shift: Length },
+}
+
+fn one_u32() -> u32 {
+    1
+}
+fn vertical() -> String {
+    "vertical".into()
+}
+fn cusp() -> String {
+    "cusp".into()
+}
+fn default_damping() -> f64 {
+    0.3
+}
+
+/// The span to generate or run.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    #[serde(default)]
+    pub start: Length,
+    #[serde(default = "default_distance")]
+    pub distance: Length,
+}
+
+impl Default for RunSpec {
+    fn default() -> Self {
+        Self { start: Length(0.0), distance: default_distance() }
+    }
+}
+fn default_distance() -> Length {
+    Length(1000.0)
+}
+
+/// A scenario error: file, position, field path, reason.
+#[derive(Debug)]
+pub struct ScenarioError {
+    pub file: PathBuf,
+    pub line: Option<usize>,
+    pub column: Option<usize>,
+    pub field: String,
+    pub reason: String,
+}
+
+impl std::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let (Some(l), Some(c)) = (self.line, self.column) {
+            write!(f, ":{l}:{c}")?;
+        }
+        if !self.field.is_empty() {
+            write!(f, ": field `{}`", self.field)?;
+        }
+        write!(f, ": {}", self.reason)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+impl Scenario {
+    /// Reads and parses a file (structure and units; physics is validated by [`Scenario::track_params`]).
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: path.into(),
+            line: None,
+            column: None,
+            field: String::new(),
+            reason: format!("cannot read: {e}"),
+        })?;
+        Self::parse(&text, path)
+    }
+
+    pub fn parse(text: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let de = toml::Deserializer::new(text);
+        serde_path_to_error::deserialize(de).map_err(|e| {
+            let field = e.path().to_string();
+            let inner = e.into_inner();
+            let (line, column) = match inner.span() {
+                Some(span) => {
+                    let before = &text[..span.start.min(text.len())];
+                    let line = before.matches('\n').count() + 1;
+                    let col = before.len() - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+                    (Some(line), Some(col))
+                }
+                None => (None, None),
+            };
+            ScenarioError { file: path.into(), line, column, field: if field == "." { String::new() } else { field }, reason: inner.message().to_string() }
+        })
+    }
+
+    fn err(path: &Path, field: impl Into<String>, reason: impl Into<String>) -> ScenarioError {
+        ScenarioError { file: path.into(), line: None, column: None, field: field.into(), reason: reason.into() }
+    }
+
+    /// The layout sections in SI.
+    pub fn sections(&self, path: &Path) -> Result<Vec<SectionParams>, ScenarioError> {
+        let e = self.track.rail_centres.0;
+        let mut out = Vec::new();
+        for (i, s) in self.track.sections.iter().enumerate() {
+            let f = |name: &str| format!("track.sections[{i}].{name}");
+            out.push(match s {
+                SectionSpec::Tangent { length, gradient } => SectionParams::Tangent { length: length.0, gradient: *gradient },
+                SectionSpec::Spiral { length, law, gradient } => SectionParams::Spiral {
+                    length: length.0,
+                    law: match law {
+                        LawSpec::Clothoid => SpiralLaw::Clothoid,
+                        LawSpec::Quadratic => SpiralLaw::Quadratic,
+                    },
+                    gradient: *gradient,
+                },
+                SectionSpec::Curve { length, radius, degree, direction, cant, speed, gradient } => {
+                    let r = match (radius, degree) {
+                        (Some(r), None) => r.0.abs(),
+                        (None, Some(d)) => curves::radius_from_degree(*d).map_err(|m| Self::err(path, f("degree"), m))?,
+                        _ => return Err(Self::err(path, f("radius"), "give exactly one of `radius` and `degree`")),
+                    };
+                    let h = match cant {
+                        CantSpec::Height(h) => h.0,
+                        CantSpec::Keyword(k) if k == "balanced" => {
+                            let v = speed.ok_or_else(|| Self::err(path, f("speed"), "cant = \"balanced\" needs `speed`"))?;
+                            curves::balancing_cant(v.0, r, e)
+                        }
+                        CantSpec::Keyword(k) => {
+                            match crate::units::parse(k, crate::units::Dim::Length) {
+                                Ok(h) => h,
+                                Err(m) => return Err(Self::err(path, f("cant"), format!("{m}; or \"balanced\""))),
+                            }
+                        }
+                    };
+                    let signed = if *direction == Direction::Left { r } else { -r };
+                    SectionParams::Curve { length: length.0, radius: signed, cant: h, gradient: *gradient }
+                }
+            });
+        }
+        Ok(out)
+    }
+
+    /// Stream parameters (spectra of the four channels, Δx, seed).
+    pub fn stream_params(&self, path: &Path) -> Result<StreamParams, ScenarioError> {
+        let Some(irr) = &self.irregularities else {
+            return Ok(StreamParams { spectra: [None; 4], dx: 0.25, seed: self.seed });
+        };
+        spectra_from_spec(irr, self.seed).map_err(|(field, m)| Self::err(path, format!("irregularities.{field}"), m))
+    }
+
+    /// Defects in SI.
+    pub fn defect_params(&self, path: &Path) -> Result<Vec<DefectParams>, ScenarioError> {
+        let mut out = Vec::new();
+        for (i, d) in self.defects.iter().enumerate() {
+            let f = |n: &str| format!("defects[{i}].{n}");
+            match d {
+                DefectSpec::Cosine { target, start, wavelength, cycles, amplitude } => out.push(DefectParams::Cosine {
+                    target: target_of(*target),
+                    start: start.0,
+                    wavelength: wavelength.0,
+                    cycles: *cycles,
+                    amplitude: amplitude.0,
+                }),
+                DefectSpec::Sine { target, start, length, wavelength, amplitude, phase } => out.push(DefectParams::Sine {
+                    target: target_of(*target),
+                    start: start.0,
+                    length: length.0,
+                    wavelength: wavelength.0,
+                    amplitude: amplitude.0,
+                    phase: phase.0,
+                }),
+                DefectSpec::Joints { direction, first, spacing, stagger, count, shape, damping, amplitude, length, amplitude_cv, length_cv } => {
+                    let vertical = match direction.as_str() {
+                        "vertical" => true,
+                        "lateral" => false,
+                        o => return Err(Self::err(path, f("direction"), format!("'{o}': allowed vertical, lateral"))),
+                    };
+                    let shape = match shape.as_str() {
+                        "cusp" => JointShape::Cusp,
+                        "damped-sine" => JointShape::DampedSine { damping: *damping },
+                        o => return Err(Self::err(path, f("shape"), format!("'{o}': allowed cusp, damped-sine"))),
+                    };
+                    out.push(DefectParams::Joints {
+                        vertical,
+                        first: first.0,
+                        spacing: spacing.0,
+                        stagger: stagger.0,
+                        count: *count,
+                        shape,
+                        amplitude: amplitude.0,
+                        length: length.0,
+                        amplitude_cv: *amplitude_cv,
+                        length_cv: *length_cv,
+                    })
+                }
+                DefectSpec::S2Case { code, shift } => {
+                    let case = studies::s2_case(code).ok_or_else(|| {
+                        Self::err(path, f("code"), format!("unknown S2 case '{code}' (allowed: {})", studies::S2_CODES.join(", ")))
+                    })?;
+                    for mut p in case {
+                        if let DefectParams::Cosine { start, .. } = &mut p {
+                            *start += shift.0;
+                        }
+                        out.push(p);
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn target_of(t: TargetSpec) -> Target {
+    match t {
+        TargetSpec::Alignment => Target::Channel(Channel::Alignment),
+        TargetSpec::Gauge => Target::Channel(Channel::Gauge),
+        TargetSpec::Vertical => Target::Channel(Channel::Vertical),
+        TargetSpec::Crosslevel => Target::Channel(Channel::CrossLevel),
+        TargetSpec::LeftLateral => Target::LeftLateral,
+        TargetSpec::RightLateral => Target::RightLateral,
+        TargetSpec::LeftVertical => Target::LeftVertical,
+        TargetSpec::RightVertical => Target::RightVertical,
+        TargetSpec::AlternatingVertical => Target::AlternatingVertical,
+        TargetSpec::AlternatingLateral => Target::AlternatingLateral,
+    }
+}
+
+fn channel_of(name: &str) -> Option<Channel> {
+    Channel::ALL.into_iter().find(|c| c.name() == name)
+}
+
+/// Spectra for a preset or user definition. Errors as (field, reason).
+pub fn spectra_from_spec(irr: &IrregularitySpec, seed: u64) -> Result<StreamParams, (String, String)> {
+    if !(irr.scale.is_finite() && irr.scale >= 0.0) {
+        return Err(("scale".into(), "must be finite and >= 0".into()));
+    }
+    let lambda_max = irr.lambda_max.map(|l| l.0).unwrap_or(FRA_LAMBDA_MAX);
+    let enabled: Vec<Channel> = match &irr.channels {
+        None => Channel::ALL.to_vec(),
+        Some(list) => {
+            let mut v = Vec::new();
+            for n in list {
+                v.push(channel_of(n).ok_or_else(|| {
+                    ("channels".to_string(), format!("unknown channel '{n}' (allowed: alignment, gauge, vertical, crosslevel)"))
+                })?);
+            }
+            v
+        }
+    };
+    let mut spectra: [Option<RationalPsd>; 4] = [None; 4];
+    if irr.spectrum == "user" {
+        if irr.user.is_empty() {
+            return Err(("user".into(), "spectrum = \"user\" needs at least one [[irregularities.user]] table".into()));
+        }
+        for (i, u) in irr.user.iter().enumerate() {
+            let (name, psd) = match u {
+                UserSpectrum::Rational { channel, gain, zeros, poles } => (channel, RationalPsd::new_checked(*gain, zeros, poles)),
+                UserSpectrum::CmuTwoPole { channel, a, nu1, nu2 } => (channel, cmu_two_pole(*a, *nu1, *nu2)),
+            };
+            let ch = channel_of(name).ok_or_else(|| (format!("user[{i}].channel"), format!("unknown channel '{name}'")))?;
+            spectra[ch as usize] = Some(psd.map_err(|e| (format!("user[{i}]"), e.to_string()))?);
+        }
+    } else {
+        let preset = Preset::from_name(&irr.spectrum).ok_or_else(|| {
+            ("spectrum".to_string(), format!("unknown spectrum '{}' (allowed: fra-1 … fra-6, erri-low, erri-high, user)", irr.spectrum))
+        })?;
+        for ch in Channel::ALL {
+            spectra[ch as usize] = Some(preset.psd(ch, lambda_max).map_err(|e| ("lambda_max".to_string(), e.to_string()))?);
+        }
+    }
+    for ch in Channel::ALL {
+        if !enabled.contains(&ch) {
+            spectra[ch as usize] = None;
+        }
+        if let Some(p) = spectra[ch as usize] {
+            let mut p = p;
+            if irr.scale == 0.0 {
+                spectra[ch as usize] = None;
+                continue;
+            }
+            p = p.scaled(irr.scale);
+            if let Some(lmin) = irr.lambda_min {
+                p = p.band_limited(lmin.0).map_err(|e| ("lambda_min".to_string(), e.to_string()))?;
+            }
+            spectra[ch as usize] = Some(p);
+        }
+    }
+    Ok(StreamParams { spectra, dx: irr.dx.0, seed })
+}
+
+/// The CMU band-limited form in US units (in²/(cycle/ft), cycle/ft) converted to SI:
+/// Ω = 2πν/0.3048; S_Ω = S_ν·dν/dΩ·0.0254² ⇒ G = A·0.0254²·c·Ω₂², c = 0.3048/2π.
+pub fn cmu_two_pole(a: f64, nu1: f64, nu2: f64) -> Result<RationalPsd, railsim_kernel::track::spectrum::SpectrumError> {
+    let c = 0.3048 / (2.0 * std::f64::consts::PI);
+    let (o1, o2) = (nu1 / c, nu2 / c);
+    RationalPsd::two_pole(a * 0.0254 * 0.0254 * c, o1, o2)
+}

@@ -1,0 +1,117 @@
+//! Generating a track record: the kernel's [`Track`] read at every sample position, in
+//! either precision, into columns ready for CSV, analysis and plots.
+
+use railsim_kernel::track::defects::DefectParams;
+use railsim_kernel::track::geometry::SectionParams;
+use railsim_kernel::track::stream::StreamParams;
+use railsim_kernel::track::{Track, TrackParams};
+use railsim_kernel::{Distance, Real};
+use std::io::Write;
+
+/// The CSV header of `railsim track` (SI: metres, radians; README "Track CSV").
+pub const HEADER: [&str; 11] = [
+    "s", "alignment", "gauge", "vertical", "crosslevel", "left_lateral", "right_lateral", "left_vertical",
+    "right_vertical", "curvature", "cant",
+];
+
+/// Everything that defines a generated track, owned (f64, SI).
+#[derive(Clone, Debug)]
+pub struct TrackInput {
+    pub sections: Vec<SectionParams>,
+    pub rail_centres: f64,
+    pub stream: StreamParams,
+    pub defects: Vec<DefectParams>,
+}
+
+/// A generated record: `cols[j][k]` is column `HEADER[j]` at sample k, as f64 (exact
+/// widening of the f32 values in an f32 run).
+#[derive(Clone, Debug, Default)]
+pub struct Record {
+    pub cols: Vec<Vec<f64>>,
+    /// The same samples' raw bits in the run's precision, for hashing.
+    pub hash: u64,
+}
+
+impl Record {
+    pub fn col(&self, name: &str) -> &[f64] {
+        let j = HEADER.iter().position(|h| *h == name).unwrap_or(0);
+        &self.cols[j]
+    }
+    pub fn len(&self) -> usize {
+        self.cols.first().map(|c| c.len()).unwrap_or(0)
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Window capacity used by the harness: generous look-behind/ahead for reads at nodes.
+pub const WINDOW: usize = 64;
+
+/// Reads the track at s = start + k·dx, k = 0…n−1, in precision `T`.
+pub fn generate<T: Real>(input: &TrackInput, start: f64, n: usize) -> anyhow::Result<Record> {
+    let p = TrackParams {
+        sections: &input.sections,
+        rail_centres: input.rail_centres,
+        stream: input.stream,
+        defects: &input.defects,
+    };
+    let dx = Distance::from_metres(input.stream.dx);
+    let s0 = Distance::from_metres(start);
+    let mut track: Track<T, WINDOW> = Track::new_checked(&p, s0).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut cols = vec![Vec::with_capacity(n); HEADER.len()];
+    let mut h = railsim_kernel::scalar::Fnv1a::new();
+    for k in 0..n {
+        let s = Distance(s0.0 + dx.0 * k as i64);
+        track.advance(s, s).map_err(|e| anyhow::anyhow!("at s = {} m: {e}", s.to_metres::<f64>()))?;
+        let tp = track.at(s).map_err(|e| anyhow::anyhow!("at s = {} m: {e}", s.to_metres::<f64>()))?;
+        let vals: [T; 10] = [
+            tp.channels[0].value,
+            tp.channels[1].value,
+            tp.channels[2].value,
+            tp.channels[3].value,
+            tp.left_lateral.value,
+            tp.right_lateral.value,
+            tp.left_vertical.value,
+            tp.right_vertical.value,
+            tp.geometry.curvature,
+            tp.geometry.cant,
+        ];
+        cols[0].push(s.to_metres::<f64>());
+        for (j, v) in vals.iter().enumerate() {
+            h.write_real(*v);
+            cols[j + 1].push(v.to_f64());
+        }
+    }
+    Ok(Record { cols, hash: h.finish() })
+}
+
+/// Writes a record as CSV to `path`, atomically: a temporary file renamed at the end,
+/// so an interrupted run never leaves a file that looks complete.
+pub fn write_csv(path: &std::path::Path, rec: &Record, f32_precision: bool) -> anyhow::Result<()> {
+    let tmp = path.with_extension("csv.partial");
+    {
+        let f = std::fs::File::create(&tmp).map_err(|e| anyhow::anyhow!("{}: {e}", tmp.display()))?;
+        let mut w = std::io::BufWriter::new(f);
+        writeln!(w, "{}", HEADER.join(","))?;
+        let mut line = String::new();
+        for k in 0..rec.len() {
+            line.clear();
+            for (j, c) in rec.cols.iter().enumerate() {
+                if j > 0 {
+                    line.push(',');
+                }
+                // Shortest round-trip representation in the run's precision.
+                if f32_precision && j > 0 {
+                    line.push_str(&format!("{}", c[k] as f32));
+                } else {
+                    line.push_str(&format!("{}", c[k]));
+                }
+            }
+            writeln!(w, "{line}")?;
+        }
+        w.flush()?;
+    }
+    std::fs::rename(&tmp, path)?;
+    Ok(())
+}
