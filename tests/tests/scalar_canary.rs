@@ -68,13 +68,14 @@ fn nalgebra_real_field_is_libm_despite_std() {
 
 #[test]
 fn uniform_conversion_is_exact_and_in_range() {
-    // One u64 per uniform: top 24 bits for f32, top 53 for f64; both in (0, 1].
+    // One u64 per uniform, top 53 bits, in (0, 1] in both precisions.
     for bits in [0u64, 1, u64::MAX, 1 << 63, 0x0000_00ff_ffff_ffff] {
         let a = <f32 as Real>::uniform_open0(bits);
         let b = <f64 as Real>::uniform_open0(bits);
         assert!(a > 0.0 && a <= 1.0 && b > 0.0 && b <= 1.0);
-        assert_eq!(a as f64, ((bits >> 40) + 1) as f64 / (1u64 << 24) as f64);
-        // f32 and f64 see the same uniform to 2^-24.
-        assert!((a as f64 - b).abs() <= 1.0 / (1u64 << 24) as f64);
+        assert_eq!(b, ((bits >> 11) + 1) as f64 / (1u64 << 53) as f64);
+        // f32 is the f64 uniform rounded to nearest: the same value to 2^-24 relative.
+        assert_eq!(a, b as f32);
+        assert!((a as f64 - b).abs() <= b / (1u64 << 24) as f64);
     }
 }
