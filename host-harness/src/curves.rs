@@ -11,7 +11,9 @@ const FT: f64 = 0.3048;
 /// Radius [m] of a curve of `d_deg` degrees (chord definition).
 pub fn radius_from_degree(d_deg: f64) -> Result<f64, String> {
     if !(d_deg.is_finite() && d_deg > 0.0 && d_deg < 180.0) {
-        return Err(format!("degree of curve must be in (0, 180) deg, got {d_deg}"));
+        return Err(format!(
+            "degree of curve must be in (0, 180) deg, got {d_deg}"
+        ));
     }
     Ok(50.0 * FT / (d_deg.to_radians() / 2.0).sin())
 }
@@ -20,7 +22,9 @@ pub fn radius_from_degree(d_deg: f64) -> Result<f64, String> {
 pub fn degree_from_radius(r: f64) -> Result<f64, String> {
     let r = r.abs();
     if !(r.is_finite() && r > 50.0 * FT) {
-        return Err(format!("radius must exceed 50 ft for a chord degree of curve, got {r} m"));
+        return Err(format!(
+            "radius must exceed 50 ft for a chord degree of curve, got {r} m"
+        ));
     }
     Ok(2.0 * (50.0 * FT / r).asin().to_degrees())
 }
@@ -70,8 +74,14 @@ mod tests {
     fn studies_s3_unbalanced_acceleration() {
         // studies.md S3 table: every case A–E has τ = 0.40 m/s², F has τ = 0 (e = 1.5 m).
         // The table's τ is rounded to 0.01; the small-angle form v²/R − g·h/e gives the same.
-        let cases = [(300.0, 60.0, 0.080, 0.40), (400.0, 80.0, 0.128, 0.40), (600.0, 100.0, 0.136, 0.40),
-            (900.0, 120.0, 0.128, 0.40), (1500.0, 120.0, 0.052, 0.40), (3000.0, 120.0, 0.056, 0.0)];
+        let cases = [
+            (300.0, 60.0, 0.080, 0.40),
+            (400.0, 80.0, 0.128, 0.40),
+            (600.0, 100.0, 0.136, 0.40),
+            (900.0, 120.0, 0.128, 0.40),
+            (1500.0, 120.0, 0.052, 0.40),
+            (3000.0, 120.0, 0.056, 0.0),
+        ];
         for (r, kmh, h, tau) in cases {
             let a = unbalanced_acceleration(kmh / 3.6, r, h, 1.5);
             assert!((a - tau).abs() < 0.015, "R={r}: {a}");

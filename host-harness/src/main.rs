@@ -10,7 +10,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "railsim", version, about = "Rail vehicle-track dynamics: kernel harness")]
+#[command(
+    name = "railsim",
+    version,
+    about = "Rail vehicle-track dynamics: kernel harness"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -60,14 +64,28 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<ScenarioError>().is_some() { ExitCode::from(2) } else { ExitCode::from(1) }
+            if e.downcast_ref::<ScenarioError>().is_some() {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
         }
     }
 }
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.cmd {
-        Cmd::Track { scenario, spectrum, length, dx, seed, precision, out, plot, json } => {
+        Cmd::Track {
+            scenario,
+            spectrum,
+            length,
+            dx,
+            seed,
+            precision,
+            out,
+            plot,
+            json,
+        } => {
             let path = scenario.clone().unwrap_or_else(|| PathBuf::from("<flags>"));
             let mut sc = match &scenario {
                 Some(p) => Scenario::load(p)?,
@@ -76,7 +94,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(s) = seed {
                 sc.seed = s;
             }
-            if spectrum.is_some() || sc.irregularities.is_none() {
+            if spectrum.is_some() || scenario.is_none() {
                 let name = spectrum.clone().unwrap_or_else(|| "fra-4".into());
                 let mut irr = sc.irregularities.clone().unwrap_or(IrregularitySpec {
                     spectrum: name.clone(),
@@ -104,7 +122,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             let d = input.stream.dx;
             let n = (sc.run.distance.0 / d).floor();
-            if !(n.is_finite() && n >= 2.0 && n <= 1e9) {
+            if !(n.is_finite() && (2.0..=1e9).contains(&n)) {
                 return Err(ScenarioError {
                     file: path.clone(),
                     line: None,
@@ -124,7 +142,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(o) = &out {
                 trackgen::write_csv(o, &rec, precision == Precision::F32)?;
             }
-            let preset = sc.irregularities.as_ref().and_then(|i| Preset::from_name(&i.spectrum));
+            let preset = sc
+                .irregularities
+                .as_ref()
+                .and_then(|i| Preset::from_name(&i.spectrum));
             let stats: Vec<(String, f64, f64)> = Channel::ALL
                 .iter()
                 .map(|c| {
@@ -149,8 +170,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                         "seconds": secs, "channels": ch})
                 );
             } else {
-                println!("railsim track: {n} samples, dx = {d} m, seed = {}, hash {:016x} ({secs:.3} s)", sc.seed, rec.hash);
-                println!("{:<12} {:>12} {:>16}", "channel", "rms [mm]", "target rms [mm]");
+                println!(
+                    "railsim track: {n} samples, dx = {d} m, seed = {}, hash {:016x} ({secs:.3} s)",
+                    sc.seed, rec.hash
+                );
+                println!(
+                    "{:<12} {:>12} {:>16}",
+                    "channel", "rms [mm]", "target rms [mm]"
+                );
                 for (name, r, t) in &stats {
                     println!("{name:<12} {:>12.4} {:>16.4}", r * 1e3, t * 1e3);
                 }
@@ -163,18 +190,39 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-fn plot_track(path: &Path, rec: &trackgen::Record, input: &TrackInput, preset: Option<Preset>, dx: f64) -> anyhow::Result<()> {
+fn plot_track(
+    path: &Path,
+    rec: &trackgen::Record,
+    input: &TrackInput,
+    preset: Option<Preset>,
+    dx: f64,
+) -> anyhow::Result<()> {
     let s = rec.col("s");
     let show = s.len().min((2000.0 / dx) as usize).max(2);
     let names = ["alignment", "vertical", "gauge", "crosslevel"];
-    let profiles: Vec<plot::Series> =
-        names.iter().map(|n| plot::Series { name: n, x: &s[..show], y: &rec.col(n)[..show] }).collect();
-    let nper = (s.len() / 8).clamp(16, 8192).next_power_of_two().min(s.len());
+    let profiles: Vec<plot::Series> = names
+        .iter()
+        .map(|n| plot::Series {
+            name: n,
+            x: &s[..show],
+            y: &rec.col(n)[..show],
+        })
+        .collect();
+    let nper = (s.len() / 8)
+        .clamp(16, 8192)
+        .next_power_of_two()
+        .min(s.len());
     let mut est = Vec::new();
     let mut tgt = Vec::new();
     for n in names {
-        let ch = Channel::ALL.iter().find(|c| c.name() == n).copied().unwrap_or(Channel::Alignment);
-        let Some(psd) = input.stream.spectra[ch as usize] else { continue };
+        let ch = Channel::ALL
+            .iter()
+            .find(|c| c.name() == n)
+            .copied()
+            .unwrap_or(Channel::Alignment);
+        let Some(psd) = input.stream.spectra[ch as usize] else {
+            continue;
+        };
         let w = welch::welch(rec.col(n), dx, nper)?;
         let keep: Vec<usize> = (1..w.omega.len()).collect();
         let om: Vec<f64> = keep.iter().map(|&i| w.omega[i]).collect();
@@ -183,8 +231,19 @@ fn plot_track(path: &Path, rec: &trackgen::Record, input: &TrackInput, preset: O
         est.push((n.to_string(), om.clone(), se));
         tgt.push((format!("{n} target"), om, st));
     }
-    let est_s: Vec<plot::Series> = est.iter().map(|(n, x, y)| plot::Series { name: n, x, y }).collect();
-    let tgt_s: Vec<plot::Series> = tgt.iter().map(|(n, x, y)| plot::Series { name: n, x, y }).collect();
-    let title = format!("railsim track: {} (dx = {dx} m)", preset.map(|p| format!("{p:?}")).unwrap_or_else(|| "user".into()));
+    let est_s: Vec<plot::Series> = est
+        .iter()
+        .map(|(n, x, y)| plot::Series { name: n, x, y })
+        .collect();
+    let tgt_s: Vec<plot::Series> = tgt
+        .iter()
+        .map(|(n, x, y)| plot::Series { name: n, x, y })
+        .collect();
+    let title = format!(
+        "railsim track: {} (dx = {dx} m)",
+        preset
+            .map(|p| format!("{p:?}"))
+            .unwrap_or_else(|| "user".into())
+    );
     plot::profile_and_psd(path, &title, &profiles, &est_s, &tgt_s)
 }

@@ -47,7 +47,10 @@ pub struct TrackSpec {
 
 impl Default for TrackSpec {
     fn default() -> Self {
-        Self { rail_centres: default_e(), sections: Vec::new() }
+        Self {
+            rail_centres: default_e(),
+            sections: Vec::new(),
+        }
     }
 }
 
@@ -154,9 +157,20 @@ fn default_dx() -> Length {
 #[serde(tag = "form", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum UserSpectrum {
     /// S(Ω) = gain·Π(Ω²+z²)/Π(Ω²+p²), Ω in rad/m, S in m²/(rad/m).
-    Rational { channel: String, gain: f64, #[serde(default)] zeros: Vec<f64>, poles: Vec<f64> },
+    Rational {
+        channel: String,
+        gain: f64,
+        #[serde(default)]
+        zeros: Vec<f64>,
+        poles: Vec<f64>,
+    },
     /// S(ν) = A·ν2²/((ν²+ν1²)(ν²+ν2²)) in in²/(cycle/ft), ν in cycle/ft (studies.md S1).
-    CmuTwoPole { channel: String, a: f64, nu1: f64, nu2: f64 },
+    CmuTwoPole {
+        channel: String,
+        a: f64,
+        nu1: f64,
+        nu2: f64,
+    },
 }
 
 #[derive(Debug, Deserialize, Clone, Copy)]
@@ -177,8 +191,23 @@ pub enum TargetSpec {
 #[derive(Debug, Deserialize, Clone)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum DefectSpec {
-    Cosine { target: TargetSpec, start: Length, wavelength: Length, #[serde(default = "one_u32")] cycles: u32, amplitude: Length },
-    Sine { target: TargetSpec, start: Length, length: Length, wavelength: Length, amplitude: Length, #[serde(default)] phase: Angle },
+    Cosine {
+        target: TargetSpec,
+        start: Length,
+        wavelength: Length,
+        #[serde(default = "one_u32")]
+        cycles: u32,
+        amplitude: Length,
+    },
+    Sine {
+        target: TargetSpec,
+        start: Length,
+        length: Length,
+        wavelength: Length,
+        amplitude: Length,
+        #[serde(default)]
+        phase: Angle,
+    },
     Joints {
         #[serde(default = "vertical")]
         direction: String,
@@ -201,7 +230,11 @@ pub enum DefectSpec {
         length_cv: f64,
     },
     /// A case of the studies.md S2 table (T11 … T62), optionally shifted.
-    S2Case { code: String, #[serde(default)] shift: Length },
+    S2Case {
+        code: String,
+        #[serde(default)]
+        shift: Length,
+    },
 }
 
 fn one_u32() -> u32 {
@@ -229,7 +262,10 @@ pub struct RunSpec {
 
 impl Default for RunSpec {
     fn default() -> Self {
-        Self { start: Length(0.0), distance: default_distance() }
+        Self {
+            start: Length(0.0),
+            distance: default_distance(),
+        }
     }
 }
 fn default_distance() -> Length {
@@ -288,12 +324,24 @@ impl Scenario {
                 }
                 None => (None, None),
             };
-            ScenarioError { file: path.into(), line, column, field: if field == "." { String::new() } else { field }, reason: inner.message().to_string() }
+            ScenarioError {
+                file: path.into(),
+                line,
+                column,
+                field: if field == "." { String::new() } else { field },
+                reason: inner.message().to_string(),
+            }
         })
     }
 
     fn err(path: &Path, field: impl Into<String>, reason: impl Into<String>) -> ScenarioError {
-        ScenarioError { file: path.into(), line: None, column: None, field: field.into(), reason: reason.into() }
+        ScenarioError {
+            file: path.into(),
+            line: None,
+            column: None,
+            field: field.into(),
+            reason: reason.into(),
+        }
     }
 
     /// The layout sections in SI.
@@ -303,8 +351,15 @@ impl Scenario {
         for (i, s) in self.track.sections.iter().enumerate() {
             let f = |name: &str| format!("track.sections[{i}].{name}");
             out.push(match s {
-                SectionSpec::Tangent { length, gradient } => SectionParams::Tangent { length: length.0, gradient: *gradient },
-                SectionSpec::Spiral { length, law, gradient } => SectionParams::Spiral {
+                SectionSpec::Tangent { length, gradient } => SectionParams::Tangent {
+                    length: length.0,
+                    gradient: *gradient,
+                },
+                SectionSpec::Spiral {
+                    length,
+                    law,
+                    gradient,
+                } => SectionParams::Spiral {
                     length: length.0,
                     law: match law {
                         LawSpec::Clothoid => SpiralLaw::Clothoid,
@@ -312,27 +367,55 @@ impl Scenario {
                     },
                     gradient: *gradient,
                 },
-                SectionSpec::Curve { length, radius, degree, direction, cant, speed, gradient } => {
+                SectionSpec::Curve {
+                    length,
+                    radius,
+                    degree,
+                    direction,
+                    cant,
+                    speed,
+                    gradient,
+                } => {
                     let r = match (radius, degree) {
                         (Some(r), None) => r.0.abs(),
-                        (None, Some(d)) => curves::radius_from_degree(*d).map_err(|m| Self::err(path, f("degree"), m))?,
-                        _ => return Err(Self::err(path, f("radius"), "give exactly one of `radius` and `degree`")),
+                        (None, Some(d)) => curves::radius_from_degree(*d)
+                            .map_err(|m| Self::err(path, f("degree"), m))?,
+                        _ => {
+                            return Err(Self::err(
+                                path,
+                                f("radius"),
+                                "give exactly one of `radius` and `degree`",
+                            ));
+                        }
                     };
                     let h = match cant {
                         CantSpec::Height(h) => h.0,
                         CantSpec::Keyword(k) if k == "balanced" => {
-                            let v = speed.ok_or_else(|| Self::err(path, f("speed"), "cant = \"balanced\" needs `speed`"))?;
+                            let v = speed.ok_or_else(|| {
+                                Self::err(path, f("speed"), "cant = \"balanced\" needs `speed`")
+                            })?;
                             curves::balancing_cant(v.0, r, e)
                         }
                         CantSpec::Keyword(k) => {
                             match crate::units::parse(k, crate::units::Dim::Length) {
                                 Ok(h) => h,
-                                Err(m) => return Err(Self::err(path, f("cant"), format!("{m}; or \"balanced\""))),
+                                Err(m) => {
+                                    return Err(Self::err(
+                                        path,
+                                        f("cant"),
+                                        format!("{m}; or \"balanced\""),
+                                    ));
+                                }
                             }
                         }
                     };
                     let signed = if *direction == Direction::Left { r } else { -r };
-                    SectionParams::Curve { length: length.0, radius: signed, cant: h, gradient: *gradient }
+                    SectionParams::Curve {
+                        length: length.0,
+                        radius: signed,
+                        cant: h,
+                        gradient: *gradient,
+                    }
                 }
             });
         }
@@ -342,9 +425,14 @@ impl Scenario {
     /// Stream parameters (spectra of the four channels, Δx, seed).
     pub fn stream_params(&self, path: &Path) -> Result<StreamParams, ScenarioError> {
         let Some(irr) = &self.irregularities else {
-            return Ok(StreamParams { spectra: [None; 4], dx: 0.25, seed: self.seed });
+            return Ok(StreamParams {
+                spectra: [None; 4],
+                dx: 0.25,
+                seed: self.seed,
+            });
         };
-        spectra_from_spec(irr, self.seed).map_err(|(field, m)| Self::err(path, format!("irregularities.{field}"), m))
+        spectra_from_spec(irr, self.seed)
+            .map_err(|(field, m)| Self::err(path, format!("irregularities.{field}"), m))
     }
 
     /// Defects in SI.
@@ -353,14 +441,27 @@ impl Scenario {
         for (i, d) in self.defects.iter().enumerate() {
             let f = |n: &str| format!("defects[{i}].{n}");
             match d {
-                DefectSpec::Cosine { target, start, wavelength, cycles, amplitude } => out.push(DefectParams::Cosine {
+                DefectSpec::Cosine {
+                    target,
+                    start,
+                    wavelength,
+                    cycles,
+                    amplitude,
+                } => out.push(DefectParams::Cosine {
                     target: target_of(*target),
                     start: start.0,
                     wavelength: wavelength.0,
                     cycles: *cycles,
                     amplitude: amplitude.0,
                 }),
-                DefectSpec::Sine { target, start, length, wavelength, amplitude, phase } => out.push(DefectParams::Sine {
+                DefectSpec::Sine {
+                    target,
+                    start,
+                    length,
+                    wavelength,
+                    amplitude,
+                    phase,
+                } => out.push(DefectParams::Sine {
                     target: target_of(*target),
                     start: start.0,
                     length: length.0,
@@ -368,16 +469,40 @@ impl Scenario {
                     amplitude: amplitude.0,
                     phase: phase.0,
                 }),
-                DefectSpec::Joints { direction, first, spacing, stagger, count, shape, damping, amplitude, length, amplitude_cv, length_cv } => {
+                DefectSpec::Joints {
+                    direction,
+                    first,
+                    spacing,
+                    stagger,
+                    count,
+                    shape,
+                    damping,
+                    amplitude,
+                    length,
+                    amplitude_cv,
+                    length_cv,
+                } => {
                     let vertical = match direction.as_str() {
                         "vertical" => true,
                         "lateral" => false,
-                        o => return Err(Self::err(path, f("direction"), format!("'{o}': allowed vertical, lateral"))),
+                        o => {
+                            return Err(Self::err(
+                                path,
+                                f("direction"),
+                                format!("'{o}': allowed vertical, lateral"),
+                            ));
+                        }
                     };
                     let shape = match shape.as_str() {
                         "cusp" => JointShape::Cusp,
                         "damped-sine" => JointShape::DampedSine { damping: *damping },
-                        o => return Err(Self::err(path, f("shape"), format!("'{o}': allowed cusp, damped-sine"))),
+                        o => {
+                            return Err(Self::err(
+                                path,
+                                f("shape"),
+                                format!("'{o}': allowed cusp, damped-sine"),
+                            ));
+                        }
                     };
                     out.push(DefectParams::Joints {
                         vertical,
@@ -394,7 +519,14 @@ impl Scenario {
                 }
                 DefectSpec::S2Case { code, shift } => {
                     let case = studies::s2_case(code).ok_or_else(|| {
-                        Self::err(path, f("code"), format!("unknown S2 case '{code}' (allowed: {})", studies::S2_CODES.join(", ")))
+                        Self::err(
+                            path,
+                            f("code"),
+                            format!(
+                                "unknown S2 case '{code}' (allowed: {})",
+                                studies::S2_CODES.join(", ")
+                            ),
+                        )
                     })?;
                     for mut p in case {
                         if let DefectParams::Cosine { start, .. } = &mut p {
@@ -429,7 +561,10 @@ fn channel_of(name: &str) -> Option<Channel> {
 }
 
 /// Spectra for a preset or user definition. Errors as (field, reason).
-pub fn spectra_from_spec(irr: &IrregularitySpec, seed: u64) -> Result<StreamParams, (String, String)> {
+pub fn spectra_from_spec(
+    irr: &IrregularitySpec,
+    seed: u64,
+) -> Result<StreamParams, (String, String)> {
     if !(irr.scale.is_finite() && irr.scale >= 0.0) {
         return Err(("scale".into(), "must be finite and >= 0".into()));
     }
@@ -449,22 +584,50 @@ pub fn spectra_from_spec(irr: &IrregularitySpec, seed: u64) -> Result<StreamPara
     let mut spectra: [Option<RationalPsd>; 4] = [None; 4];
     if irr.spectrum == "user" {
         if irr.user.is_empty() {
-            return Err(("user".into(), "spectrum = \"user\" needs at least one [[irregularities.user]] table".into()));
+            return Err((
+                "user".into(),
+                "spectrum = \"user\" needs at least one [[irregularities.user]] table".into(),
+            ));
         }
         for (i, u) in irr.user.iter().enumerate() {
             let (name, psd) = match u {
-                UserSpectrum::Rational { channel, gain, zeros, poles } => (channel, RationalPsd::new_checked(*gain, zeros, poles)),
-                UserSpectrum::CmuTwoPole { channel, a, nu1, nu2 } => (channel, cmu_two_pole(*a, *nu1, *nu2)),
+                UserSpectrum::Rational {
+                    channel,
+                    gain,
+                    zeros,
+                    poles,
+                } => (channel, RationalPsd::new_checked(*gain, zeros, poles)),
+                UserSpectrum::CmuTwoPole {
+                    channel,
+                    a,
+                    nu1,
+                    nu2,
+                } => (channel, cmu_two_pole(*a, *nu1, *nu2)),
             };
-            let ch = channel_of(name).ok_or_else(|| (format!("user[{i}].channel"), format!("unknown channel '{name}'")))?;
+            let ch = channel_of(name).ok_or_else(|| {
+                (
+                    format!("user[{i}].channel"),
+                    format!("unknown channel '{name}'"),
+                )
+            })?;
             spectra[ch as usize] = Some(psd.map_err(|e| (format!("user[{i}]"), e.to_string()))?);
         }
     } else {
         let preset = Preset::from_name(&irr.spectrum).ok_or_else(|| {
-            ("spectrum".to_string(), format!("unknown spectrum '{}' (allowed: fra-1 … fra-6, erri-low, erri-high, user)", irr.spectrum))
+            (
+                "spectrum".to_string(),
+                format!(
+                    "unknown spectrum '{}' (allowed: fra-1 … fra-6, erri-low, erri-high, user)",
+                    irr.spectrum
+                ),
+            )
         })?;
         for ch in Channel::ALL {
-            spectra[ch as usize] = Some(preset.psd(ch, lambda_max).map_err(|e| ("lambda_max".to_string(), e.to_string()))?);
+            spectra[ch as usize] = Some(
+                preset
+                    .psd(ch, lambda_max)
+                    .map_err(|e| ("lambda_max".to_string(), e.to_string()))?,
+            );
         }
     }
     for ch in Channel::ALL {
@@ -479,17 +642,27 @@ pub fn spectra_from_spec(irr: &IrregularitySpec, seed: u64) -> Result<StreamPara
             }
             p = p.scaled(irr.scale);
             if let Some(lmin) = irr.lambda_min {
-                p = p.band_limited(lmin.0).map_err(|e| ("lambda_min".to_string(), e.to_string()))?;
+                p = p
+                    .band_limited(lmin.0)
+                    .map_err(|e| ("lambda_min".to_string(), e.to_string()))?;
             }
             spectra[ch as usize] = Some(p);
         }
     }
-    Ok(StreamParams { spectra, dx: irr.dx.0, seed })
+    Ok(StreamParams {
+        spectra,
+        dx: irr.dx.0,
+        seed,
+    })
 }
 
 /// The CMU band-limited form in US units (in²/(cycle/ft), cycle/ft) converted to SI:
 /// Ω = 2πν/0.3048; S_Ω = S_ν·dν/dΩ·0.0254² ⇒ G = A·0.0254²·c·Ω₂², c = 0.3048/2π.
-pub fn cmu_two_pole(a: f64, nu1: f64, nu2: f64) -> Result<RationalPsd, railsim_kernel::track::spectrum::SpectrumError> {
+pub fn cmu_two_pole(
+    a: f64,
+    nu1: f64,
+    nu2: f64,
+) -> Result<RationalPsd, railsim_kernel::track::spectrum::SpectrumError> {
     let c = 0.3048 / (2.0 * std::f64::consts::PI);
     let (o1, o2) = (nu1 / c, nu2 / c);
     RationalPsd::two_pole(a * 0.0254 * 0.0254 * c, o1, o2)

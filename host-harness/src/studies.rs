@@ -9,11 +9,16 @@ use railsim_kernel::track::defects::{DefectParams, Target};
 use railsim_kernel::track::spectrum::Channel;
 
 /// All case codes.
-pub const S2_CODES: [&str; 15] =
-    ["T11", "T21", "T22", "T23", "T31", "T32", "T33", "T41", "T42", "T43", "T51", "T52", "T53", "T61", "T62"];
+pub const S2_CODES: [&str; 15] = [
+    "T11", "T21", "T22", "T23", "T31", "T32", "T33", "T41", "T42", "T43", "T51", "T52", "T53",
+    "T61", "T62",
+];
 
 /// One row of the S2 table: (code, target, start [m], L [m], cycles, A [m], twist [1]).
-pub const S2_TABLE: [(&str, Option<Target>, f64, f64, u32, f64, f64); 15] = {
+pub type S2Row = (&'static str, Option<Target>, f64, f64, u32, f64, f64);
+
+/// The S2 table (studies.md S2).
+pub const S2_TABLE: [S2Row; 15] = {
     const V: Option<Target> = Some(Target::Channel(Channel::Vertical));
     const A: Option<Target> = Some(Target::Channel(Channel::Alignment));
     const G: Option<Target> = Some(Target::Channel(Channel::Gauge));
@@ -44,6 +49,12 @@ pub fn s2_case(code: &str) -> Option<Vec<DefectParams>> {
     let row = S2_TABLE.iter().find(|r| r.0.eq_ignore_ascii_case(code))?;
     Some(match row.1 {
         None => Vec::new(),
-        Some(target) => vec![DefectParams::Cosine { target, start: row.2, wavelength: row.3, cycles: row.4, amplitude: row.5 }],
+        Some(target) => vec![DefectParams::Cosine {
+            target,
+            start: row.2,
+            wavelength: row.3,
+            cycles: row.4,
+            amplitude: row.5,
+        }],
     })
 }

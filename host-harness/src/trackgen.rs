@@ -10,8 +10,17 @@ use std::io::Write;
 
 /// The CSV header of `railsim track` (SI: metres, radians; README "Track CSV").
 pub const HEADER: [&str; 11] = [
-    "s", "alignment", "gauge", "vertical", "crosslevel", "left_lateral", "right_lateral", "left_vertical",
-    "right_vertical", "curvature", "cant",
+    "s",
+    "alignment",
+    "gauge",
+    "vertical",
+    "crosslevel",
+    "left_lateral",
+    "right_lateral",
+    "left_vertical",
+    "right_vertical",
+    "curvature",
+    "cant",
 ];
 
 /// Everything that defines a generated track, owned (f64, SI).
@@ -58,13 +67,18 @@ pub fn generate<T: Real>(input: &TrackInput, start: f64, n: usize) -> anyhow::Re
     };
     let dx = Distance::from_metres(input.stream.dx);
     let s0 = Distance::from_metres(start);
-    let mut track: Track<T, WINDOW> = Track::new_checked(&p, s0).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let mut track: Track<T, WINDOW> =
+        Track::new_checked(&p, s0).map_err(|e| anyhow::anyhow!("{e}"))?;
     let mut cols = vec![Vec::with_capacity(n); HEADER.len()];
     let mut h = railsim_kernel::scalar::Fnv1a::new();
     for k in 0..n {
         let s = Distance(s0.0 + dx.0 * k as i64);
-        track.advance(s, s).map_err(|e| anyhow::anyhow!("at s = {} m: {e}", s.to_metres::<f64>()))?;
-        let tp = track.at(s).map_err(|e| anyhow::anyhow!("at s = {} m: {e}", s.to_metres::<f64>()))?;
+        track
+            .advance(s, s)
+            .map_err(|e| anyhow::anyhow!("at s = {} m: {e}", s.to_metres::<f64>()))?;
+        let tp = track
+            .at(s)
+            .map_err(|e| anyhow::anyhow!("at s = {} m: {e}", s.to_metres::<f64>()))?;
         let vals: [T; 10] = [
             tp.channels[0].value,
             tp.channels[1].value,
@@ -83,7 +97,10 @@ pub fn generate<T: Real>(input: &TrackInput, start: f64, n: usize) -> anyhow::Re
             cols[j + 1].push(v.to_f64());
         }
     }
-    Ok(Record { cols, hash: h.finish() })
+    Ok(Record {
+        cols,
+        hash: h.finish(),
+    })
 }
 
 /// Writes a record as CSV to `path`, atomically: a temporary file renamed at the end,
@@ -91,7 +108,8 @@ pub fn generate<T: Real>(input: &TrackInput, start: f64, n: usize) -> anyhow::Re
 pub fn write_csv(path: &std::path::Path, rec: &Record, f32_precision: bool) -> anyhow::Result<()> {
     let tmp = path.with_extension("csv.partial");
     {
-        let f = std::fs::File::create(&tmp).map_err(|e| anyhow::anyhow!("{}: {e}", tmp.display()))?;
+        let f =
+            std::fs::File::create(&tmp).map_err(|e| anyhow::anyhow!("{}: {e}", tmp.display()))?;
         let mut w = std::io::BufWriter::new(f);
         writeln!(w, "{}", HEADER.join(","))?;
         let mut line = String::new();

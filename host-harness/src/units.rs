@@ -2,8 +2,8 @@
 //! string "number unit" ("100 km/h", "0.32 in", "50 ft/s", "2.5 deg", "16 mm"); it is
 //! converted to SI once, here, and the kernel only ever sees SI.
 
-use serde::de::{self, Deserializer, Visitor};
 use serde::Deserialize;
+use serde::de::{self, Deserializer, Visitor};
 use std::fmt;
 
 /// Physical dimension of a field, with its accepted units and factors to SI.
@@ -30,8 +30,18 @@ impl Dim {
                 ("yd", 0.9144),
                 ("mi", 1609.344),
             ],
-            Dim::Speed => &[("m/s", 1.0), ("km/h", 1.0 / 3.6), ("kmh", 1.0 / 3.6), ("mph", 0.44704), ("ft/s", 0.3048)],
-            Dim::Angle => &[("rad", 1.0), ("mrad", 1e-3), ("deg", core::f64::consts::PI / 180.0)],
+            Dim::Speed => &[
+                ("m/s", 1.0),
+                ("km/h", 1.0 / 3.6),
+                ("kmh", 1.0 / 3.6),
+                ("mph", 0.44704),
+                ("ft/s", 0.3048),
+            ],
+            Dim::Angle => &[
+                ("rad", 1.0),
+                ("mrad", 1e-3),
+                ("deg", core::f64::consts::PI / 180.0),
+            ],
             Dim::Time => &[("s", 1.0), ("ms", 1e-3), ("min", 60.0), ("h", 3600.0)],
             Dim::Ratio => &[("", 1.0), ("%", 1e-2), ("permil", 1e-3), ("‰", 1e-3)],
         }
@@ -46,7 +56,11 @@ impl Dim {
         }
     }
     pub fn allowed(self) -> String {
-        self.units().iter().map(|(u, _)| if u.is_empty() { "(none)" } else { u }).collect::<Vec<_>>().join(", ")
+        self.units()
+            .iter()
+            .map(|(u, _)| if u.is_empty() { "(none)" } else { u })
+            .collect::<Vec<_>>()
+            .join(", ")
     }
 }
 
@@ -64,13 +78,21 @@ pub fn parse(text: &str, dim: Dim) -> Result<f64, String> {
         unit = t[split - 1..].trim();
         num = t[..split - 1].trim();
     }
-    let value: f64 = num.parse().map_err(|_| format!("'{text}' is not a number with a {} unit", dim.name()))?;
+    let value: f64 = num
+        .parse()
+        .map_err(|_| format!("'{text}' is not a number with a {} unit", dim.name()))?;
     let factor = dim
         .units()
         .iter()
         .find(|(u, _)| *u == unit)
         .map(|(_, f)| *f)
-        .ok_or_else(|| format!("unknown {} unit '{unit}' in '{text}' (allowed: {})", dim.name(), dim.allowed()))?;
+        .ok_or_else(|| {
+            format!(
+                "unknown {} unit '{unit}' in '{text}' (allowed: {})",
+                dim.name(),
+                dim.allowed()
+            )
+        })?;
     let v = value * factor;
     if !v.is_finite() {
         return Err(format!("'{text}' is not finite"));
@@ -90,10 +112,19 @@ macro_rules! quantity {
                 impl<'de> Visitor<'de> for V {
                     type Value = $name;
                     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                        write!(f, "a {} as a number (SI) or a string with a unit ({})", $dim.name(), $dim.allowed())
+                        write!(
+                            f,
+                            "a {} as a number (SI) or a string with a unit ({})",
+                            $dim.name(),
+                            $dim.allowed()
+                        )
                     }
                     fn visit_f64<E: de::Error>(self, v: f64) -> Result<$name, E> {
-                        if v.is_finite() { Ok($name(v)) } else { Err(E::custom("value is not finite")) }
+                        if v.is_finite() {
+                            Ok($name(v))
+                        } else {
+                            Err(E::custom("value is not finite"))
+                        }
                     }
                     fn visit_i64<E: de::Error>(self, v: i64) -> Result<$name, E> {
                         Ok($name(v as f64))
@@ -111,8 +142,16 @@ macro_rules! quantity {
     };
 }
 
-quantity!(Length, Dim::Length, "A length [m]; accepts m, mm, cm, km, in, ft, yd, mi.");
-quantity!(Speed, Dim::Speed, "A speed [m/s]; accepts m/s, km/h, mph, ft/s.");
+quantity!(
+    Length,
+    Dim::Length,
+    "A length [m]; accepts m, mm, cm, km, in, ft, yd, mi."
+);
+quantity!(
+    Speed,
+    Dim::Speed,
+    "A speed [m/s]; accepts m/s, km/h, mph, ft/s."
+);
 quantity!(Angle, Dim::Angle, "An angle [rad]; accepts rad, mrad, deg.");
 quantity!(Time, Dim::Time, "A time [s]; accepts s, ms, min, h.");
 quantity!(Ratio, Dim::Ratio, "A ratio [1]; accepts %, permil.");
@@ -137,7 +176,10 @@ mod tests {
     #[test]
     fn errors_name_the_unit() {
         let e = parse("3 furlong", Dim::Length).unwrap_err();
-        assert!(e.contains("unknown length unit 'furlong'") && e.contains("mm"), "{e}");
+        assert!(
+            e.contains("unknown length unit 'furlong'") && e.contains("mm"),
+            "{e}"
+        );
         assert!(parse("abc m", Dim::Length).is_err());
         assert!(parse("3 km/h", Dim::Length).is_err());
     }

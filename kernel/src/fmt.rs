@@ -8,22 +8,24 @@
 #![allow(unused_macros)]
 
 #[cfg(all(feature = "defmt", feature = "log"))]
-compile_error!("railsim-kernel: features `defmt` and `log` are mutually exclusive; enable at most one");
+compile_error!(
+    "railsim-kernel: features `defmt` and `log` are mutually exclusive; enable at most one"
+);
 
 macro_rules! shim {
     ($name:ident, $d:tt) => {
         macro_rules! $name {
-            ($d($d x:tt)*) => {{
-                #[cfg(feature = "defmt")]
-                ::defmt::$name!($d($d x)*);
-                #[cfg(feature = "log")]
-                ::log::$name!($d($d x)*);
-                #[cfg(not(any(feature = "defmt", feature = "log")))]
-                {
-                    let _ = (__unused!($d($d x)*));
-                }
-            }};
-        }
+                            ($d($d x:tt)*) => {{
+                                #[cfg(feature = "defmt")]
+                                ::defmt::$name!($d($d x)*);
+                                #[cfg(feature = "log")]
+                                ::log::$name!($d($d x)*);
+                                #[cfg(not(any(feature = "defmt", feature = "log")))]
+                                {
+                                    let _ = (__unused!($d($d x)*));
+                                }
+                            }};
+                        }
     };
 }
 

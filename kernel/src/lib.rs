@@ -33,8 +33,13 @@
 #![forbid(unsafe_code)]
 // Matrix and filter code indexes with loop counters on purpose: it mirrors the equations.
 #![allow(clippy::needless_range_loop)]
-#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic, clippy::todo, clippy::unimplemented)]
-
+#![deny(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::panic,
+    clippy::todo,
+    clippy::unimplemented
+)]
 
 mod fmt;
 

@@ -186,8 +186,14 @@ macro_rules! impl_real {
     };
 }
 
-impl_real!(f32, "f32", 23, 53, u32, fabsf, sqrtf, sinf, cosf, tanf, asinf, atanf, atan2f, expf, logf, powf, floorf, hypotf);
-impl_real!(f64, "f64", 52, 53, u64, fabs, sqrt, sin, cos, tan, asin, atan, atan2, exp, log, pow, floor, hypot);
+impl_real!(
+    f32, "f32", 23, 53, u32, fabsf, sqrtf, sinf, cosf, tanf, asinf, atanf, atan2f, expf, logf,
+    powf, floorf, hypotf
+);
+impl_real!(
+    f64, "f64", 52, 53, u64, fabs, sqrt, sin, cos, tan, asin, atan, atan2, exp, log, pow, floor,
+    hypot
+);
 
 /// Canonical bits for hashing: every NaN maps to one pattern (x86 and ARM produce
 /// different payloads) and `-0.0` maps to `+0.0`.

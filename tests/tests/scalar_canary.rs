@@ -31,7 +31,10 @@ fn real_f64_is_libm() {
         assert_eq!(Real::sqrt(a).to_bits(), libm::sqrt(a).to_bits());
         assert_eq!(Real::atan(x).to_bits(), libm::atan(x).to_bits());
         assert_eq!(Real::atan2(x, 0.7).to_bits(), libm::atan2(x, 0.7).to_bits());
-        assert_eq!(Real::asin(x / 60.0).to_bits(), libm::asin(x / 60.0).to_bits());
+        assert_eq!(
+            Real::asin(x / 60.0).to_bits(),
+            libm::asin(x / 60.0).to_bits()
+        );
         assert_eq!(Real::powf(a, 1.5).to_bits(), libm::pow(a, 1.5).to_bits());
     }
 }
@@ -46,7 +49,10 @@ fn real_f32_is_libm() {
         assert_eq!(Real::exp(x).to_bits(), libm::expf(x).to_bits());
         assert_eq!(Real::ln(a).to_bits(), libm::logf(a).to_bits());
         assert_eq!(Real::sqrt(a).to_bits(), libm::sqrtf(a).to_bits());
-        assert_eq!(Real::atan2(x, 0.7).to_bits(), libm::atan2f(x, 0.7).to_bits());
+        assert_eq!(
+            Real::atan2(x, 0.7).to_bits(),
+            libm::atan2f(x, 0.7).to_bits()
+        );
         assert_eq!(Real::powf(a, 1.5).to_bits(), libm::powf(a, 1.5).to_bits());
     }
 }
@@ -56,14 +62,27 @@ fn nalgebra_real_field_is_libm_despite_std() {
     use nalgebra::ComplexField;
     let mut differs_from_std = 0usize;
     for &x in &inputs64() {
-        assert_eq!(ComplexField::sin(x).to_bits(), libm::sin(x).to_bits(), "nalgebra sin({x}) is not libm");
-        assert_eq!(ComplexField::exp(x).to_bits(), libm::exp(x).to_bits(), "nalgebra exp({x}) is not libm");
-        if x.exp().to_bits() != libm::exp(x).to_bits() || x.sin().to_bits() != libm::sin(x).to_bits() {
+        assert_eq!(
+            ComplexField::sin(x).to_bits(),
+            libm::sin(x).to_bits(),
+            "nalgebra sin({x}) is not libm"
+        );
+        assert_eq!(
+            ComplexField::exp(x).to_bits(),
+            libm::exp(x).to_bits(),
+            "nalgebra exp({x}) is not libm"
+        );
+        if x.exp().to_bits() != libm::exp(x).to_bits()
+            || x.sin().to_bits() != libm::sin(x).to_bits()
+        {
             differs_from_std += 1;
         }
     }
     // Not an assertion on std (platform-dependent), just evidence the canary can fire.
-    eprintln!("std differs from libm on {differs_from_std} of {} inputs", inputs64().len());
+    eprintln!(
+        "std differs from libm on {differs_from_std} of {} inputs",
+        inputs64().len()
+    );
 }
 
 #[test]

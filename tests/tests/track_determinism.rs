@@ -4,13 +4,18 @@
 mod common;
 use common::*;
 use railsim_harness::trackgen::{self, TrackInput};
+use railsim_kernel::Distance;
 use railsim_kernel::track::defects::{DefectParams, Target};
 use railsim_kernel::track::spectrum::{Channel, Preset};
 use railsim_kernel::track::stream::IrregularityStream;
-use railsim_kernel::Distance;
 
 fn input(p: Preset, seed: u64) -> TrackInput {
-    TrackInput { sections: vec![], rail_centres: 1.5, stream: preset_params(p, 0.25, seed), defects: vec![] }
+    TrackInput {
+        sections: vec![],
+        rail_centres: 1.5,
+        stream: preset_params(p, 0.25, seed),
+        defects: vec![],
+    }
 }
 
 #[test]
@@ -33,10 +38,16 @@ fn realisation_independent_of_start_and_read_pattern() {
     let from0 = channels_from::<f32>(&p, 0, 30_000);
     let from5k = channels_from::<f32>(&p, 20_000, 10_000);
     for c in 0..4 {
-        assert!(from0[c][20_000..].iter().zip(&from5k[c]).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(
+            from0[c][20_000..]
+                .iter()
+                .zip(&from5k[c])
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
     }
     let dx = Distance::from_metres(0.25);
-    let mut s: IrregularityStream<f64, 128> = IrregularityStream::new_checked(&p, Distance::ZERO).unwrap();
+    let mut s: IrregularityStream<f64, 128> =
+        IrregularityStream::new_checked(&p, Distance::ZERO).unwrap();
     let mut k = 0i64;
     while k < 20_000 {
         let here = Distance(k * dx.0);
@@ -69,9 +80,24 @@ fn f32_follows_f64_sample_by_sample() {
         for c in Channel::ALL {
             let i = c as usize;
             let sd = variance(&b[i]).sqrt();
-            let worst = a[i].iter().zip(&b[i]).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / sd;
-            let rms = (a[i].iter().zip(&b[i]).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a[i].len() as f64).sqrt() / sd;
-            eprintln!("{p:?} {:<10}: max |f32 − f64| = {worst:.2e} σ, rms {rms:.2e} σ", c.name());
+            let worst = a[i]
+                .iter()
+                .zip(&b[i])
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+                / sd;
+            let rms = (a[i]
+                .iter()
+                .zip(&b[i])
+                .map(|(x, y)| (x - y).powi(2))
+                .sum::<f64>()
+                / a[i].len() as f64)
+                .sqrt()
+                / sd;
+            eprintln!(
+                "{p:?} {:<10}: max |f32 − f64| = {worst:.2e} σ, rms {rms:.2e} σ",
+                c.name()
+            );
             assert!(worst < 1e-4, "{p:?} {c:?}: {worst}");
         }
     }
@@ -92,7 +118,12 @@ fn positions_after_10000_km_match_in_f32_and_f64() {
         amplitude: 1e-3,
         phase: 0.0,
     };
-    let mut inp = TrackInput { sections: vec![], rail_centres: 1.5, stream: preset_params(Preset::Fra(4), 1.0, 21), defects: vec![sine] };
+    let mut inp = TrackInput {
+        sections: vec![],
+        rail_centres: 1.5,
+        stream: preset_params(Preset::Fra(4), 1.0, 21),
+        defects: vec![sine],
+    };
     inp.stream.spectra = [None; 4];
     for off in [0.0, 0.0001, 0.0123, 0.1250, 0.3333] {
         let a = trackgen::generate::<f32>(&inp, s0 + off, 1).unwrap();
@@ -109,7 +140,12 @@ fn positions_after_10000_km_match_in_f32_and_f64() {
     let b = channels_from::<f64>(&p, first, 1000);
     for c in 0..4 {
         let sd = variance(&b[c]).sqrt().max(1e-12);
-        let worst = a[c].iter().zip(&b[c]).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max) / sd;
+        let worst = a[c]
+            .iter()
+            .zip(&b[c])
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+            / sd;
         eprintln!("after 10 000 km, channel {c}: max |f32 − f64| = {worst:.2e} σ");
         assert!(worst < 1e-4);
     }

@@ -29,10 +29,24 @@ fn check_variance(p: Preset, dx: f64, runs: u64, n: usize, tol: f64) -> [f64; 4]
         let analytic = psd_integral(&psd);
         // The filter's exact Lyapunov variance agrees with the quadrature to 1e-6.
         let design = FilterDesign::new(&psd, dx).unwrap().variance;
-        assert!((design / analytic - 1.0).abs() < 1e-6, "{p:?} {c:?}: design {design} vs quadrature {analytic}");
+        assert!(
+            (design / analytic - 1.0).abs() < 1e-6,
+            "{p:?} {c:?}: design {design} vs quadrature {analytic}"
+        );
         rel[c as usize] = acc[c as usize] / analytic - 1.0;
-        eprintln!("{p:?} {:<10} dx={dx}: variance {:.4e} m² vs analytic {:.4e} m² ({:+.2} %)", c.name(), acc[c as usize], analytic, 100.0 * rel[c as usize]);
-        assert!(rel[c as usize].abs() < tol, "{p:?} {c:?}: {:+.2} % beyond ±{} %", 100.0 * rel[c as usize], 100.0 * tol);
+        eprintln!(
+            "{p:?} {:<10} dx={dx}: variance {:.4e} m² vs analytic {:.4e} m² ({:+.2} %)",
+            c.name(),
+            acc[c as usize],
+            analytic,
+            100.0 * rel[c as usize]
+        );
+        assert!(
+            rel[c as usize].abs() < tol,
+            "{p:?} {c:?}: {:+.2} % beyond ±{} %",
+            100.0 * rel[c as usize],
+            100.0 * tol
+        );
     }
     rel
 }
@@ -67,7 +81,10 @@ fn check_welch(p: Preset) {
     let dx = 0.25;
     let nper = 8192;
     let (lmin, lmax) = p.band();
-    let (olo, ohi) = (2.0 * std::f64::consts::PI / lmax, 2.0 * std::f64::consts::PI / lmin);
+    let (olo, ohi) = (
+        2.0 * std::f64::consts::PI / lmax,
+        2.0 * std::f64::consts::PI / lmin,
+    );
     let mut avg: [Option<welch::Psd>; 4] = Default::default();
     let runs = 20;
     for seed in 0..runs {
@@ -84,10 +101,14 @@ fn check_welch(p: Preset) {
         let w = avg[c as usize].as_mut().unwrap();
         w.s.iter_mut().for_each(|x| *x /= runs as f64);
         let psd = p.psd(c, 304.8).unwrap();
-        let edges: Vec<f64> = (0..=12).map(|i| olo * (ohi / olo).powf(i as f64 / 12.0)).collect();
+        let edges: Vec<f64> = (0..=12)
+            .map(|i| olo * (ohi / olo).powf(i as f64 / 12.0))
+            .collect();
         let mut worst: f64 = 0.0;
         for b in edges.windows(2) {
-            let idx: Vec<usize> = (0..w.omega.len()).filter(|&i| w.omega[i] >= b[0] && w.omega[i] < b[1]).collect();
+            let idx: Vec<usize> = (0..w.omega.len())
+                .filter(|&i| w.omega[i] >= b[0] && w.omega[i] < b[1])
+                .collect();
             if idx.is_empty() {
                 continue;
             }
@@ -95,9 +116,17 @@ fn check_welch(p: Preset) {
             let tgt = idx.iter().map(|&i| psd.eval(w.omega[i])).sum::<f64>() / idx.len() as f64;
             let db = 10.0 * (est / tgt).log10();
             worst = worst.max(db.abs());
-            assert!(db.abs() < 1.5, "{p:?} {c:?}: band {:.3}–{:.3} rad/m off by {db:.2} dB", b[0], b[1]);
+            assert!(
+                db.abs() < 1.5,
+                "{p:?} {c:?}: band {:.3}–{:.3} rad/m off by {db:.2} dB",
+                b[0],
+                b[1]
+            );
         }
-        eprintln!("{p:?} {:<10}: worst band error {worst:.2} dB over {lmin}–{lmax} m", c.name());
+        eprintln!(
+            "{p:?} {:<10}: worst band error {worst:.2} dB over {lmin}–{lmax} m",
+            c.name()
+        );
     }
 }
 
@@ -120,10 +149,11 @@ fn welch_erri_high() {
 fn slope_variance_matches_design() {
     // The stored slope is the exact C·A·x: its sample variance over 100 km matches the
     // design's (CA)P(CA)ᵀ within 3 % (slopes decorrelate over ~1 m: a 0.5 % standard error).
-    use railsim_kernel::track::stream::IrregularityStream;
     use railsim_kernel::Distance;
+    use railsim_kernel::track::stream::IrregularityStream;
     let p = preset_params(Preset::Fra(4), 0.25, 7);
-    let mut s: IrregularityStream<f64, 16> = IrregularityStream::new_checked(&p, Distance::ZERO).unwrap();
+    let mut s: IrregularityStream<f64, 16> =
+        IrregularityStream::new_checked(&p, Distance::ZERO).unwrap();
     let mut slopes = [const { Vec::new() }; 4];
     for k in 0..KM100 as i64 {
         let here = Distance::from_metres(0.25 * k as f64);

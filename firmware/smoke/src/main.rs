@@ -8,17 +8,21 @@
 
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
+use railsim_kernel::Distance;
 use railsim_kernel::scalar::Fnv1a;
 use railsim_kernel::track::spectrum::{Channel, Preset};
 use railsim_kernel::track::stream::{IrregularityStream, StreamParams};
-use railsim_kernel::Distance;
 
 use cortex_m as _;
 
 #[entry]
 fn main() -> ! {
     let code = run().unwrap_or(2);
-    debug::exit(if code == 0 { debug::EXIT_SUCCESS } else { debug::EXIT_FAILURE });
+    debug::exit(if code == 0 {
+        debug::EXIT_SUCCESS
+    } else {
+        debug::EXIT_FAILURE
+    });
     #[allow(clippy::empty_loop)]
     loop {}
 }
@@ -29,7 +33,11 @@ fn run() -> Option<i32> {
     for ch in Channel::ALL {
         spectra[ch as usize] = p.psd(ch, 304.8).ok();
     }
-    let params = StreamParams { spectra, dx: 0.25, seed: 42 };
+    let params = StreamParams {
+        spectra,
+        dx: 0.25,
+        seed: 42,
+    };
     let mut s = IrregularityStream::<f32, 128>::new_checked(&params, Distance::ZERO).ok()?;
     let mut h = Fnv1a::new();
     for n in 0..1000i64 {
@@ -40,7 +48,10 @@ fn run() -> Option<i32> {
             h.write_real(v.slope);
         }
     }
-    hprintln!("railsim-smoke fra-4 f32 1000 samples hash {:016x}", h.finish());
+    hprintln!(
+        "railsim-smoke fra-4 f32 1000 samples hash {:016x}",
+        h.finish()
+    );
     Some(0)
 }
 

@@ -43,14 +43,29 @@ pub enum Target {
 pub enum JointShape {
     Cusp,
     /// Damping ratio ζ of the envelope (0 < ζ ≤ 2).
-    DampedSine { damping: f64 },
+    DampedSine {
+        damping: f64,
+    },
 }
 
 /// A defect as the user gives it (f64, SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum DefectParams {
-    Cosine { target: Target, start: f64, wavelength: f64, cycles: u32, amplitude: f64 },
-    Sine { target: Target, start: f64, length: f64, wavelength: f64, amplitude: f64, phase: f64 },
+    Cosine {
+        target: Target,
+        start: f64,
+        wavelength: f64,
+        cycles: u32,
+        amplitude: f64,
+    },
+    Sine {
+        target: Target,
+        start: f64,
+        length: f64,
+        wavelength: f64,
+        amplitude: f64,
+        phase: f64,
+    },
     Joints {
         /// `true`: vertical (dips); `false`: lateral.
         vertical: bool,
@@ -103,8 +118,12 @@ impl core::fmt::Display for DefectError {
             DefectErrorKind::NotFinite => "a value is not finite",
             DefectErrorKind::BadLength => "wavelength, spacing and length must be > 0 m",
             DefectErrorKind::ZeroCycles => "cycles must be >= 1",
-            DefectErrorKind::JointsOverlap => "joint shape longer than half the spacing (joints would overlap)",
-            DefectErrorKind::BadVariation => "coefficient of variation must be in 0..=1, damping in (0, 2]",
+            DefectErrorKind::JointsOverlap => {
+                "joint shape longer than half the spacing (joints would overlap)"
+            }
+            DefectErrorKind::BadVariation => {
+                "coefficient of variation must be in 0..=1, damping in (0, 2]"
+            }
             DefectErrorKind::TooMany => "too many defects (max 16)",
         };
         write!(f, "defect {}: {}", self.index, why)
@@ -122,13 +141,26 @@ const JOINT_LEN_MIN: f64 = 0.25;
 
 #[derive(Clone, Copy, Debug)]
 enum Shape<T: Real> {
-    Cosine { target: Target, start: Distance, k: T, cycles: u32, half_amp: T, span: T },
-    Sine { target: Target, start: Distance, length: T, k: T, amp: T, phase: T },
+    Cosine {
+        target: Target,
+        start: Distance,
+        k: T,
+        cycles: u32,
+        half_amp: T,
+        span: T,
+    },
+    Sine {
+        target: Target,
+        start: Distance,
+        length: T,
+        k: T,
+        amp: T,
+        phase: T,
+    },
     Joints {
         vertical: bool,
         first: Distance,
         spacing: Distance,
-        spacing_m: T,
         stagger: Distance,
         count: u32,
         damped: Option<T>,
@@ -160,11 +192,20 @@ pub type ChannelSum<T> = [ValueSlope<T>; 4];
 impl<T: Real> Defect<T> {
     /// Validates one defect; `seed` and `index` feed the random joint draws.
     pub fn new_checked(p: &DefectParams, seed: u64, index: usize) -> Result<Self, DefectError> {
-        let e = |kind| DefectError { index: index.min(255) as u8, kind };
+        let e = |kind| DefectError {
+            index: index.min(255) as u8,
+            kind,
+        };
         let fin = |xs: &[f64]| xs.iter().all(|x| x.is_finite() && libm::fabs(*x) < 2.0e9);
         let two_pi = 2.0 * core::f64::consts::PI;
         let shape = match *p {
-            DefectParams::Cosine { target, start, wavelength, cycles, amplitude } => {
+            DefectParams::Cosine {
+                target,
+                start,
+                wavelength,
+                cycles,
+                amplitude,
+            } => {
                 if !fin(&[start, wavelength, amplitude]) {
                     return Err(e(DefectErrorKind::NotFinite));
                 }
@@ -183,7 +224,14 @@ impl<T: Real> Defect<T> {
                     span: T::from_f64(wavelength * cycles as f64),
                 }
             }
-            DefectParams::Sine { target, start, length, wavelength, amplitude, phase } => {
+            DefectParams::Sine {
+                target,
+                start,
+                length,
+                wavelength,
+                amplitude,
+                phase,
+            } => {
                 if !fin(&[start, length, wavelength, amplitude, phase]) {
                     return Err(e(DefectErrorKind::NotFinite));
                 }
@@ -200,13 +248,31 @@ impl<T: Real> Defect<T> {
                 }
             }
             DefectParams::Joints {
-                vertical, first, spacing, stagger, count, shape, amplitude, length, amplitude_cv, length_cv,
+                vertical,
+                first,
+                spacing,
+                stagger,
+                count,
+                shape,
+                amplitude,
+                length,
+                amplitude_cv,
+                length_cv,
             } => {
                 let damping = match shape {
                     JointShape::Cusp => None,
                     JointShape::DampedSine { damping } => Some(damping),
                 };
-                if !fin(&[first, spacing, stagger, amplitude, length, amplitude_cv, length_cv, damping.unwrap_or(0.0)]) {
+                if !fin(&[
+                    first,
+                    spacing,
+                    stagger,
+                    amplitude,
+                    length,
+                    amplitude_cv,
+                    length_cv,
+                    damping.unwrap_or(0.0),
+                ]) {
                     return Err(e(DefectErrorKind::NotFinite));
                 }
                 if spacing <= 0.0 || length <= 0.0 {
@@ -227,7 +293,6 @@ impl<T: Real> Defect<T> {
                     vertical,
                     first: Distance::from_metres(first),
                     spacing: Distance::from_metres(spacing),
-                    spacing_m: T::from_f64(spacing),
                     stagger: Distance::from_metres(stagger),
                     count,
                     damped: damping.map(T::from_f64),
@@ -246,27 +311,60 @@ impl<T: Real> Defect<T> {
     /// Adds this defect's contribution at `s` to the channel sums.
     pub fn add_to(&self, s: Distance, out: &mut ChannelSum<T>) {
         match self.shape {
-            Shape::Cosine { target, start, k, cycles, half_amp, span } => {
+            Shape::Cosine {
+                target,
+                start,
+                k,
+                cycles,
+                half_amp,
+                span,
+            } => {
                 let x = s.metres_since::<T>(start);
                 if x < T::ZERO || x > span {
                     return;
                 }
                 let a = k * x;
-                let v = ValueSlope { value: half_amp * (T::ONE - a.cos()), slope: half_amp * k * a.sin() };
+                let v = ValueSlope {
+                    value: half_amp * (T::ONE - a.cos()),
+                    slope: half_amp * k * a.sin(),
+                };
                 let target = resolve_alternating(target, k, x, cycles);
                 apply(target, v, out);
             }
-            Shape::Sine { target, start, length, k, amp, phase } => {
+            Shape::Sine {
+                target,
+                start,
+                length,
+                k,
+                amp,
+                phase,
+            } => {
                 let x = s.metres_since::<T>(start);
                 if x < T::ZERO || x > length {
                     return;
                 }
                 let a = k * x + phase;
-                let v = ValueSlope { value: amp * a.sin(), slope: amp * k * a.cos() };
+                let v = ValueSlope {
+                    value: amp * a.sin(),
+                    slope: amp * k * a.cos(),
+                };
                 let target = resolve_alternating(target, k, x, u32::MAX);
                 apply(target, v, out);
             }
-            Shape::Joints { vertical, first, spacing, spacing_m, stagger, count, damped, amp, len, amp_cv, len_cv, seed, stream } => {
+            Shape::Joints {
+                vertical,
+                first,
+                spacing,
+                stagger,
+                count,
+                damped,
+                amp,
+                len,
+                amp_cv,
+                len_cv,
+                seed,
+                stream,
+            } => {
                 for (rail, offset) in [(0u64, Distance::ZERO), (1u64, stagger)] {
                     let origin = first.saturating_add(offset);
                     // Nearest joint index k (floor of x/spacing + ½), integer arithmetic.
@@ -278,17 +376,29 @@ impl<T: Real> Defect<T> {
                     let sj = Distance(origin.0.saturating_add(k.saturating_mul(spacing.0)));
                     let (mut a, mut l) = (amp, len);
                     if amp_cv > T::ZERO {
-                        let g: T = counter_gaussian(seed, stream * 4 + rail * 2, k);
+                        let g: T = counter_gaussian(
+                            seed,
+                            stream.wrapping_mul(4).wrapping_add(rail * 2),
+                            k,
+                        );
                         a = amp * (T::ONE + amp_cv * g).max(T::ZERO);
                     }
                     if len_cv > T::ZERO {
-                        let g: T = counter_gaussian(seed, stream * 4 + rail * 2 + 1, k);
-                        l = len * (T::ONE + len_cv * g).clamp(T::from_f64(JOINT_LEN_MIN), T::from_f64(JOINT_LEN_MAX));
+                        let g: T = counter_gaussian(
+                            seed,
+                            stream.wrapping_mul(4).wrapping_add(rail * 2 + 1),
+                            k,
+                        );
+                        l = len
+                            * (T::ONE + len_cv * g)
+                                .clamp(T::from_f64(JOINT_LEN_MIN), T::from_f64(JOINT_LEN_MAX));
                     }
-                    let _ = spacing_m;
                     let u = s.metres_since::<T>(sj) / l;
                     let v = joint_shape(u, damped);
-                    let v = ValueSlope { value: -a * v.value, slope: -a * v.slope / l };
+                    let v = ValueSlope {
+                        value: -a * v.value,
+                        slope: -a * v.slope / l,
+                    };
                     let target = match (vertical, rail) {
                         (true, 0) => Target::LeftVertical,
                         (true, _) => Target::RightVertical,
@@ -313,7 +423,10 @@ fn joint_shape<T: Real>(u: T, damped: Option<T>) -> ValueSlope<T> {
                 return ValueSlope::default();
             }
             let w = T::ONE - a;
-            ValueSlope { value: w * w, slope: -T::TWO * w * sign }
+            ValueSlope {
+                value: w * w,
+                slope: -T::TWO * w * sign,
+            }
         }
         Some(zeta) => {
             let three = T::from_f64(3.0);
@@ -329,7 +442,10 @@ fn joint_shape<T: Real>(u: T, damped: Option<T>) -> ValueSlope<T> {
             let value = env * c * win;
             // d/da of env·c·win.
             let d = -tp * zeta * env * c * win - env * tp * sn * win - env * c * T::TWO * w / three;
-            ValueSlope { value, slope: d * sign }
+            ValueSlope {
+                value,
+                slope: d * sign,
+            }
         }
     }
 }
@@ -361,12 +477,20 @@ fn resolve_alternating<T: Real>(target: Target, k: T, x: T, cycles: u32) -> Targ
 /// Adds `v` acting on `target` to the channel sums (rail → channel conversion).
 #[inline]
 fn apply<T: Real>(target: Target, v: ValueSlope<T>, out: &mut ChannelSum<T>) {
-    let half = ValueSlope { value: v.value * T::HALF, slope: v.slope * T::HALF };
+    let half = ValueSlope {
+        value: v.value * T::HALF,
+        slope: v.slope * T::HALF,
+    };
     let add = |o: &mut ValueSlope<T>, d: ValueSlope<T>, sign: T| {
         o.value += sign * d.value;
         o.slope += sign * d.slope;
     };
-    let (a, g, z, c) = (Channel::Alignment as usize, Channel::Gauge as usize, Channel::Vertical as usize, Channel::CrossLevel as usize);
+    let (a, g, z, c) = (
+        Channel::Alignment as usize,
+        Channel::Gauge as usize,
+        Channel::Vertical as usize,
+        Channel::CrossLevel as usize,
+    );
     match target {
         Target::Channel(ch) => add(&mut out[ch as usize], v, T::ONE),
         Target::LeftLateral => {

@@ -89,7 +89,11 @@ impl FilterDesign {
             return Err(FilterError::BadSpacing);
         }
         // Re-validate (the fields are public).
-        let psd = RationalPsd::new_checked(psd.gain, &psd.zeros[..psd.n_zeros], &psd.poles[..psd.n_poles])?;
+        let psd = RationalPsd::new_checked(
+            psd.gain,
+            &psd.zeros[..psd.n_zeros],
+            &psd.poles[..psd.n_poles],
+        )?;
         let n = psd.n_poles;
         let mut p = [0.0f64; M];
         p[..n].copy_from_slice(&psd.poles[..n]);
@@ -245,12 +249,23 @@ pub struct ShapingFilter<T: Real> {
 impl<T: Real> ShapingFilter<T> {
     /// A channel that is identically zero (order 0: consumes no noise).
     pub const fn zero() -> Self {
-        Self { order: 0, phi: [[T::ZERO; M]; M], l_d: [[T::ZERO; M]; M], c: [T::ZERO; M], ca: [T::ZERO; M], x: [T::ZERO; M] }
+        Self {
+            order: 0,
+            phi: [[T::ZERO; M]; M],
+            l_d: [[T::ZERO; M]; M],
+            c: [T::ZERO; M],
+            ca: [T::ZERO; M],
+            x: [T::ZERO; M],
+        }
     }
 
     /// Builds the filter and draws its stationary initial state from `noise`
     /// (`order` variates).
-    pub fn new_checked(psd: &RationalPsd, dx: f64, noise: &mut impl FnMut() -> T) -> Result<Self, FilterError> {
+    pub fn new_checked(
+        psd: &RationalPsd,
+        dx: f64,
+        noise: &mut impl FnMut() -> T,
+    ) -> Result<Self, FilterError> {
         let d = FilterDesign::new(psd, dx)?;
         let r = |v: f64| T::from_f64(v);
         let mut f = Self::zero();

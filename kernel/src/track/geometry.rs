@@ -50,21 +50,42 @@ pub enum SectionParams {
     /// Straight track of `length` [m].
     Tangent { length: f64, gradient: f64 },
     /// Transition of `length` [m] between its neighbours.
-    Spiral { length: f64, law: SpiralLaw, gradient: f64 },
+    Spiral {
+        length: f64,
+        law: SpiralLaw,
+        gradient: f64,
+    },
     /// Circular curve of `length` [m], signed `radius` [m] (> 0 left-hand), `cant` height
     /// [m] ≥ 0 on the outer rail.
-    Curve { length: f64, radius: f64, cant: f64, gradient: f64 },
+    Curve {
+        length: f64,
+        radius: f64,
+        cant: f64,
+        gradient: f64,
+    },
 }
 
 impl SectionParams {
     pub fn tangent(length: f64) -> Self {
-        SectionParams::Tangent { length, gradient: 0.0 }
+        SectionParams::Tangent {
+            length,
+            gradient: 0.0,
+        }
     }
     pub fn spiral(length: f64, law: SpiralLaw) -> Self {
-        SectionParams::Spiral { length, law, gradient: 0.0 }
+        SectionParams::Spiral {
+            length,
+            law,
+            gradient: 0.0,
+        }
     }
     pub fn curve(length: f64, radius: f64, cant: f64) -> Self {
-        SectionParams::Curve { length, radius, cant, gradient: 0.0 }
+        SectionParams::Curve {
+            length,
+            radius,
+            cant,
+            gradient: 0.0,
+        }
     }
     fn length(&self) -> f64 {
         match *self {
@@ -124,7 +145,9 @@ impl core::fmt::Display for GeometryError {
             GeometryErrorKind::Discontinuity => {
                 "curvature or cant jumps from the previous section; insert a spiral"
             }
-            GeometryErrorKind::SpiralNeighbour => "a spiral cannot follow a spiral (end values undefined)",
+            GeometryErrorKind::SpiralNeighbour => {
+                "a spiral cannot follow a spiral (end values undefined)"
+            }
             GeometryErrorKind::TooManySections => "too many sections (max 32)",
             GeometryErrorKind::TooLong => "layout too long",
             GeometryErrorKind::BadRailCentres => "rail-centre distance must be in 0.5..=2.5 m",
@@ -187,12 +210,19 @@ pub struct Layout<T: Real> {
 impl<T: Real> Layout<T> {
     /// An infinite tangent.
     pub fn tangent() -> Self {
-        Self { sections: Vec::new(), rail_centres: T::from_f64(DEFAULT_RAIL_CENTRES), inv_rail_centres: T::from_f64(1.0 / DEFAULT_RAIL_CENTRES) }
+        Self {
+            sections: Vec::new(),
+            rail_centres: T::from_f64(DEFAULT_RAIL_CENTRES),
+            inv_rail_centres: T::from_f64(1.0 / DEFAULT_RAIL_CENTRES),
+        }
     }
 
     /// Validates `sections` (starting at s = 0) with rail-centre distance `e` [m].
     pub fn new_checked(sections: &[SectionParams], e: f64) -> Result<Self, GeometryError> {
-        let err = |i: usize, kind| GeometryError { section: i.min(255) as u8, kind };
+        let err = |i: usize, kind| GeometryError {
+            section: i.min(255) as u8,
+            kind,
+        };
         if !(e.is_finite() && (0.5..=2.5).contains(&e)) {
             return Err(err(0, GeometryErrorKind::BadRailCentres));
         }
@@ -248,7 +278,11 @@ impl<T: Real> Layout<T> {
             let (kind, k0, k1, h0, h1) = match *s {
                 SectionParams::Spiral { law, .. } => {
                     let before = if i > 0 { ends[i - 1] } else { (0.0, 0.0) };
-                    let after = if i + 1 < sections.len() { ends[i + 1] } else { (0.0, 0.0) };
+                    let after = if i + 1 < sections.len() {
+                        ends[i + 1]
+                    } else {
+                        (0.0, 0.0)
+                    };
                     (Kind::Spiral(law), before.0, after.0, before.1, after.1)
                 }
                 _ => (Kind::Constant, ends[i].0, ends[i].0, ends[i].1, ends[i].1),
@@ -325,12 +359,18 @@ fn law_shape<T: Real>(law: SpiralLaw, u: T) -> (T, T, T) {
         SpiralLaw::Clothoid => (u, T::ONE, u * u * T::HALF),
         SpiralLaw::Quadratic => {
             if u < T::HALF {
-                (two * u * u, two * two * u, two * u * u * u / T::from_f64(3.0))
+                (
+                    two * u * u,
+                    two * two * u,
+                    two * u * u * u / T::from_f64(3.0),
+                )
             } else {
                 let w = T::ONE - u;
                 let f = T::ONE - two * w * w;
                 // F(u) = 1/12 + (u − ½) + (2/3)(w³ − 1/8)
-                let ff = T::from_f64(1.0 / 12.0) + (u - T::HALF) + two * (w * w * w - T::from_f64(0.125)) / T::from_f64(3.0);
+                let ff = T::from_f64(1.0 / 12.0)
+                    + (u - T::HALF)
+                    + two * (w * w * w - T::from_f64(0.125)) / T::from_f64(3.0);
                 (f, two * two * w, ff)
             }
         }

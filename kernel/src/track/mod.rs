@@ -93,11 +93,19 @@ impl<T: Real, const W: usize> Track<T, W> {
         for (i, d) in p.defects.iter().enumerate() {
             let d = Defect::new_checked(d, p.stream.seed, i)?;
             if defects.push(d).is_err() {
-                return Err(DefectError { index: i.min(255) as u8, kind: defects::DefectErrorKind::TooMany }.into());
+                return Err(DefectError {
+                    index: i.min(255) as u8,
+                    kind: defects::DefectErrorKind::TooMany,
+                }
+                .into());
             }
         }
         let stream = IrregularityStream::new_checked(&p.stream, rear)?;
-        Ok(Self { layout, stream, defects })
+        Ok(Self {
+            layout,
+            stream,
+            defects,
+        })
     }
 
     /// Keeps the window over [`rear`, `front`].
@@ -113,9 +121,18 @@ impl<T: Real, const W: usize> Track<T, W> {
         for d in &self.defects {
             d.add_to(s, &mut ch);
         }
-        let half = |v: ValueSlope<T>| ValueSlope { value: v.value * T::HALF, slope: v.slope * T::HALF };
-        let plus = |a: ValueSlope<T>, b: ValueSlope<T>| ValueSlope { value: a.value + b.value, slope: a.slope + b.slope };
-        let minus = |a: ValueSlope<T>, b: ValueSlope<T>| ValueSlope { value: a.value - b.value, slope: a.slope - b.slope };
+        let half = |v: ValueSlope<T>| ValueSlope {
+            value: v.value * T::HALF,
+            slope: v.slope * T::HALF,
+        };
+        let plus = |a: ValueSlope<T>, b: ValueSlope<T>| ValueSlope {
+            value: a.value + b.value,
+            slope: a.slope + b.slope,
+        };
+        let minus = |a: ValueSlope<T>, b: ValueSlope<T>| ValueSlope {
+            value: a.value - b.value,
+            slope: a.slope - b.slope,
+        };
         let (al, ga, ve, cr) = (ch[0], ch[1], ch[2], ch[3]);
         Ok(TrackPoint {
             geometry: self.layout.at(s),

@@ -39,7 +39,12 @@ pub enum Channel {
 }
 
 impl Channel {
-    pub const ALL: [Channel; 4] = [Channel::Alignment, Channel::Gauge, Channel::Vertical, Channel::CrossLevel];
+    pub const ALL: [Channel; 4] = [
+        Channel::Alignment,
+        Channel::Gauge,
+        Channel::Vertical,
+        Channel::CrossLevel,
+    ];
     pub const fn name(self) -> &'static str {
         match self {
             Channel::Alignment => "alignment",
@@ -114,7 +119,13 @@ impl RationalPsd {
         if poles.len() < zeros.len() + 2 {
             return Err(SpectrumError::NotSmooth);
         }
-        let mut s = Self { gain, zeros: [0.0; MAX_POLES], n_zeros: zeros.len(), poles: [0.0; MAX_POLES], n_poles: poles.len() };
+        let mut s = Self {
+            gain,
+            zeros: [0.0; MAX_POLES],
+            n_zeros: zeros.len(),
+            poles: [0.0; MAX_POLES],
+            n_poles: poles.len(),
+        };
         for (i, &z) in zeros.iter().enumerate() {
             if !(z.is_finite() && z >= 0.0) {
                 return Err(SpectrumError::BadZero);
@@ -158,7 +169,11 @@ impl RationalPsd {
         let mut poles = [0.0; MAX_POLES + 1];
         poles[..self.n_poles].copy_from_slice(&self.poles[..self.n_poles]);
         poles[self.n_poles] = w;
-        Self::new_checked(self.gain * w * w, &self.zeros[..self.n_zeros], &poles[..self.n_poles + 1])
+        Self::new_checked(
+            self.gain * w * w,
+            &self.zeros[..self.n_zeros],
+            &poles[..self.n_poles + 1],
+        )
     }
 
     /// The CMU band-limited form S(Ω) = A·Ω₂²/((Ω²+Ω₁²)(Ω²+Ω₂²)) (studies.md S1) in SI:
@@ -215,7 +230,11 @@ impl Preset {
             _ => {
                 let c = name.strip_prefix("fra-")?;
                 let b = c.as_bytes();
-                if b.len() == 1 && (b'1'..=b'6').contains(&b[0]) { Some(Preset::Fra(b[0] - b'0')) } else { None }
+                if b.len() == 1 && (b'1'..=b'6').contains(&b[0]) {
+                    Some(Preset::Fra(b[0] - b'0'))
+                } else {
+                    None
+                }
             }
         }
     }
@@ -246,8 +265,12 @@ impl Preset {
                 let oc2 = FRA_OMEGA_C * FRA_OMEGA_C;
                 let omin = 2.0 * core::f64::consts::PI / lambda_max;
                 match ch {
-                    Channel::Vertical => RationalPsd::new_checked(FRA_K * av * oc2, &[], &[FRA_OMEGA_C, omin]),
-                    Channel::Alignment => RationalPsd::new_checked(FRA_K * aa * oc2, &[], &[FRA_OMEGA_C, omin]),
+                    Channel::Vertical => {
+                        RationalPsd::new_checked(FRA_K * av * oc2, &[], &[FRA_OMEGA_C, omin])
+                    }
+                    Channel::Alignment => {
+                        RationalPsd::new_checked(FRA_K * aa * oc2, &[], &[FRA_OMEGA_C, omin])
+                    }
                     // Gauge / cross-level "reference" form 4k·A_v·Ω_c²/((Ω²+Ω_c²)(Ω²+Ω_s²)).
                     Channel::Gauge | Channel::CrossLevel => {
                         RationalPsd::new_checked(4.0 * FRA_K * av * oc2, &[], &[FRA_OMEGA_C, os])
@@ -255,7 +278,11 @@ impl Preset {
                 }
             }
             Preset::ErriLow | Preset::ErriHigh => {
-                let (aa, av, ag) = if self == Preset::ErriLow { ERRI_LOW } else { ERRI_HIGH };
+                let (aa, av, ag) = if self == Preset::ErriLow {
+                    ERRI_LOW
+                } else {
+                    ERRI_HIGH
+                };
                 let oc2 = ERRI_OMEGA_C * ERRI_OMEGA_C;
                 let p2 = [ERRI_OMEGA_C, ERRI_OMEGA_R];
                 let p3 = [ERRI_OMEGA_C, ERRI_OMEGA_S, ERRI_OMEGA_R];
@@ -267,7 +294,11 @@ impl Preset {
                     // height difference Δz = 2b·φ, S_Δz = (2b)²·S_φ.
                     Channel::CrossLevel => {
                         let b = ERRI_B;
-                        RationalPsd::new_checked((2.0 * b) * (2.0 * b) * (av / (b * b)) * oc2, &[0.0], &p3)
+                        RationalPsd::new_checked(
+                            (2.0 * b) * (2.0 * b) * (av / (b * b)) * oc2,
+                            &[0.0],
+                            &p3,
+                        )
                     }
                 }
             }

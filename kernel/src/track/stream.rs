@@ -33,7 +33,10 @@ pub const MAX_DX: f64 = 10.0;
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum StreamError {
     /// A channel's filter could not be built.
-    Filter { channel: Channel, error: FilterError },
+    Filter {
+        channel: Channel,
+        error: FilterError,
+    },
     /// Δx outside [`MIN_DX`]…[`MAX_DX`] or not finite.
     BadSpacing,
     /// The window cannot hold the requested span: needs at least `needed` samples.
@@ -51,15 +54,24 @@ pub enum StreamError {
 impl core::fmt::Display for StreamError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
-            StreamError::Filter { channel, error } => write!(f, "{} spectrum: {}", channel.name(), error),
-            StreamError::BadSpacing => f.write_str("sample spacing dx must be finite and in 0.001..=10 m"),
+            StreamError::Filter { channel, error } => {
+                write!(f, "{} spectrum: {}", channel.name(), error)
+            }
+            StreamError::BadSpacing => {
+                f.write_str("sample spacing dx must be finite and in 0.001..=10 m")
+            }
             StreamError::WindowTooShort { needed } => {
-                write!(f, "irregularity window too short: needs at least {needed} samples")
+                write!(
+                    f,
+                    "irregularity window too short: needs at least {needed} samples"
+                )
             }
             StreamError::BeforeOrigin => f.write_str("position before the stream origin (-1000 m)"),
             StreamError::OutsideWindow => f.write_str("position outside the irregularity window"),
             StreamError::EndOfTrack => f.write_str("sample counter exhausted"),
-            StreamError::StartTooFar => f.write_str("start position too far from the origin to fast-forward"),
+            StreamError::StartTooFar => {
+                f.write_str("start position too far from the origin to fast-forward")
+            }
         }
     }
 }
@@ -123,7 +135,10 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
             if let Some(psd) = &p.spectra[i] {
                 let n = &mut noise[i];
                 filters[i] = ShapingFilter::new_checked(psd, dx_used, &mut || n.gaussian())
-                    .map_err(|error| StreamError::Filter { channel: *ch, error })?;
+                    .map_err(|error| StreamError::Filter {
+                        channel: *ch,
+                        error,
+                    })?;
             }
         }
         let mut s = Self {
@@ -140,6 +155,7 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
         if start as u64 > MAX_FAST_FORWARD {
             return Err(StreamError::StartTooFar);
         }
+        debug!("irregularity stream: fast-forward {} samples", start);
         for _ in 0..start {
             s.step_filters();
         }
@@ -156,7 +172,9 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
     /// Index of the sample at or before `s`.
     #[inline]
     fn index_of(&self, s: Distance) -> Result<u32, StreamError> {
-        let d = s.0.checked_sub(STREAM_ORIGIN.0).ok_or(StreamError::BeforeOrigin)?;
+        let d =
+            s.0.checked_sub(STREAM_ORIGIN.0)
+                .ok_or(StreamError::BeforeOrigin)?;
         if d < 0 {
             return Err(StreamError::BeforeOrigin);
         }
@@ -187,9 +205,14 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
     /// generated per call.
     pub fn advance(&mut self, rear: Distance, front: Distance) -> Result<(), StreamError> {
         let lo = self.index_of(rear)?;
-        let hi = self.index_of(front)?.checked_add(1).ok_or(StreamError::EndOfTrack)?;
+        let hi = self
+            .index_of(front)?
+            .checked_add(1)
+            .ok_or(StreamError::EndOfTrack)?;
         if hi < lo || (hi - lo) as usize + 1 > W {
-            return Err(StreamError::WindowTooShort { needed: hi.saturating_sub(lo).saturating_add(1) });
+            return Err(StreamError::WindowTooShort {
+                needed: hi.saturating_sub(lo).saturating_add(1),
+            });
         }
         if lo < self.first {
             // Moving backwards is not supported: the samples are gone.
@@ -208,7 +231,9 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
         while self.next <= hi {
             let smp = self.current();
             if self.window.push_back(smp).is_err() {
-                return Err(StreamError::WindowTooShort { needed: hi - lo + 1 });
+                return Err(StreamError::WindowTooShort {
+                    needed: hi - lo + 1,
+                });
             }
             self.step_filters();
             self.next = self.next.checked_add(1).ok_or(StreamError::EndOfTrack)?;
@@ -219,18 +244,21 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
     /// All four channels at `s` (value and slope), by cubic Hermite between samples.
     #[inline]
     pub fn at(&self, s: Distance) -> Result<[ValueSlope<T>; 4], StreamError> {
-        let d = s.0.checked_sub(STREAM_ORIGIN.0).ok_or(StreamError::BeforeOrigin)?;
+        let d =
+            s.0.checked_sub(STREAM_ORIGIN.0)
+                .ok_or(StreamError::BeforeOrigin)?;
         if d < 0 {
             return Err(StreamError::BeforeOrigin);
         }
         let k = d / self.dx.0;
         let rem = d - k * self.dx.0;
         let k = u32::try_from(k).map_err(|_| StreamError::EndOfTrack)?;
-        if k < self.first || k + 1 >= self.next {
+        if k < self.first || k.saturating_add(1) >= self.next {
             return Err(StreamError::OutsideWindow);
         }
         let i = (k - self.first) as usize;
-        let (Some(a), Some(b)) = (deque_get(&self.window, i), deque_get(&self.window, i + 1)) else {
+        let (Some(a), Some(b)) = (deque_get(&self.window, i), deque_get(&self.window, i + 1))
+        else {
             return Err(StreamError::OutsideWindow);
         };
         let t = Distance(rem).to_metres::<T>() * self.inv_dx;
@@ -272,7 +300,11 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
 
     /// Position of sample `n`.
     pub fn position_of(&self, n: u32) -> Distance {
-        Distance(STREAM_ORIGIN.0.saturating_add((n as i64).saturating_mul(self.dx.0)))
+        Distance(
+            STREAM_ORIGIN
+                .0
+                .saturating_add((n as i64).saturating_mul(self.dx.0)),
+        )
     }
 }
 
@@ -280,5 +312,9 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
 #[inline]
 fn deque_get<T: Copy, const W: usize>(d: &Deque<T, W>, i: usize) -> Option<T> {
     let (a, b) = d.as_slices();
-    if i < a.len() { Some(a[i]) } else { b.get(i - a.len()).copied() }
+    if i < a.len() {
+        Some(a[i])
+    } else {
+        b.get(i - a.len()).copied()
+    }
 }

@@ -51,7 +51,11 @@ pub fn variance(x: &[f64]) -> f64 {
 /// composite Simpson on θ ∈ [0, π/2] with 200 000 panels: independent of the filter's
 /// Lyapunov solution; quadrature error < 1e-9 relative for these smooth integrands.
 pub fn psd_integral(psd: &RationalPsd) -> f64 {
-    let c = psd.poles[..psd.n_poles].iter().cloned().fold(f64::INFINITY, f64::min).max(1e-3);
+    let c = psd.poles[..psd.n_poles]
+        .iter()
+        .cloned()
+        .fold(f64::INFINITY, f64::min)
+        .max(1e-3);
     let n = 200_000;
     let h = std::f64::consts::FRAC_PI_2 / n as f64;
     let f = |th: f64| {
