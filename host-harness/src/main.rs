@@ -120,6 +120,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 stream: sc.stream_params(&path)?,
                 defects: sc.defect_params(&path)?,
             };
+            input.validate(&path, sc.run.start.0)?;
             let d = input.stream.dx;
             let n = (sc.run.distance.0 / d).floor();
             if !(n.is_finite() && (2.0..=1e9).contains(&n)) {

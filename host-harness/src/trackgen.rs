@@ -32,6 +32,44 @@ pub struct TrackInput {
     pub defects: Vec<DefectParams>,
 }
 
+impl TrackInput {
+    /// Builds the kernel track once to validate it, mapping a kernel error to the
+    /// scenario field it comes from (`track.sections[i]`, `defects[i]`, `irregularities`).
+    pub fn validate(
+        &self,
+        file: &std::path::Path,
+        start: f64,
+    ) -> Result<(), crate::scenario::ScenarioError> {
+        use railsim_kernel::track::TrackError;
+        let p = TrackParams {
+            sections: &self.sections,
+            rail_centres: self.rail_centres,
+            stream: self.stream,
+            defects: &self.defects,
+        };
+        let Err(e) = Track::<f64, WINDOW>::new_checked(&p, Distance::from_metres(start)) else {
+            return Ok(());
+        };
+        let field = match e {
+            TrackError::Geometry(g)
+                if g.kind == railsim_kernel::track::geometry::GeometryErrorKind::BadRailCentres =>
+            {
+                "track.rail_centres".to_string()
+            }
+            TrackError::Geometry(g) => format!("track.sections[{}]", g.section),
+            TrackError::Defect(d) => format!("defects[{}]", d.index),
+            TrackError::Stream(_) => "irregularities".to_string(),
+        };
+        Err(crate::scenario::ScenarioError {
+            file: file.into(),
+            line: None,
+            column: None,
+            field,
+            reason: e.to_string(),
+        })
+    }
+}
+
 /// A generated record: `cols[j][k]` is column `HEADER[j]` at sample k, as f64 (exact
 /// widening of the f32 values in an f32 run).
 #[derive(Clone, Debug, Default)]

@@ -12,23 +12,6 @@ compile_error!(
     "railsim-kernel: features `defmt` and `log` are mutually exclusive; enable at most one"
 );
 
-macro_rules! shim {
-    ($name:ident, $d:tt) => {
-        macro_rules! $name {
-                            ($d($d x:tt)*) => {{
-                                #[cfg(feature = "defmt")]
-                                ::defmt::$name!($d($d x)*);
-                                #[cfg(feature = "log")]
-                                ::log::$name!($d($d x)*);
-                                #[cfg(not(any(feature = "defmt", feature = "log")))]
-                                {
-                                    let _ = (__unused!($d($d x)*));
-                                }
-                            }};
-                        }
-    };
-}
-
 /// Borrows every argument after the format string so that disabled logging still
 /// "uses" its values (no `unused_variables` warnings, no evaluation side effects lost).
 macro_rules! __unused {
@@ -37,8 +20,67 @@ macro_rules! __unused {
     };
 }
 
-shim!(trace, $);
-shim!(debug, $);
-shim!(info, $);
-shim!(warn, $);
-shim!(error, $);
+macro_rules! trace {
+    ($($x:tt)*) => {{
+        #[cfg(feature = "defmt")]
+        ::defmt::trace!($($x)*);
+        #[cfg(feature = "log")]
+        ::log::trace!($($x)*);
+        #[cfg(not(any(feature = "defmt", feature = "log")))]
+        {
+            let _ = (__unused!($($x)*));
+        }
+    }};
+}
+
+macro_rules! debug {
+    ($($x:tt)*) => {{
+        #[cfg(feature = "defmt")]
+        ::defmt::debug!($($x)*);
+        #[cfg(feature = "log")]
+        ::log::debug!($($x)*);
+        #[cfg(not(any(feature = "defmt", feature = "log")))]
+        {
+            let _ = (__unused!($($x)*));
+        }
+    }};
+}
+
+macro_rules! info {
+    ($($x:tt)*) => {{
+        #[cfg(feature = "defmt")]
+        ::defmt::info!($($x)*);
+        #[cfg(feature = "log")]
+        ::log::info!($($x)*);
+        #[cfg(not(any(feature = "defmt", feature = "log")))]
+        {
+            let _ = (__unused!($($x)*));
+        }
+    }};
+}
+
+macro_rules! warn {
+    ($($x:tt)*) => {{
+        #[cfg(feature = "defmt")]
+        ::defmt::warn!($($x)*);
+        #[cfg(feature = "log")]
+        ::log::warn!($($x)*);
+        #[cfg(not(any(feature = "defmt", feature = "log")))]
+        {
+            let _ = (__unused!($($x)*));
+        }
+    }};
+}
+
+macro_rules! error {
+    ($($x:tt)*) => {{
+        #[cfg(feature = "defmt")]
+        ::defmt::error!($($x)*);
+        #[cfg(feature = "log")]
+        ::log::error!($($x)*);
+        #[cfg(not(any(feature = "defmt", feature = "log")))]
+        {
+            let _ = (__unused!($($x)*));
+        }
+    }};
+}
