@@ -657,7 +657,8 @@ pub fn spectra_from_spec(
 }
 
 /// The CMU band-limited form in US units (in²/(cycle/ft), cycle/ft) converted to SI:
-/// Ω = 2πν/0.3048; S_Ω = S_ν·dν/dΩ·0.0254² ⇒ G = A·0.0254²·c·Ω₂², c = 0.3048/2π.
+/// ν = c·Ω with c = 0.3048/2π; S_Ω(Ω) = c·S_ν(cΩ)·0.0254² = A·0.0254²·Ω₂²/(c·(Ω²+Ω₁²)(Ω²+Ω₂²)),
+/// so G = A·0.0254²·Ω₂²/c.
 pub fn cmu_two_pole(
     a: f64,
     nu1: f64,
@@ -665,7 +666,7 @@ pub fn cmu_two_pole(
 ) -> Result<RationalPsd, railsim_kernel::track::spectrum::SpectrumError> {
     let c = 0.3048 / (2.0 * std::f64::consts::PI);
     let (o1, o2) = (nu1 / c, nu2 / c);
-    RationalPsd::two_pole(a * 0.0254 * 0.0254 * c, o1, o2)
+    RationalPsd::two_pole(a * 0.0254 * 0.0254 / c, o1, o2)
 }
 
 #[cfg(test)]

@@ -81,11 +81,15 @@ pub fn parse(text: &str, dim: Dim) -> Result<f64, String> {
     let value: f64 = num
         .parse()
         .map_err(|_| format!("'{text}' is not a number with a {} unit", dim.name()))?;
-    let factor = dim
-        .units()
-        .iter()
-        .find(|(u, _)| *u == unit)
-        .map(|(_, f)| *f)
+    // A bare number is SI in every dimension.
+    let factor = if unit.is_empty() { Some(1.0) } else { None };
+    let factor = factor
+        .or_else(|| {
+            dim.units()
+                .iter()
+                .find(|(u, _)| *u == unit)
+                .map(|(_, f)| *f)
+        })
         .ok_or_else(|| {
             format!(
                 "unknown {} unit '{unit}' in '{text}' (allowed: {})",
