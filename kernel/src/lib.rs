@@ -43,10 +43,12 @@
 
 mod fmt;
 
+pub mod contact;
 pub mod distance;
 pub(crate) mod linalg;
 pub mod noise;
 pub mod scalar;
+pub mod solver;
 pub mod track;
 
 pub use distance::Distance;

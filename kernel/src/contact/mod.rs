@@ -1,0 +1,1 @@
+//! Wheel–rail contact (being written).

@@ -1,0 +1,1 @@
+//! Fixed-step integrators (being written).
