@@ -298,7 +298,7 @@ impl std::fmt::Display for ScenarioError {
 impl std::error::Error for ScenarioError {}
 
 impl Scenario {
-    /// Reads and parses a file (structure and units; physics is validated by [`Scenario::track_params`]).
+    /// Reads and parses a file (structure and units; physics is validated by `TrackInput::validate`).
     pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
             file: path.into(),

@@ -1,1 +1,715 @@
-//! Fixed-step integrators (being written).
+//! Fixed-step explicit integrators for x′ = f(t, x), x ∈ ℝᴺ, in precision `T`.
+//!
+//! Design (nalgebra / `differential-equations` style): the ODE is a [`System`] that writes
+//! its derivative into an out-parameter; the integrator ([`Rk4`], [`Heun`]) is a separate
+//! struct that owns its stage scratch as `[T; N]` arrays, so a step allocates nothing and
+//! touches no global state. Recording, event detection and per-step preparation (moving a
+//! track window, updating contact tables) stay *outside* the stepper: the caller prepares
+//! the system, then calls `step`.
+//!
+//! * [`Rk4`]: the classical explicit fourth-order Runge–Kutta method (Kutta 1901;
+//!   Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., §II.1, Table 1.2). Exactly four
+//!   derivative evaluations per successful step, global error O(h⁴). This is the
+//!   production scheme.
+//! * [`Heun`]: the explicit trapezoidal rule (Heun's method; *ibid.*, §II.1), two
+//!   evaluations per step, global error O(h²). It is the cheaper scheme measured against
+//!   RK4: for heavily damped, slow subsystems where half the cost matters more than
+//!   accuracy, and as a second opinion in tests (the two converge to the same answer at
+//!   their respective orders, 4 and 2, which the unit tests measure). It is **not** for
+//!   undamped oscillators: its stability region contains no point of the imaginary axis
+//!   except 0, |R(iθ)|² = 1 + θ⁴/4, so a lossless mode gains amplitude every step.
+//!
+//! ## Stability (Hairer & Wanner, *Solving ODEs II*, 2nd ed., §IV.2, Fig. 2.1)
+//!
+//! On the test equation x′ = λx with z = hλ, RK4 multiplies the state by
+//! R(z) = 1 + z + z²/2 + z³/6 + z⁴/24 per step.
+//! * Negative real axis (damped, non-oscillating modes): |R(z)| ≤ 1 for
+//!   −2.785 293 6 ≤ z ≤ 0 (the real root of z³/24 − z²/6 + z/2 − 1 = 0).
+//! * Imaginary axis (undamped oscillators, z = iθ): |R(iθ)|² = 1 − θ⁶/72 + θ⁸/576, so
+//!   |R| ≤ 1 exactly for |θ| ≤ 2√2 ≈ 2.828 4.
+//!
+//! [`rk4_stability_limit`] returns the smaller bound, h_max = 2.785/ω_max, which is safe
+//! for both and for damped modes between them. Heun's real-axis limit is z ≥ −2
+//! ([`HEUN_REAL_AXIS_LIMIT`]).
+//!
+//! ## Determinism
+//!
+//! No fused operations, no std float methods, a fixed summation order (written out on
+//! [`Rk4::step`]), scratch zeroed before every evaluation (a reused integrator gives the
+//! same bits as a fresh one), and time computed as t = n·h from an integer step counter
+//! ([`time_at`]), never accumulated.
+//!
+//! ## Failure
+//!
+//! A step either succeeds or leaves the state **bit-identical** to before: if the system
+//! returns an error ([`StepError::System`]) or any stage derivative, stage state or the
+//! result has a NaN/±∞ component ([`StepError::NonFinite`] with the first offending state
+//! index), `x` is not written. A non-finite `h` shows up as a non-finite stage state.
+
+use crate::scalar::Real;
+
+/// RK4 stability bound on the negative real axis, |hλ| ≤ 2.785 (true value
+/// 2.785 293 563…, rounded down).
+pub const RK4_REAL_AXIS_LIMIT: f64 = 2.785;
+/// RK4 stability bound on the imaginary axis, |hω| ≤ 2√2 = 2.828 427 1… (exact).
+pub const RK4_IMAG_AXIS_LIMIT: f64 = 2.828_427_124_746_190_3;
+/// Heun stability bound on the negative real axis, |hλ| ≤ 2 (exact); none on the
+/// imaginary axis.
+pub const HEUN_REAL_AXIS_LIMIT: f64 = 2.0;
+
+/// An ODE system x′ = f(t, x) with N states.
+///
+/// Evaluation takes `&self`: anything that must change between steps (a moving track
+/// window, a gear or contact table) is prepared by the caller before `step`, never inside
+/// an evaluation, so the four RK4 stages see one consistent system.
+pub trait System<T: Real, const N: usize> {
+    /// The system's own failure (e.g. a track query outside the loaded window).
+    type Error: Copy;
+
+    /// Writes f(t, x) into `dx`. `t` \[s\]; units of `x` and `dx` (per second) are the
+    /// system's. Must write every component: the integrator zeroes `dx` before the call,
+    /// so an unwritten component reads as 0.
+    fn derivative(&self, t: T, x: &[T; N], dx: &mut [T; N]) -> Result<(), Self::Error>;
+}
+
+/// Why a step was rejected. The state is untouched in every case.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum StepError<E> {
+    /// The system's derivative returned an error.
+    System(E),
+    /// A stage derivative, a stage state or the result has a NaN or ±∞ component;
+    /// `index` is the first such state index, in the order the stages are computed.
+    NonFinite {
+        /// State index (0-based) of the first non-finite component.
+        index: usize,
+    },
+}
+
+impl<E: core::fmt::Display> core::fmt::Display for StepError<E> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            StepError::System(e) => write!(f, "system derivative failed: {e}"),
+            StepError::NonFinite { index } => {
+                write!(
+                    f,
+                    "integration step produced a non-finite value in state {index}"
+                )
+            }
+        }
+    }
+}
+
+impl<E: core::error::Error + 'static> core::error::Error for StepError<E> {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            StepError::System(e) => Some(e),
+            StepError::NonFinite { .. } => None,
+        }
+    }
+}
+
+/// Why a sub-step size could not be derived from a frame period.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum StepSizeError {
+    /// The frame period is NaN or ±∞.
+    NonFinite,
+    /// The frame period is ≤ 0 s.
+    NonPositive,
+    /// Zero sub-steps per frame.
+    ZeroSubsteps,
+    /// frame_dt / substeps rounds to 0 s in this precision.
+    Underflow,
+}
+
+impl core::fmt::Display for StepSizeError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            StepSizeError::NonFinite => "frame period must be finite",
+            StepSizeError::NonPositive => "frame period must be > 0 s",
+            StepSizeError::ZeroSubsteps => "at least one sub-step per frame is required",
+            StepSizeError::Underflow => "frame period / sub-steps rounds to 0 s",
+        })
+    }
+}
+
+impl core::error::Error for StepSizeError {}
+
+/// The integration step h = frame_dt / substeps \[s\], validated: `frame_dt` \[s\] must be
+/// finite and positive, `substeps` ≥ 1, and h must stay positive after rounding. `substeps` is converted exactly below
+/// 2²⁴ (f32) / 2⁵³ (f64); h is the correctly rounded quotient, so substeps·h may differ
+/// from frame_dt by an ulp — frame boundaries should come from the frame counter, not
+/// from summing sub-steps.
+pub fn substeps<T: Real>(frame_dt: T, substeps: u32) -> Result<T, StepSizeError> {
+    if !frame_dt.is_finite() {
+        return Err(StepSizeError::NonFinite);
+    }
+    if frame_dt <= T::ZERO {
+        return Err(StepSizeError::NonPositive);
+    }
+    if substeps == 0 {
+        return Err(StepSizeError::ZeroSubsteps);
+    }
+    let h = frame_dt / T::from_i64(i64::from(substeps));
+    if h > T::ZERO {
+        Ok(h)
+    } else {
+        Err(StepSizeError::Underflow)
+    }
+}
+
+/// Largest RK4 step \[s\] that is stable for every mode whose eigenvalue magnitude is at
+/// most `omega_max` \[rad/s\]: 2.785/ω_max.
+///
+/// RK4 is stable for |hω| ≤ 2√2 ≈ 2.828 on the imaginary axis (undamped oscillation) and
+/// for |hλ| ≤ 2.785 on the negative real axis (pure decay); the smaller bound is returned
+/// so that damped modes anywhere between are safe too. `omega_max` is used by magnitude;
+/// 0 gives +∞ (no limit) and NaN gives NaN, so a validation written as `h <= limit`
+/// rejects it.
+#[inline]
+pub fn rk4_stability_limit<T: Real>(omega_max: T) -> T {
+    T::from_f64(RK4_REAL_AXIS_LIMIT) / omega_max.abs()
+}
+
+/// Time \[s\] at integer step `step` for step size `h` \[s\]: t = n·h, one rounding (plus
+/// the rounding of n itself above 2²⁴ steps in f32 / 2⁵³ in f64).
+///
+/// Why never t += h: every addition rounds, and h (e.g. 1 ms) is not representable in
+/// binary, so an accumulated clock drifts with the step count, differently in f32 and
+/// f64 and differently for different sub-step counts. Measured in the unit tests: after
+/// 10⁶ f32 steps of 1 ms, Σh = 991.14 s (8.9 s short) while n·h = 1000.000 06 s (one ulp
+/// of 1000 s). With t = n·h the time error is bounded by an ulp of t whatever the
+/// history, so f32 and f64 runs, and runs resumed from a checkpoint at step n, see the
+/// same instants up to that rounding. Counters beyond `i64::MAX` saturate.
+#[inline]
+pub fn time_at<T: Real>(step: u64, h: T) -> T {
+    T::from_i64(i64::try_from(step).unwrap_or(i64::MAX)) * h
+}
+
+/// First non-finite component of `v`, if any.
+#[inline]
+fn first_non_finite<T: Real, const N: usize>(v: &[T; N]) -> Option<usize> {
+    v.iter().position(|c| !c.is_finite())
+}
+
+/// Evaluates `sys` at (t, x) into `dx` (zeroed first) and checks the result.
+#[inline]
+fn eval<T: Real, const N: usize, S: System<T, N>>(
+    sys: &S,
+    t: T,
+    x: &[T; N],
+    dx: &mut [T; N],
+) -> Result<(), StepError<S::Error>> {
+    *dx = [T::ZERO; N];
+    sys.derivative(t, x, dx).map_err(StepError::System)?;
+    check(dx)
+}
+
+#[inline]
+fn check<T: Real, const N: usize, E>(v: &[T; N]) -> Result<(), StepError<E>> {
+    match first_non_finite(v) {
+        Some(index) => Err(StepError::NonFinite { index }),
+        None => Ok(()),
+    }
+}
+
+/// Classical explicit RK4 with its stage scratch (k1…k4 and the stage state).
+#[derive(Clone, Copy, Debug)]
+pub struct Rk4<T: Real, const N: usize> {
+    k1: [T; N],
+    k2: [T; N],
+    k3: [T; N],
+    k4: [T; N],
+    tmp: [T; N],
+}
+
+impl<T: Real, const N: usize> Default for Rk4<T, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real, const N: usize> Rk4<T, N> {
+    /// Zeroed scratch.
+    pub const fn new() -> Self {
+        Self {
+            k1: [T::ZERO; N],
+            k2: [T::ZERO; N],
+            k3: [T::ZERO; N],
+            k4: [T::ZERO; N],
+            tmp: [T::ZERO; N],
+        }
+    }
+
+    /// Advances `x` from t to t + h \[s\] (t from [`time_at`]):
+    ///
+    /// ```text
+    /// k1 = f(t,       x)
+    /// k2 = f(t + h/2, x + (h/2)·k1)
+    /// k3 = f(t + h/2, x + (h/2)·k2)
+    /// k4 = f(t + h,   x + h·k3)
+    /// x ← x + (h/6)·(((k1 + 2·k2) + 2·k3) + k4)
+    /// ```
+    ///
+    /// evaluated exactly in that order per component (h/2 = h·½ and 2·k are exact; h/6 is
+    /// one division), with no fused operations. Exactly four derivative calls on success;
+    /// on failure the step stops at the failing stage (at most four) and `x` is untouched.
+    #[inline]
+    pub fn step<S: System<T, N>>(
+        &mut self,
+        sys: &S,
+        t: T,
+        h: T,
+        x: &mut [T; N],
+    ) -> Result<(), StepError<S::Error>> {
+        let h2 = h * T::HALF;
+        let h6 = h / T::from_f64(6.0);
+        let t2 = t + h2;
+
+        eval(sys, t, x, &mut self.k1)?;
+        for i in 0..N {
+            self.tmp[i] = x[i] + h2 * self.k1[i];
+        }
+        check(&self.tmp)?;
+        eval(sys, t2, &self.tmp, &mut self.k2)?;
+        for i in 0..N {
+            self.tmp[i] = x[i] + h2 * self.k2[i];
+        }
+        check(&self.tmp)?;
+        eval(sys, t2, &self.tmp, &mut self.k3)?;
+        for i in 0..N {
+            self.tmp[i] = x[i] + h * self.k3[i];
+        }
+        check(&self.tmp)?;
+        eval(sys, t + h, &self.tmp, &mut self.k4)?;
+        for i in 0..N {
+            let s = self.k1[i] + T::TWO * self.k2[i];
+            let s = s + T::TWO * self.k3[i];
+            let s = s + self.k4[i];
+            self.tmp[i] = x[i] + h6 * s;
+        }
+        check(&self.tmp)?;
+        *x = self.tmp;
+        Ok(())
+    }
+}
+
+/// Heun's method (explicit trapezoidal rule, 2nd order) with its stage scratch.
+#[derive(Clone, Copy, Debug)]
+pub struct Heun<T: Real, const N: usize> {
+    k1: [T; N],
+    k2: [T; N],
+    tmp: [T; N],
+}
+
+impl<T: Real, const N: usize> Default for Heun<T, N> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Real, const N: usize> Heun<T, N> {
+    /// Zeroed scratch.
+    pub const fn new() -> Self {
+        Self {
+            k1: [T::ZERO; N],
+            k2: [T::ZERO; N],
+            tmp: [T::ZERO; N],
+        }
+    }
+
+    /// Advances `x` from t to t + h \[s\]:
+    ///
+    /// ```text
+    /// k1 = f(t,     x)
+    /// k2 = f(t + h, x + h·k1)
+    /// x ← x + (h/2)·(k1 + k2)
+    /// ```
+    ///
+    /// in that order, no fused operations. Exactly two derivative calls on success; on
+    /// failure `x` is untouched (same contract as [`Rk4::step`]).
+    #[inline]
+    pub fn step<S: System<T, N>>(
+        &mut self,
+        sys: &S,
+        t: T,
+        h: T,
+        x: &mut [T; N],
+    ) -> Result<(), StepError<S::Error>> {
+        let h2 = h * T::HALF;
+
+        eval(sys, t, x, &mut self.k1)?;
+        for i in 0..N {
+            self.tmp[i] = x[i] + h * self.k1[i];
+        }
+        check(&self.tmp)?;
+        eval(sys, t + h, &self.tmp, &mut self.k2)?;
+        for i in 0..N {
+            self.tmp[i] = x[i] + h2 * (self.k1[i] + self.k2[i]);
+        }
+        check(&self.tmp)?;
+        *x = self.tmp;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use core::cell::Cell;
+    use core::convert::Infallible;
+    use std::println;
+
+    /// x″ = −ω²x as [x, v].
+    struct Oscillator<T> {
+        w2: T,
+    }
+
+    impl<T: Real> System<T, 2> for Oscillator<T> {
+        type Error = Infallible;
+        fn derivative(&self, _t: T, x: &[T; 2], dx: &mut [T; 2]) -> Result<(), Infallible> {
+            dx[0] = x[1];
+            dx[1] = -self.w2 * x[0];
+            Ok(())
+        }
+    }
+
+    /// x′ = −λx.
+    struct Decay<T> {
+        lambda: T,
+    }
+
+    impl<T: Real> System<T, 1> for Decay<T> {
+        type Error = Infallible;
+        fn derivative(&self, _t: T, x: &[T; 1], dx: &mut [T; 1]) -> Result<(), Infallible> {
+            dx[0] = -self.lambda * x[0];
+            Ok(())
+        }
+    }
+
+    const W: f64 = 2.0 * core::f64::consts::PI;
+
+    fn osc<T: Real>() -> Oscillator<T> {
+        Oscillator {
+            w2: T::from_f64(W * W),
+        }
+    }
+
+    #[derive(Clone, Copy)]
+    enum Scheme {
+        Rk4,
+        Heun,
+    }
+
+    /// Oscillator from x(0) = 1, v(0) = 0 for `steps` steps of h = 1/`per_second` s.
+    fn run<T: Real>(scheme: Scheme, per_second: u32, steps: u64) -> [T; 2] {
+        let sys = osc::<T>();
+        let h = substeps(T::ONE, per_second).unwrap();
+        let mut x = [T::ONE, T::ZERO];
+        let mut rk4 = Rk4::new();
+        let mut heun = Heun::new();
+        for n in 0..steps {
+            let t = time_at(n, h);
+            match scheme {
+                Scheme::Rk4 => rk4.step(&sys, t, h, &mut x).unwrap(),
+                Scheme::Heun => heun.step(&sys, t, h, &mut x).unwrap(),
+            }
+        }
+        x
+    }
+
+    /// Phase-space error at t = 1 s against x = cos ωt, v = −ω sin ωt, with v scaled by
+    /// 1/ω so both components are in units of the amplitude. Returns (norm, |x error|).
+    fn error_after_1s(scheme: Scheme, per_second: u32) -> (f64, f64) {
+        let x = run::<f64>(scheme, per_second, u64::from(per_second));
+        let t = time_at(u64::from(per_second), 1.0 / f64::from(per_second));
+        let ex = x[0] - libm::cos(W * t);
+        let ev = x[1] / W + libm::sin(W * t);
+        (libm::sqrt(ex * ex + ev * ev), libm::fabs(ex))
+    }
+
+    /// (a) Convergence order. The error is measured in phase space (x and v/ω): at
+    /// exactly one period x alone is superconvergent, because the phase error enters x
+    /// only through sin(2π) = 0 and what is left is the amplitude error — O(h⁵) for RK4
+    /// (|R(iθ)| = 1 − θ⁶/144, ratio 32) and O(h³) for Heun (|R(iθ)| = 1 + θ⁴/8, ratio 8).
+    /// The phase error, θ⁵/120 per step for RK4 and θ³/6 for Heun, gives the true
+    /// orders 4 and 2. Bands: the next term in the error expansion is O(h²) relative,
+    /// (2π/100)² ≈ 4 %, so the ratios sit within a few per cent of 16 and 4; round-off
+    /// (~1e-14) is far below the smallest RK4 error (~3e-9).
+    #[test]
+    fn convergence_orders() {
+        for (scheme, name, lo, hi) in [
+            (Scheme::Rk4, "RK4", 14.0, 18.0),
+            (Scheme::Heun, "Heun", 3.5, 4.5),
+        ] {
+            let e: [(f64, f64); 3] = [100, 200, 400].map(|n| error_after_1s(scheme, n));
+            for (n, (norm, ex)) in [100, 200, 400].iter().zip(e.iter()) {
+                println!("{name} h=1/{n}: phase-space error {norm:.3e}, x-only error {ex:.3e}");
+            }
+            for k in 0..2 {
+                let r = e[k].0 / e[k + 1].0;
+                let rx = e[k].1 / e[k + 1].1;
+                println!("{name} ratio {k}: {r:.3} (x-only {rx:.3})");
+                assert!(r > lo && r < hi, "{name} ratio {r}");
+            }
+        }
+    }
+
+    fn rk4_poly(z: f64) -> f64 {
+        1.0 - z + z * z / 2.0 - z * z * z / 6.0 + z * z * z * z / 24.0
+    }
+
+    /// (b) One RK4 step of x′ = −λx multiplies x by R(−z), z = λh. Tolerance 1e-15: for
+    /// z ≤ 1 every term is ≤ 1 in magnitude, so each of the ~15 roundings on either side
+    /// is ≤ 1.1e-16 and the sums are a few ulp apart (measured ≤ 1.1e-16, one ulp).
+    #[test]
+    fn rk4_amplification_factor() {
+        let mut worst: f64 = 0.0;
+        for lambda in [1.0, 3.0, 10.0] {
+            for z in [0.01, 0.1, 0.25, 0.5, 0.75, 1.0] {
+                let h = z / lambda;
+                let sys = Decay { lambda };
+                let mut x = [1.0f64];
+                Rk4::new().step(&sys, 0.0, h, &mut x).unwrap();
+                let d = libm::fabs(x[0] - rk4_poly(lambda * h));
+                worst = worst.max(d);
+                assert!(
+                    d <= 1e-15,
+                    "λ={lambda} z={z}: {} vs {}",
+                    x[0],
+                    rk4_poly(lambda * h)
+                );
+            }
+        }
+        println!("RK4 amplification factor: worst |x1 − R(−z)| = {worst:.3e}");
+    }
+
+    /// (c) Stability limits. Real axis: at hω = 0.999·2.785 = 2.782, R = 0.9950, so
+    /// 2000 steps shrink x by 0.995²⁰⁰⁰ ≈ 1e-4 (measured 9.3e-5); at hω = 2.9,
+    /// R = 1.187, so 200 steps grow it by ≈ 1e15 (measured 8e14). Imaginary axis:
+    /// hω = 2.8 < 2√2 gives |R| = 0.93 per step (decays), hω = 2.9 gives |R| > 1 (grows).
+    #[test]
+    fn stability_limits() {
+        let w = 10.0f64;
+        let sys = Decay { lambda: w };
+        let mut rk4 = Rk4::new();
+
+        let h = 0.999 * rk4_stability_limit(w);
+        let mut x = [1.0f64];
+        for n in 0..2000 {
+            rk4.step(&sys, time_at(n, h), h, &mut x).unwrap();
+        }
+        println!("real axis hω={:.4}: |x(2000)| = {:.3e}", h * w, x[0]);
+        assert!(libm::fabs(x[0]) < 1e-3);
+
+        let h = 2.9 / w;
+        let mut x = [1.0f64];
+        for n in 0..200 {
+            rk4.step(&sys, time_at(n, h), h, &mut x).unwrap();
+        }
+        println!("real axis hω=2.9: |x(200)| = {:.3e}", x[0]);
+        assert!(libm::fabs(x[0]) > 1e10);
+
+        // Imaginary axis: oscillator with ω = 10 rad/s, energy norm √(x² + (v/ω)²).
+        let osc = Oscillator { w2: w * w };
+        let norm_after = |hw: f64, steps: u64| {
+            let h = hw / w;
+            let mut x = [1.0f64, 0.0];
+            let mut rk4 = Rk4::new();
+            for n in 0..steps {
+                rk4.step(&osc, time_at(n, h), h, &mut x).unwrap();
+            }
+            libm::sqrt(x[0] * x[0] + x[1] * x[1] / (w * w))
+        };
+        let below = norm_after(2.8, 1000);
+        let above = norm_after(2.9, 1000);
+        println!("imag axis: |x| after 1000 steps at hω=2.8: {below:.3e}, at 2.9: {above:.3e}");
+        assert!(below <= 1.0);
+        assert!(above > 1e3);
+        // The returned limit is the smaller, real-axis one.
+        const { assert!(RK4_REAL_AXIS_LIMIT < RK4_IMAG_AXIS_LIMIT) };
+        assert_eq!(rk4_stability_limit(-w), rk4_stability_limit(w));
+        assert!(rk4_stability_limit(0.0f64) == f64::INFINITY);
+        assert!(rk4_stability_limit(f64::NAN).is_nan());
+    }
+
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    struct OwnError;
+
+    /// Counts calls; on call number `bad_call` (1-based) either writes NaN into
+    /// component 1 or returns `OwnError`.
+    struct Faulty {
+        calls: Cell<u32>,
+        bad_call: u32,
+        nan: bool,
+    }
+
+    impl System<f64, 3> for Faulty {
+        type Error = OwnError;
+        fn derivative(&self, _t: f64, x: &[f64; 3], dx: &mut [f64; 3]) -> Result<(), OwnError> {
+            let c = self.calls.get() + 1;
+            self.calls.set(c);
+            dx[0] = -x[0];
+            dx[1] = 0.5 * x[2];
+            dx[2] = 1.0;
+            if c == self.bad_call {
+                if self.nan {
+                    dx[1] = f64::NAN;
+                } else {
+                    return Err(OwnError);
+                }
+            }
+            Ok(())
+        }
+    }
+
+    fn faulty(bad_call: u32, nan: bool) -> Faulty {
+        Faulty {
+            calls: Cell::new(0),
+            bad_call,
+            nan,
+        }
+    }
+
+    fn bits(x: &[f64; 3]) -> [u64; 3] {
+        x.map(f64::to_bits)
+    }
+
+    /// (d) Failures leave the state bit-identical and stop at the failing stage.
+    #[test]
+    fn failures_leave_state_untouched() {
+        let x0 = [0.3f64, -1.7, 2.5e-7];
+        let mut rk4 = Rk4::new();
+
+        let sys = faulty(3, true);
+        let mut x = x0;
+        assert_eq!(
+            rk4.step(&sys, 0.0, 0.01, &mut x),
+            Err(StepError::NonFinite { index: 1 })
+        );
+        assert_eq!(bits(&x), bits(&x0));
+        assert_eq!(
+            sys.calls.get(),
+            3,
+            "stage 4 must not run after a bad stage 3"
+        );
+
+        let sys = faulty(2, false);
+        let mut x = x0;
+        assert_eq!(
+            rk4.step(&sys, 0.0, 0.01, &mut x),
+            Err(StepError::System(OwnError))
+        );
+        assert_eq!(bits(&x), bits(&x0));
+        assert_eq!(sys.calls.get(), 2);
+
+        // Non-finite result from finite stages: h = ∞ overflows the stage state.
+        let sys = faulty(u32::MAX, true);
+        let mut x = x0;
+        assert!(matches!(
+            rk4.step(&sys, 0.0, f64::INFINITY, &mut x),
+            Err(StepError::NonFinite { .. })
+        ));
+        assert_eq!(bits(&x), bits(&x0));
+
+        // Exactly four calls per successful RK4 step, two per Heun step.
+        let sys = faulty(u32::MAX, true);
+        let mut x = x0;
+        for n in 0..10 {
+            rk4.step(&sys, time_at(n, 0.01), 0.01, &mut x).unwrap();
+        }
+        assert_eq!(sys.calls.get(), 40);
+
+        let mut heun = Heun::new();
+        let sys = faulty(u32::MAX, true);
+        for n in 0..10 {
+            heun.step(&sys, time_at(n, 0.01), 0.01, &mut x).unwrap();
+        }
+        assert_eq!(sys.calls.get(), 20);
+
+        let sys = faulty(2, true);
+        let before = x;
+        assert_eq!(
+            heun.step(&sys, 0.0, 0.01, &mut x),
+            Err(StepError::NonFinite { index: 1 })
+        );
+        assert_eq!(bits(&x), bits(&before));
+        let sys = faulty(1, false);
+        assert_eq!(
+            heun.step(&sys, 0.0, 0.01, &mut x),
+            Err(StepError::System(OwnError))
+        );
+        assert_eq!(bits(&x), bits(&before));
+    }
+
+    /// (e) f32 and f64 agree to 1e-5 after 100 RK4 steps of 10 ms (one period). Budget:
+    /// ~10 roundings per component per step at 6e-8 relative, 100 steps, mostly
+    /// cancelling: expected ~1e-6, measured 2.6e-7 (|Δv|/ω) and 1.7e-8 (|Δx|); ω² and h
+    /// themselves round at 3e-8.
+    #[test]
+    fn f32_matches_f64() {
+        let a = run::<f32>(Scheme::Rk4, 100, 100);
+        let b = run::<f64>(Scheme::Rk4, 100, 100);
+        let dx = libm::fabs(f64::from(a[0]) - b[0]);
+        let dv = libm::fabs(f64::from(a[1]) - b[1]) / W;
+        println!("f32 vs f64 after 100 steps: |Δx| = {dx:.3e}, |Δv|/ω = {dv:.3e}");
+        assert!(dx < 1e-5 && dv < 1e-5);
+    }
+
+    /// (f) Two runs — and a reused integrator against a fresh one — are bit-identical.
+    #[test]
+    fn deterministic() {
+        let a = run::<f64>(Scheme::Rk4, 400, 4000);
+        let b = run::<f64>(Scheme::Rk4, 400, 4000);
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+        let a = run::<f32>(Scheme::Heun, 400, 4000);
+        let b = run::<f32>(Scheme::Heun, 400, 4000);
+        assert_eq!(a.map(f32::to_bits), b.map(f32::to_bits));
+
+        let sys = osc::<f64>();
+        let mut used = Rk4::new();
+        let mut junk = [5.0, -3.0];
+        used.step(&sys, 0.0, 0.1, &mut junk).unwrap();
+        let mut x1 = [1.0, 0.0];
+        let mut x2 = x1;
+        used.step(&sys, 0.0, 0.01, &mut x1).unwrap();
+        Rk4::new().step(&sys, 0.0, 0.01, &mut x2).unwrap();
+        assert_eq!(x1.map(f64::to_bits), x2.map(f64::to_bits));
+    }
+
+    #[test]
+    fn substeps_validates() {
+        assert_eq!(substeps(0.01f64, 4), Ok(0.0025));
+        assert_eq!(substeps(1.0f32, 1), Ok(1.0));
+        assert_eq!(substeps(f64::NAN, 4), Err(StepSizeError::NonFinite));
+        assert_eq!(substeps(f64::INFINITY, 4), Err(StepSizeError::NonFinite));
+        assert_eq!(substeps(0.0f64, 4), Err(StepSizeError::NonPositive));
+        assert_eq!(substeps(-0.01f64, 4), Err(StepSizeError::NonPositive));
+        assert_eq!(substeps(0.01f64, 0), Err(StepSizeError::ZeroSubsteps));
+        assert_eq!(
+            substeps(f32::from_bits(1), 4),
+            Err(StepSizeError::Underflow)
+        );
+    }
+
+    /// Why [`time_at`]: 10⁶ f32 steps of 1 ms. Tolerance for n·h: two roundings
+    /// (0.001 to f32, then the product), i.e. ≤ 1e-6 relative → ≤ 1e-3 s at 1000 s.
+    #[test]
+    fn time_is_not_accumulated() {
+        let h = 0.001f32;
+        let n = 1_000_000u64;
+        let mut acc = 0.0f32;
+        for _ in 0..n {
+            acc += h;
+        }
+        let t = time_at(n, h);
+        println!("f32 after 1e6 steps of 1 ms: n·h = {t} s, Σh = {acc} s");
+        assert!(libm::fabs(f64::from(t) - 1000.0) < 1e-3);
+        assert!(libm::fabs(f64::from(acc) - 1000.0) > 1.0);
+        assert_eq!(time_at(3, 0.5f64), 1.5);
+        assert_eq!(time_at(u64::MAX, 1.0f64), i64::MAX as f64);
+    }
+}

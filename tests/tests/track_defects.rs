@@ -174,7 +174,7 @@ fn cosine_on_every_target_matches_closed_form_and_rail_split() {
             let what = format!("{target:?} x = {x}");
             if !(0.0..=span).contains(&x) {
                 // Outside: exactly nothing. (One unit inside, the slope would be
-                // (A/2)k·sin(k·2.3e-10) ≈ 4e-12, far above TOL_CLOSED.)
+                // (A/2)k·sin(k·2.3e-10) ≈ 8e-12, far above TOL_CLOSED.)
                 assert!(all_zero(tp), "{what}: not zero outside: {tp:?}");
                 continue;
             }
@@ -817,18 +817,4 @@ fn s2_table_amplitudes_cycles_starts_and_twist() {
     }
     assert!(s2_case("T99").is_none());
     assert_eq!(s2_case("t41"), s2_case("T41"));
-}
-
-#[test]
-fn scratch_bias() {
-    use railsim_kernel::noise::counter_gaussian;
-    let stream = 0x6a6f_696e_7400_0000u64;
-    for seed in [11u64, 12, 13] {
-        let n = 200_000;
-        let g: Vec<f64> = (0..n).map(|k| counter_gaussian::<f64>(seed, stream * 4, k)).collect();
-        let (m, s) = mean_std(&g);
-        let g400: Vec<f64> = g[..400].to_vec();
-        let (m4, s4) = mean_std(&g400);
-        eprintln!("seed {seed}: mean {m:.5} std {s:.5} (first 400: {m4:.4} {s4:.4})");
-    }
 }

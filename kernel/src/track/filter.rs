@@ -36,8 +36,8 @@ pub enum FilterError {
     Spectrum(SpectrumError),
     /// Δx is not finite and > 0.
     BadSpacing,
-    /// Δx is so large against the fastest pole (p·Δx > 700) that e^{AΔx} underflows, or
-    /// so small that the discrete noise covariance is not positive definite in f64.
+    /// The discrete noise covariance is not positive definite in f64 (Δx far too small
+    /// against the slowest pole), or the design needs more than 60 halvings.
     IllConditioned,
 }
 
@@ -105,9 +105,6 @@ impl FilterDesign {
                 j -= 1;
             }
         }
-        if p[0] * dx > 700.0 {
-            return Err(FilterError::IllConditioned);
-        }
 
         let mut a = [[0.0f64; M]; M];
         for i in 0..n {
@@ -147,20 +144,42 @@ impl FilterDesign {
             }
         }
 
-        // Van Loan: exp([[−A, BBᵀ], [0, Aᵀ]]·Δx) = [[·, Φ⁻¹Q_d], [0, Φᵀ]].
+        // Van Loan's block exponential exp([[−A, BBᵀ], [0, Aᵀ]]·h) = [[·, Φ⁻¹Q_d], [0, Φᵀ]] is
+        // accurate only while ‖A‖h is small: its −A block grows like e^{p·h} and the product
+        // Φ·(Φ⁻¹Q_d) then cancels catastrophically (measured: +5.9 % variance at p·Δx ≈ 25).
+        // So apply it on h₀ = Δx/2^k with ‖A‖h₀ ≤ ½ and double k times with the
+        // positive-semidefinite recursion Q(2h) = Q(h) + Φ(h)·Q(h)·Φ(h)ᵀ, Φ(2h) = Φ(h)²,
+        // which has no cancellation at any p·Δx.
+        let mut anorm = 0.0f64;
+        for i in 0..n {
+            let mut row = 0.0;
+            for j in 0..n {
+                row += libm::fabs(a[i][j]);
+            }
+            anorm = anorm.max(row);
+        }
+        let mut k = 0u32;
+        let mut h = dx;
+        while anorm * h > 0.5 {
+            h *= 0.5;
+            k += 1;
+            if k > 60 {
+                return Err(FilterError::IllConditioned);
+            }
+        }
         let mut vl = Mat::zeros();
         for i in 0..n {
             for j in 0..n {
-                vl[(i, j)] = -a[i][j] * dx;
-                vl[(M + i, M + j)] = a[j][i] * dx;
+                vl[(i, j)] = -a[i][j] * h;
+                vl[(M + i, M + j)] = a[j][i] * h;
             }
         }
-        vl[(0, M)] = dx; // BBᵀ = e₁e₁ᵀ
+        vl[(0, M)] = h; // BBᵀ = e₁e₁ᵀ
         let e = linalg::expm(&vl).ok_or(FilterError::IllConditioned)?;
-        let mut phi = [[0.0f64; M]; M];
+        let mut phi_m = Mat::zeros();
         for i in 0..n {
             for j in 0..n {
-                phi[i][j] = e[(M + j, M + i)];
+                phi_m[(i, j)] = e[(M + j, M + i)];
             }
         }
         let mut qd = Mat::zeros();
@@ -168,9 +187,19 @@ impl FilterDesign {
             for j in 0..n {
                 let mut v = 0.0;
                 for k in 0..n {
-                    v += phi[i][k] * e[(k, M + j)];
+                    v += phi_m[(i, k)] * e[(k, M + j)];
                 }
                 qd[(i, j)] = v;
+            }
+        }
+        for _ in 0..k {
+            qd = qd + phi_m * qd * phi_m.transpose();
+            phi_m = phi_m * phi_m;
+        }
+        let mut phi = [[0.0f64; M]; M];
+        for i in 0..n {
+            for j in 0..n {
+                phi[i][j] = phi_m[(i, j)];
             }
         }
         // Symmetrise (round-off) before factorising.

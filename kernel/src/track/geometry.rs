@@ -326,11 +326,19 @@ impl<T: Real> Layout<T> {
             Err(i) => i - 1,
         };
         let sec = &secs[idx];
-        let x = s.metres_since::<T>(sec.start).clamp(T::ZERO, sec.length);
+        let x_raw = s.metres_since::<T>(sec.start);
+        // Before the first and after the last section the end values continue: the
+        // curvature stays constant and the heading keeps integrating it.
+        let x = x_raw.clamp(T::ZERO, sec.length);
         let u = x / sec.length;
         let (f, df, ff) = match sec.kind {
             Kind::Constant => (T::ZERO, T::ZERO, T::ZERO),
             Kind::Spiral(law) => law_shape(law, u),
+        };
+        let (df, inside) = if x_raw > sec.length || x_raw < T::ZERO {
+            (T::ZERO, false)
+        } else {
+            (df, true)
         };
         let inv_len = T::ONE / sec.length;
         let curvature = sec.k0 + sec.dk * f;
@@ -339,13 +347,17 @@ impl<T: Real> Layout<T> {
         let sin_phi = (h * self.inv_rail_centres).clamp(-T::ONE, T::ONE);
         let cant = sin_phi.asin();
         let cos_phi = (T::ONE - sin_phi * sin_phi).sqrt();
+        let mut heading = sec.theta0 + sec.length * (sec.k0 * u + sec.dk * ff);
+        if !inside {
+            heading += curvature * (x_raw - x);
+        }
         GeometryPoint {
             curvature,
             curvature_rate: sec.dk * df * inv_len,
             cant_height: h,
             cant,
             cant_rate: dh_ds * self.inv_rail_centres / cos_phi,
-            heading: sec.theta0 + sec.length * (sec.k0 * u + sec.dk * ff),
+            heading,
             gradient: sec.gradient,
         }
     }

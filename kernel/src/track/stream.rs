@@ -49,6 +49,8 @@ pub enum StreamError {
     EndOfTrack,
     /// The start position is beyond the range that construction fast-forwards (1e8 samples).
     StartTooFar,
+    /// `advance` was given a front behind the rear.
+    BadSpan,
 }
 
 impl core::fmt::Display for StreamError {
@@ -72,6 +74,7 @@ impl core::fmt::Display for StreamError {
             StreamError::StartTooFar => {
                 f.write_str("start position too far from the origin to fast-forward")
             }
+            StreamError::BadSpan => f.write_str("window front is behind its rear"),
         }
     }
 }
@@ -204,6 +207,9 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
     /// interval, generates up to the sample after `front`. At most `W` samples are
     /// generated per call.
     pub fn advance(&mut self, rear: Distance, front: Distance) -> Result<(), StreamError> {
+        if front < rear {
+            return Err(StreamError::BadSpan);
+        }
         let lo = self.index_of(rear)?;
         let hi = self
             .index_of(front)?
