@@ -48,8 +48,10 @@ pub mod distance;
 pub(crate) mod linalg;
 pub mod noise;
 pub mod scalar;
+pub mod sim;
 pub mod solver;
 pub mod track;
+pub mod vehicle;
 
 pub use distance::Distance;
 pub use scalar::Real;

@@ -137,10 +137,10 @@ impl core::fmt::Display for StepSizeError {
 impl core::error::Error for StepSizeError {}
 
 /// The integration step h = frame_dt / substeps \[s\], validated: `frame_dt` \[s\] must be
-/// finite and positive, `substeps` ≥ 1, and h must stay positive after rounding. `substeps` is converted exactly below
-/// 2²⁴ (f32) / 2⁵³ (f64); h is the correctly rounded quotient, so substeps·h may differ
-/// from frame_dt by an ulp — frame boundaries should come from the frame counter, not
-/// from summing sub-steps.
+/// finite and positive, `substeps` ≥ 1, and h must stay positive after rounding.
+/// `substeps` is converted exactly below 2²⁴ (f32) / 2⁵³ (f64); h is the correctly
+/// rounded quotient, so substeps·h may differ from frame_dt by an ulp — frame boundaries
+/// should come from the frame counter, not from summing sub-steps.
 pub fn substeps<T: Real>(frame_dt: T, substeps: u32) -> Result<T, StepSizeError> {
     if !frame_dt.is_finite() {
         return Err(StepSizeError::NonFinite);
@@ -433,8 +433,9 @@ mod tests {
 
     /// (a) Convergence order. The error is measured in phase space (x and v/ω): at
     /// exactly one period x alone is superconvergent, because the phase error enters x
-    /// only through sin(2π) = 0 and what is left is the amplitude error — O(h⁵) for RK4
-    /// (|R(iθ)| = 1 − θ⁶/144, ratio 32) and O(h³) for Heun (|R(iθ)| = 1 + θ⁴/8, ratio 8).
+    /// only through sin(2π) = 0 and what is left is the amplitude error — O(h⁵) for
+    /// RK4 (|R(iθ)| = 1 − θ⁶/144, ratio 32) and O(h³) for Heun (|R(iθ)| = 1 + θ⁴/8,
+    /// ratio 8).
     /// The phase error, θ⁵/120 per step for RK4 and θ³/6 for Heun, gives the true
     /// orders 4 and 2. Bands: the next term in the error expansion is O(h²) relative,
     /// (2π/100)² ≈ 4 %, so the ratios sit within a few per cent of 16 and 4; round-off

@@ -8,7 +8,7 @@
 //!   K(m) = ∫₀^{π/2} dφ / √(1 − m sin²φ),   E(m) = ∫₀^{π/2} √(1 − m sin²φ) dφ.
 //! ```
 //!
-//! Algorithm (A&S 17.6.1–17.6.4): a₀ = 1, b₀ = k' = √(1 − m), c₀² = m;
+//! Algorithm (A&S §17.6, the AGM scheme): a₀ = 1, b₀ = k' = √(1 − m), c₀² = m;
 //! a_{n+1} = (a_n + b_n)/2, b_{n+1} = √(a_n b_n), and c_{n+1} = c_n²/(4 a_{n+1}) (the same
 //! as (a_n − b_n)/2, written without the cancellation). Then K = π/(2 a_∞) and
 //! K − E = K·Σ_{n≥0} 2^{n−1} c_n². All terms of that sum are positive, so
@@ -19,8 +19,8 @@
 //! quadratically once b/a is near 1, and ln(b/a) halves per step before that, so even
 //! k' = 1e-300 is converged after ~15 steps; extra steps change nothing (c_n is 0).
 //!
-//! Domain: m ≤ 1 (m < 0 is valid, k' > 1). At m = 1, K = +∞ (a float division by 0, no
-//! panic); m > 1 or NaN gives NaN.
+//! Domain: m ≤ 1 (m < 0 is valid, k' > 1). At m = 1 (k' = 0) the limits K = D = +∞,
+//! E = 1 are returned (no panic); m > 1 or NaN gives NaN.
 
 use crate::scalar::Real;
 
@@ -64,6 +64,16 @@ pub fn ellip_e<T: Real>(m: T) -> T {
 
 /// The AGM with `steps` iterations; `m` and `kc` must satisfy m = 1 − kc².
 fn agm<T: Real>(m: T, kc: T, steps: usize) -> Complete<T> {
+    if kc == T::ZERO {
+        // m = 1: the AGM of (1, 0) is 0 but only reaches it geometrically (a halves per
+        // step), so the limit K = D = +∞, E = 1 is returned directly.
+        let inf = T::ONE / T::ZERO;
+        return Complete {
+            k: inf,
+            e: T::ONE,
+            d: inf,
+        };
+    }
     let sixteen = T::from_f64(16.0);
     let mut a = T::ONE;
     let mut b = kc;
@@ -79,16 +89,12 @@ fn agm<T: Real>(m: T, kc: T, steps: usize) -> Complete<T> {
         let den = sixteen * a * a;
         r = q * r / den;
         q = q * q / den;
-        w = w * T::TWO;
+        w *= T::TWO;
         sum_r += w * r;
     }
     let k = T::PI / (T::TWO * a);
     let d = k * sum_r;
-    Complete {
-        k,
-        e: k - m * d,
-        d,
-    }
+    Complete { k, e: k - m * d, d }
 }
 
 #[cfg(test)]
@@ -106,8 +112,16 @@ mod tests {
         assert!((z.e - PI_2).abs() < 1e-15, "E(0) = {}", z.e);
         assert!((z.d - core::f64::consts::FRAC_PI_4).abs() < 1e-15);
         let h = complete(0.5_f64);
-        assert!((h.k - 1.854_074_677_301_372).abs() < 1e-13, "K(0.5) = {}", h.k);
-        assert!((h.e - 1.350_643_881_047_675).abs() < 1e-13, "E(0.5) = {}", h.e);
+        assert!(
+            (h.k - 1.854_074_677_301_372).abs() < 1e-13,
+            "K(0.5) = {}",
+            h.k
+        );
+        assert!(
+            (h.e - 1.350_643_881_047_675).abs() < 1e-13,
+            "E(0.5) = {}",
+            h.e
+        );
         assert!((h.d - (h.k - h.e) / 0.5).abs() < 1e-13);
         // Legendre's relation E K' + E' K − K K' = π/2 at m = 0.5 (m' = 0.5), and at
         // m = 0.3 / 0.7: an independent check of both integrals across the range.
@@ -130,8 +144,9 @@ mod tests {
         let d = (k - e) / m; // the series difference, exact enough at this m
         assert!((c.k - k).abs() < 1e-15);
         assert!((c.e - e).abs() < 1e-15);
-        // D = π/4·(1 + 3m/8 + …); the direct difference loses ~1e-10, D itself does not.
-        let d_series = core::f64::consts::FRAC_PI_4 * (1.0 + 3.0 * m / 8.0);
+        // D = π/4·(1 + 3m/8 + 15m²/64 + O(m³)); the direct difference (k − e)/m loses
+        // ~1e-10 to cancellation, D itself does not.
+        let d_series = core::f64::consts::FRAC_PI_4 * (1.0 + 3.0 * m / 8.0 + 15.0 * m * m / 64.0);
         assert!((c.d - d_series).abs() < 1e-15, "{} vs {}", c.d, d_series);
         assert!((c.d - d).abs() < 1e-9);
     }
@@ -150,8 +165,9 @@ mod tests {
             let b = agm(m, kc, 2 * AGM_STEPS);
             assert_eq!(a, b, "k' = {kc}");
         }
-        // m = 1: K infinite, no panic; m > 1: NaN.
-        assert!(complete(1.0_f64).k.is_infinite());
+        // m = 1: K infinite, E = 1, no panic; m > 1: NaN.
+        assert!(complete(1.0_f64).k.is_infinite() && complete(1.0_f64).e == 1.0);
+        assert!(complete_from_complement(0.0_f32).k.is_infinite());
         assert!(complete(1.5_f64).k.is_nan());
     }
 

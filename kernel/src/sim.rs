@@ -1,0 +1,281 @@
+//! The simulation: a validated vehicle on a validated track, advanced one fixed step at a
+//! time with bounded work (one window advance and four derivative evaluations per step),
+//! reporting what a test engineer measures.
+//!
+//! * Time is an integer step counter (t = n·dt); the carbody position is a [`Distance`]
+//!   advanced by an integer increment per step.
+//! * The time step is checked against the stability estimate of the stiffest element at
+//!   the lowest speed the caller declares ([`SimParams::min_speed`]).
+//! * A step that would produce a non-finite state returns an error and leaves the last
+//!   good state in place.
+//! * State zero is the static equilibrium on level tangent track (see [`crate::vehicle`]).
+
+use crate::distance::Distance;
+use crate::scalar::Real;
+use crate::solver::{Rk4, StepError};
+use crate::track::{Track, TrackError, TrackParams};
+use crate::vehicle::model::{self, Eval, Inputs, Model, ModelError, N, Stepping};
+use crate::vehicle::params::VehicleParams;
+
+/// Parameters of a simulation (f64, SI).
+#[derive(Clone, Copy, Debug)]
+pub struct SimParams<'a> {
+    pub vehicle: &'a VehicleParams,
+    pub track: TrackParams<'a>,
+    /// Fixed time step [s].
+    pub dt: f64,
+    /// Carbody centre position at t = 0 [m].
+    pub start: f64,
+    /// Lowest speed the run will use [m/s] (the creep terms stiffen as V falls).
+    pub min_speed: f64,
+    /// Height above the rail of the carbody accelerometers above each bogie [m].
+    pub body_sensor_height: f64,
+}
+
+/// Why a simulation could not be built or stepped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum SimError {
+    Model(ModelError),
+    Track(TrackError),
+    /// The time step exceeds the stability limit; `max_dt` [s] is the largest admissible.
+    TimeStepTooLarge { max_dt: f64 },
+    /// dt, start, speed or sensor height not finite / out of range.
+    BadInput,
+    /// The step produced a non-finite value in state `index` (state left unchanged).
+    NonFinite { index: usize },
+}
+
+impl core::fmt::Display for SimError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            SimError::Model(e) => write!(f, "{e}"),
+            SimError::Track(e) => write!(f, "{e}"),
+            SimError::TimeStepTooLarge { max_dt } => {
+                write!(f, "time step beyond the stability limit: largest admissible dt is {max_dt:.3e} s")
+            }
+            SimError::BadInput => f.write_str("dt, start, speed or sensor height not finite or out of range"),
+            SimError::NonFinite { index } => write!(f, "step produced a non-finite value in state {index}"),
+        }
+    }
+}
+
+impl core::error::Error for SimError {}
+
+impl From<StepError<TrackError>> for SimError {
+    fn from(e: StepError<TrackError>) -> Self {
+        match e {
+            StepError::System(t) => SimError::Track(t),
+            StepError::NonFinite { index } => SimError::NonFinite { index },
+        }
+    }
+}
+
+/// Per-step outputs (SI). Wheelsets 1…4 from the front, l/r in the direction of travel.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Outputs<T: Real> {
+    /// Time [s], carbody position [m] (relative to the start), speed [m/s].
+    pub t: T,
+    pub s: T,
+    pub v: T,
+    /// Per wheel (index 2i left, 2i + 1 right of wheelset i).
+    pub wheels: [model::WheelOut<T>; 8],
+    /// Y/Q [1] and ΔQ/Q = (Q₀ − Q)/Q₀ [1] per wheel.
+    pub yq: [T; 8],
+    pub dqq: [T; 8],
+    /// Per axle: ΣY [N] (+ left), lateral displacement relative to the track centreline
+    /// [m], angle of attack (yaw relative to the track) [rad].
+    pub sum_y: [T; 4],
+    pub ws_y: [T; 4],
+    pub ws_aoa: [T; 4],
+    /// Carbody lateral / vertical acceleration above the front and rear bogie at the
+    /// sensor height [m/s²] (relative to the track frame; the lateral includes the
+    /// quasi-static unbalanced acceleration a_u).
+    pub body_ay: [T; 2],
+    pub body_az: [T; 2],
+    /// Front bogie frame above its front-right axlebox: lateral, vertical [m/s²].
+    pub bogie1_ay_fr: T,
+    pub bogie1_az_fr: T,
+    /// Total dissipated contact power [W] and accumulated energy [J].
+    pub power_contact: T,
+    pub energy_contact: T,
+    /// Any wheel lifted (penetration ≤ 0), any flange contact, any Y/Q above Nadal's limit.
+    pub wheel_lift: bool,
+    pub flange_contact: bool,
+    pub nadal_exceeded: bool,
+}
+
+/// A copy of everything that evolves, for snapshot/restore.
+#[derive(Clone, Debug)]
+pub struct Snapshot<T: Real, const W: usize> {
+    pub state: [T; N],
+    pub steps: u64,
+    pub s: Distance,
+    track: Track<T, W>,
+}
+
+/// The simulation with an irregularity window of `W` samples.
+#[derive(Clone, Debug)]
+pub struct Simulation<T: Real, const W: usize> {
+    model: Model<T>,
+    track: Track<T, W>,
+    state: [T; N],
+    rk: Rk4<T, N>,
+    dt: T,
+    steps: u64,
+    s0: Distance,
+    s: Distance,
+    reach: T,
+    sensor_zeta: T,
+    x_b: T,
+    semi_wheelbase: T,
+    dp: T,
+    nadal: T,
+    last_inputs: Inputs<T>,
+}
+
+impl<T: Real, const W: usize> Simulation<T, W> {
+    /// Validates everything and places the vehicle at rest in equilibrium at `start`.
+    pub fn new_checked(p: &SimParams<'_>) -> Result<Self, SimError> {
+        if !(p.dt.is_finite() && p.dt > 0.0 && p.start.is_finite() && p.min_speed.is_finite() && p.min_speed >= 0.0)
+            || !(p.body_sensor_height.is_finite() && p.body_sensor_height >= 0.0)
+        {
+            return Err(SimError::BadInput);
+        }
+        let model = Model::<T>::new_checked(p.vehicle).map_err(SimError::Model)?;
+        let limit = model.stability_limit(T::from_f64(p.min_speed)).to_f64();
+        if p.dt > limit {
+            return Err(SimError::TimeStepTooLarge { max_dt: limit });
+        }
+        let reach = p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase + 1.0;
+        let s0 = Distance::from_metres(p.start);
+        let track = Track::new_checked(&p.track, Distance::from_metres(p.start - reach)).map_err(SimError::Track)?;
+        let mu = p.vehicle.contact.friction;
+        let beta = p.vehicle.contact.profile.flange_angle();
+        let tb = libm::tan(beta);
+        Ok(Self {
+            model,
+            track,
+            state: [T::ZERO; N],
+            rk: Rk4::new(),
+            dt: T::from_f64(p.dt),
+            steps: 0,
+            s0,
+            s: s0,
+            reach: T::from_f64(reach),
+            sensor_zeta: T::from_f64(p.body_sensor_height - p.vehicle.carbody.cg_height),
+            x_b: T::from_f64(p.vehicle.bogie_semi_spacing),
+            semi_wheelbase: T::from_f64(p.vehicle.semi_wheelbase),
+            dp: T::from_f64(p.vehicle.primary.semi_spacing),
+            nadal: T::from_f64((tb - mu) / (1.0 + mu * tb)),
+            last_inputs: Inputs::default(),
+        })
+    }
+
+    /// The validated vehicle model.
+    pub fn model(&self) -> &Model<T> {
+        &self.model
+    }
+    /// The state vector (layout in [`crate::vehicle::model`]).
+    pub fn state(&self) -> &[T; N] {
+        &self.state
+    }
+    /// Overwrites the state (e.g. an initial lateral offset for a hunting test).
+    pub fn set_state(&mut self, x: [T; N]) {
+        self.state = x;
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+    /// Time t = n·dt [s].
+    pub fn time(&self) -> T {
+        crate::solver::time_at(self.steps, self.dt)
+    }
+    /// Carbody position [m] relative to the layout origin.
+    pub fn position(&self) -> Distance {
+        self.s
+    }
+    pub fn dt(&self) -> T {
+        self.dt
+    }
+
+    /// One fixed step with `inputs` held over it.
+    pub fn step(&mut self, inputs: &Inputs<T>) -> Result<(), SimError> {
+        let v = inputs.speed;
+        if !(v.is_finite() && v >= T::ZERO && inputs.accel.is_finite() && inputs.torque.iter().all(|t| t.is_finite())) {
+            return Err(SimError::BadInput);
+        }
+        let ds = Distance::from_metres(v * self.dt);
+        let rear = self.s.saturating_sub(Distance::from_metres(self.reach));
+        let front = self.s.saturating_add(ds).saturating_add(Distance::from_metres(self.reach));
+        self.track.advance(rear, front).map_err(SimError::Track)?;
+        let sys = Stepping { model: &self.model, track: &self.track, s0: self.s, t0: self.time(), inputs: *inputs };
+        let t = self.time();
+        self.rk.step(&sys, t, self.dt, &mut self.state)?;
+        self.steps += 1;
+        self.s = self.s.saturating_add(ds);
+        self.last_inputs = *inputs;
+        Ok(())
+    }
+
+    /// Outputs at the current state (one extra derivative evaluation).
+    pub fn outputs(&self) -> Result<Outputs<T>, SimError> {
+        let mut e = Eval::default();
+        let mut dx = [T::ZERO; N];
+        self.model.evaluate(&self.track, self.s, &self.last_inputs, &self.state, &mut dx, Some(&mut e)).map_err(SimError::Track)?;
+        let x = &self.state;
+        let q0 = self.model.static_wheel_load();
+        let mut o = Outputs {
+            t: self.time(),
+            s: self.s.metres_since(self.s0),
+            v: self.last_inputs.speed,
+            wheels: e.wheels,
+            power_contact: e.power,
+            energy_contact: x[model::ENERGY],
+            sum_y: e.axle_sum_y,
+            ..Outputs::default()
+        };
+        for j in 0..8 {
+            let w = &e.wheels[j];
+            o.yq[j] = if w.q > T::ZERO { w.y / w.q } else { T::ZERO };
+            o.dqq[j] = (q0 - w.q) / q0;
+            o.wheel_lift |= w.penetration <= T::ZERO;
+            o.flange_contact |= w.flange;
+            o.nadal_exceeded |= w.q > T::ZERO && o.yq[j] > self.nadal;
+        }
+        for i in 0..4 {
+            let b = model::wheelset(i);
+            o.ws_y[i] = x[b];
+            o.ws_aoa[i] = x[b + 3];
+        }
+        // Carbody point (±x_b, 0, ζ): a_y = ÿ + ξψ̈ − ζφ̈ (+ a_u), a_z = z̈ − ξθ̈.
+        let c = model::CARBODY;
+        for (k, xi) in [self.x_b, -self.x_b].into_iter().enumerate() {
+            o.body_ay[k] = dx[c + 5] + xi * dx[c + 9] - self.sensor_zeta * dx[c + 7];
+            o.body_az[k] = dx[c + 6] - xi * dx[c + 8];
+        }
+        let gp = self.track.layout.at(self.s);
+        let a_u = self.last_inputs.speed * self.last_inputs.speed * gp.curvature * gp.cant.cos() - T::from_f64(model::G) * gp.cant.sin();
+        o.body_ay[0] += a_u;
+        o.body_ay[1] += a_u;
+        // Front bogie frame above the front-right axlebox (ξ = a, η = −d_p, ζ = 0).
+        let b = model::bogie(0);
+        o.bogie1_ay_fr = dx[b + 5] + self.semi_wheelbase * dx[b + 9];
+        o.bogie1_az_fr = dx[b + 6] - self.semi_wheelbase * dx[b + 8] - self.dp * dx[b + 7];
+        Ok(o)
+    }
+
+    /// Everything needed to continue bit-identically.
+    pub fn snapshot(&self) -> Snapshot<T, W> {
+        Snapshot { state: self.state, steps: self.steps, s: self.s, track: self.track.clone() }
+    }
+
+    /// Restores a snapshot taken from this simulation.
+    pub fn restore(&mut self, snap: &Snapshot<T, W>) {
+        self.state = snap.state;
+        self.steps = snap.steps;
+        self.s = snap.s;
+        self.track = snap.track.clone();
+    }
+}

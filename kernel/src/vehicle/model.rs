@@ -1,0 +1,665 @@
+//! Equations of motion of the four-axle vehicle on the streamed track.
+//!
+//! Bodies and degrees of freedom (state layout below): carbody and two bogie frames
+//! (lateral y, vertical z, roll φ, pitch θ, yaw ψ); four wheelsets (y, z, φ, ψ and the
+//! spin perturbation ω about the nominal V/r₀); under each of the eight wheels an
+//! equivalent rail mass with lateral and vertical spring–damper support (the co-running
+//! track of studies.md S2/S3); and the accumulated contact energy.
+//!
+//! Suspension: primary per axlebox and secondary per side as linear spring–dampers in
+//! x, y, z at their lateral spacing and height; anti-roll bar and secondary yaw stiffness
+//! per bogie; the lateral bump stop as a piecewise-linear characteristic (datasheet §4).
+//! Small-angle point kinematics u = q_trans + ω × r; a vertical preload F₀ acts at the
+//! *rotated* attachment point so that the gravity (pendulum) stiffness of a high centre
+//! of mass is kept. Forces exchanged between bodies at different s are not rotated
+//! between their frames (error of order Δθ·F, Δθ ≲ 0.03 rad).
+//!
+//! Contact per wheel σ (+1 left, −1 right), wheel-to-rail lateral displacement
+//! Δy = σ·(y_w − y_rail − η_lat) towards the flange:
+//! * geometry from the profile (rolling radius r, contact angle γ), penetration
+//!   δ = δ₀ + (z_rail + η_vert) − (z_w + σ·b₀·φ_w) + (r − r₀);
+//! * normal force N = C_H·δ^{3/2} + c·δ̇ (unilateral, wheel lift possible);
+//! * creepages (Kalker, small angles, regularised speed V_e = √(V² + V_ε²)):
+//!   ξx = −(r − r₀)/r₀ − σb₀(ψ̇/V_e + κ) − ω·r/V_e,
+//!   ξy = (ẏ_w + r·φ̇_w − ẏ_rail − V·η′_lat)/V_e − ψ_w,
+//!   ξsp = (ψ̇/V_e + κ)·cos γ − σ·sin γ/r;
+//! * creep forces by Kalker's linear theory saturated by Shen–Hedrick–Elkins or Polach;
+//! * flange: when Δy exceeds the flange clearance, a second contact on the flange face,
+//!   modelled as a lateral spring–damper (studies.md S3) whose normal force at the flange
+//!   angle adds to Q and carries a saturated longitudinal creep force;
+//! * dissipated power P = −V_e·Σ(T·ξ) at every contact, integrated into the energy state.
+
+use super::params::VehicleParams;
+use crate::contact::creep::{self, CreepInputs, CreepLaw};
+use crate::contact::hertz::{self, HertzConstants};
+use crate::contact::kalker::{self, KalkerCoefficients};
+use crate::contact::profile::{Profile, WheelRailGeometry};
+use super::params::PROFILE_ROWS;
+use crate::distance::Distance;
+use crate::scalar::Real;
+use crate::solver::System;
+use crate::track::{Track, TrackError};
+
+/// Standard gravity [m/s²].
+pub const G: f64 = 9.80665;
+/// Speed regularisation V_ε [m/s]: creepages divide by √(V² + V_ε²), so V → 0 stays finite.
+pub const V_EPS: f64 = 0.1;
+
+/// State length.
+pub const N: usize = 99;
+/// Carbody: y, z, φ, θ, ψ at 0..5, their rates at 5..10.
+pub const CARBODY: usize = 0;
+/// Bogie k (0 front, 1 rear): same layout as the carbody.
+pub const fn bogie(k: usize) -> usize {
+    10 + 10 * k
+}
+/// Wheelset i (0…3 from the front): y, z, φ, ψ at 0..4, rates at 4..8, spin perturbation ω at 8.
+pub const fn wheelset(i: usize) -> usize {
+    30 + 9 * i
+}
+/// Rail under wheel j = 2i (left) or 2i + 1 (right): y, z, ẏ, ż.
+pub const fn rail(j: usize) -> usize {
+    66 + 4 * j
+}
+/// Accumulated contact energy [J].
+pub const ENERGY: usize = 98;
+
+/// Per-step inputs.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Inputs<T: Real> {
+    /// Speed V [m/s] (held over the step).
+    pub speed: T,
+    /// dV/dt [m/s²] (enters the spin equation as −I_y·V̇/r₀).
+    pub accel: T,
+    /// Traction (+) / braking (−) torque per wheelset [N·m].
+    pub torque: [T; 4],
+}
+
+/// Per-wheel results of one evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelOut<T: Real> {
+    /// Vertical wheel–rail force Q [N] (tread + flange), positive in compression.
+    pub q: T,
+    /// Lateral force of the wheel on the rail Y [N], positive outward (towards the field side).
+    pub y: T,
+    /// Longitudinal and lateral tread creep forces on the wheel [N].
+    pub fx: T,
+    pub fy: T,
+    /// Wheel-to-rail lateral displacement towards the flange [m].
+    pub dy: T,
+    /// Normal penetration at the tread [m].
+    pub penetration: T,
+    /// Dissipated power at this wheel's contacts [W].
+    pub power: T,
+    pub flange: bool,
+}
+
+/// Everything one evaluation can report (filled only when asked for).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Eval<T: Real> {
+    /// Wheels 0…7: (wheelset i, left) = 2i, (i, right) = 2i + 1.
+    pub wheels: [WheelOut<T>; 8],
+    /// Lateral force of the rails on each wheelset [N] (ΣY, + left).
+    pub axle_sum_y: [T; 4],
+    /// Total dissipated contact power [W].
+    pub power: T,
+}
+
+/// The validated vehicle: parameters rounded to `T` and derived constants.
+#[derive(Clone, Debug)]
+pub struct Model<T: Real> {
+    m_c: T,
+    i_c: [T; 3],
+    m_b: T,
+    i_b: [T; 3],
+    m_w: T,
+    i_w: [T; 3],
+    r0: T,
+    b0: T,
+    /// Longitudinal positions relative to the carbody centre [m].
+    x_b: [T; 2],
+    x_w: [T; 4],
+    /// Wheelset positions relative to their bogie [m].
+    x_wb: [T; 4],
+    kp: [T; 3],
+    cp: [T; 3],
+    dp: T,
+    zeta_pb: T,
+    zeta_pw: T,
+    ks: [T; 3],
+    cs: [T; 3],
+    ds: T,
+    zeta_sc: T,
+    zeta_sb: T,
+    k_roll: T,
+    k_yaw: T,
+    bump: [(T, T); 9],
+    m_r: [T; 2],
+    k_r: [T; 2],
+    c_r: [T; 2],
+    /// Static preloads: primary per axlebox, secondary per side, wheel load [N].
+    fp0: T,
+    fs0: T,
+    q0: T,
+    /// Static Hertz penetration δ₀ [m].
+    delta0: T,
+    hertz: HertzConstants<T>,
+    kalker: KalkerCoefficients<T>,
+    profile: Profile<T, PROFILE_ROWS>,
+    law: CreepLaw<T>,
+    shear: T,
+    mu: T,
+    c_contact: T,
+    k_flange: T,
+    c_flange: T,
+    g: T,
+    v_eps2: T,
+}
+
+/// Why a vehicle could not be built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ModelError {
+    Param(super::params::ParamError),
+    Contact(crate::contact::ContactError),
+}
+
+impl core::fmt::Display for ModelError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ModelError::Param(e) => write!(f, "{e}"),
+            ModelError::Contact(e) => write!(f, "wheel-rail contact: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for ModelError {}
+
+impl From<super::params::ParamError> for ModelError {
+    fn from(e: super::params::ParamError) -> Self {
+        ModelError::Param(e)
+    }
+}
+impl From<crate::contact::ContactError> for ModelError {
+    fn from(e: crate::contact::ContactError) -> Self {
+        ModelError::Contact(e)
+    }
+}
+
+/// Small-angle displacement of the body point r = (ξ, η, ζ) for body coordinates
+/// q = (y, z, φ, θ, ψ): u = (θζ − ψη, y + ψξ − φζ, z − θξ + φη).
+#[inline]
+fn point<T: Real>(q: &[T; 5], r: &[T; 3]) -> [T; 3] {
+    [q[3] * r[2] - q[4] * r[1], q[0] + q[4] * r[0] - q[2] * r[2], q[1] - q[3] * r[0] + q[2] * r[1]]
+}
+
+/// Moment r × F.
+#[inline]
+fn cross<T: Real>(r: &[T; 3], f: &[T; 3]) -> [T; 3] {
+    [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]]
+}
+
+/// Body loads accumulated during an evaluation: force and moment in its own frame.
+#[derive(Clone, Copy, Default)]
+struct Load<T: Real> {
+    f: [T; 3],
+    m: [T; 3],
+}
+
+impl<T: Real> Load<T> {
+    #[inline]
+    fn add(&mut self, r: &[T; 3], f: &[T; 3]) {
+        let m = cross(r, f);
+        for i in 0..3 {
+            self.f[i] += f[i];
+            self.m[i] += m[i];
+        }
+    }
+    /// A vertical preload `fz` at attachment `r`, with the moment arm rotated by q.
+    #[inline]
+    fn preload(&mut self, q: &[T; 5], r: &[T; 3], fz: T) {
+        let u = point(&[T::ZERO, T::ZERO, q[2], q[3], q[4]], r);
+        let rr = [r[0] + u[0], r[1] + u[1], r[2] + u[2]];
+        self.add(&rr, &[T::ZERO, T::ZERO, fz]);
+    }
+}
+
+/// Relative frame of body B (at s_B) as seen from body A's frame (at s_A).
+#[derive(Clone, Copy, Default)]
+struct Rel<T: Real> {
+    /// Offsets added to B's (y, z, φ, θ, ψ) and their rates.
+    q: [T; 5],
+    v: [T; 5],
+}
+
+impl<T: Real> Model<T> {
+    /// Validates the parameters and derives the constants.
+    pub fn new_checked(p: &VehicleParams) -> Result<Self, ModelError> {
+        p.validate()?;
+        let r = T::from_f64;
+        let g = G;
+        let m_total_above_ws = p.carbody.mass + 2.0 * p.bogie.mass;
+        let fp0 = m_total_above_ws * g / 8.0;
+        let fs0 = p.carbody.mass * g / 4.0;
+        let q0 = (m_total_above_ws + 4.0 * p.wheelset.mass) * g / 8.0;
+        let c = &p.contact;
+        let e_star = crate::contact::combined_modulus(c.young, c.poisson, c.young, c.poisson)?;
+        // Relative curvatures: wheel rolling radius in x, rail head (and a straight
+        // conical tread) in y.
+        let gamma0 = c.profile.nominal_contact_angle();
+        let (ac, bc) = hertz::wheel_rail_curvatures(p.wheel_radius, gamma0, 0.0, 1.0 / c.rail_radius)?;
+        let h = hertz::hertz(ac, bc, e_star)?;
+        let delta0 = h.penetration(q0);
+        let (a, b) = h.semi_axes(q0);
+        let k = kalker::kalker(a, b, c.poisson)?;
+        if c.profile.nominal_contact_angle().abs() >= c.profile.flange_angle() {
+            return Err(ModelError::Param(super::params::ParamError { field: "contact.profile", kind: super::params::ParamErrorKind::Inconsistent }));
+        }
+        let law = if c.polach {
+            CreepLaw::Polach(crate::contact::creep::PolachParams::open_rails(T::from_f64(c.friction)))
+        } else {
+            CreepLaw::ShenHedrickElkins
+        };
+        let (a_, l) = (p.semi_wheelbase, p.bogie_semi_spacing);
+        let mut bump = [(T::ZERO, T::ZERO); 9];
+        for (o, i) in bump.iter_mut().zip(p.bump_stop.iter()) {
+            *o = (r(i.0), r(i.1));
+        }
+        Ok(Self {
+            m_c: r(p.carbody.mass),
+            i_c: [r(p.carbody.ixx), r(p.carbody.iyy), r(p.carbody.izz)],
+            m_b: r(p.bogie.mass),
+            i_b: [r(p.bogie.ixx), r(p.bogie.iyy), r(p.bogie.izz)],
+            m_w: r(p.wheelset.mass),
+            i_w: [r(p.wheelset.ixx), r(p.wheelset.iyy), r(p.wheelset.izz)],
+            r0: r(p.wheel_radius),
+            b0: r(c.b0),
+            x_b: [r(l), r(-l)],
+            x_w: [r(l + a_), r(l - a_), r(-l + a_), r(-l - a_)],
+            x_wb: [r(a_), r(-a_), r(a_), r(-a_)],
+            kp: [r(p.primary.k[0]), r(p.primary.k[1]), r(p.primary.k[2])],
+            cp: [r(p.primary.c[0]), r(p.primary.c[1]), r(p.primary.c[2])],
+            dp: r(p.primary.semi_spacing),
+            zeta_pb: r(p.primary.height - p.bogie.cg_height),
+            zeta_pw: r(p.primary.height - p.wheelset.cg_height),
+            ks: [r(p.secondary.k[0]), r(p.secondary.k[1]), r(p.secondary.k[2])],
+            cs: [r(p.secondary.c[0]), r(p.secondary.c[1]), r(p.secondary.c[2])],
+            ds: r(p.secondary.semi_spacing),
+            zeta_sc: r(p.secondary.height - p.carbody.cg_height),
+            zeta_sb: r(p.secondary.height - p.bogie.cg_height),
+            k_roll: r(p.anti_roll),
+            k_yaw: r(p.secondary_yaw),
+            bump,
+            m_r: [r(p.track.mass[0]), r(p.track.mass[1])],
+            k_r: [r(p.track.k[0]), r(p.track.k[1])],
+            c_r: [r(p.track.c[0]), r(p.track.c[1])],
+            fp0: r(fp0),
+            fs0: r(fs0),
+            q0: r(q0),
+            delta0: r(delta0),
+            hertz: h.cast(),
+            kalker: k.cast(),
+            profile: c.profile.cast(),
+            law,
+            shear: r(c.shear),
+            mu: r(c.friction),
+            c_contact: r(c.damping),
+            k_flange: r(c.flange_stiffness),
+            c_flange: r(c.flange_damping),
+            g: r(g),
+            v_eps2: r(V_EPS * V_EPS),
+        })
+    }
+
+    /// Static wheel load Q₀ [N].
+    pub fn static_wheel_load(&self) -> T {
+        self.q0
+    }
+
+    /// Total vehicle weight [N].
+    pub fn weight(&self) -> T {
+        (self.m_c + T::TWO * self.m_b + T::from_f64(4.0) * self.m_w) * self.g
+    }
+
+    /// Longitudinal positions of the wheelsets relative to the carbody centre [m].
+    pub fn wheelset_offsets(&self) -> [T; 4] {
+        self.x_w
+    }
+
+    /// Largest admissible RK4 step [s] at speed `v` [m/s]: 2.785 over the fastest rate of
+    /// the stiffest elements (contact on the rail mass, rail supports, flange, primary
+    /// springs, and the first-order creep "dampers" f/V).
+    pub fn stability_limit(&self, v: T) -> T {
+        let (a, b) = self.hertz.semi_axes(self.q0);
+        let kh = T::from_f64(1.5) * self.q0 / self.delta0;
+        let mut w2 = T::ZERO;
+        let inv_mr = if self.m_r[1] > T::ZERO { T::ONE / self.m_r[1] } else { T::ZERO };
+        w2 = w2.max((kh + self.k_r[1]) * inv_mr + kh / self.m_w);
+        if self.m_r[0] > T::ZERO {
+            w2 = w2.max((self.k_flange + self.k_r[0]) / self.m_r[0]);
+        }
+        w2 = w2.max(T::TWO * self.kp[1] / self.m_w);
+        w2 = w2.max(T::TWO * self.kp[0] * self.dp * self.dp / self.i_w[2]);
+        w2 = w2.max(T::from_f64(4.0) * self.kp[2] / self.m_b);
+        let ve = (v * v + self.v_eps2).sqrt();
+        let gab = self.shear * a * b;
+        let f11 = gab * self.kalker.c11;
+        let f22 = gab * self.kalker.c22;
+        let mut lam = T::TWO * f22 / (ve * self.m_w);
+        lam = lam.max(f11 * self.r0 * self.r0 / (ve * self.i_w[1]));
+        lam = lam.max(T::TWO * f11 * self.b0 * self.b0 / (ve * self.i_w[2]));
+        let w = w2.sqrt().max(lam);
+        crate::solver::rk4_stability_limit(w)
+    }
+
+    /// Bump-stop force for a lateral deflection `d` [m] (odd, piecewise linear).
+    #[inline]
+    fn bump_force(&self, d: T) -> T {
+        let a = d.abs();
+        let s = if d < T::ZERO { -T::ONE } else { T::ONE };
+        let t = &self.bump;
+        if a <= t[0].0 {
+            return T::ZERO;
+        }
+        let mut f = t[8].1 + (a - t[8].0) * (t[8].1 - t[7].1) / (t[8].0 - t[7].0);
+        for k in 1..9 {
+            if a <= t[k].0 {
+                let (x0, f0) = t[k - 1];
+                let (x1, f1) = t[k];
+                f = f0 + (a - x0) * (f1 - f0) / (x1 - x0);
+                break;
+            }
+        }
+        -s * f
+    }
+
+    /// Frame of B at `s_b` relative to A at `s_a` (`d` = s_b − s_a [m]) from the layout.
+    fn rel<const W: usize>(&self, track: &Track<T, W>, s_a: Distance, d: T, v: T) -> Rel<T> {
+        let ga = track.layout.at(s_a);
+        let gb = track.layout.at(s_a.saturating_add(Distance::from_metres(d)));
+        let gm = track.layout.at(s_a.saturating_add(Distance::from_metres(d * T::HALF)));
+        let dth = gb.heading - ga.heading;
+        // Simpson on the heading (exact for the clothoid's cubic heading).
+        let dy = d / T::from_f64(6.0) * (T::from_f64(4.0) * (gm.heading - ga.heading) + dth);
+        let dphi = gb.cant - ga.cant;
+        let mut r = Rel::default();
+        r.q[0] = dy;
+        r.q[2] = dphi;
+        r.q[4] = dth;
+        r.v[0] = v * (dth - d * ga.curvature);
+        r.v[2] = v * (gb.cant_rate - ga.cant_rate);
+        r.v[4] = v * (gb.curvature - ga.curvature);
+        r
+    }
+
+    /// Spring–damper between attachment `ra` on A and `rb` on B (B seen in A's frame):
+    /// returns the force on B.
+    #[inline]
+    fn spring(k: &[T; 3], c: &[T; 3], qa: &[T; 5], va: &[T; 5], ra: &[T; 3], qb: &[T; 5], vb: &[T; 5], rb: &[T; 3]) -> [T; 3] {
+        let (ua, ub) = (point(qa, ra), point(qb, rb));
+        let (wa, wb) = (point(va, ra), point(vb, rb));
+        let mut f = [T::ZERO; 3];
+        for i in 0..3 {
+            f[i] = -(k[i] * (ub[i] - ua[i]) + c[i] * (wb[i] - wa[i]));
+        }
+        f
+    }
+
+    /// The derivative of the state, and optionally the per-wheel results.
+    pub fn evaluate<const W: usize>(
+        &self,
+        track: &Track<T, W>,
+        s_c: Distance,
+        inp: &Inputs<T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+        mut out: Option<&mut Eval<T>>,
+    ) -> Result<(), TrackError> {
+        *dx = [T::ZERO; N];
+        let v = inp.speed;
+        let ve = (v * v + self.v_eps2).sqrt();
+        let inv_ve = T::ONE / ve;
+        let g = self.g;
+
+        let body = |o: usize| -> ([T; 5], [T; 5]) {
+            let mut q = [T::ZERO; 5];
+            let mut w = [T::ZERO; 5];
+            q.copy_from_slice(&x[o..o + 5]);
+            w.copy_from_slice(&x[o + 5..o + 10]);
+            (q, w)
+        };
+        let (qc, vc) = body(CARBODY);
+        let qb = [body(bogie(0)), body(bogie(1))];
+        let mut lc = Load::default();
+        let mut lb = [Load::default(); 2];
+        let mut lw = [Load::default(); 4];
+
+        // Secondary suspension: carbody (A) – bogie k (B).
+        for k in 0..2 {
+            let rel = self.rel(track, s_c, self.x_b[k], v);
+            let (mut q, mut w) = qb[k];
+            for i in 0..5 {
+                q[i] += rel.q[i];
+                w[i] += rel.v[i];
+            }
+            for side in [T::ONE, -T::ONE] {
+                let ra = [self.x_b[k], side * self.ds, self.zeta_sc];
+                let rb = [T::ZERO, side * self.ds, self.zeta_sb];
+                let f = Self::spring(&self.ks, &self.cs, &qc, &vc, &ra, &q, &w, &rb);
+                lb[k].add(&rb, &f);
+                lc.add(&ra, &[-f[0], -f[1], -f[2]]);
+                lb[k].preload(&qb[k].0, &rb, -self.fs0);
+                lc.preload(&qc, &ra, self.fs0);
+            }
+            // Bump stop on the lateral deflection at the bogie centre.
+            let ra = [self.x_b[k], T::ZERO, self.zeta_sc];
+            let rb = [T::ZERO, T::ZERO, self.zeta_sb];
+            let d = point(&q, &rb)[1] - point(&qc, &ra)[1];
+            let fb = self.bump_force(d);
+            lb[k].add(&rb, &[T::ZERO, fb, T::ZERO]);
+            lc.add(&ra, &[T::ZERO, -fb, T::ZERO]);
+            // Anti-roll bar and secondary yaw stiffness.
+            let mr = -self.k_roll * (q[2] - qc[2]);
+            let my = -self.k_yaw * (q[4] - qc[4]);
+            lb[k].m[0] += mr;
+            lc.m[0] -= mr;
+            lb[k].m[2] += my;
+            lc.m[2] -= my;
+        }
+
+        // Primary suspension: bogie (A) – wheelset i (B); and the contacts.
+        let mut power = T::ZERO;
+        for i in 0..4 {
+            let k = i / 2;
+            let o = wheelset(i);
+            let qw = [x[o], x[o + 1], x[o + 2], T::ZERO, x[o + 3]];
+            let vw = [x[o + 4], x[o + 5], x[o + 6], T::ZERO, x[o + 7]];
+            let s_b = s_c.saturating_add(Distance::from_metres(self.x_b[k]));
+            let rel = self.rel(track, s_b, self.x_wb[i], v);
+            let (mut q, mut w) = (qw, vw);
+            for j in 0..5 {
+                q[j] += rel.q[j];
+                w[j] += rel.v[j];
+            }
+            let (qa, va) = qb[k];
+            for side in [T::ONE, -T::ONE] {
+                let ra = [self.x_wb[i], side * self.dp, self.zeta_pb];
+                let rb = [T::ZERO, side * self.dp, self.zeta_pw];
+                let f = Self::spring(&self.kp, &self.cp, &qa, &va, &ra, &q, &w, &rb);
+                lw[i].add(&rb, &f);
+                lb[k].add(&ra, &[-f[0], -f[1], -f[2]]);
+                lw[i].preload(&qw, &rb, -self.fp0);
+                lb[k].preload(&qa, &ra, self.fp0);
+            }
+
+            // Wheel–rail contact.
+            let s_w = s_c.saturating_add(Distance::from_metres(self.x_w[i]));
+            let tp = track.at(s_w)?;
+            let kappa = tp.geometry.curvature;
+            let spin = x[o + 8];
+            let yaw_rate = vw[4] * inv_ve + kappa;
+            let mut sum_y = T::ZERO;
+            for (wi, side) in [(0usize, T::ONE), (1usize, -T::ONE)] {
+                let j = 2 * i + wi;
+                let ro = rail(j);
+                let (lat, vert) = if wi == 0 { (tp.left_lateral, tp.left_vertical) } else { (tp.right_lateral, tp.right_vertical) };
+                let (yr, zr, vyr, vzr) = (x[ro], x[ro + 1], x[ro + 2], x[ro + 3]);
+                let dy = side * (qw[0] - yr - lat.value);
+                let ddy = side * (vw[0] - vyr - v * lat.slope);
+                let cp = self.profile.tread(dy);
+                let (r, gam) = (cp.radius, cp.angle);
+                let (sg, cg) = (gam.sin(), gam.cos());
+                let tg = sg / cg;
+                let delta = self.delta0 + (zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0);
+                let ddelta = (vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy;
+                let (nf, pen) = if delta > T::ZERO {
+                    let n = self.hertz.normal_force(delta) + self.c_contact * ddelta;
+                    (n.max(T::ZERO), delta)
+                } else {
+                    (T::ZERO, delta)
+                };
+                let (a, b) = self.hertz.semi_axes(nf);
+                let xi_x = -(r - self.r0) / self.r0 - side * self.b0 * yaw_rate - spin * r * inv_ve;
+                let xi_y = (vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4];
+                let xi_sp = yaw_rate * cg - side * sg / r;
+                let ci = CreepInputs {
+                        xi_x,
+                        xi_y,
+                        xi_sp,
+                        normal_force: nf,
+                        mu: self.mu,
+                        a,
+                        b,
+                        g_modulus: self.shear,
+                        c11: self.kalker.c11,
+                        c22: self.kalker.c22,
+                        c23: self.kalker.c23,
+                        speed: ve,
+                };
+                let cf = creep::creep_forces(self.law, ci);
+                let (tx, ty) = (cf.fx, cf.fy);
+                // Power with the spin folded into the lateral slip (the model's own slip,
+                // ≥ 0 by construction; the spin moment is not modelled, C33 NOT FOUND).
+                let (svx, svy) = ci.folded_slip_velocities();
+                let mut p = creep::dissipated_power(cf, svx, svy);
+                let mut fx = tx;
+                let mut fy = -side * nf * sg + ty * cg;
+                let mut fz = nf * cg + side * ty * sg;
+                let mut flange = false;
+                if let Some((fp, fpen)) = self.profile.flange(dy) {
+                    let lat_f = (self.k_flange * fpen + self.c_flange * ddy).max(T::ZERO);
+                    if lat_f > T::ZERO {
+                        flange = true;
+                        let (sf, cfl) = (fp.angle.sin(), fp.angle.cos());
+                        let n_f = lat_f / sf;
+                        let xf = -(fp.radius - self.r0) / self.r0 - side * self.b0 * yaw_rate - spin * fp.radius * inv_ve;
+                        let (af, bf) = self.hertz.semi_axes(n_f);
+                        let ff = creep::creep_forces(
+                            self.law,
+                            CreepInputs {
+                                xi_x: xf,
+                                xi_y: T::ZERO,
+                                xi_sp: T::ZERO,
+                                normal_force: n_f,
+                                mu: self.mu,
+                                a: af,
+                                b: bf,
+                                g_modulus: self.shear,
+                                c11: self.kalker.c11,
+                                c22: self.kalker.c22,
+                                c23: self.kalker.c23,
+                                speed: ve,
+                            },
+                        );
+                        fy -= side * lat_f;
+                        fz += n_f * cfl;
+                        lw[i].add(&[T::ZERO, side * self.b0, -fp.radius], &[ff.fx, T::ZERO, T::ZERO]);
+                        dx[o + 8] -= fp.radius * ff.fx / self.i_w[1];
+                        p -= ve * ff.fx * xf;
+                        fx += ff.fx;
+                    }
+                }
+                // Tread forces on the wheelset at the contact point (0, σb₀, −r); the
+                // flange's longitudinal force was added above.
+                lw[i].add(&[T::ZERO, side * self.b0, -r], &[tx, fy, fz]);
+                dx[o + 8] -= r * tx / self.i_w[1];
+                power += p;
+                sum_y += fy;
+                // Rail: the opposite of the force on the wheel, plus the vertical preload Q₀.
+                let (fry, frz) = (-fy, -fz + self.q0);
+                dx[ro] = vyr;
+                dx[ro + 1] = vzr;
+                dx[ro + 2] = (fry - self.k_r[0] * yr - self.c_r[0] * vyr) / self.m_r[0];
+                dx[ro + 3] = (frz - self.k_r[1] * zr - self.c_r[1] * vzr) / self.m_r[1];
+                if let Some(e) = out.as_deref_mut() {
+                    e.wheels[j] = WheelOut { q: fz, y: -side * fy, fx, fy: ty, dy, penetration: pen, power: p, flange };
+                }
+            }
+            if let Some(e) = out.as_deref_mut() {
+                e.axle_sum_y[i] = sum_y;
+            }
+
+            // Wheelset equations in its own frame.
+            let gp = tp.geometry;
+            let (sp, cpz) = (gp.cant.sin(), gp.cant.cos());
+            let a_u = v * v * kappa * cpz - g * sp;
+            let a_z = g * cpz + v * v * kappa * sp;
+            let l = &lw[i];
+            let omega = v / self.r0 + spin;
+            dx[o] = vw[0];
+            dx[o + 1] = vw[1];
+            dx[o + 2] = vw[2];
+            dx[o + 3] = vw[4];
+            dx[o + 4] = l.f[1] / self.m_w - a_u;
+            dx[o + 5] = l.f[2] / self.m_w - a_z;
+            dx[o + 6] = (l.m[0] + self.i_w[1] * omega * (vw[4] + v * kappa)) / self.i_w[0];
+            dx[o + 7] = (l.m[2] - self.i_w[1] * omega * vw[2]) / self.i_w[2] - v * v * gp.curvature_rate;
+            dx[o + 8] += inp.torque[i] / self.i_w[1] - inp.accel / self.r0;
+        }
+
+        // Bogie and carbody equations.
+        let mut rigid = |o: usize, m: T, inertia: &[T; 3], l: &Load<T>, s: Distance, w: &[T; 5]| {
+            let gp = track.layout.at(s);
+            let (sp, cpz) = (gp.cant.sin(), gp.cant.cos());
+            let a_u = v * v * gp.curvature * cpz - g * sp;
+            let a_z = g * cpz + v * v * gp.curvature * sp;
+            for i in 0..5 {
+                dx[o + i] = w[i];
+            }
+            dx[o + 5] = l.f[1] / m - a_u;
+            dx[o + 6] = l.f[2] / m - a_z;
+            dx[o + 7] = l.m[0] / inertia[0];
+            dx[o + 8] = l.m[1] / inertia[1];
+            dx[o + 9] = l.m[2] / inertia[2] - v * v * gp.curvature_rate;
+        };
+        // The bodies' weights are carried by the preloads, which sum to m·g on each body.
+        for k in 0..2 {
+            let s_b = s_c.saturating_add(Distance::from_metres(self.x_b[k]));
+            rigid(bogie(k), self.m_b, &self.i_b, &lb[k], s_b, &qb[k].1);
+        }
+        rigid(CARBODY, self.m_c, &self.i_c, &lc, s_c, &vc);
+        dx[ENERGY] = power;
+        if let Some(e) = out {
+            e.power = power;
+        }
+        Ok(())
+    }
+}
+
+/// The model on a given track over one step, as an ODE [`System`].
+pub struct Stepping<'a, T: Real, const W: usize> {
+    pub model: &'a Model<T>,
+    pub track: &'a Track<T, W>,
+    /// Carbody position at `t0`.
+    pub s0: Distance,
+    pub t0: T,
+    pub inputs: Inputs<T>,
+}
+
+impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
+    type Error = TrackError;
+    fn derivative(&self, t: T, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
+        let s = self.s0.saturating_add(Distance::from_metres(self.inputs.speed * (t - self.t0)));
+        self.model.evaluate(self.track, s, &self.inputs, x, dx, None)
+    }
+}

@@ -1,0 +1,303 @@
+//! Vehicle parameters as the user gives them (f64, SI), their validation, and the
+//! presets.
+//!
+//! Manchester Benchmark passenger vehicle 1 (Iwnicki 1998; datasheet.md §4, rows M1/M2).
+//! Where the datasheet disagrees or is silent, the choice is marked **[assumed]**:
+//! * primary vertical stiffness 1220 kN/m per axlebox (M2, the 3-D parameter set; M1's
+//!   2-D reduction has 1200);
+//! * wheel profile: the P8 profile is NOT FOUND; a conical tread of equivalent conicity
+//!   0.15 with a 70° flange at 7 mm clearance stands in **[assumed]**;
+//! * rail head transverse radius 0.3 m (UIC60/BS113A crown, **[assumed]**), contact
+//!   points 2 × 0.75 m apart (datasheet §2, b = 0.75 m);
+//! * co-running track per wheel from the studies.md S2 table: rail–sleeper and
+//!   sleeper–ground in series, lateral 21 MN/m and vertical 97.7 MN/m (left rail), with an
+//!   equivalent rail mass of 100 kg each way **[assumed]** (S2 gives no masses).
+
+use crate::contact::profile::{Conical, Profile};
+
+/// Rows a tabulated wheel–rail geometry may have in a vehicle.
+pub const PROFILE_ROWS: usize = 64;
+
+/// A rigid body [kg, kg·m², m].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyParams {
+    /// Mass [kg].
+    pub mass: f64,
+    /// Roll, pitch, yaw moments of inertia about the centre of mass [kg·m²].
+    pub ixx: f64,
+    pub iyy: f64,
+    pub izz: f64,
+    /// Height of the centre of mass above the rail top [m].
+    pub cg_height: f64,
+}
+
+/// A spring–damper triple in the body axes x (longitudinal), y (lateral), z (vertical).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpringDamper {
+    /// Stiffness [N/m].
+    pub k: [f64; 3],
+    /// Viscous damping [N·s/m].
+    pub c: [f64; 3],
+    /// Lateral semi-spacing of the two sides [m].
+    pub semi_spacing: f64,
+    /// Height of the element above the rail top [m].
+    pub height: f64,
+}
+
+/// Co-running track under each wheel: an equivalent rail mass on a spring–damper, per
+/// direction. (The massless first-order rail of studies.md S1 is not implemented yet.)
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackSupport {
+    /// Equivalent rail mass [kg] (lateral, vertical).
+    pub mass: [f64; 2],
+    /// Support stiffness [N/m] (lateral, vertical).
+    pub k: [f64; 2],
+    /// Support damping [N·s/m] (lateral, vertical).
+    pub c: [f64; 2],
+}
+
+/// Wheel–rail contact.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactParams {
+    pub profile: Profile<f64, PROFILE_ROWS>,
+    /// Rail head transverse radius [m].
+    pub rail_radius: f64,
+    /// Half distance between the nominal contact points b₀ [m].
+    pub b0: f64,
+    /// Young's modulus [Pa], Poisson's ratio [1], shear modulus [Pa] (steel, both bodies).
+    pub young: f64,
+    pub poisson: f64,
+    pub shear: f64,
+    /// Viscous damping of the normal contact [N·s/m] (acts only in contact).
+    pub damping: f64,
+    /// Lateral stiffness of the flange contact [N/m] (studies.md S3: a lateral linear
+    /// spring–damper when the contact is on the flange) and its damping [N·s/m].
+    pub flange_stiffness: f64,
+    pub flange_damping: f64,
+    /// Coefficient of friction [1].
+    pub friction: f64,
+    /// Saturation law: false = Shen–Hedrick–Elkins, true = Polach (Open Rails defaults).
+    pub polach: bool,
+}
+
+/// The whole vehicle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VehicleParams {
+    pub carbody: BodyParams,
+    pub bogie: BodyParams,
+    /// Wheelset: ixx/izz roll/yaw, iyy the spin inertia; cg_height = axle height [m].
+    pub wheelset: BodyParams,
+    /// Nominal rolling radius r₀ [m].
+    pub wheel_radius: f64,
+    /// Half distance between bogie centres [m].
+    pub bogie_semi_spacing: f64,
+    /// Half the bogie wheelbase [m].
+    pub semi_wheelbase: f64,
+    pub primary: SpringDamper,
+    pub secondary: SpringDamper,
+    /// Anti-roll bar stiffness between carbody and each bogie [N·m/rad].
+    pub anti_roll: f64,
+    /// Secondary yaw stiffness per bogie [N·m/rad] ("K2b", both sides together).
+    pub secondary_yaw: f64,
+    /// Lateral bump stop: (clearance [m], points (extra deflection [m], force [N])), a
+    /// piecewise-linear, odd characteristic added to the secondary lateral spring.
+    pub bump_stop: [(f64, f64); 9],
+    pub track: TrackSupport,
+    pub contact: ContactParams,
+}
+
+/// Why parameters were rejected: the field and the reason.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ParamError {
+    /// Dotted field path, e.g. `"primary.k.z"`.
+    pub field: &'static str,
+    pub kind: ParamErrorKind,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum ParamErrorKind {
+    NotFinite,
+    /// Must be > 0.
+    NotPositive,
+    /// Must be ≥ 0.
+    Negative,
+    /// Geometrically inconsistent (e.g. wheelbase longer than the bogie spacing, a
+    /// secondary spring below the primary, a bump stop not increasing).
+    Inconsistent,
+}
+
+impl core::fmt::Display for ParamError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        let why = match self.kind {
+            ParamErrorKind::NotFinite => "must be finite",
+            ParamErrorKind::NotPositive => "must be > 0",
+            ParamErrorKind::Negative => "must be >= 0",
+            ParamErrorKind::Inconsistent => "is geometrically inconsistent",
+        };
+        write!(f, "vehicle parameter `{}` {}", self.field, why)
+    }
+}
+
+impl core::error::Error for ParamError {}
+
+fn pos(field: &'static str, v: f64) -> Result<(), ParamError> {
+    if !v.is_finite() {
+        Err(ParamError { field, kind: ParamErrorKind::NotFinite })
+    } else if v <= 0.0 {
+        Err(ParamError { field, kind: ParamErrorKind::NotPositive })
+    } else {
+        Ok(())
+    }
+}
+
+fn nonneg(field: &'static str, v: f64) -> Result<(), ParamError> {
+    if !v.is_finite() {
+        Err(ParamError { field, kind: ParamErrorKind::NotFinite })
+    } else if v < 0.0 {
+        Err(ParamError { field, kind: ParamErrorKind::Negative })
+    } else {
+        Ok(())
+    }
+}
+
+fn incons(field: &'static str) -> ParamError {
+    ParamError { field, kind: ParamErrorKind::Inconsistent }
+}
+
+impl VehicleParams {
+    /// Checks every field; the first failure names its field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (name, b) in [("carbody", &self.carbody), ("bogie", &self.bogie), ("wheelset", &self.wheelset)] {
+            let f = |s: &'static str| -> &'static str {
+                match (name, s) {
+                    ("carbody", "mass") => "carbody.mass",
+                    ("carbody", "ixx") => "carbody.ixx",
+                    ("carbody", "iyy") => "carbody.iyy",
+                    ("carbody", "izz") => "carbody.izz",
+                    ("carbody", _) => "carbody.cg_height",
+                    ("bogie", "mass") => "bogie.mass",
+                    ("bogie", "ixx") => "bogie.ixx",
+                    ("bogie", "iyy") => "bogie.iyy",
+                    ("bogie", "izz") => "bogie.izz",
+                    ("bogie", _) => "bogie.cg_height",
+                    (_, "mass") => "wheelset.mass",
+                    (_, "ixx") => "wheelset.ixx",
+                    (_, "iyy") => "wheelset.iyy",
+                    (_, "izz") => "wheelset.izz",
+                    _ => "wheelset.cg_height",
+                }
+            };
+            pos(f("mass"), b.mass)?;
+            pos(f("ixx"), b.ixx)?;
+            pos(f("iyy"), b.iyy)?;
+            pos(f("izz"), b.izz)?;
+            pos(f("cg_height"), b.cg_height)?;
+        }
+        pos("wheel_radius", self.wheel_radius)?;
+        pos("bogie_semi_spacing", self.bogie_semi_spacing)?;
+        pos("semi_wheelbase", self.semi_wheelbase)?;
+        if self.semi_wheelbase >= self.bogie_semi_spacing {
+            return Err(incons("semi_wheelbase"));
+        }
+        let axes = ["x", "y", "z"];
+        for (i, _) in axes.iter().enumerate() {
+            let (pk, pc, sk, sc) = match i {
+                0 => ("primary.k.x", "primary.c.x", "secondary.k.x", "secondary.c.x"),
+                1 => ("primary.k.y", "primary.c.y", "secondary.k.y", "secondary.c.y"),
+                _ => ("primary.k.z", "primary.c.z", "secondary.k.z", "secondary.c.z"),
+            };
+            pos(pk, self.primary.k[i])?;
+            nonneg(pc, self.primary.c[i])?;
+            pos(sk, self.secondary.k[i])?;
+            nonneg(sc, self.secondary.c[i])?;
+        }
+        pos("primary.semi_spacing", self.primary.semi_spacing)?;
+        pos("secondary.semi_spacing", self.secondary.semi_spacing)?;
+        pos("primary.height", self.primary.height)?;
+        pos("secondary.height", self.secondary.height)?;
+        if self.secondary.height <= self.primary.height {
+            return Err(incons("secondary.height"));
+        }
+        if self.wheelset.cg_height > self.bogie.cg_height + 0.5 || self.bogie.cg_height >= self.carbody.cg_height {
+            return Err(incons("bogie.cg_height"));
+        }
+        nonneg("anti_roll", self.anti_roll)?;
+        nonneg("secondary_yaw", self.secondary_yaw)?;
+        let mut last = (-1.0f64, -1.0f64);
+        for (i, &(d, f)) in self.bump_stop.iter().enumerate() {
+            nonneg("bump_stop", d)?;
+            nonneg("bump_stop", f)?;
+            if i > 0 && (d <= last.0 || f < last.1) {
+                return Err(incons("bump_stop"));
+            }
+            last = (d, f);
+        }
+        // The massless (first-order) rail of studies.md S1 is not implemented yet: masses > 0.
+        pos("track.mass.lateral", self.track.mass[0])?;
+        pos("track.mass.vertical", self.track.mass[1])?;
+        pos("track.k.lateral", self.track.k[0])?;
+        pos("track.k.vertical", self.track.k[1])?;
+        nonneg("track.c.lateral", self.track.c[0])?;
+        nonneg("track.c.vertical", self.track.c[1])?;
+        let c = &self.contact;
+        pos("contact.rail_radius", c.rail_radius)?;
+        pos("contact.b0", c.b0)?;
+        pos("contact.young", c.young)?;
+        pos("contact.shear", c.shear)?;
+        if !(c.poisson.is_finite() && (0.0..0.5).contains(&c.poisson)) {
+            return Err(incons("contact.poisson"));
+        }
+        nonneg("contact.damping", c.damping)?;
+        pos("contact.flange_stiffness", c.flange_stiffness)?;
+        nonneg("contact.flange_damping", c.flange_damping)?;
+        pos("contact.friction", c.friction)?;
+        if c.b0 > self.primary.semi_spacing * 1.5 || c.b0 < 0.3 {
+            return Err(incons("contact.b0"));
+        }
+        Ok(())
+    }
+
+    /// Manchester Benchmark passenger vehicle 1 (see the module docs for the assumptions).
+    pub fn manchester() -> Self {
+        VehicleParams {
+            carbody: BodyParams { mass: 32000.0, ixx: 56800.0, iyy: 1.97e6, izz: 1.97e6, cg_height: 1.8 },
+            bogie: BodyParams { mass: 2615.0, ixx: 1722.0, iyy: 1476.0, izz: 3067.0, cg_height: 0.6 },
+            wheelset: BodyParams { mass: 1813.0, ixx: 1120.0, iyy: 112.0, izz: 1120.0, cg_height: 0.46 },
+            wheel_radius: 0.46,
+            bogie_semi_spacing: 9.5,
+            semi_wheelbase: 1.28,
+            primary: SpringDamper { k: [31391e3, 3884e3, 1220e3], c: [15e3, 2e3, 4e3], semi_spacing: 1.0, height: 0.46 },
+            secondary: SpringDamper { k: [160e3, 160e3, 430e3], c: [0.0, 32e3, 20e3], semi_spacing: 1.0, height: 0.8275 },
+            anti_roll: 940e3,
+            secondary_yaw: 2.0 * 10.5e3,
+            // Datasheet §4 (M2): 0 N to ±25 mm, then the listed force points [m, N].
+            bump_stop: [
+                (0.025, 0.0),
+                (0.030, 600.0),
+                (0.035, 1760.0),
+                (0.040, 3730.0),
+                (0.045, 6870.0),
+                (0.050, 11580.0),
+                (0.055, 17170.0),
+                (0.060, 29200.0),
+                (0.065, 230000.0),
+            ],
+            track: TrackSupport { mass: [100.0, 100.0], k: [21.0e6, 97.7e6], c: [0.105e6, 0.0966e6] },
+            contact: ContactParams {
+                profile: Profile::Conical(Conical { flange_clearance: 0.007, ..Conical::s1002_like() }),
+                rail_radius: 0.3,
+                b0: 0.75,
+                young: crate::contact::STEEL_E,
+                poisson: crate::contact::STEEL_NU,
+                shear: crate::contact::STEEL_G,
+                damping: 1.0e5,
+                flange_stiffness: 40.0e6,
+                flange_damping: 0.1e6,
+                friction: 0.3,
+                polach: false,
+            },
+        }
+    }
+}
