@@ -39,11 +39,15 @@ pub enum SimError {
     Model(ModelError),
     Track(TrackError),
     /// The time step exceeds the stability limit; `max_dt` [s] is the largest admissible.
-    TimeStepTooLarge { max_dt: f64 },
+    TimeStepTooLarge {
+        max_dt: f64,
+    },
     /// dt, start, speed or sensor height not finite / out of range.
     BadInput,
     /// The step produced a non-finite value in state `index` (state left unchanged).
-    NonFinite { index: usize },
+    NonFinite {
+        index: usize,
+    },
 }
 
 impl core::fmt::Display for SimError {
@@ -52,10 +56,17 @@ impl core::fmt::Display for SimError {
             SimError::Model(e) => write!(f, "{e}"),
             SimError::Track(e) => write!(f, "{e}"),
             SimError::TimeStepTooLarge { max_dt } => {
-                write!(f, "time step beyond the stability limit: largest admissible dt is {max_dt:.3e} s")
+                write!(
+                    f,
+                    "time step beyond the stability limit: largest admissible dt is {max_dt:.3e} s"
+                )
             }
-            SimError::BadInput => f.write_str("dt, start, speed or sensor height not finite or out of range"),
-            SimError::NonFinite { index } => write!(f, "step produced a non-finite value in state {index}"),
+            SimError::BadInput => {
+                f.write_str("dt, start, speed or sensor height not finite or out of range")
+            }
+            SimError::NonFinite { index } => {
+                write!(f, "step produced a non-finite value in state {index}")
+            }
         }
     }
 }
@@ -137,7 +148,11 @@ pub struct Simulation<T: Real, const W: usize> {
 impl<T: Real, const W: usize> Simulation<T, W> {
     /// Validates everything and places the vehicle at rest in equilibrium at `start`.
     pub fn new_checked(p: &SimParams<'_>) -> Result<Self, SimError> {
-        if !(p.dt.is_finite() && p.dt > 0.0 && p.start.is_finite() && p.min_speed.is_finite() && p.min_speed >= 0.0)
+        if !(p.dt.is_finite()
+            && p.dt > 0.0
+            && p.start.is_finite()
+            && p.min_speed.is_finite()
+            && p.min_speed >= 0.0)
             || !(p.body_sensor_height.is_finite() && p.body_sensor_height >= 0.0)
         {
             return Err(SimError::BadInput);
@@ -149,7 +164,14 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         }
         let reach = p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase + 1.0;
         let s0 = Distance::from_metres(p.start);
-        let track = Track::new_checked(&p.track, Distance::from_metres(p.start - reach)).map_err(SimError::Track)?;
+        let mut track = Track::new_checked(&p.track, Distance::from_metres(p.start - reach))
+            .map_err(SimError::Track)?;
+        track
+            .advance(
+                Distance::from_metres(p.start - reach),
+                Distance::from_metres(p.start + reach),
+            )
+            .map_err(SimError::Track)?;
         let mu = p.vehicle.contact.friction;
         let beta = p.vehicle.contact.profile.flange_angle();
         let tb = libm::tan(beta);
@@ -203,14 +225,27 @@ impl<T: Real, const W: usize> Simulation<T, W> {
     /// One fixed step with `inputs` held over it.
     pub fn step(&mut self, inputs: &Inputs<T>) -> Result<(), SimError> {
         let v = inputs.speed;
-        if !(v.is_finite() && v >= T::ZERO && inputs.accel.is_finite() && inputs.torque.iter().all(|t| t.is_finite())) {
+        if !(v.is_finite()
+            && v >= T::ZERO
+            && inputs.accel.is_finite()
+            && inputs.torque.iter().all(|t| t.is_finite()))
+        {
             return Err(SimError::BadInput);
         }
         let ds = Distance::from_metres(v * self.dt);
         let rear = self.s.saturating_sub(Distance::from_metres(self.reach));
-        let front = self.s.saturating_add(ds).saturating_add(Distance::from_metres(self.reach));
+        let front = self
+            .s
+            .saturating_add(ds)
+            .saturating_add(Distance::from_metres(self.reach));
         self.track.advance(rear, front).map_err(SimError::Track)?;
-        let sys = Stepping { model: &self.model, track: &self.track, s0: self.s, t0: self.time(), inputs: *inputs };
+        let sys = Stepping {
+            model: &self.model,
+            track: &self.track,
+            s0: self.s,
+            t0: self.time(),
+            inputs: *inputs,
+        };
         let t = self.time();
         self.rk.step(&sys, t, self.dt, &mut self.state)?;
         self.steps += 1;
@@ -223,7 +258,16 @@ impl<T: Real, const W: usize> Simulation<T, W> {
     pub fn outputs(&self) -> Result<Outputs<T>, SimError> {
         let mut e = Eval::default();
         let mut dx = [T::ZERO; N];
-        self.model.evaluate(&self.track, self.s, &self.last_inputs, &self.state, &mut dx, Some(&mut e)).map_err(SimError::Track)?;
+        self.model
+            .evaluate(
+                &self.track,
+                self.s,
+                &self.last_inputs,
+                &self.state,
+                &mut dx,
+                Some(&mut e),
+            )
+            .map_err(SimError::Track)?;
         let x = &self.state;
         let q0 = self.model.static_wheel_load();
         let mut o = Outputs {
@@ -256,7 +300,8 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             o.body_az[k] = dx[c + 6] - xi * dx[c + 8];
         }
         let gp = self.track.layout.at(self.s);
-        let a_u = self.last_inputs.speed * self.last_inputs.speed * gp.curvature * gp.cant.cos() - T::from_f64(model::G) * gp.cant.sin();
+        let a_u = self.last_inputs.speed * self.last_inputs.speed * gp.curvature * gp.cant.cos()
+            - T::from_f64(model::G) * gp.cant.sin();
         o.body_ay[0] += a_u;
         o.body_ay[1] += a_u;
         // Front bogie frame above the front-right axlebox (ξ = a, η = −d_p, ζ = 0).
@@ -268,7 +313,12 @@ impl<T: Real, const W: usize> Simulation<T, W> {
 
     /// Everything needed to continue bit-identically.
     pub fn snapshot(&self) -> Snapshot<T, W> {
-        Snapshot { state: self.state, steps: self.steps, s: self.s, track: self.track.clone() }
+        Snapshot {
+            state: self.state,
+            steps: self.steps,
+            s: self.s,
+            track: self.track.clone(),
+        }
     }
 
     /// Restores a snapshot taken from this simulation.

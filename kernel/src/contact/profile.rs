@@ -520,7 +520,10 @@ impl<const N: usize> Table<f64, N> {
                 b: T::from_f64(r.b),
             });
         }
-        Table { rows, has_semi_axes: self.has_semi_axes }
+        Table {
+            rows,
+            has_semi_axes: self.has_semi_axes,
+        }
     }
 }
 
@@ -543,7 +546,10 @@ impl<const N: usize> Profile<f64, N> {
     pub fn flange_angle(&self) -> f64 {
         match self {
             Profile::Conical(c) => c.flange_angle,
-            Profile::Table(t) => t.rows.iter().fold(0.0f64, |m, r| m.max(libm::fabs(r.angle))),
+            Profile::Table(t) => t
+                .rows
+                .iter()
+                .fold(0.0f64, |m, r| m.max(libm::fabs(r.angle))),
         }
     }
 }

@@ -29,12 +29,12 @@
 //!   angle adds to Q and carries a saturated longitudinal creep force;
 //! * dissipated power P = −V_e·Σ(T·ξ) at every contact, integrated into the energy state.
 
+use super::params::PROFILE_ROWS;
 use super::params::VehicleParams;
 use crate::contact::creep::{self, CreepInputs, CreepLaw};
 use crate::contact::hertz::{self, HertzConstants};
 use crate::contact::kalker::{self, KalkerCoefficients};
 use crate::contact::profile::{Profile, WheelRailGeometry};
-use super::params::PROFILE_ROWS;
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::System;
@@ -143,6 +143,9 @@ pub struct Model<T: Real> {
     q0: T,
     /// Static Hertz penetration δ₀ [m].
     delta0: T,
+    /// Static lateral force of the rails on the left wheel at state zero [N] (the right
+    /// wheel's is its negative).
+    rail_y0: T,
     hertz: HertzConstants<T>,
     kalker: KalkerCoefficients<T>,
     profile: Profile<T, PROFILE_ROWS>,
@@ -190,13 +193,21 @@ impl From<crate::contact::ContactError> for ModelError {
 /// q = (y, z, φ, θ, ψ): u = (θζ − ψη, y + ψξ − φζ, z − θξ + φη).
 #[inline]
 fn point<T: Real>(q: &[T; 5], r: &[T; 3]) -> [T; 3] {
-    [q[3] * r[2] - q[4] * r[1], q[0] + q[4] * r[0] - q[2] * r[2], q[1] - q[3] * r[0] + q[2] * r[1]]
+    [
+        q[3] * r[2] - q[4] * r[1],
+        q[0] + q[4] * r[0] - q[2] * r[2],
+        q[1] - q[3] * r[0] + q[2] * r[1],
+    ]
 }
 
 /// Moment r × F.
 #[inline]
 fn cross<T: Real>(r: &[T; 3], f: &[T; 3]) -> [T; 3] {
-    [r[1] * f[2] - r[2] * f[1], r[2] * f[0] - r[0] * f[2], r[0] * f[1] - r[1] * f[0]]
+    [
+        r[1] * f[2] - r[2] * f[1],
+        r[2] * f[0] - r[0] * f[2],
+        r[0] * f[1] - r[1] * f[0],
+    ]
 }
 
 /// Body loads accumulated during an evaluation: force and moment in its own frame.
@@ -247,16 +258,56 @@ impl<T: Real> Model<T> {
         // Relative curvatures: wheel rolling radius in x, rail head (and a straight
         // conical tread) in y.
         let gamma0 = c.profile.nominal_contact_angle();
-        let (ac, bc) = hertz::wheel_rail_curvatures(p.wheel_radius, gamma0, 0.0, 1.0 / c.rail_radius)?;
+        let (ac, bc) =
+            hertz::wheel_rail_curvatures(p.wheel_radius, gamma0, 0.0, 1.0 / c.rail_radius)?;
         let h = hertz::hertz(ac, bc, e_star)?;
-        let delta0 = h.penetration(q0);
         let (a, b) = h.semi_axes(q0);
         let k = kalker::kalker(a, b, c.poisson)?;
+        // Static contact of the left wheel at state zero: the normal force N₀ at the
+        // nominal contact angle γ₀ and the spin creep force T₀ (ξsp = −sin γ₀/r₀) must give
+        // the vertical load Q₀ = N₀·cos γ₀ + T₀·sin γ₀; solved by a fixed 30-step
+        // fixed-point iteration (contracting: T₀ depends weakly on N₀). The resulting
+        // lateral force on each rail is carried by a rail preload, so state zero is the
+        // equilibrium also for the rails (they are measured from their spread position).
+        let (sg0, cg0) = (libm::sin(gamma0), libm::cos(gamma0));
+        let law64 = if c.polach {
+            CreepLaw::Polach(crate::contact::creep::PolachParams::open_rails(c.friction))
+        } else {
+            CreepLaw::ShenHedrickElkins
+        };
+        let mut n0 = q0 / cg0;
+        let mut t0 = 0.0;
+        for _ in 0..30 {
+            let (a0, b0_) = h.semi_axes(n0);
+            let ci = CreepInputs {
+                xi_x: 0.0,
+                xi_y: 0.0,
+                xi_sp: -sg0 / p.wheel_radius,
+                normal_force: n0,
+                mu: c.friction,
+                a: a0,
+                b: b0_,
+                g_modulus: c.shear,
+                c11: k.c11,
+                c22: k.c22,
+                c23: k.c23,
+                speed: 1.0,
+            };
+            t0 = creep::creep_forces(law64, ci).fy;
+            n0 = (q0 - t0 * sg0) / cg0;
+        }
+        let delta0 = h.penetration(n0);
+        let rail_y0 = -n0 * sg0 + t0 * cg0;
         if c.profile.nominal_contact_angle().abs() >= c.profile.flange_angle() {
-            return Err(ModelError::Param(super::params::ParamError { field: "contact.profile", kind: super::params::ParamErrorKind::Inconsistent }));
+            return Err(ModelError::Param(super::params::ParamError {
+                field: "contact.profile",
+                kind: super::params::ParamErrorKind::Inconsistent,
+            }));
         }
         let law = if c.polach {
-            CreepLaw::Polach(crate::contact::creep::PolachParams::open_rails(T::from_f64(c.friction)))
+            CreepLaw::Polach(crate::contact::creep::PolachParams::open_rails(
+                T::from_f64(c.friction),
+            ))
         } else {
             CreepLaw::ShenHedrickElkins
         };
@@ -282,8 +333,16 @@ impl<T: Real> Model<T> {
             dp: r(p.primary.semi_spacing),
             zeta_pb: r(p.primary.height - p.bogie.cg_height),
             zeta_pw: r(p.primary.height - p.wheelset.cg_height),
-            ks: [r(p.secondary.k[0]), r(p.secondary.k[1]), r(p.secondary.k[2])],
-            cs: [r(p.secondary.c[0]), r(p.secondary.c[1]), r(p.secondary.c[2])],
+            ks: [
+                r(p.secondary.k[0]),
+                r(p.secondary.k[1]),
+                r(p.secondary.k[2]),
+            ],
+            cs: [
+                r(p.secondary.c[0]),
+                r(p.secondary.c[1]),
+                r(p.secondary.c[2]),
+            ],
             ds: r(p.secondary.semi_spacing),
             zeta_sc: r(p.secondary.height - p.carbody.cg_height),
             zeta_sb: r(p.secondary.height - p.bogie.cg_height),
@@ -297,6 +356,7 @@ impl<T: Real> Model<T> {
             fs0: r(fs0),
             q0: r(q0),
             delta0: r(delta0),
+            rail_y0: r(rail_y0),
             hertz: h.cast(),
             kalker: k.cast(),
             profile: c.profile.cast(),
@@ -331,9 +391,13 @@ impl<T: Real> Model<T> {
     /// springs, and the first-order creep "dampers" f/V).
     pub fn stability_limit(&self, v: T) -> T {
         let (a, b) = self.hertz.semi_axes(self.q0);
-        let kh = T::from_f64(1.5) * self.q0 / self.delta0;
+        let kh = T::from_f64(1.5) * self.hertz.normal_force(self.delta0) / self.delta0;
         let mut w2 = T::ZERO;
-        let inv_mr = if self.m_r[1] > T::ZERO { T::ONE / self.m_r[1] } else { T::ZERO };
+        let inv_mr = if self.m_r[1] > T::ZERO {
+            T::ONE / self.m_r[1]
+        } else {
+            T::ZERO
+        };
         w2 = w2.max((kh + self.k_r[1]) * inv_mr + kh / self.m_w);
         if self.m_r[0] > T::ZERO {
             w2 = w2.max((self.k_flange + self.k_r[0]) / self.m_r[0]);
@@ -376,8 +440,12 @@ impl<T: Real> Model<T> {
     /// Frame of B at `s_b` relative to A at `s_a` (`d` = s_b − s_a [m]) from the layout.
     fn rel<const W: usize>(&self, track: &Track<T, W>, s_a: Distance, d: T, v: T) -> Rel<T> {
         let ga = track.layout.at(s_a);
-        let gb = track.layout.at(s_a.saturating_add(Distance::from_metres(d)));
-        let gm = track.layout.at(s_a.saturating_add(Distance::from_metres(d * T::HALF)));
+        let gb = track
+            .layout
+            .at(s_a.saturating_add(Distance::from_metres(d)));
+        let gm = track
+            .layout
+            .at(s_a.saturating_add(Distance::from_metres(d * T::HALF)));
         let dth = gb.heading - ga.heading;
         // Simpson on the heading (exact for the clothoid's cubic heading).
         let dy = d / T::from_f64(6.0) * (T::from_f64(4.0) * (gm.heading - ga.heading) + dth);
@@ -395,7 +463,16 @@ impl<T: Real> Model<T> {
     /// Spring–damper between attachment `ra` on A and `rb` on B (B seen in A's frame):
     /// returns the force on B.
     #[inline]
-    fn spring(k: &[T; 3], c: &[T; 3], qa: &[T; 5], va: &[T; 5], ra: &[T; 3], qb: &[T; 5], vb: &[T; 5], rb: &[T; 3]) -> [T; 3] {
+    fn spring(
+        k: &[T; 3],
+        c: &[T; 3],
+        qa: &[T; 5],
+        va: &[T; 5],
+        ra: &[T; 3],
+        qb: &[T; 5],
+        vb: &[T; 5],
+        rb: &[T; 3],
+    ) -> [T; 3] {
         let (ua, ub) = (point(qa, ra), point(qb, rb));
         let (wa, wb) = (point(va, ra), point(vb, rb));
         let mut f = [T::ZERO; 3];
@@ -502,7 +579,11 @@ impl<T: Real> Model<T> {
             for (wi, side) in [(0usize, T::ONE), (1usize, -T::ONE)] {
                 let j = 2 * i + wi;
                 let ro = rail(j);
-                let (lat, vert) = if wi == 0 { (tp.left_lateral, tp.left_vertical) } else { (tp.right_lateral, tp.right_vertical) };
+                let (lat, vert) = if wi == 0 {
+                    (tp.left_lateral, tp.left_vertical)
+                } else {
+                    (tp.right_lateral, tp.right_vertical)
+                };
                 let (yr, zr, vyr, vzr) = (x[ro], x[ro + 1], x[ro + 2], x[ro + 3]);
                 let dy = side * (qw[0] - yr - lat.value);
                 let ddy = side * (vw[0] - vyr - v * lat.slope);
@@ -510,7 +591,8 @@ impl<T: Real> Model<T> {
                 let (r, gam) = (cp.radius, cp.angle);
                 let (sg, cg) = (gam.sin(), gam.cos());
                 let tg = sg / cg;
-                let delta = self.delta0 + (zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0);
+                let delta = self.delta0 + (zr + vert.value) - (qw[1] + side * self.b0 * qw[2])
+                    + (r - self.r0);
                 let ddelta = (vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy;
                 let (nf, pen) = if delta > T::ZERO {
                     let n = self.hertz.normal_force(delta) + self.c_contact * ddelta;
@@ -523,18 +605,18 @@ impl<T: Real> Model<T> {
                 let xi_y = (vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4];
                 let xi_sp = yaw_rate * cg - side * sg / r;
                 let ci = CreepInputs {
-                        xi_x,
-                        xi_y,
-                        xi_sp,
-                        normal_force: nf,
-                        mu: self.mu,
-                        a,
-                        b,
-                        g_modulus: self.shear,
-                        c11: self.kalker.c11,
-                        c22: self.kalker.c22,
-                        c23: self.kalker.c23,
-                        speed: ve,
+                    xi_x,
+                    xi_y,
+                    xi_sp,
+                    normal_force: nf,
+                    mu: self.mu,
+                    a,
+                    b,
+                    g_modulus: self.shear,
+                    c11: self.kalker.c11,
+                    c22: self.kalker.c22,
+                    c23: self.kalker.c23,
+                    speed: ve,
                 };
                 let cf = creep::creep_forces(self.law, ci);
                 let (tx, ty) = (cf.fx, cf.fy);
@@ -552,7 +634,9 @@ impl<T: Real> Model<T> {
                         flange = true;
                         let (sf, cfl) = (fp.angle.sin(), fp.angle.cos());
                         let n_f = lat_f / sf;
-                        let xf = -(fp.radius - self.r0) / self.r0 - side * self.b0 * yaw_rate - spin * fp.radius * inv_ve;
+                        let xf = -(fp.radius - self.r0) / self.r0
+                            - side * self.b0 * yaw_rate
+                            - spin * fp.radius * inv_ve;
                         let (af, bf) = self.hertz.semi_axes(n_f);
                         let ff = creep::creep_forces(
                             self.law,
@@ -573,7 +657,10 @@ impl<T: Real> Model<T> {
                         );
                         fy -= side * lat_f;
                         fz += n_f * cfl;
-                        lw[i].add(&[T::ZERO, side * self.b0, -fp.radius], &[ff.fx, T::ZERO, T::ZERO]);
+                        lw[i].add(
+                            &[T::ZERO, side * self.b0, -fp.radius],
+                            &[ff.fx, T::ZERO, T::ZERO],
+                        );
                         dx[o + 8] -= fp.radius * ff.fx / self.i_w[1];
                         p -= ve * ff.fx * xf;
                         fx += ff.fx;
@@ -585,14 +672,24 @@ impl<T: Real> Model<T> {
                 dx[o + 8] -= r * tx / self.i_w[1];
                 power += p;
                 sum_y += fy;
-                // Rail: the opposite of the force on the wheel, plus the vertical preload Q₀.
-                let (fry, frz) = (-fy, -fz + self.q0);
+                // Rail: the opposite of the force on the wheel, minus its static part (the
+                // preloads Q₀ vertically and the spread force laterally).
+                let (fry, frz) = (-fy + side * self.rail_y0, -fz + self.q0);
                 dx[ro] = vyr;
                 dx[ro + 1] = vzr;
                 dx[ro + 2] = (fry - self.k_r[0] * yr - self.c_r[0] * vyr) / self.m_r[0];
                 dx[ro + 3] = (frz - self.k_r[1] * zr - self.c_r[1] * vzr) / self.m_r[1];
                 if let Some(e) = out.as_deref_mut() {
-                    e.wheels[j] = WheelOut { q: fz, y: -side * fy, fx, fy: ty, dy, penetration: pen, power: p, flange };
+                    e.wheels[j] = WheelOut {
+                        q: fz,
+                        y: -side * fy,
+                        fx,
+                        fy: ty,
+                        dy,
+                        penetration: pen,
+                        power: p,
+                        flange,
+                    };
                 }
             }
             if let Some(e) = out.as_deref_mut() {
@@ -613,7 +710,8 @@ impl<T: Real> Model<T> {
             dx[o + 4] = l.f[1] / self.m_w - a_u;
             dx[o + 5] = l.f[2] / self.m_w - a_z;
             dx[o + 6] = (l.m[0] + self.i_w[1] * omega * (vw[4] + v * kappa)) / self.i_w[0];
-            dx[o + 7] = (l.m[2] - self.i_w[1] * omega * vw[2]) / self.i_w[2] - v * v * gp.curvature_rate;
+            dx[o + 7] =
+                (l.m[2] - self.i_w[1] * omega * vw[2]) / self.i_w[2] - v * v * gp.curvature_rate;
             dx[o + 8] += inp.torque[i] / self.i_w[1] - inp.accel / self.r0;
         }
 
@@ -659,7 +757,10 @@ pub struct Stepping<'a, T: Real, const W: usize> {
 impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
     type Error = TrackError;
     fn derivative(&self, t: T, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
-        let s = self.s0.saturating_add(Distance::from_metres(self.inputs.speed * (t - self.t0)));
-        self.model.evaluate(self.track, s, &self.inputs, x, dx, None)
+        let s = self
+            .s0
+            .saturating_add(Distance::from_metres(self.inputs.speed * (t - self.t0)));
+        self.model
+            .evaluate(self.track, s, &self.inputs, x, dx, None)
     }
 }

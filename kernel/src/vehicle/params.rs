@@ -144,9 +144,15 @@ impl core::error::Error for ParamError {}
 
 fn pos(field: &'static str, v: f64) -> Result<(), ParamError> {
     if !v.is_finite() {
-        Err(ParamError { field, kind: ParamErrorKind::NotFinite })
+        Err(ParamError {
+            field,
+            kind: ParamErrorKind::NotFinite,
+        })
     } else if v <= 0.0 {
-        Err(ParamError { field, kind: ParamErrorKind::NotPositive })
+        Err(ParamError {
+            field,
+            kind: ParamErrorKind::NotPositive,
+        })
     } else {
         Ok(())
     }
@@ -154,22 +160,35 @@ fn pos(field: &'static str, v: f64) -> Result<(), ParamError> {
 
 fn nonneg(field: &'static str, v: f64) -> Result<(), ParamError> {
     if !v.is_finite() {
-        Err(ParamError { field, kind: ParamErrorKind::NotFinite })
+        Err(ParamError {
+            field,
+            kind: ParamErrorKind::NotFinite,
+        })
     } else if v < 0.0 {
-        Err(ParamError { field, kind: ParamErrorKind::Negative })
+        Err(ParamError {
+            field,
+            kind: ParamErrorKind::Negative,
+        })
     } else {
         Ok(())
     }
 }
 
 fn incons(field: &'static str) -> ParamError {
-    ParamError { field, kind: ParamErrorKind::Inconsistent }
+    ParamError {
+        field,
+        kind: ParamErrorKind::Inconsistent,
+    }
 }
 
 impl VehicleParams {
     /// Checks every field; the first failure names its field.
     pub fn validate(&self) -> Result<(), ParamError> {
-        for (name, b) in [("carbody", &self.carbody), ("bogie", &self.bogie), ("wheelset", &self.wheelset)] {
+        for (name, b) in [
+            ("carbody", &self.carbody),
+            ("bogie", &self.bogie),
+            ("wheelset", &self.wheelset),
+        ] {
             let f = |s: &'static str| -> &'static str {
                 match (name, s) {
                     ("carbody", "mass") => "carbody.mass",
@@ -204,9 +223,24 @@ impl VehicleParams {
         let axes = ["x", "y", "z"];
         for (i, _) in axes.iter().enumerate() {
             let (pk, pc, sk, sc) = match i {
-                0 => ("primary.k.x", "primary.c.x", "secondary.k.x", "secondary.c.x"),
-                1 => ("primary.k.y", "primary.c.y", "secondary.k.y", "secondary.c.y"),
-                _ => ("primary.k.z", "primary.c.z", "secondary.k.z", "secondary.c.z"),
+                0 => (
+                    "primary.k.x",
+                    "primary.c.x",
+                    "secondary.k.x",
+                    "secondary.c.x",
+                ),
+                1 => (
+                    "primary.k.y",
+                    "primary.c.y",
+                    "secondary.k.y",
+                    "secondary.c.y",
+                ),
+                _ => (
+                    "primary.k.z",
+                    "primary.c.z",
+                    "secondary.k.z",
+                    "secondary.c.z",
+                ),
             };
             pos(pk, self.primary.k[i])?;
             nonneg(pc, self.primary.c[i])?;
@@ -220,7 +254,9 @@ impl VehicleParams {
         if self.secondary.height <= self.primary.height {
             return Err(incons("secondary.height"));
         }
-        if self.wheelset.cg_height > self.bogie.cg_height + 0.5 || self.bogie.cg_height >= self.carbody.cg_height {
+        if self.wheelset.cg_height > self.bogie.cg_height + 0.5
+            || self.bogie.cg_height >= self.carbody.cg_height
+        {
             return Err(incons("bogie.cg_height"));
         }
         nonneg("anti_roll", self.anti_roll)?;
@@ -262,14 +298,42 @@ impl VehicleParams {
     /// Manchester Benchmark passenger vehicle 1 (see the module docs for the assumptions).
     pub fn manchester() -> Self {
         VehicleParams {
-            carbody: BodyParams { mass: 32000.0, ixx: 56800.0, iyy: 1.97e6, izz: 1.97e6, cg_height: 1.8 },
-            bogie: BodyParams { mass: 2615.0, ixx: 1722.0, iyy: 1476.0, izz: 3067.0, cg_height: 0.6 },
-            wheelset: BodyParams { mass: 1813.0, ixx: 1120.0, iyy: 112.0, izz: 1120.0, cg_height: 0.46 },
+            carbody: BodyParams {
+                mass: 32000.0,
+                ixx: 56800.0,
+                iyy: 1.97e6,
+                izz: 1.97e6,
+                cg_height: 1.8,
+            },
+            bogie: BodyParams {
+                mass: 2615.0,
+                ixx: 1722.0,
+                iyy: 1476.0,
+                izz: 3067.0,
+                cg_height: 0.6,
+            },
+            wheelset: BodyParams {
+                mass: 1813.0,
+                ixx: 1120.0,
+                iyy: 112.0,
+                izz: 1120.0,
+                cg_height: 0.46,
+            },
             wheel_radius: 0.46,
             bogie_semi_spacing: 9.5,
             semi_wheelbase: 1.28,
-            primary: SpringDamper { k: [31391e3, 3884e3, 1220e3], c: [15e3, 2e3, 4e3], semi_spacing: 1.0, height: 0.46 },
-            secondary: SpringDamper { k: [160e3, 160e3, 430e3], c: [0.0, 32e3, 20e3], semi_spacing: 1.0, height: 0.8275 },
+            primary: SpringDamper {
+                k: [31391e3, 3884e3, 1220e3],
+                c: [15e3, 2e3, 4e3],
+                semi_spacing: 1.0,
+                height: 0.46,
+            },
+            secondary: SpringDamper {
+                k: [160e3, 160e3, 430e3],
+                c: [0.0, 32e3, 20e3],
+                semi_spacing: 1.0,
+                height: 0.8275,
+            },
             anti_roll: 940e3,
             secondary_yaw: 2.0 * 10.5e3,
             // Datasheet §4 (M2): 0 N to ±25 mm, then the listed force points [m, N].
@@ -284,9 +348,16 @@ impl VehicleParams {
                 (0.060, 29200.0),
                 (0.065, 230000.0),
             ],
-            track: TrackSupport { mass: [100.0, 100.0], k: [21.0e6, 97.7e6], c: [0.105e6, 0.0966e6] },
+            track: TrackSupport {
+                mass: [100.0, 100.0],
+                k: [21.0e6, 97.7e6],
+                c: [0.105e6, 0.0966e6],
+            },
             contact: ContactParams {
-                profile: Profile::Conical(Conical { flange_clearance: 0.007, ..Conical::s1002_like() }),
+                profile: Profile::Conical(Conical {
+                    flange_clearance: 0.007,
+                    ..Conical::s1002_like()
+                }),
                 rail_radius: 0.3,
                 b0: 0.75,
                 young: crate::contact::STEEL_E,

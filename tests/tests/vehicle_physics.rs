@@ -1,0 +1,420 @@
+//! The vehicle kernel against physics: kinematic wavelength, symmetry, statics, a
+//! subsystem natural frequency, quasi-static curving, dissipation, and RK4 order.
+
+use railsim_kernel::Real;
+use railsim_kernel::sim::{SimParams, Simulation};
+use railsim_kernel::track::TrackParams;
+use railsim_kernel::track::defects::{DefectParams, Target};
+use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
+use railsim_kernel::track::spectrum::Channel;
+use railsim_kernel::track::stream::StreamParams;
+use railsim_kernel::vehicle::model::{self, Inputs, N};
+use railsim_kernel::vehicle::params::VehicleParams;
+
+fn smooth() -> StreamParams {
+    StreamParams {
+        spectra: [None; 4],
+        dx: 0.25,
+        seed: 1,
+    }
+}
+
+fn build<T: Real>(
+    v: &VehicleParams,
+    sections: &[SectionParams],
+    defects: &[DefectParams],
+    dt: f64,
+    vmin: f64,
+) -> Simulation<T, 128> {
+    let tp = TrackParams {
+        sections,
+        rail_centres: 1.5,
+        stream: smooth(),
+        defects,
+    };
+    let p = SimParams {
+        vehicle: v,
+        track: tp,
+        dt,
+        start: 0.0,
+        min_speed: vmin,
+        body_sensor_height: 1.8,
+    };
+    Simulation::new_checked(&p).unwrap()
+}
+
+fn run<T: Real>(
+    sim: &mut Simulation<T, 128>,
+    speed: f64,
+    steps: usize,
+    mut each: impl FnMut(&Simulation<T, 128>),
+) {
+    let inp = Inputs {
+        speed: T::from_f64(speed),
+        ..Default::default()
+    };
+    for _ in 0..steps {
+        sim.step(&inp).unwrap();
+        each(sim);
+    }
+}
+
+/// A lateral offset y of wheelset i with the roll that keeps both contacts at their
+/// static penetration on a cone: φ = tanγ·y/b₀.
+fn offset_wheelset(x: &mut [f64; N], i: usize, y: f64, tan_gamma: f64, b0: f64) {
+    x[model::wheelset(i)] = y;
+    x[model::wheelset(i) + 2] = tan_gamma * y / b0;
+}
+
+/// Kinematic wavelength of the free wheelsets of `v` rolling at 2 m/s.
+fn kinematic_wavelength(mut v: VehicleParams, tg: f64) -> f64 {
+    v.primary.k[0] = 1.0;
+    v.primary.k[1] = 1.0;
+    v.primary.c = [0.0, 0.0, v.primary.c[2]];
+    v.secondary_yaw = 0.0;
+    let b0 = v.contact.b0;
+    let speed = 2.0;
+    let dt = 2e-4;
+    let mut sim = build::<f64>(&v, &[], &[], dt, speed);
+    let mut x = *sim.state();
+    for i in 0..4 {
+        offset_wheelset(&mut x, i, 0.001, tg, b0);
+    }
+    sim.set_state(x);
+    let mut crossings = Vec::new();
+    let mut last = 0.001;
+    let steps = (3.5 * 2.0 * std::f64::consts::PI * (v.wheel_radius * b0 * (1.0 + tg) / tg).sqrt()
+        / speed
+        / dt) as usize;
+    run(&mut sim, speed, steps, |s| {
+        let y = s.state()[model::wheelset(0)];
+        if (y > 0.0) != (last > 0.0) {
+            let frac = last / (last - y);
+            crossings.push(s.time() - dt + frac * dt);
+        }
+        last = y;
+    });
+    assert!(crossings.len() >= 6, "{crossings:?}");
+    let n = crossings.len() - 1;
+    2.0 * (crossings[n] - crossings[0]) / n as f64 * speed
+}
+
+#[test]
+fn free_wheelset_kinematic_wavelength() {
+    // Klingel: λ_K = 2π·√(r₀·b₀/γ) for a coned wheelset rolling without slip. The primary
+    // lateral/longitudinal stiffness and damping are reduced to ~0 so the wheelsets are
+    // free in y and ψ; at 2 m/s inertia is negligible and creep enforces rolling.
+    //
+    // The model also has the lateral slip of the contact point from wheelset roll
+    // (ẏ + r₀φ̇ with φ = γy/b₀), which Klingel's derivation drops: it lengthens the
+    // wavelength by √(1 + γr₀/b₀) (+1.5 % at γ = 0.05, +4.5 % at γ = 0.15).
+    // AAR 1:20 (γ = 0.05): within 2 % of Klingel (the tolerance).
+    // γ = 0.15: within 0.5 % of the roll-corrected formula (rules out a coincidence).
+    use railsim_kernel::contact::profile::{Conical, Profile};
+    let base = VehicleParams::manchester();
+    let (r0, b0) = (base.wheel_radius, base.contact.b0);
+    for tg in [0.05, 0.15] {
+        let mut v = base.clone();
+        v.contact.profile = Profile::Conical(Conical {
+            tan_gamma: tg,
+            r0,
+            flange_clearance: 0.007,
+            ..Conical::s1002_like()
+        });
+        let measured = kinematic_wavelength(v, tg);
+        let klingel = 2.0 * std::f64::consts::PI * (r0 * b0 / tg).sqrt();
+        let corrected = klingel * (1.0 + tg * r0 / b0).sqrt();
+        let (rk, rc) = (measured / klingel - 1.0, measured / corrected - 1.0);
+        eprintln!(
+            "γ = {tg}: wavelength {measured:.4} m, Klingel {klingel:.4} m ({:+.2} %), roll-corrected {corrected:.4} m ({:+.2} %)",
+            100.0 * rk,
+            100.0 * rc
+        );
+        if tg < 0.1 {
+            assert!(rk.abs() < 0.02);
+        }
+        assert!(rc.abs() < 0.005);
+    }
+}
+
+#[test]
+fn centred_on_smooth_tangent_stays_exactly_centred_and_in_equilibrium() {
+    // State zero is the static equilibrium: on smooth tangent every lateral state stays
+    // exactly 0.0 (left/right contributions cancel bit for bit) and the vertical states
+    // stay below 1e-9 m (no settling transient), ΔQ/Q below 1e-6.
+    let v = VehicleParams::manchester();
+    let mut sim = build::<f64>(&v, &[], &[], 2e-4, 30.0);
+    let lateral: Vec<usize> = {
+        let mut l = vec![0, 2, 4, 5, 7, 9];
+        for k in 0..2 {
+            let b = model::bogie(k);
+            l.extend([b, b + 2, b + 4, b + 5, b + 7, b + 9]);
+        }
+        for i in 0..4 {
+            let w = model::wheelset(i);
+            l.extend([w, w + 2, w + 3, w + 4, w + 6, w + 7]);
+        }
+        l
+    };
+    let mut worst_v: f64 = 0.0;
+    run(&mut sim, 30.0, 5000, |s| {
+        let x = s.state();
+        for &i in &lateral {
+            assert_eq!(x[i], 0.0, "lateral state {i} = {}", x[i]);
+        }
+        // The rails move (if at all) symmetrically, left = −right, bit for bit.
+        for i in 0..4 {
+            assert_eq!(x[model::rail(2 * i)], -x[model::rail(2 * i + 1)]);
+            worst_v = worst_v.max(x[model::rail(2 * i)].abs());
+        }
+        for i in 0..4 {
+            worst_v = worst_v.max(x[model::wheelset(i) + 1].abs());
+        }
+        worst_v = worst_v.max(x[1].abs());
+    });
+    let o = sim.outputs().unwrap();
+    let worst_dqq = o.dqq.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    eprintln!("after 1 s: max |z| {worst_v:.2e} m, max |ΔQ/Q| {worst_dqq:.2e}");
+    assert!(worst_v < 1e-9 && worst_dqq < 1e-6);
+}
+
+#[test]
+fn static_loads_sum_to_the_weight() {
+    // Σ Q over the 8 wheels equals the weight computed independently from the parameter
+    // masses (0.1 %, the tolerance; the construction makes it exact to rounding),
+    // and each wheel carries one eighth (symmetric vehicle).
+    let v = VehicleParams::manchester();
+    let sim = build::<f64>(&v, &[], &[], 2e-4, 30.0);
+    let o = sim.outputs().unwrap();
+    let weight = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665;
+    let sum: f64 = o.wheels.iter().map(|w| w.q).sum();
+    eprintln!("ΣQ = {sum:.3} N, weight = {weight:.3} N");
+    assert!((sum / weight - 1.0).abs() < 1e-3);
+    for w in &o.wheels {
+        assert!((w.q / (weight / 8.0) - 1.0).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn mirrored_track_gives_mirrored_response() {
+    // An alignment defect +A and −A: every lateral output is the negative of the other
+    // (to 1e-9 of its range: the left/right summation order differs between the two runs),
+    // every vertical output identical to the same tolerance.
+    let v = VehicleParams::manchester();
+    let defect = |a: f64| DefectParams::Cosine {
+        target: Target::Channel(Channel::Alignment),
+        start: 15.0,
+        wavelength: 10.0,
+        cycles: 1,
+        amplitude: a,
+    };
+    let mut a = build::<f64>(&v, &[], &[defect(0.004)], 2e-4, 30.0);
+    let mut b = build::<f64>(&v, &[], &[defect(-0.004)], 2e-4, 30.0);
+    let (mut worst, mut range) = (0.0f64, 0.0f64);
+    for _ in 0..100 {
+        run(&mut a, 30.0, 50, |_| {});
+        run(&mut b, 30.0, 50, |_| {});
+        let (oa, ob) = (a.outputs().unwrap(), b.outputs().unwrap());
+        for i in 0..4 {
+            worst = worst.max((oa.ws_y[i] + ob.ws_y[i]).abs());
+            range = range.max(oa.ws_y[i].abs());
+            worst = worst.max((oa.sum_y[i] + ob.sum_y[i]).abs() * 1e-6);
+        }
+        for j in 0..8 {
+            // Left wheel of one run is the right wheel of the other.
+            let m = j ^ 1;
+            assert!((oa.wheels[j].q - ob.wheels[m].q).abs() < 1e-6 * oa.wheels[j].q.abs().max(1.0));
+        }
+    }
+    eprintln!("mirror: worst |y_a + y_b| = {worst:.2e} (range {range:.2e})");
+    assert!(range > 1e-4 && worst < 1e-9 * range.max(1e-3));
+}
+
+#[test]
+fn bogie_bounce_matches_the_analytic_natural_frequency() {
+    // Vertical chain, symmetric bounce (both bogies in phase, dampers removed):
+    // carbody m_c — 4 secondary k_s — bogies 2m_b — 8 primary k_p — wheelsets 4m_w —
+    // 8 contacts k_H (linearised Hertz 1.5·Q₀/δ₀) — rails 8m_r — 8 supports k_r.
+    // The bogie-dominant eigenvector is set as the initial state, so the response is that
+    // mode alone; its period is measured from zero crossings over 10 periods. The
+    // amplitude (10 µm) keeps the Hertz spring linear to 1e-4. Tolerance 0.5 %.
+    use nalgebra::{Matrix4, SymmetricEigen};
+    let mut v = VehicleParams::manchester();
+    v.primary.c = [0.0; 3];
+    v.secondary.c = [0.0; 3];
+    v.track.c = [0.0; 2];
+    v.contact.damping = 0.0;
+    let dt = 1e-4;
+    let mut sim = build::<f64>(&v, &[], &[], dt, 30.0);
+    let q0 = sim.model().static_wheel_load();
+    let c_h = railsim_kernel::contact::hertz::hertz(
+        1.0 / (2.0 * v.wheel_radius) * (0.15f64).atan().cos(),
+        0.5 / v.contact.rail_radius,
+        railsim_kernel::contact::combined_modulus(
+            v.contact.young,
+            v.contact.poisson,
+            v.contact.young,
+            v.contact.poisson,
+        )
+        .unwrap(),
+    )
+    .unwrap()
+    .c_h;
+    // Penetration from the normal force N₀ ≈ Q₀/cos γ (spin-force part < 1e-3): k_H = dN/dδ·cos²γ.
+    let cg = (0.15f64).atan().cos();
+    let n0 = q0 / cg;
+    let delta0 = (n0 / c_h).powf(2.0 / 3.0);
+    let k_h = 1.5 * n0 / delta0 * cg * cg;
+    let m = [
+        v.carbody.mass,
+        2.0 * v.bogie.mass,
+        4.0 * v.wheelset.mass,
+        8.0 * v.track.mass[1],
+    ];
+    let k = [
+        4.0 * v.secondary.k[2],
+        8.0 * v.primary.k[2],
+        8.0 * k_h,
+        8.0 * v.track.k[1],
+    ];
+    let kmat = Matrix4::new(
+        k[0],
+        -k[0],
+        0.0,
+        0.0,
+        -k[0],
+        k[0] + k[1],
+        -k[1],
+        0.0,
+        0.0,
+        -k[1],
+        k[1] + k[2],
+        -k[2],
+        0.0,
+        0.0,
+        -k[2],
+        k[2] + k[3],
+    );
+    let minv_sqrt = Matrix4::from_diagonal(&nalgebra::Vector4::new(
+        1.0 / m[0].sqrt(),
+        1.0 / m[1].sqrt(),
+        1.0 / m[2].sqrt(),
+        1.0 / m[3].sqrt(),
+    ));
+    let eig = SymmetricEigen::new(minv_sqrt * kmat * minv_sqrt);
+    // The mode with the largest bogie participation.
+    let (mut best, mut part) = (0, 0.0);
+    for i in 0..4 {
+        let u = minv_sqrt * eig.eigenvectors.column(i);
+        let p = u[1].abs() / u.norm();
+        if p > part {
+            part = p;
+            best = i;
+        }
+    }
+    let f_analytic = eig.eigenvalues[best].sqrt() / (2.0 * std::f64::consts::PI);
+    let u = minv_sqrt * eig.eigenvectors.column(best);
+    let scale = 1e-5 / u[1];
+    let mut x = *sim.state();
+    x[model::CARBODY + 1] = u[0] * scale;
+    for kk in 0..2 {
+        x[model::bogie(kk) + 1] = u[1] * scale;
+    }
+    for i in 0..4 {
+        x[model::wheelset(i) + 1] = u[2] * scale;
+    }
+    for j in 0..8 {
+        x[model::rail(j) + 1] = u[3] * scale;
+    }
+    sim.set_state(x);
+    let mut crossings = Vec::new();
+    let mut last = x[model::bogie(0) + 1];
+    let steps = (10.5 / f_analytic / dt) as usize;
+    run(&mut sim, 0.0_f64.max(30.0), steps, |s| {
+        let z = s.state()[model::bogie(0) + 1];
+        if (z > 0.0) != (last > 0.0) {
+            crossings.push(s.time() - dt + last / (last - z) * dt);
+        }
+        last = z;
+    });
+    let n = crossings.len() - 1;
+    let f = n as f64 / (2.0 * (crossings[n] - crossings[0]));
+    let rel = f / f_analytic - 1.0;
+    eprintln!(
+        "bogie bounce: {f:.4} Hz vs analytic {f_analytic:.4} Hz ({:+.3} %), simple √(k/m) {:.4} Hz",
+        100.0 * rel,
+        ((4.0 * v.primary.k[2] + 2.0 * v.secondary.k[2]) / v.bogie.mass).sqrt()
+            / (2.0 * std::f64::consts::PI)
+    );
+    assert!(rel.abs() < 0.005);
+}
+
+#[test]
+fn bad_parameters_give_typed_errors() {
+    use railsim_kernel::sim::SimError;
+    use railsim_kernel::vehicle::model::ModelError;
+    use railsim_kernel::vehicle::params::{ParamError, ParamErrorKind};
+    let tp = TrackParams {
+        sections: &[],
+        rail_centres: 1.5,
+        stream: smooth(),
+        defects: &[],
+    };
+    let try_build = |v: &VehicleParams, dt: f64| {
+        let p = SimParams {
+            vehicle: v,
+            track: tp,
+            dt,
+            start: 0.0,
+            min_speed: 30.0,
+            body_sensor_height: 1.8,
+        };
+        Simulation::<f64, 128>::new_checked(&p).err()
+    };
+    let expect = |v: VehicleParams, field: &'static str, kind: ParamErrorKind| {
+        assert_eq!(
+            try_build(&v, 1e-4),
+            Some(SimError::Model(ModelError::Param(ParamError {
+                field,
+                kind
+            }))),
+            "{field}"
+        );
+    };
+    let base = VehicleParams::manchester();
+    let mut v = base.clone();
+    v.carbody.mass = -1.0;
+    expect(v, "carbody.mass", ParamErrorKind::NotPositive);
+    let mut v = base.clone();
+    v.wheelset.izz = f64::NAN;
+    expect(v, "wheelset.izz", ParamErrorKind::NotFinite);
+    let mut v = base.clone();
+    v.primary.k[2] = 0.0;
+    expect(v, "primary.k.z", ParamErrorKind::NotPositive);
+    let mut v = base.clone();
+    v.secondary.c[1] = -5.0;
+    expect(v, "secondary.c.y", ParamErrorKind::Negative);
+    let mut v = base.clone();
+    v.semi_wheelbase = 10.0;
+    expect(v, "semi_wheelbase", ParamErrorKind::Inconsistent);
+    let mut v = base.clone();
+    v.secondary.height = 0.3;
+    expect(v, "secondary.height", ParamErrorKind::Inconsistent);
+    let mut v = base.clone();
+    v.bump_stop[3].0 = 0.01;
+    expect(v, "bump_stop", ParamErrorKind::Inconsistent);
+    let mut v = base.clone();
+    v.contact.poisson = 0.7;
+    expect(v, "contact.poisson", ParamErrorKind::Inconsistent);
+    // A time step beyond the stability limit names the largest admissible one.
+    match try_build(&base, 5e-3) {
+        Some(SimError::TimeStepTooLarge { max_dt }) => {
+            assert!(max_dt > 1e-4 && max_dt < 5e-3, "{max_dt}");
+            // And that step is accepted.
+            assert_eq!(try_build(&base, max_dt), None);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(try_build(&base, f64::NAN), Some(SimError::BadInput));
+    assert_eq!(try_build(&base, -1e-4), Some(SimError::BadInput));
+}
