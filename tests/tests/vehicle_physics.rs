@@ -418,3 +418,132 @@ fn bad_parameters_give_typed_errors() {
     assert_eq!(try_build(&base, f64::NAN), Some(SimError::BadInput));
     assert_eq!(try_build(&base, -1e-4), Some(SimError::BadInput));
 }
+
+/// Runs the vehicle into a left curve of radius `r` with cant `h` at `speed` and returns,
+/// averaged over the last 2 s: per wheelset (Q_left, Q_right, y_w), and the body lateral
+/// and vertical CG displacements.
+fn steady_curve(r: f64, h: f64, speed: f64) -> ([(f64, f64, f64); 4], [(f64, f64); 3]) {
+    let v = VehicleParams::manchester();
+    let sections = [
+        SectionParams::tangent(30.0),
+        SectionParams::spiral(60.0, SpiralLaw::Clothoid),
+        SectionParams::curve(2000.0, r, h),
+    ];
+    let dt = 2e-4;
+    let mut sim = build::<f64>(&v, &sections, &[], dt, speed);
+    let total = 10.0;
+    let avg_from = total - 2.0;
+    let mut acc = [(0.0, 0.0, 0.0); 4];
+    let mut bodies = [(0.0, 0.0); 3];
+    let mut n = 0.0;
+    let steps = (total / dt) as usize;
+    let mut k = 0;
+    run(&mut sim, speed, steps, |s| {
+        k += 1;
+        if (k as f64) * dt >= avg_from && k % 10 == 0 {
+            let o = s.outputs().unwrap();
+            for i in 0..4 {
+                acc[i].0 += o.wheels[2 * i].q;
+                acc[i].1 += o.wheels[2 * i + 1].q;
+                acc[i].2 += o.ws_y[i];
+            }
+            let x = s.state();
+            for (b, off) in [model::CARBODY, model::bogie(0), model::bogie(1)]
+                .iter()
+                .enumerate()
+            {
+                bodies[b].0 += x[*off];
+                bodies[b].1 += x[*off + 1];
+            }
+            n += 1.0;
+        }
+    });
+    for a in acc.iter_mut() {
+        *a = (a.0 / n, a.1 / n, a.2 / n);
+    }
+    for b in bodies.iter_mut() {
+        *b = (b.0 / n, b.1 / n);
+    }
+    (acc, bodies)
+}
+
+#[test]
+fn steady_curving_zero_deficiency_and_load_transfer() {
+    let v = VehicleParams::manchester();
+    // R = 3000 m: this stiff bogie (primary yaw 63 MN·m/rad, γ = 0.15) would need about
+    // 8 mm of outward shift on its leading axle at R = 1000 m (Wickens' rigid-truck estimate),
+    // i.e. flange contact; at 3000 m it curves on the tread.
+    let (g, e, r) = (9.80665, 1.5, 3000.0);
+    let q0 = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * g / 8.0;
+    // (1) Balanced cant at 30 m/s: with no cant deficiency there is no quasi-static load
+    // transfer: over the vehicle, Σ(Q_out − Q_in) is below 0.5 % of Q₀. Single axles do
+    // show ΔQ: the curving creep force on a yawed axle (≈ f22·a/R) acts at rail level and
+    // its primary reaction at axle height, a roll moment of opposite sign on the leading
+    // and trailing axles of a bogie — so they are reported, and bounded by 6 % of Q₀.
+    let speed = 30.0;
+    let h_bal = e * (speed * speed / (g * r)).atan().sin();
+    let (w, _) = steady_curve(r, h_bal, speed);
+    let mut total = 0.0;
+    for (i, (ql, qr, y)) in w.iter().enumerate() {
+        eprintln!(
+            "balanced: wheelset {} Q_in {ql:.0} N, Q_out {qr:.0} N, ΔQ/Q₀ {:+.4}, y {:.2} mm",
+            i + 1,
+            (qr - ql) / q0,
+            y * 1e3
+        );
+        assert!(((qr - ql) / q0).abs() < 0.06);
+        total += qr - ql;
+    }
+    eprintln!(
+        "balanced: Σ(Q_out − Q_in) = {total:.1} N = {:+.5} Q₀",
+        total / q0
+    );
+    assert!((total / q0).abs() < 0.005);
+    // (2) Cant deficiency: 55 m/s on the same cant (a_u ≈ 0.71 m/s²). The rail-level roll
+    // moment balance of the whole vehicle about the carbody frame's axis,
+    //   Σ_w (Q_out − Q_in)·b₀ = Σ_i m_i·(a_u·(h_i + z_i) − a_z·Y_i) + Σ_w Y_w·(Q_in + Q_out)
+    //                          + Σ_w I_y·(V/r₀)·Vκ   (wheelset gyroscopic moment),
+    // with Y_i = y_i + x_i²/(2R) the lateral position in the carbody frame (each body is
+    // measured from the centreline at its own s: the versine offset is 15 mm at the bogie
+    // centres), holds with the model's own displacements to 1.5 % (the residue of the
+    // slow lateral oscillation over the 2 s average). The rigid-vehicle estimate
+    // Σ m_i·a_u·h_i/b₀ is only a rough guide: the body's outward roll and lateral shift on
+    // the soft secondary (bump stop reached) add about a third.
+    let speed = 55.0;
+    let (w, bodies) = steady_curve(r, h_bal, speed);
+    let phi = (h_bal / e).asin();
+    let a_u = speed * speed / r * phi.cos() - g * phi.sin();
+    let a_z = g * phi.cos() + speed * speed / r * phi.sin();
+    let b0 = v.contact.b0;
+    let versine = |x: f64| x * x / (2.0 * r);
+    let (l, a) = (v.bogie_semi_spacing, v.semi_wheelbase);
+    let masses = [
+        (v.carbody.mass, v.carbody.cg_height, 0.0),
+        (v.bogie.mass, v.bogie.cg_height, l),
+        (v.bogie.mass, v.bogie.cg_height, -l),
+    ];
+    let mut rhs = 0.0;
+    let mut rigid = 0.0;
+    for (b, (m, hcg, xb)) in masses.iter().enumerate() {
+        rhs += m * (a_u * (hcg + bodies[b].1) - a_z * (bodies[b].0 + versine(*xb)));
+        rigid += m * a_u * hcg;
+    }
+    let mut measured = 0.0;
+    let xw = [l + a, l - a, -l + a, -l - a];
+    let gyro = v.wheelset.iyy * (speed / v.wheel_radius) * speed / r;
+    for (i, (ql, qr, y)) in w.into_iter().enumerate() {
+        let yy = y + versine(xw[i]);
+        rhs += v.wheelset.mass * (a_u * v.wheelset.cg_height - a_z * yy) + yy * (ql + qr) + gyro;
+        rigid += v.wheelset.mass * a_u * v.wheelset.cg_height;
+        measured += qr - ql;
+    }
+    let balance = rhs / b0;
+    let rigid = rigid / b0;
+    eprintln!(
+        "deficiency a_u = {a_u:.3} m/s²: Σ(Q_out − Q_in) = {measured:.0} N, moment balance {balance:.0} N ({:+.2} %), rigid {rigid:.0} N ({:+.2} %)",
+        100.0 * (measured / balance - 1.0),
+        100.0 * (measured / rigid - 1.0)
+    );
+    assert!((measured / balance - 1.0).abs() < 0.015);
+    assert!(measured > rigid && measured < 1.5 * rigid);
+}

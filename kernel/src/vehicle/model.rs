@@ -9,9 +9,10 @@
 //! Suspension: primary per axlebox and secondary per side as linear spring–dampers in
 //! x, y, z at their lateral spacing and height; anti-roll bar and secondary yaw stiffness
 //! per bogie; the lateral bump stop as a piecewise-linear characteristic (datasheet §4).
-//! Small-angle point kinematics u = q_trans + ω × r; a vertical preload F₀ acts at the
-//! *rotated* attachment point so that the gravity (pendulum) stiffness of a high centre
-//! of mass is kept. Forces exchanged between bodies at different s are not rotated
+//! Small-angle point kinematics u = q_trans + ω × r; the vertical preload of each spring
+//! is exchanged as a collinear action–reaction pair at the lower body's displaced
+//! attachment, which keeps the gravity (P–Δ) roll moment of a high centre of mass and the
+//! momentum balance of the whole vehicle. Forces exchanged between bodies at different s are not rotated
 //! between their frames (error of order Δθ·F, Δθ ≲ 0.03 rad).
 //!
 //! Contact per wheel σ (+1 left, −1 right), wheel-to-rail lateral displacement
@@ -226,13 +227,32 @@ impl<T: Real> Load<T> {
             self.m[i] += m[i];
         }
     }
-    /// A vertical preload `fz` at attachment `r`, with the moment arm rotated by q.
-    #[inline]
-    fn preload(&mut self, q: &[T; 5], r: &[T; 3], fz: T) {
-        let u = point(&[T::ZERO, T::ZERO, q[2], q[3], q[4]], r);
-        let rr = [r[0] + u[0], r[1] + u[1], r[2] + u[2]];
-        self.add(&rr, &[T::ZERO, T::ZERO, fz]);
-    }
+}
+
+/// A vertical spring preload exchanged between the upper body A and the lower body B
+/// as a collinear action–reaction pair: `fz_a` [N] upward on A, −`fz_a` on B, both at
+/// B's displaced attachment point — the upper body's weight is carried where it sits on
+/// the lower one. A lateral offset of A's centre of mass relative to that support then
+/// produces the gravity (P–Δ) moment m·g·Δy that destabilises a high body in roll, while
+/// a pure roll of A about its own centre of mass does not; and the vehicle's momentum
+/// balance stays exact.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn preload_pair<T: Real>(
+    la: &mut Load<T>,
+    qa: &[T; 5],
+    ra: &[T; 3],
+    lb: &mut Load<T>,
+    qb: &[T; 5],
+    rb: &[T; 3],
+    fz_a: T,
+) {
+    let y_support = point(qb, rb)[1] + rb[1];
+    // Arms from each body's centre of mass to the support point (lateral), nominal x.
+    let arm_a = [ra[0], y_support - qa[0], ra[2]];
+    let arm_b = [rb[0], y_support - qb[0], rb[2]];
+    la.add(&arm_a, &[T::ZERO, T::ZERO, fz_a]);
+    lb.add(&arm_b, &[T::ZERO, T::ZERO, -fz_a]);
 }
 
 /// Relative frame of body B (at s_B) as seen from body A's frame (at s_A).
@@ -525,8 +545,7 @@ impl<T: Real> Model<T> {
                 let f = Self::spring(&self.ks, &self.cs, &qc, &vc, &ra, &q, &w, &rb);
                 lb[k].add(&rb, &f);
                 lc.add(&ra, &[-f[0], -f[1], -f[2]]);
-                lb[k].preload(&qb[k].0, &rb, -self.fs0);
-                lc.preload(&qc, &ra, self.fs0);
+                preload_pair(&mut lc, &qc, &ra, &mut lb[k], &q, &rb, self.fs0);
             }
             // Bump stop on the lateral deflection at the bogie centre.
             let ra = [self.x_b[k], T::ZERO, self.zeta_sc];
@@ -565,8 +584,7 @@ impl<T: Real> Model<T> {
                 let f = Self::spring(&self.kp, &self.cp, &qa, &va, &ra, &q, &w, &rb);
                 lw[i].add(&rb, &f);
                 lb[k].add(&ra, &[-f[0], -f[1], -f[2]]);
-                lw[i].preload(&qw, &rb, -self.fp0);
-                lb[k].preload(&qa, &ra, self.fp0);
+                preload_pair(&mut lb[k], &qa, &ra, &mut lw[i], &q, &rb, self.fp0);
             }
 
             // Wheel–rail contact.
