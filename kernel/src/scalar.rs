@@ -71,6 +71,7 @@ pub trait Real:
     fn powf(self, e: Self) -> Self;
     fn floor(self) -> Self;
     fn hypot(self, y: Self) -> Self;
+    fn cbrt(self) -> Self;
 
     #[inline]
     fn max(self, o: Self) -> Self {
@@ -89,7 +90,7 @@ pub trait Real:
 macro_rules! impl_real {
     ($t:ty, $name:literal, $bits:literal, $top:literal, $ubits:ty,
      $abs:ident, $sqrt:ident, $sin:ident, $cos:ident, $tan:ident, $asin:ident, $atan:ident,
-     $atan2:ident, $exp:ident, $ln:ident, $pow:ident, $floor:ident, $hypot:ident) => {
+     $atan2:ident, $exp:ident, $ln:ident, $pow:ident, $floor:ident, $hypot:ident, $cbrt:ident) => {
         impl Real for $t {
             const NAME: &'static str = $name;
             const MANTISSA_BITS: u32 = $bits;
@@ -182,17 +183,21 @@ macro_rules! impl_real {
             fn hypot(self, y: Self) -> Self {
                 libm::$hypot(self, y)
             }
+            #[inline]
+            fn cbrt(self) -> Self {
+                libm::$cbrt(self)
+            }
         }
     };
 }
 
 impl_real!(
     f32, "f32", 23, 53, u32, fabsf, sqrtf, sinf, cosf, tanf, asinf, atanf, atan2f, expf, logf,
-    powf, floorf, hypotf
+    powf, floorf, hypotf, cbrtf
 );
 impl_real!(
     f64, "f64", 52, 53, u64, fabs, sqrt, sin, cos, tan, asin, atan, atan2, exp, log, pow, floor,
-    hypot
+    hypot, cbrt
 );
 
 /// Canonical bits for hashing: every NaN maps to one pattern (x86 and ARM produce

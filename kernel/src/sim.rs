@@ -30,6 +30,10 @@ pub struct SimParams<'a> {
     pub min_speed: f64,
     /// Height above the rail of the carbody accelerometers above each bogie [m].
     pub body_sensor_height: f64,
+    /// Length over which the stochastic irregularities fade in, from the leading
+    /// wheelset's start position [m]; 0 = none. With a fade-in every wheel starts on
+    /// smooth track, so the equilibrium start has no impact transient.
+    pub fade_in: f64,
 }
 
 /// Why a simulation could not be built or stepped.
@@ -164,8 +168,13 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         }
         let reach = p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase + 1.0;
         let s0 = Distance::from_metres(p.start);
+        if !(p.fade_in.is_finite() && p.fade_in >= 0.0) {
+            return Err(SimError::BadInput);
+        }
         let mut track = Track::new_checked(&p.track, Distance::from_metres(p.start - reach))
             .map_err(SimError::Track)?;
+        let front_start = p.start + p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase;
+        track.set_fade_in(Distance::from_metres(front_start), T::from_f64(p.fade_in));
         track
             .advance(
                 Distance::from_metres(p.start - reach),

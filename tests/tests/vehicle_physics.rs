@@ -39,6 +39,7 @@ fn build<T: Real>(
         start: 0.0,
         min_speed: vmin,
         body_sensor_height: 1.8,
+        fade_in: 0.0,
     };
     Simulation::new_checked(&p).unwrap()
 }
@@ -368,6 +369,7 @@ fn bad_parameters_give_typed_errors() {
             start: 0.0,
             min_speed: 30.0,
             body_sensor_height: 1.8,
+            fade_in: 0.0,
         };
         Simulation::<f64, 128>::new_checked(&p).err()
     };
@@ -546,4 +548,148 @@ fn steady_curving_zero_deficiency_and_load_transfer() {
     );
     assert!((measured / balance - 1.0).abs() < 0.015);
     assert!(measured > rigid && measured < 1.5 * rigid);
+}
+
+/// A smooth transient: every wheelset offset 1 mm (cone-consistent roll), 0.4 s at 30 m/s.
+fn transient<T: Real>(dt: f64, t_end: f64) -> [f64; N] {
+    let v = VehicleParams::manchester();
+    let mut sim = build::<T>(&v, &[], &[], dt, 30.0);
+    let mut x = [0.0f64; N];
+    for i in 0..4 {
+        offset_wheelset(&mut x, i, 0.001, 0.15, v.contact.b0);
+    }
+    let mut xt = [T::ZERO; N];
+    for i in 0..N {
+        xt[i] = T::from_f64(x[i]);
+    }
+    sim.set_state(xt);
+    run(&mut sim, 30.0, (t_end / dt).round() as usize, |_| {});
+    let mut out = [0.0; N];
+    for i in 0..N {
+        out[i] = sim.state()[i].to_f64();
+    }
+    out
+}
+
+#[test]
+fn rk4_converges_with_fourth_order() {
+    // Errors against a dt/16 reference at t = 0.2 s of a smooth transient (no flange, no
+    // bump stop: all force laws smooth). Halving dt divides the error by 2⁴ = 16; the
+    // ratio is asserted in 12…20 (higher-order terms and the reference's own error).
+    let t_end = 0.2;
+    let base = 1e-4;
+    let reference = transient::<f64>(base / 16.0, t_end);
+    let err = |dt: f64| {
+        let x = transient::<f64>(dt, t_end);
+        // Wheelset lateral and yaw states and rates: a relative max norm.
+        let idx: Vec<usize> = (0..4)
+            .flat_map(|i| [model::wheelset(i), model::wheelset(i) + 3])
+            .collect();
+        idx.iter()
+            .map(|&i| (x[i] - reference[i]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (e1, e2, e3) = (err(base), err(base / 2.0), err(base / 4.0));
+    eprintln!(
+        "RK4 errors: dt {base:e}: {e1:.3e}, dt/2: {e2:.3e}, dt/4: {e3:.3e}; ratios {:.2}, {:.2}",
+        e1 / e2,
+        e2 / e3
+    );
+    assert!((12.0..20.0).contains(&(e1 / e2)), "{}", e1 / e2);
+    assert!((12.0..20.0).contains(&(e2 / e3)), "{}", e2 / e3);
+}
+
+#[test]
+fn f32_follows_f64_and_snapshot_restore_is_bit_identical() {
+    // f32 vs f64 on the same transient: wheelset lateral within 1e-3 of its 1 mm amplitude
+    // after 0.2 s (f32 rounding ~6e-8 amplified by the stiff contact and creep terms).
+    let a = transient::<f32>(1e-4, 0.2);
+    let b = transient::<f64>(1e-4, 0.2);
+    let worst = (0..4)
+        .map(|i| (a[model::wheelset(i)] - b[model::wheelset(i)]).abs())
+        .fold(0.0, f64::max);
+    eprintln!("f32 vs f64 after 0.2 s: max |Δy_w| = {worst:.3e} m");
+    assert!(worst < 1e-6);
+
+    // Snapshot at step 700, continue to 2000; restore and continue again: same bits.
+    let v = VehicleParams::manchester();
+    let defect = [DefectParams::Cosine {
+        target: Target::LeftVertical,
+        start: 12.0,
+        wavelength: 3.0,
+        cycles: 1,
+        amplitude: -0.005,
+    }];
+    let mut sim = build::<f32>(&v, &[], &defect, 1e-4, 30.0);
+    run(&mut sim, 30.0, 700, |_| {});
+    let snap = sim.snapshot();
+    run(&mut sim, 30.0, 1300, |_| {});
+    let first = *sim.state();
+    sim.restore(&snap);
+    run(&mut sim, 30.0, 1300, |_| {});
+    assert!(
+        first
+            .iter()
+            .zip(sim.state())
+            .all(|(p, q)| p.to_bits() == q.to_bits())
+    );
+    // Two independent runs agree bit for bit too.
+    let mut other = build::<f32>(&v, &[], &defect, 1e-4, 30.0);
+    run(&mut other, 30.0, 2000, |_| {});
+    assert!(
+        first
+            .iter()
+            .zip(other.state())
+            .all(|(p, q)| p.to_bits() == q.to_bits())
+    );
+}
+
+#[test]
+fn dissipated_power_is_never_negative_and_energy_integrates_it() {
+    // Over a run with defects (dips, alignment) and a curve entry, the contact power is
+    // ≥ 0 at every output (each wheel and in total), and the energy state equals the
+    // trapezoidal integral of the sampled power to 1 % (RK4 integrates it exactly to
+    // O(dt⁴); the trapezoid on 1 kHz samples is the looser of the two).
+    let v = VehicleParams::manchester();
+    let sections = [
+        SectionParams::tangent(40.0),
+        SectionParams::spiral(40.0, SpiralLaw::Quadratic),
+        SectionParams::curve(500.0, 1500.0, 0.05),
+    ];
+    let defects = [
+        DefectParams::Cosine {
+            target: Target::LeftVertical,
+            start: 20.0,
+            wavelength: 3.0,
+            cycles: 1,
+            amplitude: -0.010,
+        },
+        DefectParams::Cosine {
+            target: Target::Channel(Channel::Alignment),
+            start: 30.0,
+            wavelength: 10.0,
+            cycles: 1,
+            amplitude: 0.008,
+        },
+    ];
+    let dt = 1e-4;
+    let mut sim = build::<f64>(&v, &sections, &defects, dt, 30.0);
+    let (mut e_trap, mut last_p, mut min_p) = (0.0, 0.0, f64::INFINITY);
+    let mut k = 0usize;
+    run(&mut sim, 30.0, 30_000, |s| {
+        k += 1;
+        if k % 10 == 0 {
+            let o = s.outputs().unwrap();
+            for w in &o.wheels {
+                assert!(w.power >= 0.0, "wheel power {}", w.power);
+            }
+            min_p = min_p.min(o.power_contact);
+            e_trap += 0.5 * (last_p + o.power_contact) * 10.0 * dt;
+            last_p = o.power_contact;
+        }
+    });
+    let e = sim.outputs().unwrap().energy_contact;
+    eprintln!("energy state {e:.2} J vs trapezoid {e_trap:.2} J; min total power {min_p:.3} W");
+    assert!(min_p >= 0.0);
+    assert!((e / e_trap - 1.0).abs() < 0.01);
 }

@@ -222,6 +222,31 @@ pub fn creep_forces<T: Real>(law: CreepLaw<T>, inputs: CreepInputs<T>) -> CreepF
         return zero;
     }
     let sab = (inputs.a * inputs.b).sqrt();
+    // Fast path for Shen–Hedrick–Elkins (the step path's law): the linear force, one √ and
+    // one division; F_sat/|F_lin| = 1 − u/3 + u²/27 needs no division below u = 3. Taken
+    // only when |F_lin| is finite and non-zero; absurd creepages fall through to the
+    // scaled form below, which cannot overflow.
+    if let CreepLaw::ShenHedrickElkins = law {
+        let k = inputs.g_modulus * inputs.a * inputs.b;
+        let fx = -k * inputs.c11 * inputs.xi_x;
+        let fy = -k * (inputs.c22 * inputs.xi_y + sab * inputs.c23 * inputs.xi_sp);
+        let f2 = fx * fx + fy * fy;
+        if f2.is_finite() && f2 > T::ZERO {
+            let f_lin = f2.sqrt();
+            let mu_n = inputs.mu * inputs.normal_force;
+            let u = f_lin / mu_n;
+            let three = T::from_f64(3.0);
+            let scale = if u < three {
+                T::ONE - u * T::from_f64(1.0 / 3.0) + u * u * T::from_f64(1.0 / 27.0)
+            } else {
+                mu_n / f_lin
+            };
+            return CreepForces {
+                fx: fx * scale,
+                fy: fy * scale,
+            };
+        }
+    }
     let spin = inputs.xi_sp * sab; // spin creepage scaled to a lateral creepage [1]
     let sigma = inputs.xi_x.abs().max(inputs.xi_y.abs()).max(spin.abs());
     if !(sigma > T::ZERO && sigma.is_finite()) {
@@ -232,7 +257,8 @@ pub fn creep_forces<T: Real>(law: CreepLaw<T>, inputs: CreepInputs<T>) -> CreepF
     let hx = inputs.xi_x * inv;
     let wx = inputs.c11 * hx;
     let wy = inputs.c22 * (inputs.xi_y * inv) + inputs.c23 * (spin * inv);
-    let wn = wx.hypot(wy);
+    // The scaled components are O(1–20): a plain √ cannot overflow (cheaper than hypot).
+    let wn = (wx * wx + wy * wy).sqrt();
     if !positive(wn) {
         return zero;
     }
@@ -245,7 +271,8 @@ pub fn creep_forces<T: Real>(law: CreepLaw<T>, inputs: CreepInputs<T>) -> CreepF
         }
         CreepLaw::Polach(p) => {
             // s = σ·|(ξ̂x, ŵy/C22)|, ŵy/C22 being the scaled folded lateral creepage.
-            let s = sigma * hx.hypot(wy / inputs.c22);
+            let wyc = wy / inputs.c22;
+            let s = sigma * (hx * hx + wyc * wyc).sqrt();
             let mu = polach_friction(inputs.mu, p.a_ratio, p.b_decay, s * inputs.speed.abs());
             let mu_n = mu * inputs.normal_force;
             if !positive(mu_n) {

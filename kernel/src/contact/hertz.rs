@@ -160,7 +160,7 @@ impl<T: Real> HertzConstants<T> {
         if !positive(normal_force) {
             return (T::ZERO, T::ZERO);
         }
-        let s = normal_force.powf(T::from_f64(1.0 / 3.0));
+        let s = normal_force.cbrt();
         (self.a1 * s, self.b1 * s)
     }
 

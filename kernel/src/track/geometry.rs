@@ -189,8 +189,10 @@ pub struct GeometryPoint<T: Real> {
     pub curvature_rate: T,
     /// Cant height h = z_right − z_left [m].
     pub cant_height: T,
-    /// Cant angle φ = asin(h/e) [rad].
+    /// Cant angle φ = asin(h/e) [rad], and its sine and cosine.
     pub cant: T,
+    pub cant_sin: T,
+    pub cant_cos: T,
     /// Twist dφ/ds [rad/m].
     pub cant_rate: T,
     /// Heading relative to the start [rad].
@@ -317,7 +319,10 @@ impl<T: Real> Layout<T> {
     pub fn at(&self, s: Distance) -> GeometryPoint<T> {
         let secs = &self.sections;
         if secs.is_empty() {
-            return GeometryPoint::default();
+            return GeometryPoint {
+                cant_cos: T::ONE,
+                ..GeometryPoint::default()
+            };
         }
         // Last section with start ≤ s (or the first one if s is before the layout).
         let idx = match secs.binary_search_by(|x| x.start.cmp(&s)) {
@@ -356,6 +361,8 @@ impl<T: Real> Layout<T> {
             curvature_rate: sec.dk * df * inv_len,
             cant_height: h,
             cant,
+            cant_sin: sin_phi,
+            cant_cos: cos_phi,
             cant_rate: dh_ds * self.inv_rail_centres / cos_phi,
             heading,
             gradient: sec.gradient,

@@ -83,6 +83,9 @@ pub struct Track<T: Real, const W: usize> {
     pub layout: Layout<T>,
     pub stream: IrregularityStream<T, W>,
     defects: Vec<Defect<T>, MAX_DEFECTS>,
+    /// Fade-in of the stochastic part: start and 1/length [1/m] (0 = none).
+    fade_start: Distance,
+    fade_inv_len: T,
 }
 
 impl<T: Real, const W: usize> Track<T, W> {
@@ -105,7 +108,22 @@ impl<T: Real, const W: usize> Track<T, W> {
             layout,
             stream,
             defects,
+            fade_start: Distance::ZERO,
+            fade_inv_len: T::ZERO,
         })
+    }
+
+    /// Fades the stochastic irregularities in over `length` [m] from `start`: zero before,
+    /// full after, a C¹ smoothstep 3u² − 2u³ in between (value and slope consistent). A
+    /// vehicle placed at rest on zero-mean but non-zero irregularities would otherwise
+    /// start with penetrations of several millimetres. Defects are not faded.
+    pub fn set_fade_in(&mut self, start: Distance, length: T) {
+        self.fade_start = start;
+        self.fade_inv_len = if length > T::ZERO {
+            T::ONE / length
+        } else {
+            T::ZERO
+        };
     }
 
     /// Keeps the window over [`rear`, `front`].
@@ -118,6 +136,17 @@ impl<T: Real, const W: usize> Track<T, W> {
     #[inline]
     pub fn at(&self, s: Distance) -> Result<TrackPoint<T>, TrackError> {
         let mut ch = self.stream.at(s)?;
+        if self.fade_inv_len > T::ZERO {
+            let u =
+                (s.metres_since::<T>(self.fade_start) * self.fade_inv_len).clamp(T::ZERO, T::ONE);
+            let three = T::from_f64(3.0);
+            let w = u * u * (three - T::TWO * u);
+            let dw = T::from_f64(6.0) * u * (T::ONE - u) * self.fade_inv_len;
+            for c in ch.iter_mut() {
+                c.slope = w * c.slope + dw * c.value;
+                c.value = w * c.value;
+            }
+        }
         for d in &self.defects {
             d.add_to(s, &mut ch);
         }

@@ -39,6 +39,7 @@ use crate::contact::profile::{Profile, WheelRailGeometry};
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::System;
+use crate::track::geometry::GeometryPoint;
 use crate::track::{Track, TrackError};
 
 /// Standard gravity [m/s²].
@@ -110,9 +111,7 @@ pub struct Eval<T: Real> {
 #[derive(Clone, Debug)]
 pub struct Model<T: Real> {
     m_c: T,
-    i_c: [T; 3],
     m_b: T,
-    i_b: [T; 3],
     m_w: T,
     i_w: [T; 3],
     r0: T,
@@ -122,6 +121,14 @@ pub struct Model<T: Real> {
     x_w: [T; 4],
     /// Wheelset positions relative to their bogie [m].
     x_wb: [T; 4],
+    /// The same offsets, and their halves, as fixed-point distances (no rounding per call).
+    d_b: [Distance; 2],
+    d_w: [Distance; 4],
+    d_b_half: [Distance; 2],
+    d_wb_half: [Distance; 4],
+    /// sin/cos of the tread and flange contact angles when they are constant (conical).
+    tread_trig: Option<(T, T)>,
+    flange_trig: Option<(T, T)>,
     kp: [T; 3],
     cp: [T; 3],
     dp: T,
@@ -148,6 +155,9 @@ pub struct Model<T: Real> {
     /// wheel's is its negative).
     rail_y0: T,
     hertz: HertzConstants<T>,
+    /// a1·c_h^{1/3}, b1·c_h^{1/3}: semi-axes per √(penetration) [√m].
+    a_pen: T,
+    b_pen: T,
     kalker: KalkerCoefficients<T>,
     profile: Profile<T, PROFILE_ROWS>,
     law: CreepLaw<T>,
@@ -158,6 +168,14 @@ pub struct Model<T: Real> {
     c_flange: T,
     g: T,
     v_eps2: T,
+    /// Reciprocals of the masses, inertias, r₀ and rail masses: the step path multiplies
+    /// instead of dividing.
+    inv_m: [T; 3],
+    inv_i_c: [T; 3],
+    inv_i_b: [T; 3],
+    inv_i_w: [T; 3],
+    inv_r0: T,
+    inv_m_r: [T; 2],
 }
 
 /// Why a vehicle could not be built.
@@ -338,9 +356,7 @@ impl<T: Real> Model<T> {
         }
         Ok(Self {
             m_c: r(p.carbody.mass),
-            i_c: [r(p.carbody.ixx), r(p.carbody.iyy), r(p.carbody.izz)],
             m_b: r(p.bogie.mass),
-            i_b: [r(p.bogie.ixx), r(p.bogie.iyy), r(p.bogie.izz)],
             m_w: r(p.wheelset.mass),
             i_w: [r(p.wheelset.ixx), r(p.wheelset.iyy), r(p.wheelset.izz)],
             r0: r(p.wheel_radius),
@@ -348,6 +364,36 @@ impl<T: Real> Model<T> {
             x_b: [r(l), r(-l)],
             x_w: [r(l + a_), r(l - a_), r(-l + a_), r(-l - a_)],
             x_wb: [r(a_), r(-a_), r(a_), r(-a_)],
+            d_b: [Distance::from_metres(l), Distance::from_metres(-l)],
+            d_w: [
+                Distance::from_metres(l + a_),
+                Distance::from_metres(l - a_),
+                Distance::from_metres(-l + a_),
+                Distance::from_metres(-l - a_),
+            ],
+            d_b_half: [
+                Distance::from_metres(0.5 * l),
+                Distance::from_metres(-0.5 * l),
+            ],
+            d_wb_half: [
+                Distance::from_metres(0.5 * a_),
+                Distance::from_metres(-0.5 * a_),
+                Distance::from_metres(0.5 * a_),
+                Distance::from_metres(-0.5 * a_),
+            ],
+            tread_trig: match &c.profile {
+                Profile::Conical(k) => {
+                    let g = libm::atan(k.tan_gamma);
+                    Some((r(libm::sin(g)), r(libm::cos(g))))
+                }
+                Profile::Table(_) => None,
+            },
+            flange_trig: match &c.profile {
+                Profile::Conical(k) => {
+                    Some((r(libm::sin(k.flange_angle)), r(libm::cos(k.flange_angle))))
+                }
+                Profile::Table(_) => None,
+            },
             kp: [r(p.primary.k[0]), r(p.primary.k[1]), r(p.primary.k[2])],
             cp: [r(p.primary.c[0]), r(p.primary.c[1]), r(p.primary.c[2])],
             dp: r(p.primary.semi_spacing),
@@ -378,6 +424,8 @@ impl<T: Real> Model<T> {
             delta0: r(delta0),
             rail_y0: r(rail_y0),
             hertz: h.cast(),
+            a_pen: r(h.a1 * libm::cbrt(h.c_h)),
+            b_pen: r(h.b1 * libm::cbrt(h.c_h)),
             kalker: k.cast(),
             profile: c.profile.cast(),
             law,
@@ -388,6 +436,28 @@ impl<T: Real> Model<T> {
             c_flange: r(c.flange_damping),
             g: r(g),
             v_eps2: r(V_EPS * V_EPS),
+            inv_m: [
+                r(1.0 / p.carbody.mass),
+                r(1.0 / p.bogie.mass),
+                r(1.0 / p.wheelset.mass),
+            ],
+            inv_i_c: [
+                r(1.0 / p.carbody.ixx),
+                r(1.0 / p.carbody.iyy),
+                r(1.0 / p.carbody.izz),
+            ],
+            inv_i_b: [
+                r(1.0 / p.bogie.ixx),
+                r(1.0 / p.bogie.iyy),
+                r(1.0 / p.bogie.izz),
+            ],
+            inv_i_w: [
+                r(1.0 / p.wheelset.ixx),
+                r(1.0 / p.wheelset.iyy),
+                r(1.0 / p.wheelset.izz),
+            ],
+            inv_r0: r(1.0 / p.wheel_radius),
+            inv_m_r: [r(1.0 / p.track.mass[0]), r(1.0 / p.track.mass[1])],
         })
     }
 
@@ -457,15 +527,16 @@ impl<T: Real> Model<T> {
         -s * f
     }
 
-    /// Frame of B at `s_b` relative to A at `s_a` (`d` = s_b − s_a [m]) from the layout.
-    fn rel<const W: usize>(&self, track: &Track<T, W>, s_a: Distance, d: T, v: T) -> Rel<T> {
-        let ga = track.layout.at(s_a);
-        let gb = track
-            .layout
-            .at(s_a.saturating_add(Distance::from_metres(d)));
-        let gm = track
-            .layout
-            .at(s_a.saturating_add(Distance::from_metres(d * T::HALF)));
+    /// Frame of B relative to A from their geometry `ga`, `gb` and the midpoint's `gm`,
+    /// `d` = s_B − s_A [m].
+    #[inline]
+    fn rel(
+        ga: &GeometryPoint<T>,
+        gb: &GeometryPoint<T>,
+        gm: &GeometryPoint<T>,
+        d: T,
+        v: T,
+    ) -> Rel<T> {
         let dth = gb.heading - ga.heading;
         // Simpson on the heading (exact for the clothoid's cubic heading).
         let dy = d / T::from_f64(6.0) * (T::from_f64(4.0) * (gm.heading - ga.heading) + dth);
@@ -531,9 +602,22 @@ impl<T: Real> Model<T> {
         let mut lb = [Load::default(); 2];
         let mut lw = [Load::default(); 4];
 
+        // Geometry of every body, once (the wheelsets' comes with their track reads).
+        let g_c = track.layout.at(s_c);
+        let s_b = [
+            s_c.saturating_add(self.d_b[0]),
+            s_c.saturating_add(self.d_b[1]),
+        ];
+        let g_b = [track.layout.at(s_b[0]), track.layout.at(s_b[1])];
+        let mut tps = [crate::track::TrackPoint::default(); 4];
+        for i in 0..4 {
+            tps[i] = track.at(s_c.saturating_add(self.d_w[i]))?;
+        }
+
         // Secondary suspension: carbody (A) – bogie k (B).
         for k in 0..2 {
-            let rel = self.rel(track, s_c, self.x_b[k], v);
+            let g_m = track.layout.at(s_c.saturating_add(self.d_b_half[k]));
+            let rel = Self::rel(&g_c, &g_b[k], &g_m, self.x_b[k], v);
             let (mut q, mut w) = qb[k];
             for i in 0..5 {
                 q[i] += rel.q[i];
@@ -570,8 +654,8 @@ impl<T: Real> Model<T> {
             let o = wheelset(i);
             let qw = [x[o], x[o + 1], x[o + 2], T::ZERO, x[o + 3]];
             let vw = [x[o + 4], x[o + 5], x[o + 6], T::ZERO, x[o + 7]];
-            let s_b = s_c.saturating_add(Distance::from_metres(self.x_b[k]));
-            let rel = self.rel(track, s_b, self.x_wb[i], v);
+            let g_m = track.layout.at(s_b[k].saturating_add(self.d_wb_half[i]));
+            let rel = Self::rel(&g_b[k], &tps[i].geometry, &g_m, self.x_wb[i], v);
             let (mut q, mut w) = (qw, vw);
             for j in 0..5 {
                 q[j] += rel.q[j];
@@ -588,8 +672,7 @@ impl<T: Real> Model<T> {
             }
 
             // Wheel–rail contact.
-            let s_w = s_c.saturating_add(Distance::from_metres(self.x_w[i]));
-            let tp = track.at(s_w)?;
+            let tp = tps[i];
             let kappa = tp.geometry.curvature;
             let spin = x[o + 8];
             let yaw_rate = vw[4] * inv_ve + kappa;
@@ -605,9 +688,14 @@ impl<T: Real> Model<T> {
                 let (yr, zr, vyr, vzr) = (x[ro], x[ro + 1], x[ro + 2], x[ro + 3]);
                 let dy = side * (qw[0] - yr - lat.value);
                 let ddy = side * (vw[0] - vyr - v * lat.slope);
-                let cp = self.profile.tread(dy);
-                let (r, gam) = (cp.radius, cp.angle);
-                let (sg, cg) = (gam.sin(), gam.cos());
+                let (r, sg, cg) = match (&self.profile, self.tread_trig) {
+                    // Conical: the angle is constant (no per-call atan/sin/cos).
+                    (Profile::Conical(k), Some((sg, cg))) => (k.r0 + k.tan_gamma * dy, sg, cg),
+                    _ => {
+                        let cp = self.profile.tread(dy);
+                        (cp.radius, cp.angle.sin(), cp.angle.cos())
+                    }
+                };
                 let tg = sg / cg;
                 let delta = self.delta0 + (zr + vert.value) - (qw[1] + side * self.b0 * qw[2])
                     + (r - self.r0);
@@ -618,8 +706,11 @@ impl<T: Real> Model<T> {
                 } else {
                     (T::ZERO, delta)
                 };
-                let (a, b) = self.hertz.semi_axes(nf);
-                let xi_x = -(r - self.r0) / self.r0 - side * self.b0 * yaw_rate - spin * r * inv_ve;
+                // Ellipse from the elastic penetration: N_e^{1/3} = c_h^{1/3}·√δ (no cbrt).
+                let sd = pen.max(T::ZERO).sqrt();
+                let (a, b) = (self.a_pen * sd, self.b_pen * sd);
+                let xi_x =
+                    -(r - self.r0) * self.inv_r0 - side * self.b0 * yaw_rate - spin * r * inv_ve;
                 let xi_y = (vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4];
                 let xi_sp = yaw_rate * cg - side * sg / r;
                 let ci = CreepInputs {
@@ -650,9 +741,11 @@ impl<T: Real> Model<T> {
                     let lat_f = (self.k_flange * fpen + self.c_flange * ddy).max(T::ZERO);
                     if lat_f > T::ZERO {
                         flange = true;
-                        let (sf, cfl) = (fp.angle.sin(), fp.angle.cos());
+                        let (sf, cfl) = self
+                            .flange_trig
+                            .unwrap_or_else(|| (fp.angle.sin(), fp.angle.cos()));
                         let n_f = lat_f / sf;
-                        let xf = -(fp.radius - self.r0) / self.r0
+                        let xf = -(fp.radius - self.r0) * self.inv_r0
                             - side * self.b0 * yaw_rate
                             - spin * fp.radius * inv_ve;
                         let (af, bf) = self.hertz.semi_axes(n_f);
@@ -679,7 +772,7 @@ impl<T: Real> Model<T> {
                             &[T::ZERO, side * self.b0, -fp.radius],
                             &[ff.fx, T::ZERO, T::ZERO],
                         );
-                        dx[o + 8] -= fp.radius * ff.fx / self.i_w[1];
+                        dx[o + 8] -= fp.radius * ff.fx * self.inv_i_w[1];
                         p -= ve * ff.fx * xf;
                         fx += ff.fx;
                     }
@@ -687,7 +780,7 @@ impl<T: Real> Model<T> {
                 // Tread forces on the wheelset at the contact point (0, σb₀, −r); the
                 // flange's longitudinal force was added above.
                 lw[i].add(&[T::ZERO, side * self.b0, -r], &[tx, fy, fz]);
-                dx[o + 8] -= r * tx / self.i_w[1];
+                dx[o + 8] -= r * tx * self.inv_i_w[1];
                 power += p;
                 sum_y += fy;
                 // Rail: the opposite of the force on the wheel, minus its static part (the
@@ -695,8 +788,8 @@ impl<T: Real> Model<T> {
                 let (fry, frz) = (-fy + side * self.rail_y0, -fz + self.q0);
                 dx[ro] = vyr;
                 dx[ro + 1] = vzr;
-                dx[ro + 2] = (fry - self.k_r[0] * yr - self.c_r[0] * vyr) / self.m_r[0];
-                dx[ro + 3] = (frz - self.k_r[1] * zr - self.c_r[1] * vzr) / self.m_r[1];
+                dx[ro + 2] = (fry - self.k_r[0] * yr - self.c_r[0] * vyr) * self.inv_m_r[0];
+                dx[ro + 3] = (frz - self.k_r[1] * zr - self.c_r[1] * vzr) * self.inv_m_r[1];
                 if let Some(e) = out.as_deref_mut() {
                     e.wheels[j] = WheelOut {
                         q: fz,
@@ -716,44 +809,54 @@ impl<T: Real> Model<T> {
 
             // Wheelset equations in its own frame.
             let gp = tp.geometry;
-            let (sp, cpz) = (gp.cant.sin(), gp.cant.cos());
+            let (sp, cpz) = (gp.cant_sin, gp.cant_cos);
             let a_u = v * v * kappa * cpz - g * sp;
             let a_z = g * cpz + v * v * kappa * sp;
             let l = &lw[i];
-            let omega = v / self.r0 + spin;
+            let omega = v * self.inv_r0 + spin;
             dx[o] = vw[0];
             dx[o + 1] = vw[1];
             dx[o + 2] = vw[2];
             dx[o + 3] = vw[4];
-            dx[o + 4] = l.f[1] / self.m_w - a_u;
-            dx[o + 5] = l.f[2] / self.m_w - a_z;
-            dx[o + 6] = (l.m[0] + self.i_w[1] * omega * (vw[4] + v * kappa)) / self.i_w[0];
-            dx[o + 7] =
-                (l.m[2] - self.i_w[1] * omega * vw[2]) / self.i_w[2] - v * v * gp.curvature_rate;
-            dx[o + 8] += inp.torque[i] / self.i_w[1] - inp.accel / self.r0;
+            dx[o + 4] = l.f[1] * self.inv_m[2] - a_u;
+            dx[o + 5] = l.f[2] * self.inv_m[2] - a_z;
+            dx[o + 6] = (l.m[0] + self.i_w[1] * omega * (vw[4] + v * kappa)) * self.inv_i_w[0];
+            dx[o + 7] = (l.m[2] - self.i_w[1] * omega * vw[2]) * self.inv_i_w[2]
+                - v * v * gp.curvature_rate;
+            dx[o + 8] += inp.torque[i] * self.inv_i_w[1] - inp.accel * self.inv_r0;
         }
 
         // Bogie and carbody equations.
-        let mut rigid = |o: usize, m: T, inertia: &[T; 3], l: &Load<T>, s: Distance, w: &[T; 5]| {
-            let gp = track.layout.at(s);
-            let (sp, cpz) = (gp.cant.sin(), gp.cant.cos());
+        let mut rigid = |o: usize,
+                         m: T,
+                         inertia: &[T; 3], // reciprocals
+                         l: &Load<T>,
+                         gp: &GeometryPoint<T>,
+                         w: &[T; 5]| {
+            let (sp, cpz) = (gp.cant_sin, gp.cant_cos);
             let a_u = v * v * gp.curvature * cpz - g * sp;
             let a_z = g * cpz + v * v * gp.curvature * sp;
             for i in 0..5 {
                 dx[o + i] = w[i];
             }
-            dx[o + 5] = l.f[1] / m - a_u;
-            dx[o + 6] = l.f[2] / m - a_z;
-            dx[o + 7] = l.m[0] / inertia[0];
-            dx[o + 8] = l.m[1] / inertia[1];
-            dx[o + 9] = l.m[2] / inertia[2] - v * v * gp.curvature_rate;
+            dx[o + 5] = l.f[1] * m - a_u;
+            dx[o + 6] = l.f[2] * m - a_z;
+            dx[o + 7] = l.m[0] * inertia[0];
+            dx[o + 8] = l.m[1] * inertia[1];
+            dx[o + 9] = l.m[2] * inertia[2] - v * v * gp.curvature_rate;
         };
         // The bodies' weights are carried by the preloads, which sum to m·g on each body.
         for k in 0..2 {
-            let s_b = s_c.saturating_add(Distance::from_metres(self.x_b[k]));
-            rigid(bogie(k), self.m_b, &self.i_b, &lb[k], s_b, &qb[k].1);
+            rigid(
+                bogie(k),
+                self.inv_m[1],
+                &self.inv_i_b,
+                &lb[k],
+                &g_b[k],
+                &qb[k].1,
+            );
         }
-        rigid(CARBODY, self.m_c, &self.i_c, &lc, s_c, &vc);
+        rigid(CARBODY, self.inv_m[0], &self.inv_i_c, &lc, &g_c, &vc);
         dx[ENERGY] = power;
         if let Some(e) = out {
             e.power = power;
