@@ -33,12 +33,16 @@
 #![forbid(unsafe_code)]
 // Matrix and filter code indexes with loop counters on purpose: it mirrors the equations.
 #![allow(clippy::needless_range_loop)]
-#![deny(
-    clippy::unwrap_used,
-    clippy::expect_used,
-    clippy::panic,
-    clippy::todo,
-    clippy::unimplemented
+// The library may not panic; its unit tests may unwrap.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::todo,
+        clippy::unimplemented
+    )
 )]
 
 mod fmt;

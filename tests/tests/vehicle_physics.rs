@@ -1,5 +1,6 @@
 //! The vehicle kernel against physics: kinematic wavelength, symmetry, statics, a
 //! subsystem natural frequency, quasi-static curving, dissipation, and RK4 order.
+#![allow(clippy::needless_range_loop, clippy::type_complexity)]
 
 use railsim_kernel::Real;
 use railsim_kernel::sim::{SimParams, Simulation};
@@ -678,7 +679,7 @@ fn dissipated_power_is_never_negative_and_energy_integrates_it() {
     let mut k = 0usize;
     run(&mut sim, 30.0, 30_000, |s| {
         k += 1;
-        if k % 10 == 0 {
+        if k.is_multiple_of(10) {
             let o = s.outputs().unwrap();
             for w in &o.wheels {
                 assert!(w.power >= 0.0, "wheel power {}", w.power);

@@ -554,6 +554,7 @@ impl<T: Real> Model<T> {
     /// Spring–damper between attachment `ra` on A and `rb` on B (B seen in A's frame):
     /// returns the force on B.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn spring(
         k: &[T; 3],
         c: &[T; 3],
@@ -836,9 +837,7 @@ impl<T: Real> Model<T> {
             let (sp, cpz) = (gp.cant_sin, gp.cant_cos);
             let a_u = v * v * gp.curvature * cpz - g * sp;
             let a_z = g * cpz + v * v * gp.curvature * sp;
-            for i in 0..5 {
-                dx[o + i] = w[i];
-            }
+            dx[o..o + 5].copy_from_slice(w);
             dx[o + 5] = l.f[1] * m - a_u;
             dx[o + 6] = l.f[2] * m - a_z;
             dx[o + 7] = l.m[0] * inertia[0];
