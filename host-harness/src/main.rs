@@ -28,6 +28,8 @@ enum Precision {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Print the kernel self-test hashes (the same computation the firmware image runs).
+    Selftest,
     /// Generate a track (geometry + irregularities + defects) as CSV, from a scenario or flags.
     Track {
         /// Scenario file (its [track], [irregularities], [[defects]] and [run]).
@@ -75,6 +77,27 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.cmd {
+        Cmd::Selftest => {
+            use railsim_kernel::selftest;
+            let none = || anyhow::anyhow!("selftest computation failed");
+            println!(
+                "selftest stream f32 {:016x}",
+                selftest::stream_hash::<f32>().ok_or_else(none)?
+            );
+            println!(
+                "selftest vehicle f32 {:016x}",
+                selftest::vehicle_hash::<f32>().ok_or_else(none)?
+            );
+            println!(
+                "selftest stream f64 {:016x}",
+                selftest::stream_hash::<f64>().ok_or_else(none)?
+            );
+            println!(
+                "selftest vehicle f64 {:016x}",
+                selftest::vehicle_hash::<f64>().ok_or_else(none)?
+            );
+            Ok(())
+        }
         Cmd::Track {
             scenario,
             spectrum,

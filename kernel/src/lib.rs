@@ -52,6 +52,7 @@ pub mod distance;
 pub(crate) mod linalg;
 pub mod noise;
 pub mod scalar;
+pub mod selftest;
 pub mod sim;
 pub mod solver;
 pub mod track;

@@ -120,6 +120,481 @@ pub struct Outputs<T: Real> {
     pub nadal_exceeded: bool,
 }
 
+/// Number of output channels.
+pub const N_CHANNELS: usize = 98;
+
+/// Output channels: (name, SI unit, meaning), in the order of [`Outputs::write_channels`].
+
+pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
+    ("t", "s", "time"),
+    ("s", "m", "carbody centre distance travelled"),
+    ("v", "m/s", "speed"),
+    (
+        "ws1_y",
+        "m",
+        "wheelset 1 lateral displacement relative to the track centreline (+ left)",
+    ),
+    (
+        "ws2_y",
+        "m",
+        "wheelset 2 lateral displacement relative to the track centreline (+ left)",
+    ),
+    (
+        "ws3_y",
+        "m",
+        "wheelset 3 lateral displacement relative to the track centreline (+ left)",
+    ),
+    (
+        "ws4_y",
+        "m",
+        "wheelset 4 lateral displacement relative to the track centreline (+ left)",
+    ),
+    (
+        "ws1_aoa",
+        "rad",
+        "wheelset 1 angle of attack (yaw relative to the track, + nose left)",
+    ),
+    (
+        "ws2_aoa",
+        "rad",
+        "wheelset 2 angle of attack (yaw relative to the track, + nose left)",
+    ),
+    (
+        "ws3_aoa",
+        "rad",
+        "wheelset 3 angle of attack (yaw relative to the track, + nose left)",
+    ),
+    (
+        "ws4_aoa",
+        "rad",
+        "wheelset 4 angle of attack (yaw relative to the track, + nose left)",
+    ),
+    ("w1l_q", "N", "vertical wheel-rail force Q, wheelset 1 left"),
+    (
+        "w1l_y",
+        "N",
+        "lateral force of the wheel on the rail Y, + outward, wheelset 1 left",
+    ),
+    ("w1l_yq", "1", "derailment quotient Y/Q, wheelset 1 left"),
+    (
+        "w1l_dqq",
+        "1",
+        "wheel unloading (Q0 - Q)/Q0, wheelset 1 left",
+    ),
+    (
+        "w1l_fx",
+        "N",
+        "longitudinal creep force on the wheel (tread + flange), wheelset 1 left",
+    ),
+    (
+        "w1l_fy",
+        "N",
+        "lateral tread creep force on the wheel, wheelset 1 left",
+    ),
+    (
+        "w1l_dy",
+        "m",
+        "wheel-to-rail lateral displacement towards the flange, wheelset 1 left",
+    ),
+    (
+        "w1l_flange",
+        "1",
+        "flange contact flag (0/1), wheelset 1 left",
+    ),
+    (
+        "w1l_power",
+        "W",
+        "power dissipated at the contacts, wheelset 1 left",
+    ),
+    (
+        "w1r_q",
+        "N",
+        "vertical wheel-rail force Q, wheelset 1 right",
+    ),
+    (
+        "w1r_y",
+        "N",
+        "lateral force of the wheel on the rail Y, + outward, wheelset 1 right",
+    ),
+    ("w1r_yq", "1", "derailment quotient Y/Q, wheelset 1 right"),
+    (
+        "w1r_dqq",
+        "1",
+        "wheel unloading (Q0 - Q)/Q0, wheelset 1 right",
+    ),
+    (
+        "w1r_fx",
+        "N",
+        "longitudinal creep force on the wheel (tread + flange), wheelset 1 right",
+    ),
+    (
+        "w1r_fy",
+        "N",
+        "lateral tread creep force on the wheel, wheelset 1 right",
+    ),
+    (
+        "w1r_dy",
+        "m",
+        "wheel-to-rail lateral displacement towards the flange, wheelset 1 right",
+    ),
+    (
+        "w1r_flange",
+        "1",
+        "flange contact flag (0/1), wheelset 1 right",
+    ),
+    (
+        "w1r_power",
+        "W",
+        "power dissipated at the contacts, wheelset 1 right",
+    ),
+    ("w2l_q", "N", "vertical wheel-rail force Q, wheelset 2 left"),
+    (
+        "w2l_y",
+        "N",
+        "lateral force of the wheel on the rail Y, + outward, wheelset 2 left",
+    ),
+    ("w2l_yq", "1", "derailment quotient Y/Q, wheelset 2 left"),
+    (
+        "w2l_dqq",
+        "1",
+        "wheel unloading (Q0 - Q)/Q0, wheelset 2 left",
+    ),
+    (
+        "w2l_fx",
+        "N",
+        "longitudinal creep force on the wheel (tread + flange), wheelset 2 left",
+    ),
+    (
+        "w2l_fy",
+        "N",
+        "lateral tread creep force on the wheel, wheelset 2 left",
+    ),
+    (
+        "w2l_dy",
+        "m",
+        "wheel-to-rail lateral displacement towards the flange, wheelset 2 left",
+    ),
+    (
+        "w2l_flange",
+        "1",
+        "flange contact flag (0/1), wheelset 2 left",
+    ),
+    (
+        "w2l_power",
+        "W",
+        "power dissipated at the contacts, wheelset 2 left",
+    ),
+    (
+        "w2r_q",
+        "N",
+        "vertical wheel-rail force Q, wheelset 2 right",
+    ),
+    (
+        "w2r_y",
+        "N",
+        "lateral force of the wheel on the rail Y, + outward, wheelset 2 right",
+    ),
+    ("w2r_yq", "1", "derailment quotient Y/Q, wheelset 2 right"),
+    (
+        "w2r_dqq",
+        "1",
+        "wheel unloading (Q0 - Q)/Q0, wheelset 2 right",
+    ),
+    (
+        "w2r_fx",
+        "N",
+        "longitudinal creep force on the wheel (tread + flange), wheelset 2 right",
+    ),
+    (
+        "w2r_fy",
+        "N",
+        "lateral tread creep force on the wheel, wheelset 2 right",
+    ),
+    (
+        "w2r_dy",
+        "m",
+        "wheel-to-rail lateral displacement towards the flange, wheelset 2 right",
+    ),
+    (
+        "w2r_flange",
+        "1",
+        "flange contact flag (0/1), wheelset 2 right",
+    ),
+    (
+        "w2r_power",
+        "W",
+        "power dissipated at the contacts, wheelset 2 right",
+    ),
+    ("w3l_q", "N", "vertical wheel-rail force Q, wheelset 3 left"),
+    (
+        "w3l_y",
+        "N",
+        "lateral force of the wheel on the rail Y, + outward, wheelset 3 left",
+    ),
+    ("w3l_yq", "1", "derailment quotient Y/Q, wheelset 3 left"),
+    (
+        "w3l_dqq",
+        "1",
+        "wheel unloading (Q0 - Q)/Q0, wheelset 3 left",
+    ),
+    (
+        "w3l_fx",
+        "N",
+        "longitudinal creep force on the wheel (tread + flange), wheelset 3 left",
+    ),
+    (
+        "w3l_fy",
+        "N",
+        "lateral tread creep force on the wheel, wheelset 3 left",
+    ),
+    (
+        "w3l_dy",
+        "m",
+        "wheel-to-rail lateral displacement towards the flange, wheelset 3 left",
+    ),
+    (
+        "w3l_flange",
+        "1",
+        "flange contact flag (0/1), wheelset 3 left",
+    ),
+    (
+        "w3l_power",
+        "W",
+        "power dissipated at the contacts, wheelset 3 left",
+    ),
+    (
+        "w3r_q",
+        "N",
+        "vertical wheel-rail force Q, wheelset 3 right",
+    ),
+    (
+        "w3r_y",
+        "N",
+        "lateral force of the wheel on the rail Y, + outward, wheelset 3 right",
+    ),
+    ("w3r_yq", "1", "derailment quotient Y/Q, wheelset 3 right"),
+    (
+        "w3r_dqq",
+        "1",
+        "wheel unloading (Q0 - Q)/Q0, wheelset 3 right",
+    ),
+    (
+        "w3r_fx",
+        "N",
+        "longitudinal creep force on the wheel (tread + flange), wheelset 3 right",
+    ),
+    (
+        "w3r_fy",
+        "N",
+        "lateral tread creep force on the wheel, wheelset 3 right",
+    ),
+    (
+        "w3r_dy",
+        "m",
+        "wheel-to-rail lateral displacement towards the flange, wheelset 3 right",
+    ),
+    (
+        "w3r_flange",
+        "1",
+        "flange contact flag (0/1), wheelset 3 right",
+    ),
+    (
+        "w3r_power",
+        "W",
+        "power dissipated at the contacts, wheelset 3 right",
+    ),
+    ("w4l_q", "N", "vertical wheel-rail force Q, wheelset 4 left"),
+    (
+        "w4l_y",
+        "N",
+        "lateral force of the wheel on the rail Y, + outward, wheelset 4 left",
+    ),
+    ("w4l_yq", "1", "derailment quotient Y/Q, wheelset 4 left"),
+    (
+        "w4l_dqq",
+        "1",
+        "wheel unloading (Q0 - Q)/Q0, wheelset 4 left",
+    ),
+    (
+        "w4l_fx",
+        "N",
+        "longitudinal creep force on the wheel (tread + flange), wheelset 4 left",
+    ),
+    (
+        "w4l_fy",
+        "N",
+        "lateral tread creep force on the wheel, wheelset 4 left",
+    ),
+    (
+        "w4l_dy",
+        "m",
+        "wheel-to-rail lateral displacement towards the flange, wheelset 4 left",
+    ),
+    (
+        "w4l_flange",
+        "1",
+        "flange contact flag (0/1), wheelset 4 left",
+    ),
+    (
+        "w4l_power",
+        "W",
+        "power dissipated at the contacts, wheelset 4 left",
+    ),
+    (
+        "w4r_q",
+        "N",
+        "vertical wheel-rail force Q, wheelset 4 right",
+    ),
+    (
+        "w4r_y",
+        "N",
+        "lateral force of the wheel on the rail Y, + outward, wheelset 4 right",
+    ),
+    ("w4r_yq", "1", "derailment quotient Y/Q, wheelset 4 right"),
+    (
+        "w4r_dqq",
+        "1",
+        "wheel unloading (Q0 - Q)/Q0, wheelset 4 right",
+    ),
+    (
+        "w4r_fx",
+        "N",
+        "longitudinal creep force on the wheel (tread + flange), wheelset 4 right",
+    ),
+    (
+        "w4r_fy",
+        "N",
+        "lateral tread creep force on the wheel, wheelset 4 right",
+    ),
+    (
+        "w4r_dy",
+        "m",
+        "wheel-to-rail lateral displacement towards the flange, wheelset 4 right",
+    ),
+    (
+        "w4r_flange",
+        "1",
+        "flange contact flag (0/1), wheelset 4 right",
+    ),
+    (
+        "w4r_power",
+        "W",
+        "power dissipated at the contacts, wheelset 4 right",
+    ),
+    (
+        "ws1_sum_y",
+        "N",
+        "track-shifting force: lateral force of the rails on wheelset 1 (+ left)",
+    ),
+    (
+        "ws2_sum_y",
+        "N",
+        "track-shifting force: lateral force of the rails on wheelset 2 (+ left)",
+    ),
+    (
+        "ws3_sum_y",
+        "N",
+        "track-shifting force: lateral force of the rails on wheelset 3 (+ left)",
+    ),
+    (
+        "ws4_sum_y",
+        "N",
+        "track-shifting force: lateral force of the rails on wheelset 4 (+ left)",
+    ),
+    (
+        "body_ay_front",
+        "m/s^2",
+        "carbody lateral acceleration above the front bogie at the sensor height (incl. quasi-static a_u)",
+    ),
+    (
+        "body_az_front",
+        "m/s^2",
+        "carbody vertical acceleration above the front bogie",
+    ),
+    (
+        "body_ay_rear",
+        "m/s^2",
+        "carbody lateral acceleration above the rear bogie at the sensor height (incl. quasi-static a_u)",
+    ),
+    (
+        "body_az_rear",
+        "m/s^2",
+        "carbody vertical acceleration above the rear bogie",
+    ),
+    (
+        "bogie1_ay_fr",
+        "m/s^2",
+        "front bogie frame lateral acceleration above its front-right axlebox",
+    ),
+    (
+        "bogie1_az_fr",
+        "m/s^2",
+        "front bogie frame vertical acceleration above its front-right axlebox",
+    ),
+    (
+        "power_contact",
+        "W",
+        "total power dissipated at the wheel-rail contacts",
+    ),
+    (
+        "energy_contact",
+        "J",
+        "energy dissipated at the wheel-rail contacts since the start",
+    ),
+    ("wheel_lift", "1", "any wheel lifted (0/1)"),
+    ("flange_contact", "1", "any flange contact (0/1)"),
+    ("nadal_exceeded", "1", "any Y/Q above Nadal's limit (0/1)"),
+];
+
+impl<T: Real> Outputs<T> {
+    /// Writes every channel, in [`CHANNELS`] order, into `out`.
+    pub fn write_channels(&self, out: &mut [T; N_CHANNELS]) {
+        let flag = |b: bool| if b { T::ONE } else { T::ZERO };
+        let mut k = 0;
+        let mut put = |v: T| {
+            if let Some(o) = out.get_mut(k) {
+                *o = v;
+            }
+            k += 1;
+        };
+        put(self.t);
+        put(self.s);
+        put(self.v);
+        for i in 0..4 {
+            put(self.ws_y[i]);
+        }
+        for i in 0..4 {
+            put(self.ws_aoa[i]);
+        }
+        for j in 0..8 {
+            let w = &self.wheels[j];
+            put(w.q);
+            put(w.y);
+            put(self.yq[j]);
+            put(self.dqq[j]);
+            put(w.fx);
+            put(w.fy);
+            put(w.dy);
+            put(flag(w.flange));
+            put(w.power);
+        }
+        for i in 0..4 {
+            put(self.sum_y[i]);
+        }
+        put(self.body_ay[0]);
+        put(self.body_az[0]);
+        put(self.body_ay[1]);
+        put(self.body_az[1]);
+        put(self.bogie1_ay_fr);
+        put(self.bogie1_az_fr);
+        put(self.power_contact);
+        put(self.energy_contact);
+        put(flag(self.wheel_lift));
+        put(flag(self.flange_contact));
+        put(flag(self.nadal_exceeded));
+    }
+}
+
 /// A copy of everything that evolves, for snapshot/restore.
 #[derive(Clone, Debug)]
 pub struct Snapshot<T: Real, const W: usize> {

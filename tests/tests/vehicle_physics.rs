@@ -694,3 +694,58 @@ fn dissipated_power_is_never_negative_and_energy_integrates_it() {
     assert!(min_p >= 0.0);
     assert!((e / e_trap - 1.0).abs() < 0.01);
 }
+
+#[test]
+fn output_channels_are_named_unique_and_in_order() {
+    // The documented minimum names exist, are unique, and write_channels puts each value
+    // at its name's index.
+    use railsim_kernel::sim::{CHANNELS, N_CHANNELS};
+    let names: Vec<&str> = CHANNELS.iter().map(|c| c.0).collect();
+    let mut sorted = names.clone();
+    sorted.sort();
+    sorted.dedup();
+    assert_eq!(sorted.len(), N_CHANNELS);
+    for n in [
+        "t",
+        "s",
+        "v",
+        "ws1_y",
+        "ws4_aoa",
+        "w1l_q",
+        "w1l_y",
+        "w1l_yq",
+        "w1l_dqq",
+        "w4r_dqq",
+        "ws1_sum_y",
+        "ws4_sum_y",
+        "body_ay_front",
+        "body_az_front",
+        "body_ay_rear",
+        "body_az_rear",
+        "bogie1_ay_fr",
+        "bogie1_az_fr",
+        "power_contact",
+        "energy_contact",
+    ] {
+        assert!(names.contains(&n), "{n}");
+    }
+    let v = VehicleParams::manchester();
+    let defect = [DefectParams::Cosine {
+        target: Target::RightVertical,
+        start: 12.0,
+        wavelength: 3.0,
+        cycles: 1,
+        amplitude: -0.004,
+    }];
+    let mut sim = build::<f64>(&v, &[], &defect, 1e-4, 30.0);
+    run(&mut sim, 30.0, 500, |_| {});
+    let o = sim.outputs().unwrap();
+    let mut vals = [0.0; N_CHANNELS];
+    o.write_channels(&mut vals);
+    let at = |n: &str| vals[names.iter().position(|x| *x == n).unwrap()];
+    assert_eq!(at("w3r_q"), o.wheels[5].q);
+    assert_eq!(at("w1l_dqq"), o.dqq[0]);
+    assert_eq!(at("ws2_aoa"), o.ws_aoa[1]);
+    assert_eq!(at("energy_contact"), o.energy_contact);
+    assert_eq!(at("t"), 500.0 * 1e-4);
+}

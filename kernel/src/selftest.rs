@@ -1,0 +1,78 @@
+//! A fixed computation shared by the bare-metal smoke image (`firmware/smoke`) and the
+//! host (`railsim selftest`), so that CI can compare their hashes bit for bit: 1000
+//! samples of an FRA class-4 irregularity stream, and 200 steps of the full vehicle on
+//! FRA class 6, both in precision `T`, hashed with FNV-1a over canonical bits.
+
+use crate::Distance;
+use crate::scalar::{Fnv1a, Real};
+use crate::sim::{SimParams, Simulation};
+use crate::track::TrackParams;
+use crate::track::spectrum::{Channel, Preset};
+use crate::track::stream::{IrregularityStream, StreamParams};
+use crate::vehicle::model::Inputs;
+use crate::vehicle::params::VehicleParams;
+
+/// Hash of 1000 stream samples (values and slopes of the four channels), or `None` on error.
+pub fn stream_hash<T: Real>() -> Option<u64> {
+    let mut spectra = [None; 4];
+    for ch in Channel::ALL {
+        spectra[ch as usize] = Preset::Fra(4).psd(ch, 304.8).ok();
+    }
+    let params = StreamParams {
+        spectra,
+        dx: 0.25,
+        seed: 42,
+    };
+    let mut s = IrregularityStream::<T, 128>::new_checked(&params, Distance::ZERO).ok()?;
+    let mut h = Fnv1a::new();
+    for n in 0..1000i64 {
+        let here = Distance::from_metres(n as f64 * 0.25);
+        s.advance(here, here).ok()?;
+        for v in s.at(here).ok()? {
+            h.write_real(v.value);
+            h.write_real(v.slope);
+        }
+    }
+    Some(h.finish())
+}
+
+/// Hash of the full state after each of 200 vehicle steps (0.2 ms, 30 m/s, FRA 6).
+pub fn vehicle_hash<T: Real>() -> Option<u64> {
+    let v = VehicleParams::manchester();
+    let mut spectra = [None; 4];
+    for ch in Channel::ALL {
+        spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();
+    }
+    let tp = TrackParams {
+        sections: &[],
+        rail_centres: 1.5,
+        stream: StreamParams {
+            spectra,
+            dx: 0.25,
+            seed: 42,
+        },
+        defects: &[],
+    };
+    let sp = SimParams {
+        vehicle: &v,
+        track: tp,
+        dt: 2e-4,
+        start: 0.0,
+        min_speed: 30.0,
+        body_sensor_height: 1.8,
+        fade_in: 20.0,
+    };
+    let mut sim = Simulation::<T, 128>::new_checked(&sp).ok()?;
+    let inp = Inputs {
+        speed: T::from_f64(30.0),
+        ..Inputs::default()
+    };
+    let mut h = Fnv1a::new();
+    for _ in 0..200 {
+        sim.step(&inp).ok()?;
+        for x in sim.state() {
+            h.write_real(*x);
+        }
+    }
+    Some(h.finish())
+}
