@@ -17,6 +17,19 @@ use crate::track::{Track, TrackError, TrackParams};
 use crate::vehicle::model::{self, Eval, Inputs, Model, ModelError, N, Stepping};
 use crate::vehicle::params::VehicleParams;
 
+/// A stretch of track with its own coefficient of friction (low adhesion: leaves, water).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AdhesionZone {
+    /// Start and end along the track [m].
+    pub start: f64,
+    pub end: f64,
+    /// Coefficient of friction inside the zone [1].
+    pub friction: f64,
+}
+
+/// Most adhesion zones per simulation.
+pub const MAX_ZONES: usize = 8;
+
 /// Parameters of a simulation (f64, SI).
 #[derive(Clone, Copy, Debug)]
 pub struct SimParams<'a> {
@@ -34,6 +47,8 @@ pub struct SimParams<'a> {
     /// wheelset's start position [m]; 0 = none. With a fade-in every wheel starts on
     /// smooth track, so the equilibrium start has no impact transient.
     pub fade_in: f64,
+    /// Low-adhesion zones (at most [`MAX_ZONES`]); each wheel uses the zone it is in.
+    pub adhesion_zones: &'a [AdhesionZone],
 }
 
 /// Why a simulation could not be built or stepped.
@@ -622,6 +637,9 @@ pub struct Simulation<T: Real, const W: usize> {
     dp: T,
     nadal: T,
     last_inputs: Inputs<T>,
+    /// Adhesion zones: start, end, μ; `n_zones` used.
+    zones: [(Distance, Distance, T); MAX_ZONES],
+    n_zones: usize,
 }
 
 impl<T: Real, const W: usize> Simulation<T, W> {
@@ -637,6 +655,18 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             return Err(SimError::BadInput);
         }
         let model = Model::<T>::new_checked(p.vehicle).map_err(SimError::Model)?;
+        if p.adhesion_zones.len() > MAX_ZONES {
+            return Err(SimError::BadInput);
+        }
+        let mut zones = [(Distance::ZERO, Distance::ZERO, T::ZERO); MAX_ZONES];
+        for (z, a) in zones.iter_mut().zip(p.adhesion_zones) {
+            if !(Distance::representable(a.start) && Distance::representable(a.end) && a.end > a.start)
+                || !(a.friction.is_finite() && a.friction > 0.0)
+            {
+                return Err(SimError::BadInput);
+            }
+            *z = (Distance::from_metres(a.start), Distance::from_metres(a.end), T::from_f64(a.friction));
+        }
         let limit = model.stability_limit(T::from_f64(p.min_speed)).to_f64();
         if p.dt > limit {
             return Err(SimError::TimeStepTooLarge { max_dt: limit });
@@ -675,6 +705,8 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             dp: T::from_f64(p.vehicle.primary.semi_spacing),
             nadal: T::from_f64((tb - mu) / (1.0 + mu * tb)),
             last_inputs: Inputs::default(),
+            zones,
+            n_zones: p.adhesion_zones.len(),
         })
     }
 
@@ -723,19 +755,34 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             .saturating_add(ds)
             .saturating_add(Distance::from_metres(self.reach));
         self.track.advance(rear, front).map_err(SimError::Track)?;
-        let sys = Stepping {
-            model: &self.model,
-            track: &self.track,
-            s0: self.s,
-            t0: self.time(),
-            inputs: *inputs,
-        };
+        let mut inputs = *inputs;
+        if inputs.friction.is_none() && self.n_zones > 0 {
+            inputs.friction = Some(self.zone_friction());
+        }
+        let sys = Stepping { model: &self.model, track: &self.track, s0: self.s, t0: self.time(), inputs };
         let t = self.time();
         self.rk.step(&sys, t, self.dt, &mut self.state)?;
         self.steps += 1;
         self.s = self.s.saturating_add(ds);
-        self.last_inputs = *inputs;
+        self.last_inputs = inputs;
         Ok(())
+    }
+
+    /// Friction per wheel from the adhesion zones at the current position (a wheel
+    /// outside every zone keeps the vehicle's parameter).
+    fn zone_friction(&self) -> [T; 8] {
+        let mut mu = [self.model.friction(); 8];
+        let offsets = self.model.wheelset_offsets();
+        for (i, x) in offsets.iter().enumerate() {
+            let s = self.s.saturating_add(Distance::from_metres(*x));
+            for &(a, b, m) in &self.zones[..self.n_zones.min(MAX_ZONES)] {
+                if s >= a && s < b {
+                    mu[2 * i] = m;
+                    mu[2 * i + 1] = m;
+                }
+            }
+        }
+        mu
     }
 
     /// Outputs at the current state (one extra derivative evaluation).

@@ -40,7 +40,7 @@ fn build<T: Real>(
         start: 0.0,
         min_speed: vmin,
         body_sensor_height: 1.8,
-        fade_in: 0.0,
+        fade_in: 0.0, adhesion_zones: &[],
     };
     Simulation::new_checked(&p).unwrap()
 }
@@ -370,7 +370,7 @@ fn bad_parameters_give_typed_errors() {
             start: 0.0,
             min_speed: 30.0,
             body_sensor_height: 1.8,
-            fade_in: 0.0,
+            fade_in: 0.0, adhesion_zones: &[],
         };
         Simulation::<f64, 128>::new_checked(&p).err()
     };
@@ -748,4 +748,31 @@ fn output_channels_are_named_unique_and_in_order() {
     assert_eq!(at("ws2_aoa"), o.ws_aoa[1]);
     assert_eq!(at("energy_contact"), o.energy_contact);
     assert_eq!(at("t"), 500.0 * 1e-4);
+}
+
+#[test]
+fn low_adhesion_zone_limits_the_creep_force() {
+    // Braking torque 5 kN·m per wheelset needs ≈ 5.4 kN per wheel; inside a μ = 0.05
+    // zone the tread force saturates at μ·Q ≈ 2.7 kN (SHE reaches μN for u ≥ 3), outside
+    // (μ = 0.3) it is carried. Wheelset 1 is in the zone, wheelset 4 (21.6 m behind) not.
+    use railsim_kernel::sim::AdhesionZone;
+    let v = VehicleParams::manchester();
+    let zones = [AdhesionZone { start: 5.0, end: 40.0, friction: 0.05 }];
+    let tp = TrackParams { sections: &[], rail_centres: 1.5, stream: smooth(), defects: &[] };
+    let p = SimParams { vehicle: &v, track: tp, dt: 1e-4, start: 0.0, min_speed: 30.0, body_sensor_height: 1.8, fade_in: 0.0, adhesion_zones: &zones };
+    let mut sim: Simulation<f64, 128> = Simulation::new_checked(&p).unwrap();
+    let inp = Inputs { speed: 30.0, torque: [-5e3; 4], ..Default::default() };
+    for _ in 0..3000 {
+        sim.step(&inp).unwrap();
+    }
+    let o = sim.outputs().unwrap();
+    let (front, rear) = (&o.wheels[0], &o.wheels[6]);
+    eprintln!("in zone: |Fx| = {:.0} N (μQ = {:.0} N); outside: |Fx| = {:.0} N", front.fx.abs(), 0.05 * front.q, rear.fx.abs());
+    // Saturation is μ·N with N the normal force; Q = N·cos γ (+ the small spin-force
+    // term), so μN ≈ μ·Q/cos γ. 0.3 % covers the spin-force part of Q.
+    let mu_n = 0.05 * front.q / (0.15f64).atan().cos();
+    assert!((front.fx.abs() / mu_n - 1.0).abs() < 3e-3, "{} vs {mu_n}", front.fx.abs());
+    assert!((rear.fx.abs() - 5e3 / (2.0 * v.wheel_radius)).abs() < 0.05 * 5e3 / (2.0 * v.wheel_radius));
+    // The wheelset in the zone slides: its spin perturbation falls steadily.
+    assert!(sim.state()[model::wheelset(0) + 8] < -1.0);
 }

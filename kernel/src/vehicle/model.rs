@@ -75,6 +75,9 @@ pub struct Inputs<T: Real> {
     pub accel: T,
     /// Traction (+) / braking (−) torque per wheelset [N·m].
     pub torque: [T; 4],
+    /// Coefficient of friction per wheel (2i left, 2i + 1 right) [1]; `None` = the
+    /// vehicle's parameter (and the simulation's adhesion zones).
+    pub friction: Option<[T; 8]>,
 }
 
 /// Per-wheel results of one evaluation.
@@ -461,6 +464,11 @@ impl<T: Real> Model<T> {
         })
     }
 
+    /// The friction coefficient parameter [1].
+    pub fn friction(&self) -> T {
+        self.mu
+    }
+
     /// Static wheel load Q₀ [N].
     pub fn static_wheel_load(&self) -> T {
         self.q0
@@ -589,6 +597,7 @@ impl<T: Real> Model<T> {
         let ve = (v * v + self.v_eps2).sqrt();
         let inv_ve = T::ONE / ve;
         let g = self.g;
+        let mu_w = inp.friction.unwrap_or([self.mu; 8]);
 
         let body = |o: usize| -> ([T; 5], [T; 5]) {
             let mut q = [T::ZERO; 5];
@@ -719,7 +728,7 @@ impl<T: Real> Model<T> {
                     xi_y,
                     xi_sp,
                     normal_force: nf,
-                    mu: self.mu,
+                    mu: mu_w[j],
                     a,
                     b,
                     g_modulus: self.shear,
@@ -757,7 +766,7 @@ impl<T: Real> Model<T> {
                                 xi_y: T::ZERO,
                                 xi_sp: T::ZERO,
                                 normal_force: n_f,
-                                mu: self.mu,
+                                mu: mu_w[j],
                                 a: af,
                                 b: bf,
                                 g_modulus: self.shear,
