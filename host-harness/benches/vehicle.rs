@@ -38,7 +38,8 @@ fn bench_one<T: Real>(c: &mut Criterion, name: &str, sections: &[SectionParams])
         start: 0.0,
         min_speed: 30.0,
         body_sensor_height: 1.8,
-        fade_in: 20.0, adhesion_zones: &[],
+        fade_in: 20.0,
+        adhesion_zones: &[],
     };
     let mut sim: Simulation<T, 128> = Simulation::new_checked(&p).unwrap();
     let inp = Inputs {

@@ -60,7 +60,8 @@ pub fn vehicle_hash<T: Real>() -> Option<u64> {
         start: 0.0,
         min_speed: 30.0,
         body_sensor_height: 1.8,
-        fade_in: 20.0, adhesion_zones: &[],
+        fade_in: 20.0,
+        adhesion_zones: &[],
     };
     let mut sim = Simulation::<T, 128>::new_checked(&sp).ok()?;
     let inp = Inputs {

@@ -660,12 +660,18 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         }
         let mut zones = [(Distance::ZERO, Distance::ZERO, T::ZERO); MAX_ZONES];
         for (z, a) in zones.iter_mut().zip(p.adhesion_zones) {
-            if !(Distance::representable(a.start) && Distance::representable(a.end) && a.end > a.start)
+            if !(Distance::representable(a.start)
+                && Distance::representable(a.end)
+                && a.end > a.start)
                 || !(a.friction.is_finite() && a.friction > 0.0)
             {
                 return Err(SimError::BadInput);
             }
-            *z = (Distance::from_metres(a.start), Distance::from_metres(a.end), T::from_f64(a.friction));
+            *z = (
+                Distance::from_metres(a.start),
+                Distance::from_metres(a.end),
+                T::from_f64(a.friction),
+            );
         }
         let limit = model.stability_limit(T::from_f64(p.min_speed)).to_f64();
         if p.dt > limit {
@@ -759,7 +765,13 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         if inputs.friction.is_none() && self.n_zones > 0 {
             inputs.friction = Some(self.zone_friction());
         }
-        let sys = Stepping { model: &self.model, track: &self.track, s0: self.s, t0: self.time(), inputs };
+        let sys = Stepping {
+            model: &self.model,
+            track: &self.track,
+            s0: self.s,
+            t0: self.time(),
+            inputs,
+        };
         let t = self.time();
         self.rk.step(&sys, t, self.dt, &mut self.state)?;
         self.steps += 1;

@@ -40,7 +40,8 @@ fn build<T: Real>(
         start: 0.0,
         min_speed: vmin,
         body_sensor_height: 1.8,
-        fade_in: 0.0, adhesion_zones: &[],
+        fade_in: 0.0,
+        adhesion_zones: &[],
     };
     Simulation::new_checked(&p).unwrap()
 }
@@ -370,7 +371,8 @@ fn bad_parameters_give_typed_errors() {
             start: 0.0,
             min_speed: 30.0,
             body_sensor_height: 1.8,
-            fade_in: 0.0, adhesion_zones: &[],
+            fade_in: 0.0,
+            adhesion_zones: &[],
         };
         Simulation::<f64, 128>::new_checked(&p).err()
     };
@@ -757,22 +759,103 @@ fn low_adhesion_zone_limits_the_creep_force() {
     // (μ = 0.3) it is carried. Wheelset 1 is in the zone, wheelset 4 (21.6 m behind) not.
     use railsim_kernel::sim::AdhesionZone;
     let v = VehicleParams::manchester();
-    let zones = [AdhesionZone { start: 5.0, end: 40.0, friction: 0.05 }];
-    let tp = TrackParams { sections: &[], rail_centres: 1.5, stream: smooth(), defects: &[] };
-    let p = SimParams { vehicle: &v, track: tp, dt: 1e-4, start: 0.0, min_speed: 30.0, body_sensor_height: 1.8, fade_in: 0.0, adhesion_zones: &zones };
+    let zones = [AdhesionZone {
+        start: 5.0,
+        end: 40.0,
+        friction: 0.05,
+    }];
+    let tp = TrackParams {
+        sections: &[],
+        rail_centres: 1.5,
+        stream: smooth(),
+        defects: &[],
+    };
+    let p = SimParams {
+        vehicle: &v,
+        track: tp,
+        dt: 1e-4,
+        start: 0.0,
+        min_speed: 30.0,
+        body_sensor_height: 1.8,
+        fade_in: 0.0,
+        adhesion_zones: &zones,
+    };
     let mut sim: Simulation<f64, 128> = Simulation::new_checked(&p).unwrap();
-    let inp = Inputs { speed: 30.0, torque: [-5e3; 4], ..Default::default() };
+    let inp = Inputs {
+        speed: 30.0,
+        torque: [-5e3; 4],
+        ..Default::default()
+    };
     for _ in 0..3000 {
         sim.step(&inp).unwrap();
     }
     let o = sim.outputs().unwrap();
     let (front, rear) = (&o.wheels[0], &o.wheels[6]);
-    eprintln!("in zone: |Fx| = {:.0} N (μQ = {:.0} N); outside: |Fx| = {:.0} N", front.fx.abs(), 0.05 * front.q, rear.fx.abs());
+    eprintln!(
+        "in zone: |Fx| = {:.0} N (μQ = {:.0} N); outside: |Fx| = {:.0} N",
+        front.fx.abs(),
+        0.05 * front.q,
+        rear.fx.abs()
+    );
     // Saturation is μ·N with N the normal force; Q = N·cos γ (+ the small spin-force
     // term), so μN ≈ μ·Q/cos γ. 0.3 % covers the spin-force part of Q.
     let mu_n = 0.05 * front.q / (0.15f64).atan().cos();
-    assert!((front.fx.abs() / mu_n - 1.0).abs() < 3e-3, "{} vs {mu_n}", front.fx.abs());
-    assert!((rear.fx.abs() - 5e3 / (2.0 * v.wheel_radius)).abs() < 0.05 * 5e3 / (2.0 * v.wheel_radius));
+    assert!(
+        (front.fx.abs() / mu_n - 1.0).abs() < 3e-3,
+        "{} vs {mu_n}",
+        front.fx.abs()
+    );
+    assert!(
+        (rear.fx.abs() - 5e3 / (2.0 * v.wheel_radius)).abs() < 0.05 * 5e3 / (2.0 * v.wheel_radius)
+    );
     // The wheelset in the zone slides: its spin perturbation falls steadily.
     assert!(sim.state()[model::wheelset(0) + 8] < -1.0);
+}
+
+#[test]
+fn presets_validate_balance_their_weight_and_run_stably() {
+    // Every preset builds, carries its weight (Σ Q within 1e-9 of the mass sum), stays in
+    // equilibrium on smooth tangent, and recovers from a 2 mm lateral offset of its
+    // wheelsets at 20 m/s (stable below its critical speed): after 3 s the leading
+    // wheelset is within 0.5 mm of the centre. UIC-Z: the study's 60.09 kN wheel load
+    // within 0.5 % (its 200 kg bolsters are lumped with the bogies).
+    let presets = [
+        ("manchester", VehicleParams::manchester()),
+        ("uic_z", VehicleParams::uic_z()),
+        ("emu", VehicleParams::emu()),
+        ("us_transit", VehicleParams::us_transit()),
+    ];
+    for (name, v) in presets {
+        let m = railsim_kernel::vehicle::model::Model::<f64>::new_checked(&v).unwrap();
+        let dt = (0.8 * m.stability_limit(20.0)).min(2e-4);
+        let mut sim = build::<f64>(&v, &[], &[], dt, 20.0);
+        let o = sim.outputs().unwrap();
+        let weight = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665;
+        let sum: f64 = o.wheels.iter().map(|w| w.q).sum();
+        assert!((sum / weight - 1.0).abs() < 1e-9, "{name}");
+        if name == "uic_z" {
+            assert!(
+                (o.wheels[0].q / 60.09e3 - 1.0).abs() < 0.005,
+                "{}",
+                o.wheels[0].q
+            );
+        }
+        let tg = match v.contact.profile {
+            railsim_kernel::contact::profile::Profile::Conical(c) => c.tan_gamma,
+            _ => unreachable!(),
+        };
+        let mut x = *sim.state();
+        for i in 0..4 {
+            offset_wheelset(&mut x, i, 0.002, tg, v.contact.b0);
+        }
+        sim.set_state(x);
+        run(&mut sim, 20.0, (3.0 / dt) as usize, |_| {});
+        let y = sim.state()[model::wheelset(0)];
+        eprintln!(
+            "{name}: dt {dt:.2e} s, Q₀ {:.0} N, leading wheelset after 3 s: {:.3} mm",
+            o.wheels[0].q,
+            y * 1e3
+        );
+        assert!(y.abs() < 5e-4, "{name}: {y}");
+    }
 }

@@ -144,6 +144,12 @@ pub struct Model<T: Real> {
     zeta_sb: T,
     k_roll: T,
     k_yaw: T,
+    /// Yaw damper: damping [N·s/m], lateral semi-spacing [m], heights relative to the
+    /// carbody and bogie centres of mass [m].
+    c_yd: T,
+    d_yd: T,
+    zeta_yc: T,
+    zeta_yb: T,
     bump: [(T, T); 9],
     m_r: [T; 2],
     k_r: [T; 2],
@@ -417,6 +423,10 @@ impl<T: Real> Model<T> {
             zeta_sb: r(p.secondary.height - p.bogie.cg_height),
             k_roll: r(p.anti_roll),
             k_yaw: r(p.secondary_yaw),
+            c_yd: r(p.yaw_damper.c),
+            d_yd: r(p.yaw_damper.semi_spacing),
+            zeta_yc: r(p.yaw_damper.height - p.carbody.cg_height),
+            zeta_yb: r(p.yaw_damper.height - p.bogie.cg_height),
             bump,
             m_r: [r(p.track.mass[0]), r(p.track.mass[1])],
             k_r: [r(p.track.k[0]), r(p.track.k[1])],
@@ -640,6 +650,17 @@ impl<T: Real> Model<T> {
                 lb[k].add(&rb, &f);
                 lc.add(&ra, &[-f[0], -f[1], -f[2]]);
                 preload_pair(&mut lc, &qc, &ra, &mut lb[k], &q, &rb, self.fs0);
+            }
+            // Yaw dampers (longitudinal, between carbody and bogie).
+            if self.c_yd > T::ZERO {
+                let cyd = [self.c_yd, T::ZERO, T::ZERO];
+                for side in [T::ONE, -T::ONE] {
+                    let ra = [self.x_b[k], side * self.d_yd, self.zeta_yc];
+                    let rb = [T::ZERO, side * self.d_yd, self.zeta_yb];
+                    let f = Self::spring(&[T::ZERO; 3], &cyd, &qc, &vc, &ra, &q, &w, &rb);
+                    lb[k].add(&rb, &f);
+                    lc.add(&ra, &[-f[0], -f[1], -f[2]]);
+                }
             }
             // Bump stop on the lateral deflection at the bogie centre.
             let ra = [self.x_b[k], T::ZERO, self.zeta_sc];

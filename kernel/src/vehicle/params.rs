@@ -44,6 +44,26 @@ pub struct SpringDamper {
     pub height: f64,
 }
 
+/// A pair of yaw dampers per bogie.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct YawDamper {
+    /// Damping of each damper [N·s/m].
+    pub c: f64,
+    /// Lateral semi-spacing [m].
+    pub semi_spacing: f64,
+    /// Height above the rail [m].
+    pub height: f64,
+}
+
+impl YawDamper {
+    /// No yaw dampers.
+    pub const NONE: YawDamper = YawDamper {
+        c: 0.0,
+        semi_spacing: 1.2,
+        height: 0.8,
+    };
+}
+
 /// Co-running track under each wheel: an equivalent rail mass on a spring–damper, per
 /// direction. (The massless first-order rail of studies.md S1 is not implemented yet.)
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,6 +119,10 @@ pub struct VehicleParams {
     pub anti_roll: f64,
     /// Secondary yaw stiffness per bogie [N·m/rad] ("K2b", both sides together).
     pub secondary_yaw: f64,
+    /// Yaw dampers: longitudinal viscous dampers between carbody and each bogie at
+    /// ±`semi_spacing` [m] and `height` [m] above the rail, damping `c` [N·s/m] each
+    /// (0 = none). Series stiffness is not modelled yet.
+    pub yaw_damper: YawDamper,
     /// Lateral bump stop: (clearance [m], points (extra deflection [m], force [N])), a
     /// piecewise-linear, odd characteristic added to the secondary lateral spring.
     pub bump_stop: [(f64, f64); 9],
@@ -260,6 +284,9 @@ impl VehicleParams {
             return Err(incons("bogie.cg_height"));
         }
         nonneg("anti_roll", self.anti_roll)?;
+        nonneg("yaw_damper.c", self.yaw_damper.c)?;
+        pos("yaw_damper.semi_spacing", self.yaw_damper.semi_spacing)?;
+        pos("yaw_damper.height", self.yaw_damper.height)?;
         nonneg("secondary_yaw", self.secondary_yaw)?;
         let mut last = (-1.0f64, -1.0f64);
         for (i, &(d, f)) in self.bump_stop.iter().enumerate() {
@@ -336,6 +363,7 @@ impl VehicleParams {
             },
             anti_roll: 940e3,
             secondary_yaw: 2.0 * 10.5e3,
+            yaw_damper: YawDamper::NONE,
             // Datasheet §4 (M2): 0 N to ±25 mm, then the listed force points [m, N].
             bump_stop: [
                 (0.025, 0.0),
@@ -370,5 +398,170 @@ impl VehicleParams {
                 polach: false,
             },
         }
+    }
+
+    /// UIC-Z passenger coach of studies.md S3 (masses, yaw inertias, geometry and the
+    /// 60.09 kN wheel load from the study). Not published, **[assumed]** typical
+    /// Minden-Deutz/Görlitz values: suspension stiffness and damping, roll and pitch
+    /// inertias, heights other than the carbody CG. The 200 kg bolster is not a body of
+    /// its own yet: its mass is added to the bogie frame (its yaw inertia to the bogie's).
+    pub fn uic_z() -> Self {
+        let mut v = Self::manchester();
+        v.carbody = BodyParams {
+            mass: 34800.0,
+            ixx: 70e3,
+            iyy: 2.0e6,
+            izz: 2.0e6,
+            cg_height: 1.7,
+        };
+        v.bogie = BodyParams {
+            mass: 3800.0 + 200.0,
+            ixx: 2500.0,
+            iyy: 2500.0,
+            izz: 4500.0 + 150.0,
+            cg_height: 0.6,
+        };
+        v.wheelset = BodyParams {
+            mass: 1600.0,
+            ixx: 820.0,
+            iyy: 110.0,
+            izz: 820.0,
+            cg_height: 0.46,
+        };
+        v.bogie_semi_spacing = 9.5;
+        v.semi_wheelbase = 1.25;
+        v.primary = SpringDamper {
+            k: [10e6, 5e6, 0.8e6],
+            c: [0.0, 0.0, 10e3],
+            semi_spacing: 1.0,
+            height: 0.46,
+        };
+        v.secondary = SpringDamper {
+            k: [0.2e6, 0.2e6, 0.6e6],
+            c: [0.0, 20e3, 30e3],
+            semi_spacing: 1.0,
+            height: 0.9,
+        };
+        v.anti_roll = 0.0;
+        v.secondary_yaw = 0.0;
+        v.yaw_damper = YawDamper {
+            c: 300e3,
+            semi_spacing: 1.3,
+            height: 0.8,
+        };
+        v
+    }
+
+    /// High-speed EMU car of studies.md S4 (vehicle mass 33 760 kg, inertias, primary and
+    /// secondary stiffness and damping, r₀ = 0.43 m, 17.5 m bogie centres, 2.5 m
+    /// wheelbase, anti-yaw damping 2450 kN·s/m as a linear damper). **[assumed]**: CG
+    /// and suspension heights, lateral spacings, worn LMA tread as a 0.15 cone.
+    pub fn emu() -> Self {
+        let mut v = Self::manchester();
+        let (mb, mw) = (2400.0, 1850.0);
+        v.carbody = BodyParams {
+            mass: 3.376e4 - 2.0 * mb - 4.0 * mw,
+            ixx: 1.094e5,
+            iyy: 1.655e6,
+            izz: 1.561e6,
+            cg_height: 1.6,
+        };
+        v.bogie = BodyParams {
+            mass: mb,
+            ixx: 1.944e3,
+            iyy: 1.314e3,
+            izz: 2.400e3,
+            cg_height: 0.6,
+        };
+        v.wheelset = BodyParams {
+            mass: mw,
+            ixx: 0.967e3,
+            iyy: 0.123e3,
+            izz: 0.967e3,
+            cg_height: 0.43,
+        };
+        v.wheel_radius = 0.43;
+        v.bogie_semi_spacing = 8.75;
+        v.semi_wheelbase = 1.25;
+        v.primary = SpringDamper {
+            k: [9.8e5, 9.8e5, 1.176e6],
+            c: [0.0, 0.0, 1.0e4],
+            semi_spacing: 1.0,
+            height: 0.43,
+        };
+        v.secondary = SpringDamper {
+            k: [1.6e5, 1.6e5, 2.4e5],
+            c: [0.0, 4.0e4, 2.0e4],
+            semi_spacing: 1.0,
+            height: 0.9,
+        };
+        v.anti_roll = 0.0;
+        v.secondary_yaw = 0.0;
+        v.yaw_damper = YawDamper {
+            c: 2450e3,
+            semi_spacing: 1.3,
+            height: 0.8,
+        };
+        v.contact.profile = Profile::Conical(Conical {
+            r0: 0.43,
+            flange_clearance: 0.007,
+            ..Conical::s1002_like()
+        });
+        v
+    }
+
+    /// US rail transit car of studies.md S1 with new AAR 1:20 wheels (tan γ = 0.05,
+    /// datasheet §7), 0.32 in flange clearance, μ = 0.3 and a laterally soft rail
+    /// (1.0e6 lb/ft = 14.6 MN/m), as in the S1 runs. Masses, inertias, suspension and the
+    /// 7.6 m / 1.1 m geometry are **[assumed]** typical light-rail values (the study's
+    /// vehicle table is not in the brief); bolsters are lumped with the bogie frames.
+    pub fn us_transit() -> Self {
+        let mut v = Self::manchester();
+        v.carbody = BodyParams {
+            mass: 22000.0,
+            ixx: 40e3,
+            iyy: 0.8e6,
+            izz: 0.8e6,
+            cg_height: 1.5,
+        };
+        v.bogie = BodyParams {
+            mass: 2200.0 + 300.0,
+            ixx: 1200.0,
+            iyy: 1300.0,
+            izz: 2200.0,
+            cg_height: 0.55,
+        };
+        v.wheelset = BodyParams {
+            mass: 1100.0,
+            ixx: 600.0,
+            iyy: 80.0,
+            izz: 600.0,
+            cg_height: 0.4572,
+        };
+        v.wheel_radius = 0.4572;
+        v.bogie_semi_spacing = 7.6;
+        v.semi_wheelbase = 1.1;
+        v.primary = SpringDamper {
+            k: [8e6, 4e6, 1.0e6],
+            c: [0.0, 0.0, 5e3],
+            semi_spacing: 1.0,
+            height: 0.4572,
+        };
+        v.secondary = SpringDamper {
+            k: [0.15e6, 0.15e6, 0.4e6],
+            c: [0.0, 15e3, 20e3],
+            semi_spacing: 1.0,
+            height: 0.8,
+        };
+        v.anti_roll = 0.0;
+        v.secondary_yaw = 0.0;
+        v.yaw_damper = YawDamper::NONE;
+        v.track.k[0] = 1.0e6 * 4.448222 / 0.3048;
+        v.contact.profile = Profile::Conical(Conical {
+            flange_clearance: 0.32 * 0.0254,
+            ..Conical::aar_1_20()
+        });
+        v.contact.friction = 0.3;
+        v
     }
 }
