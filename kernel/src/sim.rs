@@ -139,7 +139,6 @@ pub struct Outputs<T: Real> {
 pub const N_CHANNELS: usize = 98;
 
 /// Output channels: (name, SI unit, meaning), in the order of [`Outputs::write_channels`].
-
 pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     ("t", "s", "time"),
     ("s", "m", "carbody centre distance travelled"),
@@ -660,11 +659,12 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         }
         let mut zones = [(Distance::ZERO, Distance::ZERO, T::ZERO); MAX_ZONES];
         for (z, a) in zones.iter_mut().zip(p.adhesion_zones) {
-            if !(Distance::representable(a.start)
+            let ok = Distance::representable(a.start)
                 && Distance::representable(a.end)
-                && a.end > a.start)
-                || !(a.friction.is_finite() && a.friction > 0.0)
-            {
+                && a.end > a.start
+                && a.friction.is_finite()
+                && a.friction > 0.0;
+            if !ok {
                 return Err(SimError::BadInput);
             }
             *z = (
