@@ -1,4 +1,4 @@
-//! Full-vehicle step benchmarks: Manchester vehicle, FRA class 4 irregularities on all
+//! Full-vehicle step benchmarks: Manchester vehicle, FRA class 6 irregularities on all
 //! four channels, 30 m/s on tangent and in a 1500 m curve, f64 and f32, at dt = 0.5 ms
 //! (the accuracy check in `tests/tests/vehicle_accuracy.rs` shows this step is accurate).
 //! Run: `cargo bench -p railsim-harness --bench vehicle`. Real-time factor = dt / time per step.
@@ -19,7 +19,7 @@ fn bench_one<T: Real>(c: &mut Criterion, name: &str, sections: &[SectionParams])
     let v = VehicleParams::manchester();
     let mut spectra = [None; 4];
     for ch in Channel::ALL {
-        spectra[ch as usize] = Preset::Fra(4).psd(ch, 304.8).ok();
+        spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();
     }
     let tp = TrackParams {
         sections,
@@ -69,10 +69,10 @@ fn benches(c: &mut Criterion) {
         SectionParams::spiral(50.0, SpiralLaw::Clothoid),
         SectionParams::curve(1e6, 1500.0, 0.05),
     ];
-    bench_one::<f64>(c, "tangent_fra4", &[]);
-    bench_one::<f64>(c, "curve_fra4", &curve);
-    bench_one::<f32>(c, "tangent_fra4", &[]);
-    bench_one::<f32>(c, "curve_fra4", &curve);
+    bench_one::<f64>(c, "tangent_fra6", &[]);
+    bench_one::<f64>(c, "curve_fra6", &curve);
+    bench_one::<f32>(c, "tangent_fra6", &[]);
+    bench_one::<f32>(c, "curve_fra6", &curve);
     eprintln!(
         "memory: Simulation<f32, 128> = {} B, Simulation<f64, 128> = {} B",
         size_of::<Simulation<f32, 128>>(),

@@ -1,0 +1,88 @@
+//! Which time step is accurate: the full vehicle on FRA class 6 irregularities at
+//! 30 m/s for 3 s, statistics of the safety outputs at dt = 0.5, 0.2, 0.1 ms against a
+//! 0.05 ms reference. The benchmark (`benches/vehicle.rs`) runs at the step this test
+//! accepts: RMS of Q and ΣY within 0.5 % and their maxima within 2 % of the reference.
+
+use railsim_kernel::sim::{SimParams, Simulation};
+use railsim_kernel::track::TrackParams;
+use railsim_kernel::track::spectrum::{Channel, Preset};
+use railsim_kernel::track::stream::StreamParams;
+use railsim_kernel::vehicle::model::Inputs;
+use railsim_kernel::vehicle::params::VehicleParams;
+
+/// (rms Q, max Q, rms ΣY, max |ΣY|, max |Y/Q|) of wheelset 1, sampled at 1 kHz.
+fn stats(dt: f64) -> [f64; 5] {
+    let v = VehicleParams::manchester();
+    let mut spectra = [None; 4];
+    for ch in Channel::ALL {
+        spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();
+    }
+    let tp = TrackParams {
+        sections: &[],
+        rail_centres: 1.5,
+        stream: StreamParams {
+            spectra,
+            dx: 0.25,
+            seed: 3,
+        },
+        defects: &[],
+    };
+    let p = SimParams {
+        vehicle: &v,
+        track: tp,
+        dt,
+        start: 0.0,
+        min_speed: 30.0,
+        body_sensor_height: 1.8,
+        fade_in: 20.0,
+        adhesion_zones: &[],
+    };
+    let mut sim: Simulation<f64, 128> = Simulation::new_checked(&p).unwrap();
+    let inp = Inputs {
+        speed: 30.0,
+        ..Default::default()
+    };
+    let every = (1e-3 / dt).round() as usize;
+    let (mut sq, mut mq, mut sy, mut my, mut myq, mut n) = (0.0, 0.0f64, 0.0, 0.0f64, 0.0f64, 0.0);
+    for k in 1..=(3.0 / dt).round() as usize {
+        sim.step(&inp).unwrap();
+        if k % every == 0 && k as f64 * dt > 1.0 {
+            let o = sim.outputs().unwrap();
+            for w in 0..2 {
+                sq += o.wheels[w].q * o.wheels[w].q;
+                mq = mq.max(o.wheels[w].q);
+                myq = myq.max(o.yq[w].abs());
+            }
+            sy += o.sum_y[0] * o.sum_y[0];
+            my = my.max(o.sum_y[0].abs());
+            n += 1.0;
+        }
+    }
+    [(sq / (2.0 * n)).sqrt(), mq, (sy / n).sqrt(), my, myq]
+}
+
+#[test]
+fn half_millisecond_step_is_accurate_for_statistics() {
+    let reference = stats(5e-5);
+    let mut accepted = Vec::new();
+    for dt in [5e-4, 2e-4, 1e-4] {
+        let s = stats(dt);
+        let rel: Vec<f64> = s.iter().zip(&reference).map(|(a, b)| a / b - 1.0).collect();
+        eprintln!(
+            "dt {dt:.0e}: rms Q {:+.3} %, max Q {:+.3} %, rms ΣY {:+.3} %, max ΣY {:+.3} %, max Y/Q {:+.3} %",
+            100.0 * rel[0],
+            100.0 * rel[1],
+            100.0 * rel[2],
+            100.0 * rel[3],
+            100.0 * rel[4]
+        );
+        if rel[0].abs() < 0.005
+            && rel[2].abs() < 0.005
+            && rel[1].abs() < 0.02
+            && rel[3].abs() < 0.02
+        {
+            accepted.push(dt);
+        }
+    }
+    assert!(accepted.contains(&5e-4), "accepted steps: {accepted:?}");
+}
