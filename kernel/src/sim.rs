@@ -854,6 +854,16 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         Ok(o)
     }
 
+    /// The state derivative at the current state with `inputs` (for linearisation and
+    /// tests): one evaluation, nothing advanced.
+    pub fn derivative(&self, inputs: &Inputs<T>) -> Result<[T; N], SimError> {
+        let mut dx = [T::ZERO; N];
+        self.model
+            .evaluate(&self.track, self.s, inputs, &self.state, &mut dx, None)
+            .map_err(SimError::Track)?;
+        Ok(dx)
+    }
+
     /// Everything needed to continue bit-identically.
     pub fn snapshot(&self) -> Snapshot<T, W> {
         Snapshot {

@@ -859,3 +859,73 @@ fn presets_validate_balance_their_weight_and_run_stably() {
         assert!(y.abs() < 5e-4, "{name}: {y}");
     }
 }
+
+#[test]
+fn interaxle_and_yaw_damper_elements_match_their_closed_forms() {
+    // Interaxle: wheelset 1 displaced 1 mm and yawed 1 mrad relative to wheelset 2.
+    // The shear element at the bogie centre sees d = −(y₁ − a·ψ₁) (wheelset 2 minus 1);
+    // it adds m·Δÿ₁ = −k_s·(y₁ − aψ₁), m·Δÿ₂ = +k_s·(y₁ − aψ₁) and the bending element
+    // I·Δψ̈₁ = −k_b·ψ₁ + a·k_s·(y₁ − aψ₁) (the shear force −k_s·(y₁ − aψ₁) acts at ξ = −a). Derivatives with and without the element at
+    // V = 0 differ by exactly these (1e-9 relative: rounding of a handful of operations).
+    let mut base = VehicleParams::manchester();
+    base.contact.friction = 0.3;
+    let mut with = base.clone();
+    with.interaxle = railsim_kernel::vehicle::params::Interaxle {
+        shear: 5e6,
+        bending: 2e6,
+    };
+    let a = base.semi_wheelbase;
+    let (y1, p1) = (1e-3, 1e-3);
+    let deriv = |v: &VehicleParams| {
+        let mut sim = build::<f64>(v, &[], &[], 1e-5, 0.0);
+        let mut x = *sim.state();
+        x[model::wheelset(0)] = y1;
+        x[model::wheelset(0) + 3] = p1;
+        sim.set_state(x);
+        sim.derivative(&Inputs::default()).unwrap()
+    };
+    let (d0, d1) = (deriv(&base), deriv(&with));
+    let shear = 5e6 * (y1 - a * p1);
+    let m = base.wheelset.mass;
+    let iz = base.wheelset.izz;
+    let ddy1 = (d1[model::wheelset(0) + 4] - d0[model::wheelset(0) + 4]) * m;
+    let ddy2 = (d1[model::wheelset(1) + 4] - d0[model::wheelset(1) + 4]) * m;
+    let ddp1 = (d1[model::wheelset(0) + 7] - d0[model::wheelset(0) + 7]) * iz;
+    eprintln!(
+        "interaxle: ΔF₁ {ddy1:.3} N (expect {:.3}), ΔF₂ {ddy2:.3} N, ΔM₁ {ddp1:.3} N·m (expect {:.3})",
+        -shear,
+        -2e6 * p1 + a * shear
+    );
+    assert!((ddy1 / -shear - 1.0).abs() < 1e-9);
+    assert!((ddy2 / shear - 1.0).abs() < 1e-9);
+    assert!((ddp1 / (-2e6 * p1 + a * shear) - 1.0).abs() < 1e-9);
+
+    // Yaw damper with series stiffness (Maxwell): bogie 1 yawed by ψ, damper states at
+    // rest: each element is stretched by ∓d·ψ, force k_s·d·ψ, yaw moment on the bogie
+    // −2·k_s·d²·ψ, and the internal states start moving at ẋ_d = k_s·Δ/c.
+    let mut yd = base.clone();
+    yd.yaw_damper = railsim_kernel::vehicle::params::YawDamper {
+        c: 1e6,
+        semi_spacing: 1.25,
+        height: 0.8,
+        series_stiffness: 10e6,
+    };
+    let psi = 1e-3;
+    let derb = |v: &VehicleParams| {
+        let mut sim = build::<f64>(v, &[], &[], 1e-5, 0.0);
+        let mut x = *sim.state();
+        x[model::bogie(0) + 4] = psi;
+        sim.set_state(x);
+        sim.derivative(&Inputs::default()).unwrap()
+    };
+    let (e0, e1) = (derb(&base), derb(&yd));
+    let dm = (e1[model::bogie(0) + 9] - e0[model::bogie(0) + 9]) * base.bogie.izz;
+    let expect = -2.0 * 10e6 * 1.25 * 1.25 * psi;
+    eprintln!(
+        "yaw damper: ΔM {dm:.3} N·m (expect {expect:.3}), ẋ_d left {:.4e} m/s",
+        e1[model::yaw_damper(0, 0)]
+    );
+    assert!((dm / expect - 1.0).abs() < 1e-9);
+    // Left damper point moves back by d·ψ (ψ > 0 turns the left side backward): Δ = −dψ.
+    assert!((e1[model::yaw_damper(0, 0)] / (10e6 * (-1.25 * psi) / 1e6) - 1.0).abs() < 1e-9);
+}

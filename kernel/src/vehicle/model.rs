@@ -48,7 +48,7 @@ pub const G: f64 = 9.80665;
 pub const V_EPS: f64 = 0.1;
 
 /// State length.
-pub const N: usize = 99;
+pub const N: usize = 103;
 /// Carbody: y, z, φ, θ, ψ at 0..5, their rates at 5..10.
 pub const CARBODY: usize = 0;
 /// Bogie k (0 front, 1 rear): same layout as the carbody.
@@ -65,6 +65,11 @@ pub const fn rail(j: usize) -> usize {
 }
 /// Accumulated contact energy [J].
 pub const ENERGY: usize = 98;
+/// Internal displacement of yaw damper (bogie k, side 0 left / 1 right) when it has a
+/// series stiffness [m].
+pub const fn yaw_damper(k: usize, side: usize) -> usize {
+    99 + 2 * k + side
+}
 
 /// Per-step inputs.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -147,7 +152,10 @@ pub struct Model<T: Real> {
     /// Yaw damper: damping [N·s/m], lateral semi-spacing [m], heights relative to the
     /// carbody and bogie centres of mass [m].
     c_yd: T,
+    k_yd: T,
     d_yd: T,
+    k_shear: T,
+    k_bend: T,
     zeta_yc: T,
     zeta_yb: T,
     bump: [(T, T); 9],
@@ -424,6 +432,9 @@ impl<T: Real> Model<T> {
             k_roll: r(p.anti_roll),
             k_yaw: r(p.secondary_yaw),
             c_yd: r(p.yaw_damper.c),
+            k_yd: r(p.yaw_damper.series_stiffness),
+            k_shear: r(p.interaxle.shear),
+            k_bend: r(p.interaxle.bending),
             d_yd: r(p.yaw_damper.semi_spacing),
             zeta_yc: r(p.yaw_damper.height - p.carbody.cg_height),
             zeta_yb: r(p.yaw_damper.height - p.bogie.cg_height),
@@ -513,6 +524,13 @@ impl<T: Real> Model<T> {
         w2 = w2.max(T::TWO * self.kp[1] / self.m_w);
         w2 = w2.max(T::TWO * self.kp[0] * self.dp * self.dp / self.i_w[2]);
         w2 = w2.max(T::from_f64(4.0) * self.kp[2] / self.m_b);
+        w2 = w2.max(T::from_f64(4.0) * self.k_shear * self.inv_m[2]);
+        w2 = w2.max(
+            T::from_f64(4.0)
+                * (self.k_bend + self.k_shear * self.x_wb[0] * self.x_wb[0])
+                * self.inv_i_w[2],
+        );
+        w2 = w2.max(T::from_f64(4.0) * self.k_yd * self.d_yd * self.d_yd * self.inv_i_b[2]);
         let ve = (v * v + self.v_eps2).sqrt();
         let gab = self.shear * a * b;
         let f11 = gab * self.kalker.c11;
@@ -651,13 +669,31 @@ impl<T: Real> Model<T> {
                 lc.add(&ra, &[-f[0], -f[1], -f[2]]);
                 preload_pair(&mut lc, &qc, &ra, &mut lb[k], &q, &rb, self.fs0);
             }
-            // Yaw dampers (longitudinal, between carbody and bogie).
+            // Yaw dampers (longitudinal, between carbody and bogie): a dashpot, or a
+            // Maxwell element (series stiffness k_s) with internal displacement x_d:
+            // F = −k_s·(Δ − x_d) on the bogie, ẋ_d = k_s·(Δ − x_d)/c.
             if self.c_yd > T::ZERO {
-                let cyd = [self.c_yd, T::ZERO, T::ZERO];
-                for side in [T::ONE, -T::ONE] {
+                for (si, side) in [(0usize, T::ONE), (1usize, -T::ONE)] {
                     let ra = [self.x_b[k], side * self.d_yd, self.zeta_yc];
                     let rb = [T::ZERO, side * self.d_yd, self.zeta_yb];
-                    let f = Self::spring(&[T::ZERO; 3], &cyd, &qc, &vc, &ra, &q, &w, &rb);
+                    let f = if self.k_yd > T::ZERO {
+                        let delta = point(&q, &rb)[0] - point(&qc, &ra)[0];
+                        let xd = x[yaw_damper(k, si)];
+                        let fx = -self.k_yd * (delta - xd);
+                        dx[yaw_damper(k, si)] = -fx / self.c_yd;
+                        [fx, T::ZERO, T::ZERO]
+                    } else {
+                        Self::spring(
+                            &[T::ZERO; 3],
+                            &[self.c_yd, T::ZERO, T::ZERO],
+                            &qc,
+                            &vc,
+                            &ra,
+                            &q,
+                            &w,
+                            &rb,
+                        )
+                    };
                     lb[k].add(&rb, &f);
                     lc.add(&ra, &[-f[0], -f[1], -f[2]]);
                 }
@@ -676,6 +712,50 @@ impl<T: Real> Model<T> {
             lc.m[0] -= mr;
             lb[k].m[2] += my;
             lc.m[2] -= my;
+        }
+
+        // Interaxle shear and bending stiffness between the two wheelsets of a bogie
+        // (front A, rear B seen in A's frame), acting at the bogie centre.
+        if self.k_shear > T::ZERO || self.k_bend > T::ZERO {
+            for k in 0..2 {
+                let (ia, ib) = (2 * k, 2 * k + 1);
+                let ws = |i: usize| {
+                    let o = wheelset(i);
+                    (
+                        [x[o], x[o + 1], x[o + 2], T::ZERO, x[o + 3]],
+                        [x[o + 4], x[o + 5], x[o + 6], T::ZERO, x[o + 7]],
+                    )
+                };
+                let (qa, va) = ws(ia);
+                let (mut qbb, mut vbb) = ws(ib);
+                let d = self.x_wb[ib] - self.x_wb[ia];
+                let rel = Self::rel(&tps[ia].geometry, &tps[ib].geometry, &g_b[k], d, v);
+                for j in 0..5 {
+                    qbb[j] += rel.q[j];
+                    vbb[j] += rel.v[j];
+                }
+                let ra = [
+                    self.x_wb[ib] * T::HALF - self.x_wb[ia] * T::HALF,
+                    T::ZERO,
+                    T::ZERO,
+                ];
+                let rb = [-ra[0], T::ZERO, T::ZERO];
+                let f = Self::spring(
+                    &[T::ZERO, self.k_shear, T::ZERO],
+                    &[T::ZERO; 3],
+                    &qa,
+                    &va,
+                    &ra,
+                    &qbb,
+                    &vbb,
+                    &rb,
+                );
+                lw[ib].add(&rb, &f);
+                lw[ia].add(&ra, &[-f[0], -f[1], -f[2]]);
+                let tb = -self.k_bend * (qbb[4] - qa[4]);
+                lw[ib].m[2] += tb;
+                lw[ia].m[2] -= tb;
+            }
         }
 
         // Primary suspension: bogie (A) – wheelset i (B); and the contacts.

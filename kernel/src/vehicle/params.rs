@@ -53,6 +53,9 @@ pub struct YawDamper {
     pub semi_spacing: f64,
     /// Height above the rail [m].
     pub height: f64,
+    /// Stiffness in series with each damper (rubber bushes) [N/m]; 0 = rigid (a pure
+    /// dashpot). With it, each damper has an internal state (Maxwell element).
+    pub series_stiffness: f64,
 }
 
 impl YawDamper {
@@ -61,6 +64,24 @@ impl YawDamper {
         c: 0.0,
         semi_spacing: 1.2,
         height: 0.8,
+        series_stiffness: 0.0,
+    };
+}
+
+/// Interaxle stiffness between the two wheelsets of a bogie (steered / self-steering
+/// trucks, studies.md S1 "generic truck").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interaxle {
+    /// Shear stiffness on the relative lateral displacement at the bogie centre [N/m].
+    pub shear: f64,
+    /// Bending stiffness on the relative yaw [N·m/rad].
+    pub bending: f64,
+}
+
+impl Interaxle {
+    pub const NONE: Interaxle = Interaxle {
+        shear: 0.0,
+        bending: 0.0,
     };
 }
 
@@ -123,6 +144,8 @@ pub struct VehicleParams {
     /// ±`semi_spacing` [m] and `height` [m] above the rail, damping `c` [N·s/m] each
     /// (0 = none). Series stiffness is not modelled yet.
     pub yaw_damper: YawDamper,
+    /// Interaxle shear and bending stiffness (0 = none).
+    pub interaxle: Interaxle,
     /// Lateral bump stop: (clearance [m], points (extra deflection [m], force [N])), a
     /// piecewise-linear, odd characteristic added to the secondary lateral spring.
     pub bump_stop: [(f64, f64); 9],
@@ -287,6 +310,15 @@ impl VehicleParams {
         nonneg("yaw_damper.c", self.yaw_damper.c)?;
         pos("yaw_damper.semi_spacing", self.yaw_damper.semi_spacing)?;
         pos("yaw_damper.height", self.yaw_damper.height)?;
+        nonneg(
+            "yaw_damper.series_stiffness",
+            self.yaw_damper.series_stiffness,
+        )?;
+        if self.yaw_damper.series_stiffness > 0.0 && self.yaw_damper.c <= 0.0 {
+            return Err(incons("yaw_damper.c"));
+        }
+        nonneg("interaxle.shear", self.interaxle.shear)?;
+        nonneg("interaxle.bending", self.interaxle.bending)?;
         nonneg("secondary_yaw", self.secondary_yaw)?;
         let mut last = (-1.0f64, -1.0f64);
         for (i, &(d, f)) in self.bump_stop.iter().enumerate() {
@@ -364,6 +396,7 @@ impl VehicleParams {
             anti_roll: 940e3,
             secondary_yaw: 2.0 * 10.5e3,
             yaw_damper: YawDamper::NONE,
+            interaxle: Interaxle::NONE,
             // Datasheet §4 (M2): 0 N to ±25 mm, then the listed force points [m, N].
             bump_stop: [
                 (0.025, 0.0),
@@ -448,6 +481,7 @@ impl VehicleParams {
             c: 300e3,
             semi_spacing: 1.3,
             height: 0.8,
+            series_stiffness: 0.0,
         };
         v
     }
@@ -497,10 +531,12 @@ impl VehicleParams {
         };
         v.anti_roll = 0.0;
         v.secondary_yaw = 0.0;
+        // The anti-yaw dampers' rubber end bushes: 20 MN/m in series [assumed].
         v.yaw_damper = YawDamper {
             c: 2450e3,
             semi_spacing: 1.3,
             height: 0.8,
+            series_stiffness: 20e6,
         };
         v.contact.profile = Profile::Conical(Conical {
             r0: 0.43,
