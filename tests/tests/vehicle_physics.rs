@@ -405,9 +405,12 @@ fn bad_parameters_give_typed_errors() {
     let mut v = base.clone();
     v.secondary.height = 0.3;
     expect(v, "secondary.height", ParamErrorKind::Inconsistent);
-    let mut v = base.clone();
-    v.bump_stop[3].0 = 0.01;
-    expect(v, "bump_stop", ParamErrorKind::Inconsistent);
+    // A non-monotone characteristic is rejected where it is built.
+    use railsim_kernel::vehicle::characteristic::{Characteristic, CharacteristicError};
+    assert_eq!(
+        Characteristic::new_checked(&[(0.03, 600.0), (0.01, 700.0)]),
+        Err(CharacteristicError::Order)
+    );
     let mut v = base.clone();
     v.contact.poisson = 0.7;
     expect(v, "contact.poisson", ParamErrorKind::Inconsistent);
@@ -928,4 +931,51 @@ fn interaxle_and_yaw_damper_elements_match_their_closed_forms() {
     assert!((dm / expect - 1.0).abs() < 1e-9);
     // Left damper point moves back by d·ψ (ψ > 0 turns the left side backward): Δ = −dψ.
     assert!((e1[model::yaw_damper(0, 0)] / (10e6 * (-1.25 * psi) / 1e6) - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn nonlinear_damper_reduces_to_the_linear_one_and_blows_off() {
+    // A characteristic through (1 m/s, c) is the linear damper c: the lateral response to an
+    // alignment defect agrees with the linear run to 1e-12 m. A blow-off curve (force
+    // capped at 1 kN beyond 0.02 m/s, slope 5 kN·s/m after) damps less: larger motion.
+    use railsim_kernel::vehicle::characteristic::Characteristic;
+    let defect = [DefectParams::Cosine {
+        target: Target::Channel(Channel::Alignment),
+        start: 15.0,
+        wavelength: 10.0,
+        cycles: 1,
+        amplitude: 0.006,
+    }];
+    let body_y = |v: &VehicleParams| {
+        let mut sim = build::<f64>(v, &[], &defect, 2e-4, 30.0);
+        let mut worst: f64 = 0.0;
+        let mut trace = Vec::new();
+        run(&mut sim, 30.0, 6000, |s| {
+            worst = worst.max(s.state()[model::CARBODY].abs());
+            trace.push(s.state()[model::CARBODY]);
+        });
+        (worst, trace)
+    };
+    let linear = VehicleParams::manchester();
+    let mut curve = linear.clone();
+    curve.secondary_dampers[1] =
+        Some(Characteristic::new_checked(&[(1.0, linear.secondary.c[1])]).unwrap());
+    let mut blow = linear.clone();
+    blow.secondary_dampers[1] =
+        Some(Characteristic::new_checked(&[(0.02, 640.0), (1.0, 640.0 + 0.98 * 5e3)]).unwrap());
+    let (wl, tl) = body_y(&linear);
+    let (_, tc) = body_y(&curve);
+    let (wb, _) = body_y(&blow);
+    let diff = tl
+        .iter()
+        .zip(&tc)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "carbody lateral: linear max {:.3} mm, curve-as-linear diff {diff:.2e} m, blow-off max {:.3} mm",
+        wl * 1e3,
+        wb * 1e3
+    );
+    assert!(diff < 1e-12);
+    assert!(wb > wl);
 }

@@ -14,5 +14,6 @@
 //! forces carry constant preloads that balance gravity, so a run on smooth track starts
 //! without a settling transient and ΔQ/Q starts at zero.
 
+pub mod characteristic;
 pub mod model;
 pub mod params;

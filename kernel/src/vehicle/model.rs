@@ -30,6 +30,7 @@
 //!   angle adds to Q and carries a saturated longitudinal creep force;
 //! * dissipated power P = −V_e·Σ(T·ξ) at every contact, integrated into the energy state.
 
+use super::characteristic::Characteristic;
 use super::params::PROFILE_ROWS;
 use super::params::VehicleParams;
 use crate::contact::creep::{self, CreepInputs, CreepLaw};
@@ -158,7 +159,9 @@ pub struct Model<T: Real> {
     k_bend: T,
     zeta_yc: T,
     zeta_yb: T,
-    bump: [(T, T); 9],
+    bump: Characteristic<T>,
+    /// Non-linear secondary dampers (force vs velocity) per axis, replacing `cs`.
+    dampers_s: [Option<Characteristic<T>>; 3],
     m_r: [T; 2],
     k_r: [T; 2],
     c_r: [T; 2],
@@ -367,9 +370,9 @@ impl<T: Real> Model<T> {
             CreepLaw::ShenHedrickElkins
         };
         let (a_, l) = (p.semi_wheelbase, p.bogie_semi_spacing);
-        let mut bump = [(T::ZERO, T::ZERO); 9];
-        for (o, i) in bump.iter_mut().zip(p.bump_stop.iter()) {
-            *o = (r(i.0), r(i.1));
+        let mut dampers = [None; 3];
+        for (o, c) in dampers.iter_mut().zip(p.secondary_dampers.iter()) {
+            *o = c.map(|c| c.cast());
         }
         Ok(Self {
             m_c: r(p.carbody.mass),
@@ -438,7 +441,8 @@ impl<T: Real> Model<T> {
             d_yd: r(p.yaw_damper.semi_spacing),
             zeta_yc: r(p.yaw_damper.height - p.carbody.cg_height),
             zeta_yb: r(p.yaw_damper.height - p.bogie.cg_height),
-            bump,
+            bump: p.bump_stop.cast(),
+            dampers_s: dampers,
             m_r: [r(p.track.mass[0]), r(p.track.mass[1])],
             k_r: [r(p.track.k[0]), r(p.track.k[1])],
             c_r: [r(p.track.c[0]), r(p.track.c[1])],
@@ -542,27 +546,6 @@ impl<T: Real> Model<T> {
         crate::solver::rk4_stability_limit(w)
     }
 
-    /// Bump-stop force for a lateral deflection `d` [m] (odd, piecewise linear).
-    #[inline]
-    fn bump_force(&self, d: T) -> T {
-        let a = d.abs();
-        let s = if d < T::ZERO { -T::ONE } else { T::ONE };
-        let t = &self.bump;
-        if a <= t[0].0 {
-            return T::ZERO;
-        }
-        let mut f = t[8].1 + (a - t[8].0) * (t[8].1 - t[7].1) / (t[8].0 - t[7].0);
-        for k in 1..9 {
-            if a <= t[k].0 {
-                let (x0, f0) = t[k - 1];
-                let (x1, f1) = t[k];
-                f = f0 + (a - x0) * (f1 - f0) / (x1 - x0);
-                break;
-            }
-        }
-        -s * f
-    }
-
     /// Frame of B relative to A from their geometry `ga`, `gb` and the midpoint's `gm`,
     /// `d` = s_B − s_A [m].
     #[inline]
@@ -664,7 +647,14 @@ impl<T: Real> Model<T> {
             for side in [T::ONE, -T::ONE] {
                 let ra = [self.x_b[k], side * self.ds, self.zeta_sc];
                 let rb = [T::ZERO, side * self.ds, self.zeta_sb];
-                let f = Self::spring(&self.ks, &self.cs, &qc, &vc, &ra, &q, &w, &rb);
+                let mut f = Self::spring(&self.ks, &self.cs, &qc, &vc, &ra, &q, &w, &rb);
+                // Non-linear dampers: swap the linear term c·v for F(v) on those axes.
+                for (ax, d) in self.dampers_s.iter().enumerate() {
+                    if let Some(d) = d {
+                        let rel_v = point(&w, &rb)[ax] - point(&vc, &ra)[ax];
+                        f[ax] += self.cs[ax] * rel_v - d.eval(rel_v);
+                    }
+                }
                 lb[k].add(&rb, &f);
                 lc.add(&ra, &[-f[0], -f[1], -f[2]]);
                 preload_pair(&mut lc, &qc, &ra, &mut lb[k], &q, &rb, self.fs0);
@@ -702,7 +692,7 @@ impl<T: Real> Model<T> {
             let ra = [self.x_b[k], T::ZERO, self.zeta_sc];
             let rb = [T::ZERO, T::ZERO, self.zeta_sb];
             let d = point(&q, &rb)[1] - point(&qc, &ra)[1];
-            let fb = self.bump_force(d);
+            let fb = -self.bump.eval(d);
             lb[k].add(&rb, &[T::ZERO, fb, T::ZERO]);
             lc.add(&ra, &[T::ZERO, -fb, T::ZERO]);
             // Anti-roll bar and secondary yaw stiffness.

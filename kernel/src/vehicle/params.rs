@@ -13,6 +13,7 @@
 //!   sleeper–ground in series, lateral 21 MN/m and vertical 97.7 MN/m (left rail), with an
 //!   equivalent rail mass of 100 kg each way **[assumed]** (S2 gives no masses).
 
+use super::characteristic::Characteristic;
 use crate::contact::profile::{Conical, Profile};
 
 /// Rows a tabulated wheel–rail geometry may have in a vehicle.
@@ -146,9 +147,12 @@ pub struct VehicleParams {
     pub yaw_damper: YawDamper,
     /// Interaxle shear and bending stiffness (0 = none).
     pub interaxle: Interaxle,
-    /// Lateral bump stop: (clearance [m], points (extra deflection [m], force [N])), a
-    /// piecewise-linear, odd characteristic added to the secondary lateral spring.
-    pub bump_stop: [(f64, f64); 9],
+    /// Lateral bump stop: force [N] vs secondary lateral deflection at the bogie centre
+    /// [m], added to the secondary lateral spring (a first point (c, 0) is the clearance).
+    pub bump_stop: Characteristic,
+    /// Non-linear secondary dampers per axis x, y, z: force [N] vs velocity [m/s]; where
+    /// given, it replaces the linear `secondary.c` of that axis.
+    pub secondary_dampers: [Option<Characteristic>; 3],
     pub track: TrackSupport,
     pub contact: ContactParams,
 }
@@ -320,15 +324,6 @@ impl VehicleParams {
         nonneg("interaxle.shear", self.interaxle.shear)?;
         nonneg("interaxle.bending", self.interaxle.bending)?;
         nonneg("secondary_yaw", self.secondary_yaw)?;
-        let mut last = (-1.0f64, -1.0f64);
-        for (i, &(d, f)) in self.bump_stop.iter().enumerate() {
-            nonneg("bump_stop", d)?;
-            nonneg("bump_stop", f)?;
-            if i > 0 && (d <= last.0 || f < last.1) {
-                return Err(incons("bump_stop"));
-            }
-            last = (d, f);
-        }
         // The massless (first-order) rail of studies.md S1 is not implemented yet: masses > 0.
         pos("track.mass.lateral", self.track.mass[0])?;
         pos("track.mass.vertical", self.track.mass[1])?;
@@ -398,7 +393,7 @@ impl VehicleParams {
             yaw_damper: YawDamper::NONE,
             interaxle: Interaxle::NONE,
             // Datasheet §4 (M2): 0 N to ±25 mm, then the listed force points [m, N].
-            bump_stop: [
+            bump_stop: match Characteristic::new_checked(&[
                 (0.025, 0.0),
                 (0.030, 600.0),
                 (0.035, 1760.0),
@@ -408,7 +403,12 @@ impl VehicleParams {
                 (0.055, 17170.0),
                 (0.060, 29200.0),
                 (0.065, 230000.0),
-            ],
+            ]) {
+                Ok(c) => c,
+                // The table above is valid; an empty fallback keeps this panic-free.
+                Err(_) => Characteristic::EMPTY,
+            },
+            secondary_dampers: [None; 3],
             track: TrackSupport {
                 mass: [100.0, 100.0],
                 k: [21.0e6, 97.7e6],
