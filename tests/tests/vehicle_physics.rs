@@ -821,7 +821,7 @@ fn presets_validate_balance_their_weight_and_run_stably() {
     // equilibrium on smooth tangent, and recovers from a 2 mm lateral offset of its
     // wheelsets at 20 m/s (stable below its critical speed): after 3 s the leading
     // wheelset is within 0.5 mm of the centre. UIC-Z: the study's 60.09 kN wheel load
-    // within 0.5 % (its 200 kg bolsters are lumped with the bogies).
+    // within 0.5 % (the mass sum, with bolsters, gives 60.31 kN).
     let presets = [
         ("manchester", VehicleParams::manchester()),
         ("uic_z", VehicleParams::uic_z()),
@@ -833,7 +833,9 @@ fn presets_validate_balance_their_weight_and_run_stably() {
         let dt = (0.8 * m.stability_limit(20.0)).min(2e-4);
         let mut sim = build::<f64>(&v, &[], &[], dt, 20.0);
         let o = sim.outputs().unwrap();
-        let weight = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665;
+        let m_bl = v.bolster.map(|b| b.mass).unwrap_or(0.0);
+        let weight =
+            (v.carbody.mass + 2.0 * m_bl + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665;
         let sum: f64 = o.wheels.iter().map(|w| w.q).sum();
         assert!((sum / weight - 1.0).abs() < 1e-9, "{name}");
         if name == "uic_z" {
@@ -978,4 +980,30 @@ fn nonlinear_damper_reduces_to_the_linear_one_and_blows_off() {
     );
     assert!(diff < 1e-12);
     assert!(wb > wl);
+}
+
+#[test]
+fn bolster_pivot_and_secondary_act_in_parallel_on_the_bolster() {
+    // UIC-Z, bolster 1 displaced 1 mm laterally, everything else at rest, V = 0: the
+    // bolster feels −(k_pivot + 2·k_sy)·1 mm, the carbody +k_pivot·1 mm and the bogie
+    // +2·k_sy·1 mm (1e-9 relative: a few roundings).
+    let v = VehicleParams::uic_z();
+    let b = v.bolster.unwrap();
+    let mut sim = build::<f64>(&v, &[], &[], 1e-5, 0.0);
+    let base = sim.derivative(&Inputs::default()).unwrap();
+    let mut x = *sim.state();
+    x[model::bolster(0)] = 1e-3;
+    sim.set_state(x);
+    let d = sim.derivative(&Inputs::default()).unwrap();
+    let f_bl = (d[model::bolster(0) + 2] - base[model::bolster(0) + 2]) * b.mass;
+    let f_c = (d[model::CARBODY + 5] - base[model::CARBODY + 5]) * v.carbody.mass;
+    let f_b = (d[model::bogie(0) + 5] - base[model::bogie(0) + 5]) * v.bogie.mass;
+    let (kp, ks) = (b.pivot_k, 2.0 * v.secondary.k[1]);
+    eprintln!(
+        "bolster: {f_bl:.3} N (expect {:.3}), carbody {f_c:.3} N, bogie {f_b:.3} N",
+        -(kp + ks) * 1e-3
+    );
+    assert!((f_bl / (-(kp + ks) * 1e-3) - 1.0).abs() < 1e-9);
+    assert!((f_c / (kp * 1e-3) - 1.0).abs() < 1e-9);
+    assert!((f_b / (ks * 1e-3) - 1.0).abs() < 1e-9);
 }

@@ -49,7 +49,7 @@ pub const G: f64 = 9.80665;
 pub const V_EPS: f64 = 0.1;
 
 /// State length.
-pub const N: usize = 103;
+pub const N: usize = 111;
 /// Carbody: y, z, φ, θ, ψ at 0..5, their rates at 5..10.
 pub const CARBODY: usize = 0;
 /// Bogie k (0 front, 1 rear): same layout as the carbody.
@@ -70,6 +70,11 @@ pub const ENERGY: usize = 98;
 /// series stiffness [m].
 pub const fn yaw_damper(k: usize, side: usize) -> usize {
     99 + 2 * k + side
+}
+/// Bolster of bogie k: lateral y, yaw ψ (in the carbody frame at the bogie centre), and
+/// their rates (zero when the vehicle has no bolsters).
+pub const fn bolster(k: usize) -> usize {
+    103 + 4 * k
 }
 
 /// Per-step inputs.
@@ -119,7 +124,6 @@ pub struct Eval<T: Real> {
 /// The validated vehicle: parameters rounded to `T` and derived constants.
 #[derive(Clone, Debug)]
 pub struct Model<T: Real> {
-    m_c: T,
     m_b: T,
     m_w: T,
     i_w: [T; 3],
@@ -188,6 +192,11 @@ pub struct Model<T: Real> {
     c_flange: T,
     g: T,
     v_eps2: T,
+    /// Bolster: present, 1/mass, 1/yaw inertia, pivot lateral k, c, yaw k, c.
+    has_bolster: bool,
+    bl: [T; 6],
+    /// 1/(carbody + bolsters) mass for the vertical equation.
+    inv_m_cz: T,
     /// Reciprocals of the masses, inertias, r₀ and rail masses: the step path multiplies
     /// instead of dividing.
     inv_m: [T; 3],
@@ -307,9 +316,12 @@ impl<T: Real> Model<T> {
         p.validate()?;
         let r = T::from_f64;
         let g = G;
-        let m_total_above_ws = p.carbody.mass + 2.0 * p.bogie.mass;
+        let m_bl = p.bolster.map(|b| b.mass).unwrap_or(0.0);
+        // The bolsters' weight goes through the secondary springs with the carbody's.
+        let m_upper = p.carbody.mass + 2.0 * m_bl;
+        let m_total_above_ws = m_upper + 2.0 * p.bogie.mass;
         let fp0 = m_total_above_ws * g / 8.0;
-        let fs0 = p.carbody.mass * g / 4.0;
+        let fs0 = m_upper * g / 4.0;
         let q0 = (m_total_above_ws + 4.0 * p.wheelset.mass) * g / 8.0;
         let c = &p.contact;
         let e_star = crate::contact::combined_modulus(c.young, c.poisson, c.young, c.poisson)?;
@@ -375,7 +387,6 @@ impl<T: Real> Model<T> {
             *o = c.map(|c| c.cast());
         }
         Ok(Self {
-            m_c: r(p.carbody.mass),
             m_b: r(p.bogie.mass),
             m_w: r(p.wheelset.mass),
             i_w: [r(p.wheelset.ixx), r(p.wheelset.iyy), r(p.wheelset.izz)],
@@ -485,6 +496,19 @@ impl<T: Real> Model<T> {
                 r(1.0 / p.wheelset.izz),
             ],
             inv_r0: r(1.0 / p.wheel_radius),
+            has_bolster: p.bolster.is_some(),
+            bl: match p.bolster {
+                Some(b) => [
+                    r(1.0 / b.mass),
+                    r(1.0 / b.izz),
+                    r(b.pivot_k),
+                    r(b.pivot_c),
+                    r(b.yaw_k),
+                    r(b.yaw_c),
+                ],
+                None => [T::ZERO; 6],
+            },
+            inv_m_cz: r(1.0 / m_upper),
             inv_m_r: [r(1.0 / p.track.mass[0]), r(1.0 / p.track.mass[1])],
         })
     }
@@ -501,7 +525,7 @@ impl<T: Real> Model<T> {
 
     /// Total vehicle weight [N].
     pub fn weight(&self) -> T {
-        (self.m_c + T::TWO * self.m_b + T::from_f64(4.0) * self.m_w) * self.g
+        (self.fs0 * T::from_f64(4.0)) + (T::TWO * self.m_b + T::from_f64(4.0) * self.m_w) * self.g
     }
 
     /// Longitudinal positions of the wheelsets relative to the carbody centre [m].
@@ -535,6 +559,7 @@ impl<T: Real> Model<T> {
                 * self.inv_i_w[2],
         );
         w2 = w2.max(T::from_f64(4.0) * self.k_yd * self.d_yd * self.d_yd * self.inv_i_b[2]);
+        w2 = w2.max((self.bl[2] + T::TWO * self.ks[1]) * self.bl[0]);
         let ve = (v * v + self.v_eps2).sqrt();
         let gab = self.shear * a * b;
         let f11 = gab * self.kalker.c11;
@@ -644,10 +669,24 @@ impl<T: Real> Model<T> {
                 q[i] += rel.q[i];
                 w[i] += rel.v[i];
             }
+            // The secondary's upper body: the carbody, or the bolster (its lateral and yaw,
+            // the carbody's vertical, roll and pitch): q_u = (y_bl − ψ_bl·x_b, z, φ, θ, ψ_bl)
+            // puts the bolster's lateral position at the bogie centre.
+            let ob = bolster(k);
+            let (qu, vu) = if self.has_bolster {
+                let xb = self.x_b[k];
+                (
+                    [x[ob] - x[ob + 1] * xb, qc[1], qc[2], qc[3], x[ob + 1]],
+                    [x[ob + 2] - x[ob + 3] * xb, vc[1], vc[2], vc[3], x[ob + 3]],
+                )
+            } else {
+                (qc, vc)
+            };
+            let mut lbl: Load<T> = Load::default();
             for side in [T::ONE, -T::ONE] {
                 let ra = [self.x_b[k], side * self.ds, self.zeta_sc];
                 let rb = [T::ZERO, side * self.ds, self.zeta_sb];
-                let mut f = Self::spring(&self.ks, &self.cs, &qc, &vc, &ra, &q, &w, &rb);
+                let mut f = Self::spring(&self.ks, &self.cs, &qu, &vu, &ra, &q, &w, &rb);
                 // Non-linear dampers: swap the linear term c·v for F(v) on those axes.
                 for (ax, d) in self.dampers_s.iter().enumerate() {
                     if let Some(d) = d {
@@ -656,8 +695,43 @@ impl<T: Real> Model<T> {
                     }
                 }
                 lb[k].add(&rb, &f);
-                lc.add(&ra, &[-f[0], -f[1], -f[2]]);
+                if self.has_bolster {
+                    // Lateral force and the yaw moment of the longitudinal force act on the
+                    // bolster (its centre at ξ = 0); the rest on the carbody.
+                    lbl.f[1] -= f[1];
+                    lbl.m[2] += side * self.ds * f[0];
+                    let fc = [-f[0], T::ZERO, -f[2]];
+                    let mut m = cross(&ra, &fc);
+                    // No yaw moment on the carbody: it went to the bolster.
+                    m[2] = T::ZERO;
+                    for i in 0..3 {
+                        lc.f[i] += fc[i];
+                        lc.m[i] += m[i];
+                    }
+                } else {
+                    lc.add(&ra, &[-f[0], -f[1], -f[2]]);
+                }
                 preload_pair(&mut lc, &qc, &ra, &mut lb[k], &q, &rb, self.fs0);
+            }
+            if self.has_bolster {
+                // Centre pivot between carbody and bolster at the bogie centre, at the
+                // secondary height: lateral spring–damper and yaw spring–damper.
+                let [inv_m, inv_i, kp, cp, ky, cy] = self.bl;
+                let rc = [self.x_b[k], T::ZERO, self.zeta_sc];
+                let d = x[ob] - point(&qc, &rc)[1] - qc[2] * self.zeta_sc;
+                let dv = x[ob + 2] - point(&vc, &rc)[1] - vc[2] * self.zeta_sc;
+                let fp = -(kp * d + cp * dv);
+                let my = -(ky * (x[ob + 1] - qc[4]) + cy * (x[ob + 3] - vc[4]));
+                lbl.f[1] += fp;
+                lbl.m[2] += my;
+                lc.add(&rc, &[T::ZERO, -fp, T::ZERO]);
+                lc.m[2] -= my;
+                let gp = &g_b[k];
+                let a_u = v * v * gp.curvature * gp.cant_cos - g * gp.cant_sin;
+                dx[ob] = x[ob + 2];
+                dx[ob + 1] = x[ob + 3];
+                dx[ob + 2] = lbl.f[1] * inv_m - a_u;
+                dx[ob + 3] = lbl.m[2] * inv_i - v * v * gp.curvature_rate;
             }
             // Yaw dampers (longitudinal, between carbody and bogie): a dashpot, or a
             // Maxwell element (series stiffness k_s) with internal displacement x_d:
@@ -691,17 +765,28 @@ impl<T: Real> Model<T> {
             // Bump stop on the lateral deflection at the bogie centre.
             let ra = [self.x_b[k], T::ZERO, self.zeta_sc];
             let rb = [T::ZERO, T::ZERO, self.zeta_sb];
-            let d = point(&q, &rb)[1] - point(&qc, &ra)[1];
+            let d = point(&q, &rb)[1] - point(&qu, &ra)[1];
             let fb = -self.bump.eval(d);
             lb[k].add(&rb, &[T::ZERO, fb, T::ZERO]);
-            lc.add(&ra, &[T::ZERO, -fb, T::ZERO]);
+            if self.has_bolster {
+                // The bump stop between bogie and bolster.
+                let [inv_m, ..] = self.bl;
+                dx[bolster(k) + 2] -= fb * inv_m;
+            } else {
+                lc.add(&ra, &[T::ZERO, -fb, T::ZERO]);
+            }
             // Anti-roll bar and secondary yaw stiffness.
             let mr = -self.k_roll * (q[2] - qc[2]);
-            let my = -self.k_yaw * (q[4] - qc[4]);
+            let my = -self.k_yaw * (q[4] - qu[4]);
             lb[k].m[0] += mr;
             lc.m[0] -= mr;
             lb[k].m[2] += my;
-            lc.m[2] -= my;
+            if self.has_bolster {
+                let [_, inv_i, ..] = self.bl;
+                dx[bolster(k) + 3] -= my * inv_i;
+            } else {
+                lc.m[2] -= my;
+            }
         }
 
         // Interaxle shear and bending stiffness between the two wheelsets of a bogie
@@ -930,6 +1015,7 @@ impl<T: Real> Model<T> {
         // Bogie and carbody equations.
         let mut rigid = |o: usize,
                          m: T,
+                         mz: T,
                          inertia: &[T; 3], // reciprocals
                          l: &Load<T>,
                          gp: &GeometryPoint<T>,
@@ -939,7 +1025,7 @@ impl<T: Real> Model<T> {
             let a_z = g * cpz + v * v * gp.curvature * sp;
             dx[o..o + 5].copy_from_slice(w);
             dx[o + 5] = l.f[1] * m - a_u;
-            dx[o + 6] = l.f[2] * m - a_z;
+            dx[o + 6] = l.f[2] * mz - a_z;
             dx[o + 7] = l.m[0] * inertia[0];
             dx[o + 8] = l.m[1] * inertia[1];
             dx[o + 9] = l.m[2] * inertia[2] - v * v * gp.curvature_rate;
@@ -949,13 +1035,22 @@ impl<T: Real> Model<T> {
             rigid(
                 bogie(k),
                 self.inv_m[1],
+                self.inv_m[1],
                 &self.inv_i_b,
                 &lb[k],
                 &g_b[k],
                 &qb[k].1,
             );
         }
-        rigid(CARBODY, self.inv_m[0], &self.inv_i_c, &lc, &g_c, &vc);
+        rigid(
+            CARBODY,
+            self.inv_m[0],
+            self.inv_m_cz,
+            &self.inv_i_c,
+            &lc,
+            &g_c,
+            &vc,
+        );
         dx[ENERGY] = power;
         if let Some(e) = out {
             e.power = power;

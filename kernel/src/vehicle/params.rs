@@ -45,6 +45,24 @@ pub struct SpringDamper {
     pub height: f64,
 }
 
+/// A bolster per bogie (US trucks, UIC-Z): a body free in lateral and yaw, sitting on the
+/// secondary springs and carrying the carbody through a centre pivot. Vertically it moves
+/// with the carbody (its weight is carried like the carbody's; its vertical inertia is
+/// lumped with the carbody's mass).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bolster {
+    /// Mass [kg] and yaw inertia [kg·m²].
+    pub mass: f64,
+    pub izz: f64,
+    /// Centre pivot: lateral stiffness [N/m] and damping [N·s/m] between carbody and
+    /// bolster at the bogie centre.
+    pub pivot_k: f64,
+    pub pivot_c: f64,
+    /// Yaw stiffness [N·m/rad] and damping [N·m·s/rad] of the pivot/side bearers.
+    pub yaw_k: f64,
+    pub yaw_c: f64,
+}
+
 /// A pair of yaw dampers per bogie.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct YawDamper {
@@ -153,6 +171,8 @@ pub struct VehicleParams {
     /// Non-linear secondary dampers per axis x, y, z: force [N] vs velocity [m/s]; where
     /// given, it replaces the linear `secondary.c` of that axis.
     pub secondary_dampers: [Option<Characteristic>; 3],
+    /// Bolsters (None: the secondary connects carbody and bogie directly).
+    pub bolster: Option<Bolster>,
     pub track: TrackSupport,
     pub contact: ContactParams,
 }
@@ -321,6 +341,17 @@ impl VehicleParams {
         if self.yaw_damper.series_stiffness > 0.0 && self.yaw_damper.c <= 0.0 {
             return Err(incons("yaw_damper.c"));
         }
+        if let Some(b) = &self.bolster {
+            pos("bolster.mass", b.mass)?;
+            pos("bolster.izz", b.izz)?;
+            pos("bolster.pivot_k", b.pivot_k)?;
+            nonneg("bolster.pivot_c", b.pivot_c)?;
+            nonneg("bolster.yaw_k", b.yaw_k)?;
+            nonneg("bolster.yaw_c", b.yaw_c)?;
+            if b.yaw_k == 0.0 && b.yaw_c == 0.0 && self.secondary.k[0] == 0.0 {
+                return Err(incons("bolster.yaw_k"));
+            }
+        }
         nonneg("interaxle.shear", self.interaxle.shear)?;
         nonneg("interaxle.bending", self.interaxle.bending)?;
         nonneg("secondary_yaw", self.secondary_yaw)?;
@@ -409,6 +440,7 @@ impl VehicleParams {
                 Err(_) => Characteristic::EMPTY,
             },
             secondary_dampers: [None; 3],
+            bolster: None,
             track: TrackSupport {
                 mass: [100.0, 100.0],
                 k: [21.0e6, 97.7e6],
@@ -436,8 +468,8 @@ impl VehicleParams {
     /// UIC-Z passenger coach of studies.md S3 (masses, yaw inertias, geometry and the
     /// 60.09 kN wheel load from the study). Not published, **[assumed]** typical
     /// Minden-Deutz/Görlitz values: suspension stiffness and damping, roll and pitch
-    /// inertias, heights other than the carbody CG. The 200 kg bolster is not a body of
-    /// its own yet: its mass is added to the bogie frame (its yaw inertia to the bogie's).
+    /// inertias, heights other than the carbody CG, the bolster pivot and side-bearer
+    /// stiffness. The 200 kg / 150 kg·m² bolsters are bodies of their own (lateral, yaw).
     pub fn uic_z() -> Self {
         let mut v = Self::manchester();
         v.carbody = BodyParams {
@@ -448,12 +480,20 @@ impl VehicleParams {
             cg_height: 1.7,
         };
         v.bogie = BodyParams {
-            mass: 3800.0 + 200.0,
+            mass: 3800.0,
             ixx: 2500.0,
             iyy: 2500.0,
-            izz: 4500.0 + 150.0,
+            izz: 4500.0,
             cg_height: 0.6,
         };
+        v.bolster = Some(Bolster {
+            mass: 200.0,
+            izz: 150.0,
+            pivot_k: 10e6,
+            pivot_c: 10e3,
+            yaw_k: 50e3,
+            yaw_c: 20e3,
+        });
         v.wheelset = BodyParams {
             mass: 1600.0,
             ixx: 820.0,
@@ -550,7 +590,7 @@ impl VehicleParams {
     /// datasheet §7), 0.32 in flange clearance, μ = 0.3 and a laterally soft rail
     /// (1.0e6 lb/ft = 14.6 MN/m), as in the S1 runs. Masses, inertias, suspension and the
     /// 7.6 m / 1.1 m geometry are **[assumed]** typical light-rail values (the study's
-    /// vehicle table is not in the brief); bolsters are lumped with the bogie frames.
+    /// vehicle table is not in the brief), with bolsters (300 kg, 400 kg·m² [assumed]).
     pub fn us_transit() -> Self {
         let mut v = Self::manchester();
         v.carbody = BodyParams {
@@ -561,12 +601,20 @@ impl VehicleParams {
             cg_height: 1.5,
         };
         v.bogie = BodyParams {
-            mass: 2200.0 + 300.0,
+            mass: 2200.0,
             ixx: 1200.0,
             iyy: 1300.0,
             izz: 2200.0,
             cg_height: 0.55,
         };
+        v.bolster = Some(Bolster {
+            mass: 300.0,
+            izz: 400.0,
+            pivot_k: 10e6,
+            pivot_c: 10e3,
+            yaw_k: 50e3,
+            yaw_c: 20e3,
+        });
         v.wheelset = BodyParams {
             mass: 1100.0,
             ixx: 600.0,
