@@ -368,7 +368,7 @@ impl<T: Real> Model<T> {
         }
         let delta0 = h.penetration(n0);
         let rail_y0 = -n0 * sg0 + t0 * cg0;
-        if c.profile.nominal_contact_angle().abs() >= c.profile.flange_angle() {
+        if matches!(c.profile, Profile::Conical(_)) && c.profile.nominal_contact_angle().abs() >= c.profile.flange_angle() {
             return Err(ModelError::Param(super::params::ParamError {
                 field: "contact.profile",
                 kind: super::params::ParamErrorKind::Inconsistent,
