@@ -1025,16 +1025,67 @@ fn tabulated_profile_reproduces_the_conical_one() {
     let table: Table<f64, 64> = Table::parse_csv(&csv).unwrap();
     let mut tabulated = conical.clone();
     tabulated.contact.profile = Profile::Table(table);
-    let defect = [DefectParams::Cosine { target: Target::Channel(Channel::Alignment), start: 15.0, wavelength: 10.0, cycles: 1, amplitude: 0.003 }];
+    let defect = [DefectParams::Cosine {
+        target: Target::Channel(Channel::Alignment),
+        start: 15.0,
+        wavelength: 10.0,
+        cycles: 1,
+        amplitude: 0.003,
+    }];
     let trace = |v: &VehicleParams| {
         let mut sim = build::<f64>(v, &[], &defect, 2e-4, 30.0);
         let mut t = Vec::new();
-        run(&mut sim, 30.0, 5000, |s| t.push(s.state()[model::wheelset(0)]));
+        run(&mut sim, 30.0, 5000, |s| {
+            t.push(s.state()[model::wheelset(0)])
+        });
         t
     };
     let (a, b) = (trace(&conical), trace(&tabulated));
     let peak = a.iter().fold(0.0f64, |m, y| m.max(y.abs()));
-    let diff = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f64::max);
-    eprintln!("table vs conical: peak {:.3} mm, max difference {diff:.2e} m", peak * 1e3);
+    let diff = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "table vs conical: peak {:.3} mm, max difference {diff:.2e} m",
+        peak * 1e3
+    );
     assert!(peak > 1e-4 && diff < 1e-9);
+}
+
+#[test]
+fn massless_rails_reach_the_static_deflection_under_curving_loads() {
+    // US transit car (S1) with massless, laterally flexible rails (14.6 MN/m, c = 50 kN·s/m,
+    // first order): 6 s into a 500 m curve at 15 m/s on 40 mm of cant (a_u ≈ 0.19 m/s²),
+    // each rail's lateral deflection equals its load change over the support stiffness,
+    // y_r·k = σ·(Y − Y₀), to 1 % (the remaining slow drift), and the run is stable at the
+    // step the stability estimate admits.
+    let mut v = VehicleParams::us_transit();
+    v.track.mass[0] = 0.0;
+    v.track.c[0] = 50e3;
+    let m = railsim_kernel::vehicle::model::Model::<f64>::new_checked(&v).unwrap();
+    let dt = (0.8 * m.stability_limit(15.0)).min(2e-4);
+    let sections = [
+        SectionParams::tangent(20.0),
+        SectionParams::spiral(40.0, SpiralLaw::Clothoid),
+        SectionParams::curve(1000.0, 500.0, 0.04),
+    ];
+    let mut sim = build::<f64>(&v, &sections, &[], dt, 15.0);
+    let y0: Vec<f64> = sim.outputs().unwrap().wheels.iter().map(|w| w.y).collect();
+    run(&mut sim, 15.0, (6.0 / dt) as usize, |_| {});
+    let o = sim.outputs().unwrap();
+    let k = v.track.k[0];
+    let mut worst: f64 = 0.0;
+    for j in 0..8 {
+        let sigma = if j % 2 == 0 { 1.0 } else { -1.0 };
+        let load = sigma * (o.wheels[j].y - y0[j]);
+        let defl = sim.state()[model::rail(j)] * k;
+        worst = worst.max((defl - load).abs() / load.abs().max(500.0));
+        if j < 2 {
+            eprintln!("wheel {j}: k·y_r = {defl:.1} N, σ(Y − Y₀) = {load:.1} N");
+        }
+    }
+    eprintln!("massless rails: worst relative mismatch {worst:.2e} (dt {dt:.2e} s)");
+    assert!(worst < 0.01);
 }

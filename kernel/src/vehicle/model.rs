@@ -205,6 +205,9 @@ pub struct Model<T: Real> {
     inv_i_w: [T; 3],
     inv_r0: T,
     inv_m_r: [T; 2],
+    /// Massless (first-order) rail directions (lateral, vertical) and 1/c of the supports.
+    massless: [bool; 2],
+    inv_c_r: [T; 2],
 }
 
 /// Why a vehicle could not be built.
@@ -368,7 +371,9 @@ impl<T: Real> Model<T> {
         }
         let delta0 = h.penetration(n0);
         let rail_y0 = -n0 * sg0 + t0 * cg0;
-        if matches!(c.profile, Profile::Conical(_)) && c.profile.nominal_contact_angle().abs() >= c.profile.flange_angle() {
+        if matches!(c.profile, Profile::Conical(_))
+            && c.profile.nominal_contact_angle().abs() >= c.profile.flange_angle()
+        {
             return Err(ModelError::Param(super::params::ParamError {
                 field: "contact.profile",
                 kind: super::params::ParamErrorKind::Inconsistent,
@@ -509,7 +514,31 @@ impl<T: Real> Model<T> {
                 None => [T::ZERO; 6],
             },
             inv_m_cz: r(1.0 / m_upper),
-            inv_m_r: [r(1.0 / p.track.mass[0]), r(1.0 / p.track.mass[1])],
+            inv_m_r: [
+                r(if p.track.mass[0] > 0.0 {
+                    1.0 / p.track.mass[0]
+                } else {
+                    0.0
+                }),
+                r(if p.track.mass[1] > 0.0 {
+                    1.0 / p.track.mass[1]
+                } else {
+                    0.0
+                }),
+            ],
+            massless: [p.track.mass[0] == 0.0, p.track.mass[1] == 0.0],
+            inv_c_r: [
+                r(if p.track.c[0] > 0.0 {
+                    1.0 / p.track.c[0]
+                } else {
+                    0.0
+                }),
+                r(if p.track.c[1] > 0.0 {
+                    1.0 / p.track.c[1]
+                } else {
+                    0.0
+                }),
+            ],
         })
     }
 
@@ -540,7 +569,7 @@ impl<T: Real> Model<T> {
         let (a, b) = self.hertz.semi_axes(self.q0);
         let kh = T::from_f64(1.5) * self.hertz.normal_force(self.delta0) / self.delta0;
         let mut w2 = T::ZERO;
-        let inv_mr = if self.m_r[1] > T::ZERO {
+        let inv_mr = if self.m_r[1] > T::ZERO && !self.massless[1] {
             T::ONE / self.m_r[1]
         } else {
             T::ZERO
@@ -567,6 +596,13 @@ impl<T: Real> Model<T> {
         let mut lam = T::TWO * f22 / (ve * self.m_w);
         lam = lam.max(f11 * self.r0 * self.r0 / (ve * self.i_w[1]));
         lam = lam.max(T::TWO * f11 * self.b0 * self.b0 / (ve * self.i_w[2]));
+        // Massless rails: first-order rates (k_support + k_contact)/c.
+        if self.massless[1] {
+            lam = lam.max((self.k_r[1] + kh) * self.inv_c_r[1]);
+        }
+        if self.massless[0] {
+            lam = lam.max((self.k_r[0] + self.k_flange) * self.inv_c_r[0]);
+        }
         let w = w2.sqrt().max(lam);
         crate::solver::rk4_stability_limit(w)
     }
@@ -871,7 +907,10 @@ impl<T: Real> Model<T> {
                 } else {
                     (tp.right_lateral, tp.right_vertical)
                 };
-                let (yr, zr, vyr, vzr) = (x[ro], x[ro + 1], x[ro + 2], x[ro + 3]);
+                let (yr, zr) = (x[ro], x[ro + 1]);
+                // A massless rail's velocity is not a state: left out (see TrackSupport).
+                let vyr = if self.massless[0] { T::ZERO } else { x[ro + 2] };
+                let vzr = if self.massless[1] { T::ZERO } else { x[ro + 3] };
                 let dy = side * (qw[0] - yr - lat.value);
                 let ddy = side * (vw[0] - vyr - v * lat.slope);
                 let (r, sg, cg) = match (&self.profile, self.tread_trig) {
@@ -972,10 +1011,18 @@ impl<T: Real> Model<T> {
                 // Rail: the opposite of the force on the wheel, minus its static part (the
                 // preloads Q₀ vertically and the spread force laterally).
                 let (fry, frz) = (-fy + side * self.rail_y0, -fz + self.q0);
-                dx[ro] = vyr;
-                dx[ro + 1] = vzr;
-                dx[ro + 2] = (fry - self.k_r[0] * yr - self.c_r[0] * vyr) * self.inv_m_r[0];
-                dx[ro + 3] = (frz - self.k_r[1] * zr - self.c_r[1] * vzr) * self.inv_m_r[1];
+                if self.massless[0] {
+                    dx[ro] = (fry - self.k_r[0] * yr) * self.inv_c_r[0];
+                } else {
+                    dx[ro] = vyr;
+                    dx[ro + 2] = (fry - self.k_r[0] * yr - self.c_r[0] * vyr) * self.inv_m_r[0];
+                }
+                if self.massless[1] {
+                    dx[ro + 1] = (frz - self.k_r[1] * zr) * self.inv_c_r[1];
+                } else {
+                    dx[ro + 1] = vzr;
+                    dx[ro + 3] = (frz - self.k_r[1] * zr - self.c_r[1] * vzr) * self.inv_m_r[1];
+                }
                 if let Some(e) = out.as_deref_mut() {
                     e.wheels[j] = WheelOut {
                         q: fz,

@@ -105,10 +105,13 @@ impl Interaxle {
 }
 
 /// Co-running track under each wheel: an equivalent rail mass on a spring–damper, per
-/// direction. (The massless first-order rail of studies.md S1 is not implemented yet.)
+/// direction, or massless (first order, studies.md S1: c·ẏ + k·y = F) when the mass is 0.
+/// For a massless direction the rail's velocity is left out of the creepages and of the
+/// contact damping (it is only known once the force is): an approximation that is good
+/// while the rail moves slowly against the wheel.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackSupport {
-    /// Equivalent rail mass [kg] (lateral, vertical).
+    /// Equivalent rail mass [kg] (lateral, vertical); 0 = massless (first order).
     pub mass: [f64; 2],
     /// Support stiffness [N/m] (lateral, vertical).
     pub k: [f64; 2],
@@ -355,9 +358,21 @@ impl VehicleParams {
         nonneg("interaxle.shear", self.interaxle.shear)?;
         nonneg("interaxle.bending", self.interaxle.bending)?;
         nonneg("secondary_yaw", self.secondary_yaw)?;
-        // The massless (first-order) rail of studies.md S1 is not implemented yet: masses > 0.
-        pos("track.mass.lateral", self.track.mass[0])?;
-        pos("track.mass.vertical", self.track.mass[1])?;
+        nonneg("track.mass.lateral", self.track.mass[0])?;
+        nonneg("track.mass.vertical", self.track.mass[1])?;
+        // A massless (first-order) direction needs its damping.
+        if self.track.mass[0] == 0.0 && self.track.c[0] <= 0.0 {
+            return Err(ParamError {
+                field: "track.c.lateral",
+                kind: ParamErrorKind::NotPositive,
+            });
+        }
+        if self.track.mass[1] == 0.0 && self.track.c[1] <= 0.0 {
+            return Err(ParamError {
+                field: "track.c.vertical",
+                kind: ParamErrorKind::NotPositive,
+            });
+        }
         pos("track.k.lateral", self.track.k[0])?;
         pos("track.k.vertical", self.track.k[1])?;
         nonneg("track.c.lateral", self.track.c[0])?;
