@@ -269,6 +269,13 @@ struct Load<T: Real> {
 }
 
 impl<T: Real> Load<T> {
+    /// A vertical force `fz` at `r`: r × (0, 0, fz) = (r_y·fz, −r_x·fz, 0).
+    #[inline]
+    fn add_z(&mut self, r: &[T; 3], fz: T) {
+        self.f[2] += fz;
+        self.m[0] += r[1] * fz;
+        self.m[1] -= r[0] * fz;
+    }
     #[inline]
     fn add(&mut self, r: &[T; 3], f: &[T; 3]) {
         let m = cross(r, f);
@@ -301,8 +308,8 @@ fn preload_pair<T: Real>(
     // Arms from each body's centre of mass to the support point (lateral), nominal x.
     let arm_a = [ra[0], y_support - qa[0], ra[2]];
     let arm_b = [rb[0], y_support - qb[0], rb[2]];
-    la.add(&arm_a, &[T::ZERO, T::ZERO, fz_a]);
-    lb.add(&arm_b, &[T::ZERO, T::ZERO, -fz_a]);
+    la.add_z(&arm_a, fz_a);
+    lb.add_z(&arm_b, -fz_a);
 }
 
 /// Relative frame of body B (at s_B) as seen from body A's frame (at s_A).
