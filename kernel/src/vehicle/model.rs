@@ -18,7 +18,7 @@
 //! Contact per wheel σ (+1 left, −1 right), wheel-to-rail lateral displacement
 //! Δy = σ·(y_w − y_rail − η_lat) towards the flange:
 //! * geometry from the profile (rolling radius r, contact angle γ), penetration
-//!   δ = δ₀ + (z_rail + η_vert) − (z_w + σ·b₀·φ_w) + (r − r₀);
+//!   δ = δ₀ + cos γ·[(z_rail + η_vert) − (z_w + σ·b₀·φ_w) + (r − r₀)] (normal approach);
 //! * normal force N = C_H·δ^{3/2} + c·δ̇ (unilateral, wheel lift possible);
 //! * creepages (Kalker, small angles, regularised speed V_e = √(V² + V_ε²)):
 //!   ξx = −(r − r₀)/r₀ − σb₀(ψ̇/V_e + κ) − ω·r/V_e,
@@ -929,9 +929,13 @@ impl<T: Real> Model<T> {
                     }
                 };
                 let tg = sg / cg;
-                let delta = self.delta0 + (zr + vert.value) - (qw[1] + side * self.b0 * qw[2])
-                    + (r - self.r0);
-                let ddelta = (vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy;
+                // Normal approach = vertical approach · cos γ (the vertical overlap, including
+                // the cone's rise tan γ·Δy, projected on the contact normal): then N along
+                // the normal is the gradient of the Hertz potential (2/5)·c_h·δ^{5/2}, i.e.
+                // the contact force is conservative.
+                let delta = self.delta0
+                    + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0));
+                let ddelta = cg * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy);
                 let (nf, pen) = if delta > T::ZERO {
                     let n = self.hertz.normal_force(delta) + self.c_contact * ddelta;
                     (n.max(T::ZERO), delta)
