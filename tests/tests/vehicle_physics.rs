@@ -1089,3 +1089,92 @@ fn massless_rails_reach_the_static_deflection_under_curving_loads() {
     eprintln!("massless rails: worst relative mismatch {worst:.2e} (dt {dt:.2e} s)");
     assert!(worst < 0.01);
 }
+
+/// Mechanical energy of the vertical chain of a vehicle bouncing symmetrically (no pitch,
+/// roll or lateral motion) [J], from the state: kinetic energy, spring energy, the
+/// Hertz potential (2/5)·c_h·δ^{5/2}, and the linear gravity/preload terms (which cancel
+/// at equilibrium). Also the damper power [W] of that state.
+fn vertical_energy(v: &VehicleParams, c_h: f64, delta0: f64, x: &[f64; N]) -> (f64, f64) {
+    let g = 9.80665;
+    let (mc, mb, mw, mr) = (v.carbody.mass, v.bogie.mass, v.wheelset.mass, v.track.mass[1]);
+    let fs0 = mc * g / 4.0;
+    let fp0 = (mc + 2.0 * mb) * g / 8.0;
+    let q0 = (mc + 2.0 * mb + 4.0 * mw) * g / 8.0;
+    let (zc, vc) = (x[model::CARBODY + 1], x[model::CARBODY + 6]);
+    let mut e = 0.5 * mc * vc * vc + mc * g * zc;
+    let mut p = 0.0;
+    for k in 0..2 {
+        let (zb, vb) = (x[model::bogie(k) + 1], x[model::bogie(k) + 6]);
+        e += 0.5 * mb * vb * vb + mb * g * zb;
+        // Two secondary springs per bogie: ½k·d² − F₀·(z_c − z_b).
+        e += 2.0 * (0.5 * v.secondary.k[2] * (zb - zc).powi(2) - fs0 * (zc - zb));
+        p += 2.0 * v.secondary.c[2] * (vb - vc).powi(2);
+        for i in [2 * k, 2 * k + 1] {
+            let (zw, vw) = (x[model::wheelset(i) + 1], x[model::wheelset(i) + 5]);
+            e += 0.5 * mw * vw * vw + mw * g * zw;
+            e += 2.0 * (0.5 * v.primary.k[2] * (zw - zb).powi(2) - fp0 * (zb - zw));
+            p += 2.0 * v.primary.c[2] * (vw - vb).powi(2);
+            for j in [2 * i, 2 * i + 1] {
+                let (zr, vr) = (x[model::rail(j) + 1], x[model::rail(j) + 3]);
+                e += 0.5 * mr * vr * vr + 0.5 * v.track.k[1] * zr * zr - q0 * zr;
+                p += v.track.c[1] * vr * vr;
+                let d = delta0 + zr - zw;
+                if d > 0.0 {
+                    e += 0.4 * c_h * d.powf(2.5);
+                    p += v.contact.damping * (vr - vw).powi(2);
+                }
+            }
+        }
+    }
+    (e, p)
+}
+
+#[test]
+fn energy_balance_of_the_vertical_chain() {
+    // A cylindrical tread (γ = 0: no spin, no rail spread, so the vertical chain is on its
+    // own) bouncing symmetrically from a displaced start at 30 m/s on smooth tangent.
+    // Undamped, the mechanical energy is conserved to 1e-5 of the vibration energy over
+    // 1 s (RK4's own dissipation at dt = 20 µs, ω·dt ≈ 0.06 for the contact mode).
+    // Damped, E(0) − E(t) equals the integrated damper power to 1e-4 (trapezoid rule).
+    use railsim_kernel::contact::profile::{Conical, Profile};
+    let mut v = VehicleParams::manchester();
+    v.contact.profile = Profile::Conical(Conical { tan_gamma: 0.0, r0: v.wheel_radius, flange_clearance: 0.007, ..Conical::s1002_like() });
+    let e_star = railsim_kernel::contact::combined_modulus(v.contact.young, v.contact.poisson, v.contact.young, v.contact.poisson).unwrap();
+    let h = railsim_kernel::contact::hertz::hertz(0.5 / v.wheel_radius, 0.5 / v.contact.rail_radius, e_star).unwrap();
+    let q0 = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665 / 8.0;
+    let delta0 = h.penetration(q0);
+    for damped in [false, true] {
+        let mut vv = v.clone();
+        if !damped {
+            vv.primary.c[2] = 0.0;
+            vv.secondary.c[2] = 0.0;
+            vv.track.c[1] = 0.0;
+            vv.contact.damping = 0.0;
+        }
+        let dt = 2e-5;
+        let mut sim = build::<f64>(&vv, &[], &[], dt, 30.0);
+        let mut x = *sim.state();
+        x[model::CARBODY + 1] = 0.005;
+        for k in 0..2 {
+            x[model::bogie(k) + 1] = -0.003;
+        }
+        for i in 0..4 {
+            x[model::wheelset(i) + 1] = 2e-5;
+        }
+        sim.set_state(x);
+        let (e0, mut p_last) = vertical_energy(&vv, h.c_h, delta0, sim.state());
+        let mut dissipated = 0.0;
+        run(&mut sim, 30.0, 50_000, |s| {
+            let (_, p) = vertical_energy(&vv, h.c_h, delta0, s.state());
+            dissipated += 0.5 * (p + p_last) * dt;
+            p_last = p;
+        });
+        let (e1, _) = vertical_energy(&vv, h.c_h, delta0, sim.state());
+        // Roll and pitch stay at rounding level: the motion is the vertical chain alone.
+        assert!(sim.state()[model::CARBODY + 2].abs() < 1e-15);
+        assert!(sim.state()[model::CARBODY + 3].abs() < 1e-15);
+        let residual = (e0 - e1 - dissipated) / e0;
+        eprintln!("damped {damped}: E0 {e0:.4} J, E1 {e1:.4} J, dissipated {dissipated:.4} J, residual {residual:+.2e}");
+        assert!(residual.abs() < if damped { 1e-4 } else { 1e-5 });
+    }
+}
