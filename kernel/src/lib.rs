@@ -55,6 +55,7 @@ pub mod scalar;
 pub mod selftest;
 pub mod sim;
 pub mod solver;
+pub mod speed;
 pub mod track;
 pub mod vehicle;
 

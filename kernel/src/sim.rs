@@ -747,10 +747,14 @@ impl<T: Real, const W: usize> Simulation<T, W> {
     /// One fixed step with `inputs` held over it.
     pub fn step(&mut self, inputs: &Inputs<T>) -> Result<(), SimError> {
         let v = inputs.speed;
+        let friction_ok = inputs
+            .friction
+            .is_none_or(|m| m.iter().all(|u| u.is_finite() && *u > T::ZERO));
         if !(v.is_finite()
             && v >= T::ZERO
             && inputs.accel.is_finite()
-            && inputs.torque.iter().all(|t| t.is_finite()))
+            && inputs.torque.iter().all(|t| t.is_finite())
+            && friction_ok)
         {
             return Err(SimError::BadInput);
         }
@@ -795,6 +799,22 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             }
         }
         mu
+    }
+
+    /// One step at the speed of `profile` at the current position (dV/dt = V·dV/ds enters
+    /// the spin equations); torque and friction from `inputs`.
+    pub fn step_profile(
+        &mut self,
+        profile: &crate::speed::SpeedProfile<T>,
+        inputs: &Inputs<T>,
+    ) -> Result<(), SimError> {
+        let (v, dvds) = profile.at(self.s);
+        let inp = Inputs {
+            speed: v,
+            accel: v * dvds,
+            ..*inputs
+        };
+        self.step(&inp)
     }
 
     /// Outputs at the current state (one extra derivative evaluation).

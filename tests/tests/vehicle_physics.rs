@@ -1096,7 +1096,12 @@ fn massless_rails_reach_the_static_deflection_under_curving_loads() {
 /// at equilibrium). Also the damper power [W] of that state.
 fn vertical_energy(v: &VehicleParams, c_h: f64, delta0: f64, x: &[f64; N]) -> (f64, f64) {
     let g = 9.80665;
-    let (mc, mb, mw, mr) = (v.carbody.mass, v.bogie.mass, v.wheelset.mass, v.track.mass[1]);
+    let (mc, mb, mw, mr) = (
+        v.carbody.mass,
+        v.bogie.mass,
+        v.wheelset.mass,
+        v.track.mass[1],
+    );
     let fs0 = mc * g / 4.0;
     let fp0 = (mc + 2.0 * mb) * g / 8.0;
     let q0 = (mc + 2.0 * mb + 4.0 * mw) * g / 8.0;
@@ -1138,9 +1143,25 @@ fn energy_balance_of_the_vertical_chain() {
     // Damped, E(0) − E(t) equals the integrated damper power to 1e-4 (trapezoid rule).
     use railsim_kernel::contact::profile::{Conical, Profile};
     let mut v = VehicleParams::manchester();
-    v.contact.profile = Profile::Conical(Conical { tan_gamma: 0.0, r0: v.wheel_radius, flange_clearance: 0.007, ..Conical::s1002_like() });
-    let e_star = railsim_kernel::contact::combined_modulus(v.contact.young, v.contact.poisson, v.contact.young, v.contact.poisson).unwrap();
-    let h = railsim_kernel::contact::hertz::hertz(0.5 / v.wheel_radius, 0.5 / v.contact.rail_radius, e_star).unwrap();
+    v.contact.profile = Profile::Conical(Conical {
+        tan_gamma: 0.0,
+        r0: v.wheel_radius,
+        flange_clearance: 0.007,
+        ..Conical::s1002_like()
+    });
+    let e_star = railsim_kernel::contact::combined_modulus(
+        v.contact.young,
+        v.contact.poisson,
+        v.contact.young,
+        v.contact.poisson,
+    )
+    .unwrap();
+    let h = railsim_kernel::contact::hertz::hertz(
+        0.5 / v.wheel_radius,
+        0.5 / v.contact.rail_radius,
+        e_star,
+    )
+    .unwrap();
     let q0 = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665 / 8.0;
     let delta0 = h.penetration(q0);
     for damped in [false, true] {
@@ -1174,7 +1195,127 @@ fn energy_balance_of_the_vertical_chain() {
         assert!(sim.state()[model::CARBODY + 2].abs() < 1e-15);
         assert!(sim.state()[model::CARBODY + 3].abs() < 1e-15);
         let residual = (e0 - e1 - dissipated) / e0;
-        eprintln!("damped {damped}: E0 {e0:.4} J, E1 {e1:.4} J, dissipated {dissipated:.4} J, residual {residual:+.2e}");
+        eprintln!(
+            "damped {damped}: E0 {e0:.4} J, E1 {e1:.4} J, dissipated {dissipated:.4} J, residual {residual:+.2e}"
+        );
         assert!(residual.abs() < if damped { 1e-4 } else { 1e-5 });
     }
+}
+
+#[test]
+fn speed_profile_drives_the_run() {
+    // Accelerate 10 → 30 m/s over 200 m: the distance covered equals ∫ds with v(s) linear,
+    // t = (200 m)/(Δv)·ln(30/10) · ... checked against the closed form of dt/ds = 1/v:
+    // t(s) = L/Δv·ln(v(s)/v₀) to 1e-3 s (explicit position update with v at the start of
+    // each step: first-order in dt = 0.2 ms).
+    use railsim_kernel::speed::SpeedProfile;
+    let v = VehicleParams::manchester();
+    let mut sim = build::<f64>(&v, &[], &[], 1e-4, 10.0);
+    let profile = SpeedProfile::new_checked(&[(0.0, 10.0), (200.0, 30.0)]).unwrap();
+    let inp = Inputs::default();
+    let mut steps = 0;
+    while sim.position().to_metres::<f64>() < 150.0 {
+        sim.step_profile(&profile, &inp).unwrap();
+        steps += 1;
+    }
+    let s = sim.position().to_metres::<f64>();
+    let expected_t = 200.0 / 20.0 * ((10.0 + 0.1 * s) / 10.0).ln();
+    eprintln!(
+        "profile: s = {s:.3} m after t = {:.4} s (closed form {expected_t:.4} s), {steps} steps",
+        sim.time()
+    );
+    assert!((sim.time() - expected_t).abs() < 1e-3);
+    assert!((sim.outputs().unwrap().v - (10.0 + 0.1 * s)).abs() < 0.01);
+}
+
+#[test]
+fn flags_report_wheel_lift_and_flange_contact() {
+    // A 40 mm, 3 m dip on the left rail at 30 m/s unloads the wheels behind it enough to
+    // lift (flag set; ΔQ/Q reaches 1), and a 20 mm, 10 m alignment kink drives a wheel
+    // into its flange (7 mm clearance). On smooth track neither flag is ever set.
+    let v = VehicleParams::manchester();
+    let check = |defects: &[DefectParams]| {
+        let mut sim = build::<f64>(&v, &[], defects, 1e-4, 30.0);
+        let (mut lift, mut flange, mut max_dqq) = (false, false, 0.0f64);
+        run(&mut sim, 30.0, 15_000, |s| {
+            let o = s.outputs().unwrap();
+            lift |= o.wheel_lift;
+            flange |= o.flange_contact;
+            max_dqq = max_dqq.max(o.dqq.iter().cloned().fold(0.0, f64::max));
+        });
+        (lift, flange, max_dqq)
+    };
+    let (l0, f0, d0) = check(&[]);
+    assert!(!l0 && !f0 && d0 < 1e-12);
+    let (lift, _, dqq) = check(&[DefectParams::Cosine {
+        target: Target::LeftVertical,
+        start: 15.0,
+        wavelength: 3.0,
+        cycles: 1,
+        amplitude: -0.040,
+    }]);
+    eprintln!("dip: lift {lift}, max ΔQ/Q {dqq:.3}");
+    assert!(lift && (dqq - 1.0).abs() < 1e-12);
+    let (_, flange, _) = check(&[DefectParams::Cosine {
+        target: Target::Channel(Channel::Alignment),
+        start: 15.0,
+        wavelength: 10.0,
+        cycles: 1,
+        amplitude: 0.020,
+    }]);
+    assert!(flange);
+}
+
+#[test]
+fn non_finite_step_keeps_the_last_good_state() {
+    // A rail pushed 1e200 m into its wheel overflows the Hertz force (δ^{3/2} = 1e300 times
+    // c_h ≈ 1e11): the step returns NonFinite and the state is bit-identical to before.
+    // Restoring a sane state, stepping proceeds. Non-finite inputs are rejected up front.
+    use railsim_kernel::sim::SimError;
+    let v = VehicleParams::manchester();
+    let mut sim = build::<f64>(&v, &[], &[], 1e-4, 30.0);
+    run(&mut sim, 30.0, 100, |_| {});
+    let good = *sim.state();
+    let mut absurd = good;
+    absurd[model::rail(0) + 1] = 1e200;
+    sim.set_state(absurd);
+    let before = *sim.state();
+    let steps = sim.steps();
+    let bad = Inputs {
+        speed: 30.0,
+        ..Default::default()
+    };
+    match sim.step(&bad) {
+        Err(SimError::NonFinite { .. }) => {}
+        other => panic!("{other:?}"),
+    }
+    assert!(
+        before
+            .iter()
+            .zip(sim.state())
+            .all(|(a, b)| a.to_bits() == b.to_bits())
+    );
+    assert_eq!(sim.steps(), steps);
+    assert_eq!(
+        sim.step(&Inputs {
+            speed: f64::NAN,
+            ..Default::default()
+        }),
+        Err(SimError::BadInput)
+    );
+    assert_eq!(
+        sim.step(&Inputs {
+            speed: 30.0,
+            friction: Some([f64::NAN; 8]),
+            ..Default::default()
+        }),
+        Err(SimError::BadInput)
+    );
+    sim.set_state(good);
+    sim.step(&Inputs {
+        speed: 30.0,
+        ..Default::default()
+    })
+    .unwrap();
+    assert_eq!(sim.steps(), steps + 1);
 }

@@ -935,7 +935,8 @@ impl<T: Real> Model<T> {
                 // the contact force is conservative.
                 let delta = self.delta0
                     + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0));
-                let ddelta = cg * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy);
+                let ddelta =
+                    cg * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy);
                 let (nf, pen) = if delta > T::ZERO {
                     let n = self.hertz.normal_force(delta) + self.c_contact * ddelta;
                     (n.max(T::ZERO), delta)
