@@ -6,6 +6,7 @@
 
 pub mod curves;
 pub mod plot;
+pub mod runner;
 pub mod scenario;
 pub mod studies;
 pub mod trackgen;

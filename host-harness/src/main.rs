@@ -28,6 +28,18 @@ enum Precision {
 
 #[derive(Subcommand)]
 enum Cmd {
+    /// Run a vehicle scenario: write the 98 output channels (CSV) and print a summary.
+    Run {
+        scenario: PathBuf,
+        #[arg(long, value_enum, default_value = "f64")]
+        precision: Precision,
+        /// Output CSV (all channels, decimated by [run].output_every).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the kernel self-test hashes (the same computation the firmware image runs).
     Selftest,
     /// Generate a track (geometry + irregularities + defects) as CSV, from a scenario or flags.
@@ -77,6 +89,59 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.cmd {
+        Cmd::Run {
+            scenario,
+            precision,
+            out,
+            json,
+        } => {
+            let sc = Scenario::load(&scenario)?;
+            let t0 = std::time::Instant::now();
+            let s = match precision {
+                Precision::F32 => {
+                    railsim_harness::runner::run::<f32>(&sc, &scenario, out.as_deref())?
+                }
+                Precision::F64 => {
+                    railsim_harness::runner::run::<f64>(&sc, &scenario, out.as_deref())?
+                }
+            };
+            let secs = t0.elapsed().as_secs_f64();
+            if json {
+                println!(
+                    "{}",
+                    serde_json::json!({"scenario": scenario.display().to_string(), "seconds": secs, "summary": s})
+                );
+            } else {
+                println!(
+                    "railsim run {}: {} steps, {:.1} m, {} rows, hash {} ({secs:.2} s)",
+                    scenario.display(),
+                    s.steps,
+                    s.distance_m,
+                    s.rows,
+                    s.hash
+                );
+                println!(
+                    "  max |Y/Q| {:.3}   max dQ/Q {:.3}   max |sum Y| {:.1} kN   max Q {:.1} kN",
+                    s.max_abs_yq,
+                    s.max_dqq,
+                    s.max_abs_sum_y_n / 1e3,
+                    s.max_q_n / 1e3
+                );
+                println!(
+                    "  rms carbody ay {:.4} m/s^2   az {:.4} m/s^2 (front)",
+                    s.rms_body_ay_front, s.rms_body_az_front
+                );
+                println!(
+                    "  contact energy {:.1} J   specific resistance {:.4} N/kN",
+                    s.energy_contact_j, s.specific_resistance_n_per_kn
+                );
+                println!(
+                    "  wheel lift {}   flange contact {}   Nadal exceeded {}",
+                    s.wheel_lift, s.flange_contact, s.nadal_exceeded
+                );
+            }
+            Ok(())
+        }
         Cmd::Selftest => {
             use railsim_kernel::selftest;
             let none = || anyhow::anyhow!("selftest computation failed");

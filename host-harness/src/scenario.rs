@@ -33,6 +33,49 @@ pub struct Scenario {
     pub defects: Vec<DefectSpec>,
     #[serde(default)]
     pub run: RunSpec,
+    /// The vehicle (for `railsim run`).
+    #[serde(default)]
+    pub vehicle: Option<VehicleSpec>,
+    /// The solver (for `railsim run`).
+    #[serde(default)]
+    pub solver: SolverSpec,
+}
+
+/// A vehicle preset and the overrides engineers change most.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleSpec {
+    /// `manchester`, `uic-z`, `emu`, `us-transit`.
+    pub preset: String,
+    /// Coefficient of friction.
+    pub friction: Option<f64>,
+    /// `polach` or `she` (Shen–Hedrick–Elkins, default).
+    pub creep_law: Option<String>,
+    /// Conicity of the conical tread.
+    pub conicity: Option<f64>,
+}
+
+/// Fixed-step solver settings.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct SolverSpec {
+    #[serde(default = "default_dt")]
+    pub dt: crate::units::Time,
+    /// Lowest speed used for the stability check (default: the run speed).
+    pub min_speed: Option<Speed>,
+}
+
+impl Default for SolverSpec {
+    fn default() -> Self {
+        Self {
+            dt: default_dt(),
+            min_speed: None,
+        }
+    }
+}
+
+fn default_dt() -> crate::units::Time {
+    crate::units::Time(5e-4)
 }
 
 #[derive(Debug, Deserialize)]
@@ -258,6 +301,12 @@ pub struct RunSpec {
     pub start: Length,
     #[serde(default = "default_distance")]
     pub distance: Length,
+    /// Constant speed of a vehicle run.
+    pub speed: Option<Speed>,
+    /// Fade-in length of the stochastic irregularities (default 20 m).
+    pub fade_in: Option<Length>,
+    /// Output every N-th step (default 2: 1 kHz at dt = 0.5 ms).
+    pub output_every: Option<u32>,
 }
 
 impl Default for RunSpec {
@@ -265,6 +314,9 @@ impl Default for RunSpec {
         Self {
             start: Length(0.0),
             distance: default_distance(),
+            speed: None,
+            fade_in: None,
+            output_every: None,
         }
     }
 }
@@ -685,5 +737,59 @@ mod tests {
         assert!((var_si / (var_in2 * 0.0254 * 0.0254) - 1.0).abs() < 1e-12);
         // Corner wavenumbers: ν [cycle/ft] → Ω = 2πν/0.3048 [rad/m].
         assert!((o1 - 2.0 * std::f64::consts::PI * nu1 / 0.3048).abs() < 1e-12);
+    }
+}
+
+impl Scenario {
+    /// The vehicle parameters of the scenario (preset + overrides), validated.
+    pub fn vehicle_params(
+        &self,
+        path: &Path,
+    ) -> Result<railsim_kernel::vehicle::params::VehicleParams, ScenarioError> {
+        use railsim_kernel::contact::profile::Profile;
+        use railsim_kernel::vehicle::params::VehicleParams;
+        let spec = self.vehicle.as_ref().ok_or_else(|| Self::err(path, "vehicle", "missing [vehicle] table (preset = \"manchester\" | \"uic-z\" | \"emu\" | \"us-transit\")"))?;
+        let mut v = match spec.preset.as_str() {
+            "manchester" => VehicleParams::manchester(),
+            "uic-z" => VehicleParams::uic_z(),
+            "emu" => VehicleParams::emu(),
+            "us-transit" => VehicleParams::us_transit(),
+            o => {
+                return Err(Self::err(
+                    path,
+                    "vehicle.preset",
+                    format!("unknown preset '{o}' (allowed: manchester, uic-z, emu, us-transit)"),
+                ));
+            }
+        };
+        if let Some(mu) = spec.friction {
+            v.contact.friction = mu;
+        }
+        match spec.creep_law.as_deref() {
+            None | Some("she") => {}
+            Some("polach") => v.contact.polach = true,
+            Some(o) => {
+                return Err(Self::err(
+                    path,
+                    "vehicle.creep_law",
+                    format!("unknown law '{o}' (allowed: she, polach)"),
+                ));
+            }
+        }
+        if let Some(c) = spec.conicity {
+            match &mut v.contact.profile {
+                Profile::Conical(k) => k.tan_gamma = c,
+                Profile::Table(_) => {
+                    return Err(Self::err(
+                        path,
+                        "vehicle.conicity",
+                        "the preset's profile is tabulated",
+                    ));
+                }
+            }
+        }
+        v.validate()
+            .map_err(|e| Self::err(path, format!("vehicle.{}", e.field), e.to_string()))?;
+        Ok(v)
     }
 }

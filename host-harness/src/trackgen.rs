@@ -145,6 +145,9 @@ pub fn generate<T: Real>(input: &TrackInput, start: f64, n: usize) -> anyhow::Re
 /// so an interrupted run never leaves a file that looks complete.
 pub fn write_csv(path: &std::path::Path, rec: &Record, f32_precision: bool) -> anyhow::Result<()> {
     let tmp = path.with_extension("csv.partial");
+    if let Some(dir) = tmp.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
     {
         let f =
             std::fs::File::create(&tmp).map_err(|e| anyhow::anyhow!("{}: {e}", tmp.display()))?;
