@@ -721,25 +721,6 @@ pub fn cmu_two_pole(
     RationalPsd::two_pole(a * 0.0254 * 0.0254 / c, o1, o2)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cmu_two_pole_conversion_preserves_variance() {
-        // ∫₀^∞ A·ν2²/((ν²+ν1²)(ν²+ν2²)) dν = A·π·ν2/(2·ν1·(ν1+ν2)) [in²]; the SI spectrum
-        // must integrate to the same variance in m² (exact change of variables).
-        let (a, nu1, nu2) = (2.0e-4, 0.01, 0.2);
-        let var_in2 = a * std::f64::consts::PI * nu2 / (2.0 * nu1 * (nu1 + nu2));
-        let psd = cmu_two_pole(a, nu1, nu2).unwrap();
-        let (o1, o2) = (psd.poles[0], psd.poles[1]);
-        let var_si = psd.gain * std::f64::consts::PI / (2.0 * o1 * o2 * (o1 + o2));
-        assert!((var_si / (var_in2 * 0.0254 * 0.0254) - 1.0).abs() < 1e-12);
-        // Corner wavenumbers: ν [cycle/ft] → Ω = 2πν/0.3048 [rad/m].
-        assert!((o1 - 2.0 * std::f64::consts::PI * nu1 / 0.3048).abs() < 1e-12);
-    }
-}
-
 impl Scenario {
     /// The vehicle parameters of the scenario (preset + overrides), validated.
     pub fn vehicle_params(
@@ -791,5 +772,24 @@ impl Scenario {
         v.validate()
             .map_err(|e| Self::err(path, format!("vehicle.{}", e.field), e.to_string()))?;
         Ok(v)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cmu_two_pole_conversion_preserves_variance() {
+        // ∫₀^∞ A·ν2²/((ν²+ν1²)(ν²+ν2²)) dν = A·π·ν2/(2·ν1·(ν1+ν2)) [in²]; the SI spectrum
+        // must integrate to the same variance in m² (exact change of variables).
+        let (a, nu1, nu2) = (2.0e-4, 0.01, 0.2);
+        let var_in2 = a * std::f64::consts::PI * nu2 / (2.0 * nu1 * (nu1 + nu2));
+        let psd = cmu_two_pole(a, nu1, nu2).unwrap();
+        let (o1, o2) = (psd.poles[0], psd.poles[1]);
+        let var_si = psd.gain * std::f64::consts::PI / (2.0 * o1 * o2 * (o1 + o2));
+        assert!((var_si / (var_in2 * 0.0254 * 0.0254) - 1.0).abs() < 1e-12);
+        // Corner wavenumbers: ν [cycle/ft] → Ω = 2πν/0.3048 [rad/m].
+        assert!((o1 - 2.0 * std::f64::consts::PI * nu1 / 0.3048).abs() < 1e-12);
     }
 }
