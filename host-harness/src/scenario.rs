@@ -116,19 +116,18 @@ pub enum CantSpec {
     Keyword(String),
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+/// One layout section. Read through a flat table ([`RawSection`]) so that errors keep the
+/// position and path of the offending key (serde's internally tagged enums buffer the
+/// table and lose both).
+#[derive(Debug)]
 pub enum SectionSpec {
     Tangent {
         length: Length,
-        #[serde(default)]
         gradient: f64,
     },
     Spiral {
         length: Length,
-        #[serde(default = "default_law")]
         law: LawSpec,
-        #[serde(default)]
         gradient: f64,
     },
     Curve {
@@ -137,24 +136,15 @@ pub enum SectionSpec {
         radius: Option<Length>,
         /// Degree of curve, chord definition [deg].
         degree: Option<f64>,
-        #[serde(default = "default_dir")]
         direction: Direction,
         /// Cant height, or "balanced" (needs `speed`).
-        #[serde(default = "zero_cant")]
         cant: CantSpec,
         /// Speed used by `cant = "balanced"`.
         speed: Option<Speed>,
-        #[serde(default)]
         gradient: f64,
     },
 }
 
-fn default_law() -> LawSpec {
-    LawSpec::Clothoid
-}
-fn default_dir() -> Direction {
-    Direction::Left
-}
 fn zero_cant() -> CantSpec {
     CantSpec::Height(Length(0.0))
 }
@@ -231,14 +221,13 @@ pub enum TargetSpec {
     AlternatingLateral,
 }
 
-#[derive(Debug, Deserialize, Clone)]
-#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+/// One deterministic defect, read through a flat table ([`RawDefect`]) like sections.
+#[derive(Debug, Clone)]
 pub enum DefectSpec {
     Cosine {
         target: TargetSpec,
         start: Length,
         wavelength: Length,
-        #[serde(default = "one_u32")]
         cycles: u32,
         amplitude: Length,
     },
@@ -248,41 +237,25 @@ pub enum DefectSpec {
         length: Length,
         wavelength: Length,
         amplitude: Length,
-        #[serde(default)]
         phase: Angle,
     },
     Joints {
-        #[serde(default = "vertical")]
         direction: String,
-        #[serde(default)]
         first: Length,
         spacing: Length,
-        #[serde(default)]
         stagger: Length,
-        #[serde(default)]
         count: u32,
-        #[serde(default = "cusp")]
         shape: String,
-        #[serde(default = "default_damping")]
         damping: f64,
         amplitude: Length,
         length: Length,
-        #[serde(default)]
         amplitude_cv: f64,
-        #[serde(default)]
         length_cv: f64,
     },
     /// A case of the studies.md S2 table (T11 … T62), optionally shifted.
-    S2Case {
-        code: String,
-        #[serde(default)]
-        shift: Length,
-    },
+    S2Case { code: String, shift: Length },
 }
 
-fn one_u32() -> u32 {
-    1
-}
 fn vertical() -> String {
     "vertical".into()
 }
@@ -772,6 +745,206 @@ impl Scenario {
         v.validate()
             .map_err(|e| Self::err(path, format!("vehicle.{}", e.field), e.to_string()))?;
         Ok(v)
+    }
+}
+
+/// The flat form of a `[[track.sections]]` table.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSection {
+    kind: String,
+    length: Option<Length>,
+    gradient: Option<f64>,
+    law: Option<LawSpec>,
+    radius: Option<Length>,
+    degree: Option<f64>,
+    direction: Option<Direction>,
+    cant: Option<CantSpec>,
+    speed: Option<Speed>,
+}
+
+fn missing<E: serde::de::Error>(field: &'static str, kind: &str) -> E {
+    E::custom(format!(
+        "missing field `{field}` (required for kind = \"{kind}\")"
+    ))
+}
+
+fn not_for<E: serde::de::Error>(field: &str, kind: &str) -> E {
+    E::custom(format!(
+        "field `{field}` does not apply to kind = \"{kind}\""
+    ))
+}
+
+impl<'de> Deserialize<'de> for SectionSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let r = RawSection::deserialize(d)?;
+        let k = r.kind.as_str();
+        let length = r.length.ok_or_else(|| missing("length", k))?;
+        let gradient = r.gradient.unwrap_or(0.0);
+        let curve_only = [
+            ("radius", r.radius.is_some()),
+            ("degree", r.degree.is_some()),
+            ("direction", r.direction.is_some()),
+            ("cant", r.cant.is_some()),
+            ("speed", r.speed.is_some()),
+        ];
+        match k {
+            "tangent" | "spiral" => {
+                if let Some((f, _)) = curve_only.iter().find(|(_, set)| *set) {
+                    return Err(not_for(f, k));
+                }
+                if k == "tangent" {
+                    if r.law.is_some() {
+                        return Err(not_for("law", k));
+                    }
+                    Ok(SectionSpec::Tangent { length, gradient })
+                } else {
+                    Ok(SectionSpec::Spiral {
+                        length,
+                        law: r.law.unwrap_or(LawSpec::Clothoid),
+                        gradient,
+                    })
+                }
+            }
+            "curve" => {
+                if r.law.is_some() {
+                    return Err(not_for("law", k));
+                }
+                Ok(SectionSpec::Curve {
+                    length,
+                    radius: r.radius,
+                    degree: r.degree,
+                    direction: r.direction.unwrap_or(Direction::Left),
+                    cant: r.cant.unwrap_or_else(zero_cant),
+                    speed: r.speed,
+                    gradient,
+                })
+            }
+            o => Err(serde::de::Error::custom(format!(
+                "unknown section kind '{o}' (allowed: tangent, spiral, curve)"
+            ))),
+        }
+    }
+}
+
+/// The flat form of a `[[defects]]` table.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDefect {
+    kind: String,
+    target: Option<TargetSpec>,
+    start: Option<Length>,
+    wavelength: Option<Length>,
+    cycles: Option<u32>,
+    amplitude: Option<Length>,
+    length: Option<Length>,
+    phase: Option<Angle>,
+    direction: Option<String>,
+    first: Option<Length>,
+    spacing: Option<Length>,
+    stagger: Option<Length>,
+    count: Option<u32>,
+    shape: Option<String>,
+    damping: Option<f64>,
+    amplitude_cv: Option<f64>,
+    length_cv: Option<f64>,
+    code: Option<String>,
+    shift: Option<Length>,
+}
+
+impl<'de> Deserialize<'de> for DefectSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let r = RawDefect::deserialize(d)?;
+        let k = r.kind.clone();
+        let k = k.as_str();
+        // Fields each kind accepts (besides `kind`).
+        let allowed: &[&str] = match k {
+            "cosine" => &["target", "start", "wavelength", "cycles", "amplitude"],
+            "sine" => &[
+                "target",
+                "start",
+                "length",
+                "wavelength",
+                "amplitude",
+                "phase",
+            ],
+            "joints" => &[
+                "direction",
+                "first",
+                "spacing",
+                "stagger",
+                "count",
+                "shape",
+                "damping",
+                "amplitude",
+                "length",
+                "amplitude_cv",
+                "length_cv",
+            ],
+            "s2-case" => &["code", "shift"],
+            o => {
+                return Err(serde::de::Error::custom(format!(
+                    "unknown defect kind '{o}' (allowed: cosine, sine, joints, s2-case)"
+                )));
+            }
+        };
+        let present = [
+            ("target", r.target.is_some()),
+            ("start", r.start.is_some()),
+            ("wavelength", r.wavelength.is_some()),
+            ("cycles", r.cycles.is_some()),
+            ("amplitude", r.amplitude.is_some()),
+            ("length", r.length.is_some()),
+            ("phase", r.phase.is_some()),
+            ("direction", r.direction.is_some()),
+            ("first", r.first.is_some()),
+            ("spacing", r.spacing.is_some()),
+            ("stagger", r.stagger.is_some()),
+            ("count", r.count.is_some()),
+            ("shape", r.shape.is_some()),
+            ("damping", r.damping.is_some()),
+            ("amplitude_cv", r.amplitude_cv.is_some()),
+            ("length_cv", r.length_cv.is_some()),
+            ("code", r.code.is_some()),
+            ("shift", r.shift.is_some()),
+        ];
+        if let Some((f, _)) = present.iter().find(|(f, set)| *set && !allowed.contains(f)) {
+            return Err(not_for(f, k));
+        }
+        Ok(match k {
+            "cosine" => DefectSpec::Cosine {
+                target: r.target.ok_or_else(|| missing("target", k))?,
+                start: r.start.ok_or_else(|| missing("start", k))?,
+                wavelength: r.wavelength.ok_or_else(|| missing("wavelength", k))?,
+                cycles: r.cycles.unwrap_or(1),
+                amplitude: r.amplitude.ok_or_else(|| missing("amplitude", k))?,
+            },
+            "sine" => DefectSpec::Sine {
+                target: r.target.ok_or_else(|| missing("target", k))?,
+                start: r.start.ok_or_else(|| missing("start", k))?,
+                length: r.length.ok_or_else(|| missing("length", k))?,
+                wavelength: r.wavelength.ok_or_else(|| missing("wavelength", k))?,
+                amplitude: r.amplitude.ok_or_else(|| missing("amplitude", k))?,
+                phase: r.phase.unwrap_or_default(),
+            },
+            "joints" => DefectSpec::Joints {
+                direction: r.direction.unwrap_or_else(vertical),
+                first: r.first.unwrap_or_default(),
+                spacing: r.spacing.ok_or_else(|| missing("spacing", k))?,
+                stagger: r.stagger.unwrap_or_default(),
+                count: r.count.unwrap_or(0),
+                shape: r.shape.unwrap_or_else(cusp),
+                damping: r.damping.unwrap_or_else(default_damping),
+                amplitude: r.amplitude.ok_or_else(|| missing("amplitude", k))?,
+                length: r.length.ok_or_else(|| missing("length", k))?,
+                amplitude_cv: r.amplitude_cv.unwrap_or(0.0),
+                length_cv: r.length_cv.unwrap_or(0.0),
+            },
+            _ => DefectSpec::S2Case {
+                code: r.code.ok_or_else(|| missing("code", k))?,
+                shift: r.shift.unwrap_or_default(),
+            },
+        })
     }
 }
 

@@ -872,12 +872,9 @@ fn scenario_errors_name_file_position_field_and_reason() {
 }
 
 #[test]
-#[ignore = "bug (minor): host-harness/src/scenario.rs: errors inside `[[track.sections]]` / `[[defects]]` \
-            (internally tagged enums SectionSpec/DefectSpec) report the line of the table header and the \
-            path `track.sections[0]` instead of the offending key's line and `track.sections[0].length`"]
 fn scenario_section_errors_point_at_the_key() {
-    // The module promises file, line, column and field path; for plain tables ([run]) the
-    // position is the key's (see above), inside sections it is the table header.
+    // The module promises file, line, column and field path: inside [[track.sections]] too
+    // (sections are read through a flat table, so the key keeps its span).
     let m = scenario_error("[[track.sections]]\nkind = \"tangent\"\nlength = \"3 furlong\"\n");
     assert_eq!(position(&m).map(|p| p.0), Some(3), "{m}");
     assert_has(&m, &["track.sections[0].length"]);
