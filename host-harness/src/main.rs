@@ -40,6 +40,11 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// List the output channels: name, SI unit, meaning.
+    Channels {
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the kernel self-test hashes (the same computation the firmware image runs).
     Selftest,
     /// Generate a track (geometry + irregularities + defects) as CSV, from a scenario or flags.
@@ -139,6 +144,21 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     "  wheel lift {}   flange contact {}   Nadal exceeded {}",
                     s.wheel_lift, s.flange_contact, s.nadal_exceeded
                 );
+            }
+            Ok(())
+        }
+        Cmd::Channels { json } => {
+            use railsim_kernel::sim::CHANNELS;
+            if json {
+                let v: Vec<_> = CHANNELS
+                    .iter()
+                    .map(|(n, u, d)| serde_json::json!({"name": n, "unit": u, "meaning": d}))
+                    .collect();
+                println!("{}", serde_json::Value::Array(v));
+            } else {
+                for (n, u, d) in CHANNELS.iter() {
+                    println!("{n:<16} {u:<7} {d}");
+                }
             }
             Ok(())
         }
