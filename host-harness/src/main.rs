@@ -77,12 +77,28 @@ enum Cmd {
     },
 }
 
+/// Prints a line to stdout. A closed pipe (`railsim channels | head`) ends the program
+/// quietly with success instead of panicking like `println!`.
+macro_rules! say {
+    ($($t:tt)*) => {{
+        use std::io::Write;
+        let mut out = std::io::stdout().lock();
+        if let Err(e) = writeln!(out, $($t)*) {
+            if e.kind() == std::io::ErrorKind::BrokenPipe {
+                std::process::exit(0);
+            }
+            eprintln!("error: cannot write to stdout: {e}");
+            std::process::exit(1);
+        }
+    }};
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            esay!("error: {e:#}");
             if e.downcast_ref::<ScenarioError>().is_some() {
                 ExitCode::from(2)
             } else {
@@ -112,12 +128,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             };
             let secs = t0.elapsed().as_secs_f64();
             if json {
-                println!(
+                say!(
                     "{}",
                     serde_json::json!({"scenario": scenario.display().to_string(), "seconds": secs, "summary": s})
                 );
             } else {
-                println!(
+                say!(
                     "railsim run {}: {} steps, {:.1} m, {} rows, hash {} ({secs:.2} s)",
                     scenario.display(),
                     s.steps,
@@ -125,24 +141,28 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     s.rows,
                     s.hash
                 );
-                println!(
+                say!(
                     "  max |Y/Q| {:.3}   max dQ/Q {:.3}   max |sum Y| {:.1} kN   max Q {:.1} kN",
                     s.max_abs_yq,
                     s.max_dqq,
                     s.max_abs_sum_y_n / 1e3,
                     s.max_q_n / 1e3
                 );
-                println!(
+                say!(
                     "  rms carbody ay {:.4} m/s^2   az {:.4} m/s^2 (front)",
-                    s.rms_body_ay_front, s.rms_body_az_front
+                    s.rms_body_ay_front,
+                    s.rms_body_az_front
                 );
-                println!(
+                say!(
                     "  contact energy {:.1} J   specific resistance {:.4} N/kN",
-                    s.energy_contact_j, s.specific_resistance_n_per_kn
+                    s.energy_contact_j,
+                    s.specific_resistance_n_per_kn
                 );
-                println!(
+                say!(
                     "  wheel lift {}   flange contact {}   Nadal exceeded {}",
-                    s.wheel_lift, s.flange_contact, s.nadal_exceeded
+                    s.wheel_lift,
+                    s.flange_contact,
+                    s.nadal_exceeded
                 );
             }
             Ok(())
@@ -154,10 +174,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     .iter()
                     .map(|(n, u, d)| serde_json::json!({"name": n, "unit": u, "meaning": d}))
                     .collect();
-                println!("{}", serde_json::Value::Array(v));
+                say!("{}", serde_json::Value::Array(v));
             } else {
                 for (n, u, d) in CHANNELS.iter() {
-                    println!("{n:<16} {u:<7} {d}");
+                    say!("{n:<16} {u:<7} {d}");
                 }
             }
             Ok(())
@@ -165,19 +185,19 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Cmd::Selftest => {
             use railsim_kernel::selftest;
             let none = || anyhow::anyhow!("selftest computation failed");
-            println!(
+            say!(
                 "selftest stream f32 {:016x}",
                 selftest::stream_hash::<f32>().ok_or_else(none)?
             );
-            println!(
+            say!(
                 "selftest vehicle f32 {:016x}",
                 selftest::vehicle_hash::<f32>().ok_or_else(none)?
             );
-            println!(
+            say!(
                 "selftest stream f64 {:016x}",
                 selftest::stream_hash::<f64>().ok_or_else(none)?
             );
-            println!(
+            say!(
                 "selftest vehicle f64 {:016x}",
                 selftest::vehicle_hash::<f64>().ok_or_else(none)?
             );
@@ -273,22 +293,25 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                     .iter()
                     .map(|(n, r, t)| serde_json::json!({"channel": n, "rms_m": r, "target_rms_m": t}))
                     .collect();
-                println!(
+                say!(
                     "{}",
                     serde_json::json!({"samples": n, "dx_m": d, "seed": sc.seed, "hash": format!("{:016x}", rec.hash),
                         "seconds": secs, "channels": ch})
                 );
             } else {
-                println!(
+                say!(
                     "railsim track: {n} samples, dx = {d} m, seed = {}, hash {:016x} ({secs:.3} s)",
-                    sc.seed, rec.hash
+                    sc.seed,
+                    rec.hash
                 );
-                println!(
+                say!(
                     "{:<12} {:>12} {:>16}",
-                    "channel", "rms [mm]", "target rms [mm]"
+                    "channel",
+                    "rms [mm]",
+                    "target rms [mm]"
                 );
                 for (name, r, t) in &stats {
-                    println!("{name:<12} {:>12.4} {:>16.4}", r * 1e3, t * 1e3);
+                    say!("{name:<12} {:>12.4} {:>16.4}", r * 1e3, t * 1e3);
                 }
             }
             if let Some(pp) = &plot {
