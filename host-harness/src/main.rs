@@ -98,7 +98,7 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            esay!("error: {e:#}");
+            eprintln!("error: {e:#}");
             if e.downcast_ref::<ScenarioError>().is_some() {
                 ExitCode::from(2)
             } else {
