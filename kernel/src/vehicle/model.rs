@@ -269,6 +269,22 @@ struct Load<T: Real> {
 }
 
 impl<T: Real> Load<T> {
+    /// A left/right pair of forces at (ξ, ±η, ζ): Σ r × f without two full cross products.
+    #[inline]
+    fn add_pair(&mut self, r: &[T; 3], fl: &[T; 3], fr: &[T; 3], sign: T) {
+        let (sx, sy, sz) = (
+            (fl[0] + fr[0]) * sign,
+            (fl[1] + fr[1]) * sign,
+            (fl[2] + fr[2]) * sign,
+        );
+        let (dx, dz) = ((fl[0] - fr[0]) * sign, (fl[2] - fr[2]) * sign);
+        self.f[0] += sx;
+        self.f[1] += sy;
+        self.f[2] += sz;
+        self.m[0] += r[1] * dz - r[2] * sy;
+        self.m[1] += r[2] * sx - r[0] * sz;
+        self.m[2] += r[0] * sy - r[1] * dx;
+    }
     /// A vertical force `fz` at `r`: r × (0, 0, fz) = (r_y·fz, −r_x·fz, 0).
     #[inline]
     fn add_z(&mut self, r: &[T; 3], fz: T) {
@@ -661,6 +677,43 @@ impl<T: Real> Model<T> {
         f
     }
 
+    /// The left/right pair of spring–dampers at lateral ±η, attachments (ξ_a, ±η, ζ_a) on
+    /// A and (ξ_b, ±η, ζ_b) on B (B seen in A's frame): the forces on B, left then right.
+    /// Same result as two [`Model::spring`] calls, with the side-independent parts of the
+    /// point kinematics computed once.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    fn spring_pair(
+        k: &[T; 3],
+        c: &[T; 3],
+        qa: &[T; 5],
+        va: &[T; 5],
+        ra: &[T; 3],
+        qb: &[T; 5],
+        vb: &[T; 5],
+        rb: &[T; 3],
+    ) -> ([T; 3], [T; 3]) {
+        let eta = ra[1];
+        // Relative displacement (B − A) of the pair: common parts and ±η parts.
+        let rel = |a: &[T; 5], b: &[T; 5]| {
+            let cx = b[3] * rb[2] - a[3] * ra[2];
+            let sx = (b[4] - a[4]) * eta;
+            let y = (b[0] + b[4] * rb[0] - b[2] * rb[2]) - (a[0] + a[4] * ra[0] - a[2] * ra[2]);
+            let cz = (b[1] - b[3] * rb[0]) - (a[1] - a[3] * ra[0]);
+            let sz = (b[2] - a[2]) * eta;
+            ([cx - sx, y, cz + sz], [cx + sx, y, cz - sz])
+        };
+        let (dl, dr) = rel(qa, qb);
+        let (wl, wr) = rel(va, vb);
+        let mut fl = [T::ZERO; 3];
+        let mut fr = [T::ZERO; 3];
+        for i in 0..3 {
+            fl[i] = -(k[i] * dl[i] + c[i] * wl[i]);
+            fr[i] = -(k[i] * dr[i] + c[i] * wr[i]);
+        }
+        (fl, fr)
+    }
+
     /// The derivative of the state, and optionally the per-wheel results.
     pub fn evaluate<const W: usize>(
         &self,
@@ -891,12 +944,15 @@ impl<T: Real> Model<T> {
                 w[j] += rel.v[j];
             }
             let (qa, va) = qb[k];
+            // Both axleboxes at once (attachments differ only in the sign of η).
+            let ra = [self.x_wb[i], self.dp, self.zeta_pb];
+            let rb = [T::ZERO, self.dp, self.zeta_pw];
+            let (fl, fr) = Self::spring_pair(&self.kp, &self.cp, &qa, &va, &ra, &q, &w, &rb);
+            lw[i].add_pair(&rb, &fl, &fr, T::ONE);
+            lb[k].add_pair(&ra, &fl, &fr, -T::ONE);
             for side in [T::ONE, -T::ONE] {
-                let ra = [self.x_wb[i], side * self.dp, self.zeta_pb];
-                let rb = [T::ZERO, side * self.dp, self.zeta_pw];
-                let f = Self::spring(&self.kp, &self.cp, &qa, &va, &ra, &q, &w, &rb);
-                lw[i].add(&rb, &f);
-                lb[k].add(&ra, &[-f[0], -f[1], -f[2]]);
+                let ra = [ra[0], side * self.dp, ra[2]];
+                let rb = [rb[0], side * self.dp, rb[2]];
                 preload_pair(&mut lb[k], &qa, &ra, &mut lw[i], &q, &rb, self.fp0);
             }
 
