@@ -36,8 +36,8 @@ pub fn stream_hash<T: Real>() -> Option<u64> {
     Some(h.finish())
 }
 
-/// Hash of the full state after each of 200 vehicle steps (0.2 ms, 30 m/s, FRA 6).
-pub fn vehicle_hash<T: Real>() -> Option<u64> {
+/// The self-test simulation (Manchester vehicle, FRA 6, 30 m/s, dt = 0.2 ms) and its inputs.
+pub fn vehicle_sim<T: Real>() -> Option<(Simulation<T, 128>, Inputs<T>)> {
     let v = VehicleParams::manchester();
     let mut spectra = [None; 4];
     for ch in Channel::ALL {
@@ -63,11 +63,19 @@ pub fn vehicle_hash<T: Real>() -> Option<u64> {
         fade_in: 20.0,
         adhesion_zones: &[],
     };
-    let mut sim = Simulation::<T, 128>::new_checked(&sp).ok()?;
-    let inp = Inputs {
-        speed: T::from_f64(30.0),
-        ..Inputs::default()
-    };
+    let sim = Simulation::<T, 128>::new_checked(&sp).ok()?;
+    Some((
+        sim,
+        Inputs {
+            speed: T::from_f64(30.0),
+            ..Inputs::default()
+        },
+    ))
+}
+
+/// Hash of the full state after each of 200 vehicle steps (0.2 ms, 30 m/s, FRA 6).
+pub fn vehicle_hash<T: Real>() -> Option<u64> {
+    let (mut sim, inp) = vehicle_sim::<T>()?;
     let mut h = Fnv1a::new();
     for _ in 0..200 {
         sim.step(&inp).ok()?;
