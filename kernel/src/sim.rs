@@ -609,7 +609,21 @@ impl<T: Real> Outputs<T> {
     }
 }
 
-/// A copy of everything that evolves, for snapshot/restore.
+/// The evolving state of a simulation as plain `Copy` data (HIL replay: store it, send it,
+/// restore it into any simulation built from the same parameters). The irregularity window
+/// is not part of it: the stochastic track is a deterministic function of the position,
+/// so [`Simulation::restore_state`] regenerates the window bit for bit (at a cost of one
+/// generated sample per Δx from the stream origin).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimState<T: Real> {
+    pub state: [T; N],
+    pub steps: u64,
+    pub s: Distance,
+    pub last_inputs: Inputs<T>,
+}
+
+/// A copy of everything that evolves including the irregularity window (restores without
+/// regenerating it).
 #[derive(Clone, Debug)]
 pub struct Snapshot<T: Real, const W: usize> {
     pub state: [T; N],
@@ -630,6 +644,8 @@ pub struct Simulation<T: Real, const W: usize> {
     s0: Distance,
     s: Distance,
     reach: T,
+    /// The stream parameters, to regenerate the window in [`Simulation::restore_state`].
+    stream_params: crate::track::stream::StreamParams,
     sensor_zeta: T,
     x_b: T,
     semi_wheelbase: T,
@@ -705,6 +721,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             s0,
             s: s0,
             reach: T::from_f64(reach),
+            stream_params: p.track.stream,
             sensor_zeta: T::from_f64(p.body_sensor_height - p.vehicle.carbody.cg_height),
             x_b: T::from_f64(p.vehicle.bogie_semi_spacing),
             semi_wheelbase: T::from_f64(p.vehicle.semi_wheelbase),
@@ -892,6 +909,33 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             s: self.s,
             track: self.track.clone(),
         }
+    }
+
+    /// The evolving state as `Copy` data (see [`SimState`]).
+    pub fn save_state(&self) -> SimState<T> {
+        SimState {
+            state: self.state,
+            steps: self.steps,
+            s: self.s,
+            last_inputs: self.last_inputs,
+        }
+    }
+
+    /// Restores a [`SimState`] saved from a simulation with the same parameters: the state
+    /// and counters are copied and the irregularity window regenerated at its position.
+    pub fn restore_state(&mut self, st: &SimState<T>) -> Result<(), SimError> {
+        let rear = st.s.saturating_sub(Distance::from_metres(self.reach));
+        let front = st.s.saturating_add(Distance::from_metres(self.reach));
+        let stream =
+            crate::track::stream::IrregularityStream::new_checked(&self.stream_params, rear)
+                .map_err(|e| SimError::Track(e.into()))?;
+        self.track.stream = stream;
+        self.track.advance(rear, front).map_err(SimError::Track)?;
+        self.state = st.state;
+        self.steps = st.steps;
+        self.s = st.s;
+        self.last_inputs = st.last_inputs;
+        Ok(())
     }
 
     /// Restores a snapshot taken from this simulation.

@@ -1319,3 +1319,56 @@ fn non_finite_step_keeps_the_last_good_state() {
     .unwrap();
     assert_eq!(sim.steps(), steps + 1);
 }
+
+#[test]
+fn copy_state_restores_into_a_fresh_simulation_bit_for_bit() {
+    // HIL replay: the state saved as plain Copy data after 700 steps on FRA 6 track,
+    // restored into a simulation built afresh from the same parameters, continues exactly
+    // like the original (the irregularity window is regenerated from the seed).
+    use railsim_kernel::track::spectrum::Preset;
+    fn make(v: &VehicleParams) -> Simulation<f32, 128> {
+        let mut spectra = [None; 4];
+        for ch in Channel::ALL {
+            spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();
+        }
+        let tp = TrackParams {
+            sections: &[],
+            rail_centres: 1.5,
+            stream: StreamParams {
+                spectra,
+                dx: 0.25,
+                seed: 77,
+            },
+            defects: &[],
+        };
+        let p = SimParams {
+            vehicle: v,
+            track: tp,
+            dt: 2e-4,
+            start: 0.0,
+            min_speed: 30.0,
+            body_sensor_height: 1.8,
+            fade_in: 10.0,
+            adhesion_zones: &[],
+        };
+        Simulation::new_checked(&p).unwrap()
+    }
+    let v = VehicleParams::manchester();
+    let mut a = make(&v);
+    run(&mut a, 30.0, 700, |_| {});
+    let saved = a.save_state();
+    let copy = saved; // plain Copy data
+    run(&mut a, 30.0, 1300, |_| {});
+    let mut b = make(&v);
+    b.restore_state(&copy).unwrap();
+    run(&mut b, 30.0, 1300, |_| {});
+    assert!(
+        a.state()
+            .iter()
+            .zip(b.state())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
+    );
+    assert_eq!(a.steps(), b.steps());
+    let (oa, ob) = (a.outputs().unwrap(), b.outputs().unwrap());
+    assert_eq!(oa.wheels[0].q.to_bits(), ob.wheels[0].q.to_bits());
+}
