@@ -427,10 +427,10 @@ fn bad_parameters_give_typed_errors() {
     assert_eq!(try_build(&base, -1e-4), Some(SimError::BadInput));
 }
 
-/// Runs the vehicle into a left curve of radius `r` with cant `h` at `speed` and returns,
-/// averaged over the last 2 s: per wheelset (Q_left, Q_right, y_w), and the body lateral
-/// and vertical CG displacements.
-fn steady_curve(r: f64, h: f64, speed: f64) -> ([(f64, f64, f64); 4], [(f64, f64); 3]) {
+/// Steady state in a left curve: per wheelset (Q_left, Q_right, y_w, y_rail_left,
+/// y_rail_right) and per body (y, z), averaged over the last 2 s of a 10 s run.
+type Wheelsets = [(f64, f64, f64, f64, f64); 4];
+fn steady_curve(r: f64, h: f64, speed: f64) -> (Wheelsets, [(f64, f64); 3]) {
     let v = VehicleParams::manchester();
     let sections = [
         SectionParams::tangent(30.0),
@@ -439,23 +439,23 @@ fn steady_curve(r: f64, h: f64, speed: f64) -> ([(f64, f64, f64); 4], [(f64, f64
     ];
     let dt = 2e-4;
     let mut sim = build::<f64>(&v, &sections, &[], dt, speed);
-    let total = 10.0;
-    let avg_from = total - 2.0;
-    let mut acc = [(0.0, 0.0, 0.0); 4];
+    let (total, avg_from) = (10.0, 8.0);
+    let mut acc = [(0.0, 0.0, 0.0, 0.0, 0.0); 4];
     let mut bodies = [(0.0, 0.0); 3];
     let mut n = 0.0;
-    let steps = (total / dt) as usize;
     let mut k = 0;
-    run(&mut sim, speed, steps, |s| {
+    run(&mut sim, speed, (total / dt) as usize, |s| {
         k += 1;
         if (k as f64) * dt >= avg_from && k % 10 == 0 {
             let o = s.outputs().unwrap();
+            let x = s.state();
             for i in 0..4 {
                 acc[i].0 += o.wheels[2 * i].q;
                 acc[i].1 += o.wheels[2 * i + 1].q;
                 acc[i].2 += o.ws_y[i];
+                acc[i].3 += x[model::rail(2 * i)];
+                acc[i].4 += x[model::rail(2 * i + 1)];
             }
-            let x = s.state();
             for (b, off) in [model::CARBODY, model::bogie(0), model::bogie(1)]
                 .iter()
                 .enumerate()
@@ -467,7 +467,7 @@ fn steady_curve(r: f64, h: f64, speed: f64) -> ([(f64, f64, f64); 4], [(f64, f64
         }
     });
     for a in acc.iter_mut() {
-        *a = (a.0 / n, a.1 / n, a.2 / n);
+        *a = (a.0 / n, a.1 / n, a.2 / n, a.3 / n, a.4 / n);
     }
     for b in bodies.iter_mut() {
         *b = (b.0 / n, b.1 / n);
@@ -475,51 +475,18 @@ fn steady_curve(r: f64, h: f64, speed: f64) -> ([(f64, f64, f64); 4], [(f64, f64
     (acc, bodies)
 }
 
-#[test]
-fn steady_curving_zero_deficiency_and_load_transfer() {
+/// (Σ(Q_out − Q_in) measured, from the moment balance, rigid-vehicle estimate) [N] for a
+/// left curve of radius r and cant h at `speed`. The rail-level roll moment balance of
+/// the whole vehicle about the carbody frame's axis:
+///   Σ_w Σ_σ (σ·b₀ + Y_rail,σ)·Q_σ + Σ_i m_i·(a_u·(h_i + z_i) − a_z·Y_i) + Σ_w I_y·(V/r₀)·Vκ = 0,
+/// with Y = y + x²/(2R) the lateral position in the carbody frame (each body is measured
+/// from the centreline at its own s: the versine offset is 15 mm at the bogie centres),
+/// and the contact points on the rail heads (the rails move by y_rail).
+fn curve_balance(r: f64, h: f64, speed: f64) -> (f64, f64, f64) {
     let v = VehicleParams::manchester();
-    // R = 3000 m: this stiff bogie (primary yaw 63 MN·m/rad, γ = 0.15) would need about
-    // 8 mm of outward shift on its leading axle at R = 1000 m (Wickens' rigid-truck estimate),
-    // i.e. flange contact; at 3000 m it curves on the tread.
-    let (g, e, r) = (9.80665, 1.5, 3000.0);
-    let q0 = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * g / 8.0;
-    // (1) Balanced cant at 30 m/s: with no cant deficiency there is no quasi-static load
-    // transfer: over the vehicle, Σ(Q_out − Q_in) is below 0.5 % of Q₀. Single axles do
-    // show ΔQ: the curving creep force on a yawed axle (≈ f22·a/R) acts at rail level and
-    // its primary reaction at axle height, a roll moment of opposite sign on the leading
-    // and trailing axles of a bogie — so they are reported, and bounded by 6 % of Q₀.
-    let speed = 30.0;
-    let h_bal = e * (speed * speed / (g * r)).atan().sin();
-    let (w, _) = steady_curve(r, h_bal, speed);
-    let mut total = 0.0;
-    for (i, (ql, qr, y)) in w.iter().enumerate() {
-        eprintln!(
-            "balanced: wheelset {} Q_in {ql:.0} N, Q_out {qr:.0} N, ΔQ/Q₀ {:+.4}, y {:.2} mm",
-            i + 1,
-            (qr - ql) / q0,
-            y * 1e3
-        );
-        assert!(((qr - ql) / q0).abs() < 0.06);
-        total += qr - ql;
-    }
-    eprintln!(
-        "balanced: Σ(Q_out − Q_in) = {total:.1} N = {:+.5} Q₀",
-        total / q0
-    );
-    assert!((total / q0).abs() < 0.005);
-    // (2) Cant deficiency: 55 m/s on the same cant (a_u ≈ 0.71 m/s²). The rail-level roll
-    // moment balance of the whole vehicle about the carbody frame's axis,
-    //   Σ_w (Q_out − Q_in)·b₀ = Σ_i m_i·(a_u·(h_i + z_i) − a_z·Y_i) + Σ_w Y_w·(Q_in + Q_out)
-    //                          + Σ_w I_y·(V/r₀)·Vκ   (wheelset gyroscopic moment),
-    // with Y_i = y_i + x_i²/(2R) the lateral position in the carbody frame (each body is
-    // measured from the centreline at its own s: the versine offset is 15 mm at the bogie
-    // centres), holds with the model's own displacements to 1.5 % (the residue of the
-    // slow lateral oscillation over the 2 s average). The rigid-vehicle estimate
-    // Σ m_i·a_u·h_i/b₀ is only a rough guide: the body's outward roll and lateral shift on
-    // the soft secondary (bump stop reached) add about a third.
-    let speed = 55.0;
-    let (w, bodies) = steady_curve(r, h_bal, speed);
-    let phi = (h_bal / e).asin();
+    let (g, e) = (9.80665, 1.5);
+    let (w, bodies) = steady_curve(r, h, speed);
+    let phi = (h / e).asin();
     let a_u = speed * speed / r * phi.cos() - g * phi.sin();
     let a_z = g * phi.cos() + speed * speed / r * phi.sin();
     let b0 = v.contact.b0;
@@ -530,30 +497,58 @@ fn steady_curving_zero_deficiency_and_load_transfer() {
         (v.bogie.mass, v.bogie.cg_height, l),
         (v.bogie.mass, v.bogie.cg_height, -l),
     ];
-    let mut rhs = 0.0;
-    let mut rigid = 0.0;
+    let (mut rhs, mut rigid, mut measured) = (0.0, 0.0, 0.0);
     for (b, (m, hcg, xb)) in masses.iter().enumerate() {
         rhs += m * (a_u * (hcg + bodies[b].1) - a_z * (bodies[b].0 + versine(*xb)));
         rigid += m * a_u * hcg;
     }
-    let mut measured = 0.0;
     let xw = [l + a, l - a, -l + a, -l - a];
     let gyro = v.wheelset.iyy * (speed / v.wheel_radius) * speed / r;
-    for (i, (ql, qr, y)) in w.into_iter().enumerate() {
-        let yy = y + versine(xw[i]);
-        rhs += v.wheelset.mass * (a_u * v.wheelset.cg_height - a_z * yy) + yy * (ql + qr) + gyro;
+    for (i, (ql, qr, y, yl, yr)) in w.into_iter().enumerate() {
+        let vs = versine(xw[i]);
+        rhs += v.wheelset.mass * (a_u * v.wheelset.cg_height - a_z * (y + vs))
+            + (yl + vs) * ql
+            + (yr + vs) * qr
+            + gyro;
         rigid += v.wheelset.mass * a_u * v.wheelset.cg_height;
         measured += qr - ql;
     }
-    let balance = rhs / b0;
-    let rigid = rigid / b0;
+    (measured, rhs / b0, rigid / b0)
+}
+
+#[test]
+fn steady_curving_zero_deficiency_and_load_transfer() {
+    // R = 3000 m: this stiff bogie (primary yaw 63 MN·m/rad, γ = 0.15) would need about 8 mm
+    // of outward shift on its leading axle at R = 1000 m (Wickens' rigid-truck estimate), i.e.
+    // flange contact; at 3000 m it curves on the tread.
+    let v = VehicleParams::manchester();
+    let (g, e, r) = (9.80665, 1.5, 3000.0);
+    let q0 = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * g / 8.0;
+    // (1) Balanced cant at 30 m/s: no quasi-static load transfer from the cant deficiency.
+    // What remains is the weight of the bodies shifted outward by the curving forces
+    // (a few mm): Σ(Q_out − Q_in) stays below 5 % of Q₀, and equals the moment balance to
+    // 0.5 % of Q₀.
+    let h_bal = e * (30.0f64 * 30.0 / (g * r)).atan().sin();
+    let (m1, b1, _) = curve_balance(r, h_bal, 30.0);
     eprintln!(
-        "deficiency a_u = {a_u:.3} m/s²: Σ(Q_out − Q_in) = {measured:.0} N, moment balance {balance:.0} N ({:+.2} %), rigid {rigid:.0} N ({:+.2} %)",
-        100.0 * (measured / balance - 1.0),
-        100.0 * (measured / rigid - 1.0)
+        "balanced: Σ(Q_out − Q_in) = {m1:.0} N ({:+.4} Q₀), moment balance {b1:.0} N",
+        m1 / q0
     );
-    assert!((measured / balance - 1.0).abs() < 0.015);
-    assert!(measured > rigid && measured < 1.5 * rigid);
+    assert!((m1 / q0).abs() < 0.05);
+    assert!(((m1 - b1) / q0).abs() < 0.005);
+    // (2) Cant deficiency: 55 m/s on the same cant (a_u ≈ 0.71 m/s²): the balance holds to
+    // 1.5 % (the residue of the slow lateral oscillation over the 2 s average). The rigid
+    // estimate Σ m_i·a_u·h_i/b₀ is only a guide: the body's outward roll and lateral shift
+    // on the soft secondary (bump stop reached) add about a third.
+    let (m2, b2, rigid) = curve_balance(r, h_bal, 55.0);
+    eprintln!(
+        "deficiency: Σ(Q_out − Q_in) = {m2:.0} N, moment balance {b2:.0} N ({:+.2} %), rigid {rigid:.0} N ({:+.2} %)",
+        100.0 * (m2 / b2 - 1.0),
+        100.0 * (m2 / rigid - 1.0)
+    );
+    assert!((m2 / b2 - 1.0).abs() < 0.015);
+    assert!(m2 > rigid && m2 < 1.5 * rigid);
+    assert!(m2 > 20.0 * m1.abs());
 }
 
 /// A smooth transient: every wheelset offset 1 mm (cone-consistent roll), 0.4 s at 30 m/s.

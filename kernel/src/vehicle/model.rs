@@ -976,12 +976,12 @@ impl<T: Real> Model<T> {
                 let vzr = if self.massless[1] { T::ZERO } else { x[ro + 3] };
                 let dy = side * (qw[0] - yr - lat.value);
                 let ddy = side * (vw[0] - vyr - v * lat.slope);
-                let (r, sg, cg) = match (&self.profile, self.tread_trig) {
+                let (r, sg, cg, pos) = match (&self.profile, self.tread_trig) {
                     // Conical: the angle is constant (no per-call atan/sin/cos).
-                    (Profile::Conical(k), Some((sg, cg))) => (k.r0 + k.tan_gamma * dy, sg, cg),
+                    (Profile::Conical(k), Some((sg, cg))) => (k.r0 + k.tan_gamma * dy, sg, cg, dy),
                     _ => {
                         let cp = self.profile.tread(dy);
-                        (cp.radius, cp.angle.sin(), cp.angle.cos())
+                        (cp.radius, cp.angle.sin(), cp.angle.cos(), cp.position)
                     }
                 };
                 let tg = sg / cg;
@@ -1070,9 +1070,11 @@ impl<T: Real> Model<T> {
                         fx += ff.fx;
                     }
                 }
-                // Tread forces on the wheelset at the contact point (0, σb₀, −r); the
+                // Tread forces on the wheelset at the contact point: it stays on the rail
+                // head, so it lies at σ·(b₀ − Δy_c) from the wheelset centre (Δy_c the
+                // contact position on the wheel, = Δy for the cone), r below the axle. The
                 // flange's longitudinal force was added above.
-                lw[i].add(&[T::ZERO, side * self.b0, -r], &[tx, fy, fz]);
+                lw[i].add(&[T::ZERO, side * (self.b0 - pos), -r], &[tx, fy, fz]);
                 dx[o + 8] -= r * tx * self.inv_i_w[1];
                 power += p;
                 sum_y += fy;
