@@ -5,47 +5,14 @@
 
 use criterion::{Criterion, Throughput, black_box, criterion_group, criterion_main};
 use railsim_kernel::Real;
-use railsim_kernel::sim::{SimParams, Simulation};
-use railsim_kernel::track::TrackParams;
+use railsim_kernel::sim::Simulation;
 use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
-use railsim_kernel::track::spectrum::{Channel, Preset};
-use railsim_kernel::track::stream::StreamParams;
-use railsim_kernel::vehicle::model::Inputs;
-use railsim_kernel::vehicle::params::VehicleParams;
 
 pub const DT: f64 = 5e-4;
 
 fn bench_one<T: Real>(c: &mut Criterion, name: &str, sections: &[SectionParams]) {
-    let v = VehicleParams::manchester();
-    let mut spectra = [None; 4];
-    for ch in Channel::ALL {
-        spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();
-    }
-    let tp = TrackParams {
-        sections,
-        rail_centres: 1.5,
-        stream: StreamParams {
-            spectra,
-            dx: 0.25,
-            seed: 3,
-        },
-        defects: &[],
-    };
-    let p = SimParams {
-        vehicle: &v,
-        track: tp,
-        dt: DT,
-        start: 0.0,
-        min_speed: 30.0,
-        body_sensor_height: 1.8,
-        fade_in: 20.0,
-        adhesion_zones: &[],
-    };
-    let mut sim: Simulation<T, 128> = Simulation::new_checked(&p).unwrap();
-    let inp = Inputs {
-        speed: T::from_f64(30.0),
-        ..Default::default()
-    };
+    let (mut sim, inp) =
+        railsim_kernel::selftest::manchester_on_fra::<T>(6, 3, DT, sections).unwrap();
     // Settle into the scenario first.
     for _ in 0..2000 {
         sim.step(&inp).unwrap();

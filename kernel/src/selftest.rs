@@ -36,27 +36,35 @@ pub fn stream_hash<T: Real>() -> Option<u64> {
     Some(h.finish())
 }
 
-/// The self-test simulation (Manchester vehicle, FRA 6, 30 m/s, dt = 0.2 ms) and its inputs.
-pub fn vehicle_sim<T: Real>() -> Option<(Simulation<T, 128>, Inputs<T>)> {
+/// The reference run shared by the self-test, the benchmarks, the instruction-count
+/// example and the accuracy test: the Manchester vehicle on FRA class `class`
+/// irregularities (all four channels, seed `seed`, 20 m fade-in) over `sections`, at time
+/// step `dt` [s], checked for 30 m/s, and its inputs at 30 m/s.
+pub fn manchester_on_fra<T: Real>(
+    class: u8,
+    seed: u64,
+    dt: f64,
+    sections: &[crate::track::geometry::SectionParams],
+) -> Option<(Simulation<T, 128>, Inputs<T>)> {
     let v = VehicleParams::manchester();
     let mut spectra = [None; 4];
     for ch in Channel::ALL {
-        spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();
+        spectra[ch as usize] = Some(Preset::Fra(class).psd(ch, 304.8).ok()?);
     }
     let tp = TrackParams {
-        sections: &[],
+        sections,
         rail_centres: 1.5,
         stream: StreamParams {
             spectra,
             dx: 0.25,
-            seed: 42,
+            seed,
         },
         defects: &[],
     };
     let sp = SimParams {
         vehicle: &v,
         track: tp,
-        dt: 2e-4,
+        dt,
         start: 0.0,
         min_speed: 30.0,
         body_sensor_height: 1.8,
@@ -71,6 +79,11 @@ pub fn vehicle_sim<T: Real>() -> Option<(Simulation<T, 128>, Inputs<T>)> {
             ..Inputs::default()
         },
     ))
+}
+
+/// The self-test simulation (FRA 6, seed 42, dt = 0.2 ms) and its inputs.
+pub fn vehicle_sim<T: Real>() -> Option<(Simulation<T, 128>, Inputs<T>)> {
+    manchester_on_fra(6, 42, 2e-4, &[])
 }
 
 /// Hash of the full state after each of 200 vehicle steps (0.2 ms, 30 m/s, FRA 6).

@@ -3,45 +3,9 @@
 //! 0.05 ms reference. The benchmark (`benches/vehicle.rs`) runs at the step this test
 //! accepts: RMS of Q and ΣY within 0.5 % and their maxima within 2 % of the reference.
 
-use railsim_kernel::sim::{SimParams, Simulation};
-use railsim_kernel::track::TrackParams;
-use railsim_kernel::track::spectrum::{Channel, Preset};
-use railsim_kernel::track::stream::StreamParams;
-use railsim_kernel::vehicle::model::Inputs;
-use railsim_kernel::vehicle::params::VehicleParams;
-
 /// (rms Q, max Q, rms ΣY, max |ΣY|, max |Y/Q|) of wheelset 1, sampled at 1 kHz.
 fn stats(dt: f64) -> [f64; 5] {
-    let v = VehicleParams::manchester();
-    let mut spectra = [None; 4];
-    for ch in Channel::ALL {
-        spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();
-    }
-    let tp = TrackParams {
-        sections: &[],
-        rail_centres: 1.5,
-        stream: StreamParams {
-            spectra,
-            dx: 0.25,
-            seed: 3,
-        },
-        defects: &[],
-    };
-    let p = SimParams {
-        vehicle: &v,
-        track: tp,
-        dt,
-        start: 0.0,
-        min_speed: 30.0,
-        body_sensor_height: 1.8,
-        fade_in: 20.0,
-        adhesion_zones: &[],
-    };
-    let mut sim: Simulation<f64, 128> = Simulation::new_checked(&p).unwrap();
-    let inp = Inputs {
-        speed: 30.0,
-        ..Default::default()
-    };
+    let (mut sim, inp) = railsim_kernel::selftest::manchester_on_fra::<f64>(6, 3, dt, &[]).unwrap();
     let every = (1e-3 / dt).round() as usize;
     let (mut sq, mut mq, mut sy, mut my, mut myq, mut n) = (0.0, 0.0f64, 0.0, 0.0f64, 0.0f64, 0.0);
     for k in 1..=(3.0 / dt).round() as usize {
