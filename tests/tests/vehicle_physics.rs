@@ -1367,3 +1367,45 @@ fn copy_state_restores_into_a_fresh_simulation_bit_for_bit() {
     let (oa, ob) = (a.outputs().unwrap(), b.outputs().unwrap());
     assert_eq!(oa.wheels[0].q.to_bits(), ob.wheels[0].q.to_bits());
 }
+
+#[test]
+fn polach_law_is_selectable_and_falls_with_slip() {
+    // Polach (Open Rails parameters at μ₀ = 0.3: A = 0.4, B = 0.2 s/m, k_A = 0.3, k_S = 0.1)
+    // versus Shen–Hedrick–Elkins under a braking torque that makes wheelset 1 slide: the
+    // Polach force is below μ₀·N and falls as the slip velocity grows (μ(w) = μ₀((1−A)e^{−Bw}
+    // + A)), while SHE holds μN. Both runs are otherwise identical and stable.
+    let mut she = VehicleParams::manchester();
+    she.contact.friction = 0.3;
+    let mut polach = she.clone();
+    polach.contact.polach = true;
+    let brake = |v: &VehicleParams, steps: usize| {
+        let mut sim = build::<f64>(v, &[], &[], 1e-4, 30.0);
+        let inp = Inputs {
+            speed: 30.0,
+            torque: [-40e3, 0.0, 0.0, 0.0],
+            ..Default::default()
+        };
+        for _ in 0..steps {
+            sim.step(&inp).unwrap();
+        }
+        let o = sim.outputs().unwrap();
+        (
+            o.wheels[0].fx.abs() / (o.wheels[0].q / (0.15f64).atan().cos()),
+            sim.state()[model::wheelset(0) + 8],
+        )
+    };
+    let (ratio_she, _) = brake(&she, 2000);
+    let (ratio_p1, spin1) = brake(&polach, 1000);
+    let (ratio_p2, spin2) = brake(&polach, 2000);
+    // Deep in the slip area the Polach force approaches μ(w)·N, w = |ω|·r₀ the slip velocity.
+    let mu_w = |spin: f64| 0.3 * (0.6 * (-0.2 * spin.abs() * 0.46).exp() + 0.4);
+    eprintln!(
+        "|Fx|/N: SHE {ratio_she:.4}; Polach {ratio_p1:.4} (spin {spin1:.1} rad/s, μ(w) {:.4}) then {ratio_p2:.4} (spin {spin2:.1} rad/s, μ(w) {:.4})",
+        mu_w(spin1),
+        mu_w(spin2)
+    );
+    assert!((ratio_she - 0.3).abs() < 3e-3);
+    assert!(ratio_p1 < 0.3 && ratio_p2 < ratio_p1 && spin2 < spin1);
+    // Within 3 %: the creep-force bracket is still a little below its asymptote π/2.
+    assert!((ratio_p2 / mu_w(spin2) - 1.0).abs() < 0.03);
+}
