@@ -54,6 +54,8 @@ pub fn run<T: Real>(sc: &Scenario, path: &Path, out: Option<&Path>) -> anyhow::R
         stream: sc.stream_params(path)?,
         defects: sc.defect_params(path)?,
     };
+    // Track errors name their section, defect or the irregularities.
+    input.validate(path, sc.run.start.0)?;
     let speed = sc
         .run
         .speed
