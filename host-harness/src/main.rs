@@ -36,6 +36,12 @@ enum Cmd {
         /// Output CSV (all channels, decimated by [run].output_every).
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Plot the chosen channels against distance (PNG).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Channels to plot, comma-separated (see `railsim channels`).
+        #[arg(long, default_value = "w1r_yq,w1r_dqq")]
+        channels: String,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
@@ -114,18 +120,53 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             scenario,
             precision,
             out,
+            plot,
+            channels,
             json,
         } => {
             let sc = Scenario::load(&scenario)?;
             let t0 = std::time::Instant::now();
-            let s = match precision {
-                Precision::F32 => {
-                    railsim_harness::runner::run::<f32>(&sc, &scenario, out.as_deref())?
-                }
-                Precision::F64 => {
-                    railsim_harness::runner::run::<f64>(&sc, &scenario, out.as_deref())?
-                }
+            let names: Vec<&str> = if plot.is_some() {
+                channels
+                    .split(',')
+                    .map(str::trim)
+                    .filter(|c| !c.is_empty())
+                    .collect()
+            } else {
+                Vec::new()
             };
+            let (s, traces) = match precision {
+                Precision::F32 => railsim_harness::runner::run_with_traces::<f32>(
+                    &sc,
+                    &scenario,
+                    out.as_deref(),
+                    &names,
+                )?,
+                Precision::F64 => railsim_harness::runner::run_with_traces::<f64>(
+                    &sc,
+                    &scenario,
+                    out.as_deref(),
+                    &names,
+                )?,
+            };
+            if let Some(p) = &plot {
+                let series: Vec<plot::Series> = names
+                    .iter()
+                    .enumerate()
+                    .map(|(k, n)| plot::Series {
+                        name: n,
+                        x: &traces[0],
+                        y: &traces[k + 1],
+                    })
+                    .collect();
+                plot::lines(
+                    p,
+                    &format!("railsim run {}", scenario.display()),
+                    "s [m]",
+                    "value [SI]",
+                    &series,
+                )?;
+            }
             let secs = t0.elapsed().as_secs_f64();
             if json {
                 say!(

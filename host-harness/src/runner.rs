@@ -47,6 +47,27 @@ fn err(path: &Path, field: &str, reason: String) -> anyhow::Error {
 
 /// Runs `sc` in precision `T`; writes every `output_every`-th step to `out` if given.
 pub fn run<T: Real>(sc: &Scenario, path: &Path, out: Option<&Path>) -> anyhow::Result<Summary> {
+    run_with_traces::<T>(sc, path, out, &[]).map(|(s, _)| s)
+}
+
+/// As [`run`], also returning the output rows of the channels named in `traces`
+/// (`traces[k][row]`, plus the distance `s` first) for plotting. Unknown names are an error.
+pub fn run_with_traces<T: Real>(
+    sc: &Scenario,
+    path: &Path,
+    out: Option<&Path>,
+    traces: &[&str],
+) -> anyhow::Result<(Summary, Vec<Vec<f64>>)> {
+    let mut idx = Vec::new();
+    for t in traces {
+        let i = CHANNELS
+            .iter()
+            .position(|c| c.0 == *t)
+            .ok_or_else(|| anyhow::anyhow!("unknown channel '{t}' (see `railsim channels`)"))?;
+        idx.push(i);
+    }
+    let s_col = CHANNELS.iter().position(|c| c.0 == "s").unwrap_or(1);
+    let mut rec: Vec<Vec<f64>> = vec![Vec::new(); idx.len() + 1];
     let vehicle = sc.vehicle_params(path)?;
     let input = TrackInput {
         sections: sc.sections(path)?,
@@ -142,6 +163,12 @@ pub fn run<T: Real>(sc: &Scenario, path: &Path, out: Option<&Path>) -> anyhow::R
         for v in &vals {
             h.write_real(*v);
         }
+        if !idx.is_empty() {
+            rec[0].push(vals[s_col].to_f64());
+            for (k, &i) in idx.iter().enumerate() {
+                rec[k + 1].push(vals[i].to_f64());
+            }
+        }
         s.rows += 1;
         for j in 0..8 {
             s.max_abs_yq = s.max_abs_yq.max(o.yq[j].to_f64().abs());
@@ -186,5 +213,5 @@ pub fn run<T: Real>(sc: &Scenario, path: &Path, out: Option<&Path>) -> anyhow::R
         drop(w);
         std::fs::rename(&t, o)?;
     }
-    Ok(s)
+    Ok((s, rec))
 }
