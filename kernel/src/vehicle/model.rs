@@ -139,7 +139,10 @@ pub struct Model<T: Real> {
     d_w: [Distance; 4],
     d_b_half: [Distance; 2],
     d_wb_half: [Distance; 4],
-    /// sin/cos of the tread and flange contact angles when they are constant (conical).
+    /// sin/cos of the tread and flange contact angles when they are constant (conical),
+    /// computed once. Kept here rather than derived per call inside the profile: measured,
+    /// deriving them from tan γ on every evaluation costs 4 % of a step on the Cortex-M4F
+    /// (libm's sqrtf is software there, ~80 instructions) for no change in results.
     tread_trig: Option<(T, T)>,
     flange_trig: Option<(T, T)>,
     kp: [T; 3],
@@ -714,7 +717,9 @@ impl<T: Real> Model<T> {
         (fl, fr)
     }
 
-    /// The derivative of the state, and optionally the per-wheel results.
+    /// The derivative of the state, and optionally the per-wheel results. `dx` must be
+    /// all zeros on entry (the integrator zeroes it before every call; some entries are
+    /// accumulated, and those of absent elements are left untouched).
     pub fn evaluate<const W: usize>(
         &self,
         track: &Track<T, W>,
@@ -724,7 +729,6 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         mut out: Option<&mut Eval<T>>,
     ) -> Result<(), TrackError> {
-        *dx = [T::ZERO; N];
         let v = inp.speed;
         let ve = (v * v + self.v_eps2).sqrt();
         let inv_ve = T::ONE / ve;
