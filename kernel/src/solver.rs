@@ -57,7 +57,14 @@ pub const RK4_IMAG_AXIS_LIMIT: f64 = 2.828_427_124_746_190_3;
 /// imaginary axis.
 pub const HEUN_REAL_AXIS_LIMIT: f64 = 2.0;
 
-/// An ODE system x′ = f(t, x) with N states.
+/// An ODE system x′ = f(t, x) with N states, split as f(t, x) = g(F(t), x): the
+/// **forcing** F(t) is everything that depends on time alone (for the vehicle: the track
+/// geometry and irregularities at the positions its bodies and wheels have at t), g the
+/// state-dependent dynamics.
+///
+/// The split is for speed: RK4's two midpoint stages share one time, so a step computes
+/// F three times for four derivative evaluations; the result is bit-identical to calling
+/// f(t, x) four times because both are pure functions.
 ///
 /// Evaluation takes `&self`: anything that must change between steps (a moving track
 /// window, a gear or contact table) is prepared by the caller before `step`, never inside
@@ -65,11 +72,17 @@ pub const HEUN_REAL_AXIS_LIMIT: f64 = 2.0;
 pub trait System<T: Real, const N: usize> {
     /// The system's own failure (e.g. a track query outside the loaded window).
     type Error: Copy;
+    /// The time-only part of the right-hand side (plain data).
+    type Forcing;
 
-    /// Writes f(t, x) into `dx`. `t` \[s\]; units of `x` and `dx` (per second) are the
+    /// F(t), `t` \[s\].
+    fn forcing(&self, t: T) -> Result<Self::Forcing, Self::Error>;
+
+    /// Writes g(F, x) = f(t, x) into `dx`; units of `x` and `dx` (per second) are the
     /// system's. Must write every component: the integrator zeroes `dx` before the call,
     /// so an unwritten component reads as 0.
-    fn derivative(&self, t: T, x: &[T; N], dx: &mut [T; N]) -> Result<(), Self::Error>;
+    fn derivative(&self, f: &Self::Forcing, x: &[T; N], dx: &mut [T; N])
+    -> Result<(), Self::Error>;
 }
 
 /// Why a step was rejected. The state is untouched in every case.
@@ -193,25 +206,42 @@ fn first_non_finite<T: Real, const N: usize>(v: &[T; N]) -> Option<usize> {
     v.iter().position(|c| !c.is_finite())
 }
 
-/// Evaluates `sys` at (t, x) into `dx` (zeroed first) and checks the result.
+/// Evaluates `sys` at (t, x) into `dx` (zeroed first). The derivative itself is not
+/// checked: every stage derivative enters the next stage state (or the result) as
+/// x + c·k (c = h/2, h or h/6; also for h = 0, since 0·∞ and 0·NaN are NaN), so a
+/// non-finite component of k is non-finite at the same index there, and [`check`] on
+/// that state catches it before any evaluation sees it. Halves the checking per step.
 #[inline]
 fn eval<T: Real, const N: usize, S: System<T, N>>(
     sys: &S,
-    t: T,
+    f: &S::Forcing,
     x: &[T; N],
     dx: &mut [T; N],
 ) -> Result<(), StepError<S::Error>> {
     *dx = [T::ZERO; N];
-    sys.derivative(t, x, dx).map_err(StepError::System)?;
-    check(dx)
+    sys.derivative(f, x, dx).map_err(StepError::System)
 }
 
+/// F(t) for a stage.
+#[inline]
+fn forcing<T: Real, const N: usize, S: System<T, N>>(
+    sys: &S,
+    t: T,
+) -> Result<S::Forcing, StepError<S::Error>> {
+    sys.forcing(t).map_err(StepError::System)
+}
+
+/// Rejects a stage state with a non-finite component. The common path is a branch-free
+/// AND over all components (vectorisable, no early exit); the index is searched only
+/// on failure.
 #[inline]
 fn check<T: Real, const N: usize, E>(v: &[T; N]) -> Result<(), StepError<E>> {
-    match first_non_finite(v) {
-        Some(index) => Err(StepError::NonFinite { index }),
-        None => Ok(()),
+    if v.iter().fold(true, |ok, c| ok & c.is_finite()) {
+        return Ok(());
     }
+    Err(StepError::NonFinite {
+        index: first_non_finite(v).unwrap_or(0),
+    })
 }
 
 /// Classical explicit RK4 with its stage scratch (k1…k4 and the stage state).
@@ -267,22 +297,24 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         let h6 = h / T::from_f64(6.0);
         let t2 = t + h2;
 
-        eval(sys, t, x, &mut self.k1)?;
+        eval(sys, &forcing(sys, t)?, x, &mut self.k1)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k1[i];
         }
         check(&self.tmp)?;
-        eval(sys, t2, &self.tmp, &mut self.k2)?;
+        // One forcing for both midpoint stages.
+        let f2 = forcing(sys, t2)?;
+        eval(sys, &f2, &self.tmp, &mut self.k2)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k2[i];
         }
         check(&self.tmp)?;
-        eval(sys, t2, &self.tmp, &mut self.k3)?;
+        eval(sys, &f2, &self.tmp, &mut self.k3)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k3[i];
         }
         check(&self.tmp)?;
-        eval(sys, t + h, &self.tmp, &mut self.k4)?;
+        eval(sys, &forcing(sys, t + h)?, &self.tmp, &mut self.k4)?;
         for i in 0..N {
             let s = self.k1[i] + T::TWO * self.k2[i];
             let s = s + T::TWO * self.k3[i];
@@ -339,12 +371,12 @@ impl<T: Real, const N: usize> Heun<T, N> {
     ) -> Result<(), StepError<S::Error>> {
         let h2 = h * T::HALF;
 
-        eval(sys, t, x, &mut self.k1)?;
+        eval(sys, &forcing(sys, t)?, x, &mut self.k1)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k1[i];
         }
         check(&self.tmp)?;
-        eval(sys, t + h, &self.tmp, &mut self.k2)?;
+        eval(sys, &forcing(sys, t + h)?, &self.tmp, &mut self.k2)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * (self.k1[i] + self.k2[i]);
         }
@@ -370,7 +402,11 @@ mod tests {
 
     impl<T: Real> System<T, 2> for Oscillator<T> {
         type Error = Infallible;
-        fn derivative(&self, _t: T, x: &[T; 2], dx: &mut [T; 2]) -> Result<(), Infallible> {
+        type Forcing = ();
+        fn forcing(&self, _t: T) -> Result<(), Infallible> {
+            Ok(())
+        }
+        fn derivative(&self, _f: &(), x: &[T; 2], dx: &mut [T; 2]) -> Result<(), Infallible> {
             dx[0] = x[1];
             dx[1] = -self.w2 * x[0];
             Ok(())
@@ -384,7 +420,11 @@ mod tests {
 
     impl<T: Real> System<T, 1> for Decay<T> {
         type Error = Infallible;
-        fn derivative(&self, _t: T, x: &[T; 1], dx: &mut [T; 1]) -> Result<(), Infallible> {
+        type Forcing = ();
+        fn forcing(&self, _t: T) -> Result<(), Infallible> {
+            Ok(())
+        }
+        fn derivative(&self, _f: &(), x: &[T; 1], dx: &mut [T; 1]) -> Result<(), Infallible> {
             dx[0] = -self.lambda * x[0];
             Ok(())
         }
@@ -550,7 +590,11 @@ mod tests {
 
     impl System<f64, 3> for Faulty {
         type Error = OwnError;
-        fn derivative(&self, _t: f64, x: &[f64; 3], dx: &mut [f64; 3]) -> Result<(), OwnError> {
+        type Forcing = ();
+        fn forcing(&self, _t: f64) -> Result<(), OwnError> {
+            Ok(())
+        }
+        fn derivative(&self, _f: &(), x: &[f64; 3], dx: &mut [f64; 3]) -> Result<(), OwnError> {
             let c = self.calls.get() + 1;
             self.calls.set(c);
             dx[0] = -x[0];

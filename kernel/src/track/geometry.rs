@@ -178,6 +178,10 @@ struct Section<T: Real> {
     /// Heading at the start [rad].
     theta0: T,
     gradient: T,
+    /// (φ, sin φ, cos φ) of a constant-cant section, computed once by [`Layout::cant_of`]
+    /// at construction (bit-identical to computing it per query; saves an asin and a sqrt
+    /// per query on tangents and curves).
+    fixed_cant: Option<(T, T, T)>,
 }
 
 /// The geometry at one point.
@@ -299,6 +303,13 @@ impl<T: Real> Layout<T> {
                 dh: T::from_f64(h1 - h0),
                 theta0: T::from_f64(theta),
                 gradient: T::from_f64(s.gradient()),
+                fixed_cant: None,
+            };
+            let sec = Section {
+                // What `at` computes for a constant section: h = h0 + Δh·0.
+                fixed_cant: matches!(kind, Kind::Constant)
+                    .then(|| out.cant_of(sec.h0 + sec.dh * T::ZERO)),
+                ..sec
             };
             // Heading gain over the section: L·(κ0 + Δκ·F(1)), F(1) = ½ for both laws.
             theta += len * (k0 + 0.5 * (k1 - k0));
@@ -313,6 +324,13 @@ impl<T: Real> Layout<T> {
     /// Rail-centre distance e [m].
     pub fn rail_centres(&self) -> T {
         self.rail_centres
+    }
+
+    /// Cant angle, its sine and cosine from the cant height `h` [m]: sin φ = h/e.
+    #[inline]
+    fn cant_of(&self, h: T) -> (T, T, T) {
+        let sin_phi = (h * self.inv_rail_centres).clamp(-T::ONE, T::ONE);
+        (sin_phi.asin(), sin_phi, (T::ONE - sin_phi * sin_phi).sqrt())
     }
 
     /// Geometry at `s`. Bounded work: a binary search over ≤ 32 section starts.
@@ -349,9 +367,10 @@ impl<T: Real> Layout<T> {
         let curvature = sec.k0 + sec.dk * f;
         let h = sec.h0 + sec.dh * f;
         let dh_ds = sec.dh * df * inv_len;
-        let sin_phi = (h * self.inv_rail_centres).clamp(-T::ONE, T::ONE);
-        let cant = sin_phi.asin();
-        let cos_phi = (T::ONE - sin_phi * sin_phi).sqrt();
+        let (cant, sin_phi, cos_phi) = match sec.fixed_cant {
+            Some(c) => c,
+            None => self.cant_of(h),
+        };
         let mut heading = sec.theta0 + sec.length * (sec.k0 * u + sec.dk * ff);
         if !inside {
             heading += curvature * (x_raw - x);

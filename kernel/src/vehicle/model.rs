@@ -727,8 +727,56 @@ impl<T: Real> Model<T> {
         inp: &Inputs<T>,
         x: &[T; N],
         dx: &mut [T; N],
-        mut out: Option<&mut Eval<T>>,
+        out: Option<&mut Eval<T>>,
     ) -> Result<(), TrackError> {
+        let f = self.forcing(track, s_c)?;
+        self.evaluate_forced(&f, inp, x, dx, out);
+        Ok(())
+    }
+
+    /// The track as the vehicle sees it with its carbody centre at `s_c`: geometry at
+    /// every body, at the suspension midpoints (for the Simpson heading in [`Model::rel`])
+    /// and at every wheelset with its irregularities. Depends on position only, so one
+    /// serves both RK4 midpoint stages ([`crate::solver::System`]).
+    pub fn forcing<const W: usize>(
+        &self,
+        track: &Track<T, W>,
+        s_c: Distance,
+    ) -> Result<Forcing<T>, TrackError> {
+        let s_b = [
+            s_c.saturating_add(self.d_b[0]),
+            s_c.saturating_add(self.d_b[1]),
+        ];
+        let mut f = Forcing {
+            g_c: track.layout.at(s_c),
+            g_b: [track.layout.at(s_b[0]), track.layout.at(s_b[1])],
+            g_sec_mid: [
+                track.layout.at(s_c.saturating_add(self.d_b_half[0])),
+                track.layout.at(s_c.saturating_add(self.d_b_half[1])),
+            ],
+            g_prim_mid: [GeometryPoint::default(); 4],
+            tps: [crate::track::TrackPoint::default(); 4],
+        };
+        for i in 0..4 {
+            f.g_prim_mid[i] = track
+                .layout
+                .at(s_b[i / 2].saturating_add(self.d_wb_half[i]));
+            f.tps[i] = track.at(s_c.saturating_add(self.d_w[i]))?;
+        }
+        Ok(f)
+    }
+
+    /// [`Model::evaluate`] with the track already read: the state-dependent dynamics.
+    /// `dx` must be all zeros on entry. Cannot fail (non-finite results are the caller's
+    /// check, see [`crate::solver`]).
+    pub fn evaluate_forced(
+        &self,
+        fc: &Forcing<T>,
+        inp: &Inputs<T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+        mut out: Option<&mut Eval<T>>,
+    ) {
         let v = inp.speed;
         let ve = (v * v + self.v_eps2).sqrt();
         let inv_ve = T::ONE / ve;
@@ -748,22 +796,11 @@ impl<T: Real> Model<T> {
         let mut lb = [Load::default(); 2];
         let mut lw = [Load::default(); 4];
 
-        // Geometry of every body, once (the wheelsets' comes with their track reads).
-        let g_c = track.layout.at(s_c);
-        let s_b = [
-            s_c.saturating_add(self.d_b[0]),
-            s_c.saturating_add(self.d_b[1]),
-        ];
-        let g_b = [track.layout.at(s_b[0]), track.layout.at(s_b[1])];
-        let mut tps = [crate::track::TrackPoint::default(); 4];
-        for i in 0..4 {
-            tps[i] = track.at(s_c.saturating_add(self.d_w[i]))?;
-        }
+        let (g_c, g_b, tps) = (&fc.g_c, &fc.g_b, &fc.tps);
 
         // Secondary suspension: carbody (A) – bogie k (B).
         for k in 0..2 {
-            let g_m = track.layout.at(s_c.saturating_add(self.d_b_half[k]));
-            let rel = Self::rel(&g_c, &g_b[k], &g_m, self.x_b[k], v);
+            let rel = Self::rel(g_c, &g_b[k], &fc.g_sec_mid[k], self.x_b[k], v);
             let (mut q, mut w) = qb[k];
             for i in 0..5 {
                 q[i] += rel.q[i];
@@ -940,8 +977,13 @@ impl<T: Real> Model<T> {
             let o = wheelset(i);
             let qw = [x[o], x[o + 1], x[o + 2], T::ZERO, x[o + 3]];
             let vw = [x[o + 4], x[o + 5], x[o + 6], T::ZERO, x[o + 7]];
-            let g_m = track.layout.at(s_b[k].saturating_add(self.d_wb_half[i]));
-            let rel = Self::rel(&g_b[k], &tps[i].geometry, &g_m, self.x_wb[i], v);
+            let rel = Self::rel(
+                &g_b[k],
+                &tps[i].geometry,
+                &fc.g_prim_mid[i],
+                self.x_wb[i],
+                v,
+            );
             let (mut q, mut w) = (qw, vw);
             for j in 0..5 {
                 q[j] += rel.q[j];
@@ -1169,15 +1211,30 @@ impl<T: Real> Model<T> {
             self.inv_m_cz,
             &self.inv_i_c,
             &lc,
-            &g_c,
+            g_c,
             &vc,
         );
         dx[ENERGY] = power;
         if let Some(e) = out {
             e.power = power;
         }
-        Ok(())
     }
+}
+
+/// The time-only part of the vehicle's right-hand side: the track seen by each body
+/// ([`Model::forcing`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Forcing<T: Real> {
+    /// Geometry at the carbody centre.
+    pub g_c: GeometryPoint<T>,
+    /// Geometry at the bogie centres.
+    pub g_b: [GeometryPoint<T>; 2],
+    /// Geometry midway between carbody and each bogie centre.
+    pub g_sec_mid: [GeometryPoint<T>; 2],
+    /// Geometry midway between each wheelset and its bogie centre.
+    pub g_prim_mid: [GeometryPoint<T>; 4],
+    /// Geometry and irregularities at each wheelset.
+    pub tps: [crate::track::TrackPoint<T>; 4],
 }
 
 /// The model on a given track over one step, as an ODE [`System`].
@@ -1192,11 +1249,15 @@ pub struct Stepping<'a, T: Real, const W: usize> {
 
 impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
     type Error = TrackError;
-    fn derivative(&self, t: T, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
+    type Forcing = Forcing<T>;
+    fn forcing(&self, t: T) -> Result<Forcing<T>, TrackError> {
         let s = self
             .s0
             .saturating_add(Distance::from_metres(self.inputs.speed * (t - self.t0)));
-        self.model
-            .evaluate(self.track, s, &self.inputs, x, dx, None)
+        self.model.forcing(self.track, s)
+    }
+    fn derivative(&self, f: &Forcing<T>, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
+        self.model.evaluate_forced(f, &self.inputs, x, dx, None);
+        Ok(())
     }
 }

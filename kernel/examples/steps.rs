@@ -1,0 +1,33 @@
+//! Runs N full-vehicle steps (Manchester, FRA 6, 30 m/s, dt = 0.5 ms) in f32 or f64, on
+//! tangent or in a 1500 m curve (the benchmark's two cases), for instruction counting:
+//! `valgrind --tool=callgrind target/release/examples/steps f64 2000 [curve]` minus the
+//! same with 1000 steps gives instructions per step (deterministic, unlike time).
+use railsim_kernel::Real;
+use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
+
+fn run<T: Real>(n: usize, sections: &[SectionParams]) -> T {
+    let (mut sim, inp) = railsim_kernel::selftest::manchester_on_fra::<T>(6, 3, 5e-4, sections)
+        .expect("valid scenario");
+    for _ in 0..n {
+        sim.step(&inp).expect("step");
+    }
+    sim.state()[0]
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(1000);
+    let curve = [
+        SectionParams::tangent(10.0),
+        SectionParams::spiral(50.0, SpiralLaw::Clothoid),
+        SectionParams::curve(1e6, 1500.0, 0.05),
+    ];
+    let sections: &[SectionParams] = match args.get(3).map(String::as_str) {
+        Some("curve") => &curve,
+        _ => &[],
+    };
+    match args.get(1).map(String::as_str) {
+        Some("f32") => println!("{}", run::<f32>(n, sections)),
+        _ => println!("{}", run::<f64>(n, sections)),
+    }
+}
