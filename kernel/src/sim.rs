@@ -771,6 +771,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             && v >= T::ZERO
             && inputs.accel.is_finite()
             && inputs.torque.iter().all(|t| t.is_finite())
+            && inputs.body_loads.iter().flatten().all(|f| f.is_finite())
             && friction_ok)
         {
             return Err(SimError::BadInput);

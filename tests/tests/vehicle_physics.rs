@@ -1409,3 +1409,37 @@ fn polach_law_is_selectable_and_falls_with_slip() {
     // Within 3 %: the creep-force bracket is still a little below its asymptote π/2.
     assert!((ratio_p2 / mu_w(spin2) - 1.0).abs() < 0.03);
 }
+
+#[test]
+fn external_body_loads_are_carried_to_the_rails() {
+    // Static balance under external loads (the active-suspension input): a 20 kN
+    // downward force on the carbody and an 8 kN lateral force on the front bogie frame.
+    // Once the motion has settled (8 s at 30 m/s on smooth tangent; the step load starts
+    // a carbody bounce that has decayed to 0.1 % by then),
+    // Σ Q exceeds the weight by exactly 20 kN and the contact lateral forces sum to
+    // −8 kN — Newton on the whole vehicle; 0.5 % covers the residual transient.
+    let v = VehicleParams::manchester();
+    let mut sim = build::<f64>(&v, &[], &[], 5e-4, 30.0);
+    let weight = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665;
+    let mut loads = [[0.0; 5]; 3];
+    loads[0][1] = -20e3;
+    loads[1][0] = 8e3;
+    let inp = Inputs {
+        speed: 30.0,
+        body_loads: loads,
+        ..Default::default()
+    };
+    for _ in 0..16000 {
+        sim.step(&inp).unwrap();
+    }
+    let o = sim.outputs().unwrap();
+    let dq: f64 = o.wheels.iter().map(|w| w.q).sum::<f64>() - weight;
+    let sy: f64 = o.sum_y.iter().sum();
+    eprintln!("ΣQ − weight = {dq:.1} N, ΣΣY = {sy:.1} N");
+    assert!((dq / 20e3 - 1.0).abs() < 5e-3);
+    assert!((sy / -8e3 - 1.0).abs() < 5e-3);
+    // A non-finite load is rejected before the step.
+    let mut bad = inp;
+    bad.body_loads[2][4] = f64::NAN;
+    assert_eq!(sim.step(&bad), Err(railsim_kernel::sim::SimError::BadInput));
+}

@@ -89,6 +89,11 @@ pub struct Inputs<T: Real> {
     /// Coefficient of friction per wheel (2i left, 2i + 1 right) [1]; `None` = the
     /// vehicle's parameter (and the simulation's adhesion zones).
     pub friction: Option<[T; 8]>,
+    /// External loads on the carbody (0) and the front (1) and rear (2) bogie frames,
+    /// e.g. active-suspension actuators: (lateral force [N], vertical force [N], roll,
+    /// pitch, yaw moment [N·m]) at the centre of mass, in the body's track-following frame
+    /// (+y left, +z up). An actuator between two bodies is a pair of opposite loads.
+    pub body_loads: [[T; 5]; 3],
 }
 
 /// Per-wheel results of one evaluation.
@@ -1193,6 +1198,15 @@ impl<T: Real> Model<T> {
             dx[o + 8] = l.m[1] * inertia[1];
             dx[o + 9] = l.m[2] * inertia[2] - v * v * gp.curvature_rate;
         };
+        // External loads (e.g. actuators).
+        let [lb0, lb1] = &mut lb;
+        for (l, e) in [&mut lc, lb0, lb1].into_iter().zip(&inp.body_loads) {
+            l.f[1] += e[0];
+            l.f[2] += e[1];
+            l.m[0] += e[2];
+            l.m[1] += e[3];
+            l.m[2] += e[4];
+        }
         // The bodies' weights are carried by the preloads, which sum to m·g on each body.
         for k in 0..2 {
             rigid(
