@@ -4,7 +4,11 @@
 //! boundary), track generation, spectral analysis, plots, and the `railsim` CLI.
 //! It runs the same `railsim-kernel` in f32 and f64 in one process.
 
+pub mod compare;
 pub mod curves;
+pub mod golden;
+pub mod output;
+mod parquet_out;
 pub mod plot;
 pub mod runner;
 pub mod scenario;

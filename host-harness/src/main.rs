@@ -1,7 +1,8 @@
 //! `railsim`: the command-line front end.
 
-use clap::{Parser, Subcommand, ValueEnum};
-use railsim_harness::scenario::{IrregularitySpec, Scenario, ScenarioError};
+use clap::{Parser, Subcommand};
+use railsim_harness::golden::{self, InputError};
+use railsim_harness::scenario::{IrregularitySpec, Precision, Scenario, ScenarioError};
 use railsim_harness::trackgen::{self, TrackInput};
 use railsim_harness::units::Length;
 use railsim_harness::{plot, welch};
@@ -20,20 +21,16 @@ struct Cli {
     cmd: Cmd,
 }
 
-#[derive(Clone, Copy, ValueEnum, PartialEq, Eq)]
-enum Precision {
-    F32,
-    F64,
-}
-
 #[derive(Subcommand)]
 enum Cmd {
     /// Run a vehicle scenario: write the 98 output channels (CSV) and print a summary.
     Run {
         scenario: PathBuf,
-        #[arg(long, value_enum, default_value = "f64")]
-        precision: Precision,
-        /// Output CSV (all channels, decimated by [run].output_every).
+        /// Kernel precision (overrides [run].precision; default f64).
+        #[arg(long, value_enum)]
+        precision: Option<Precision>,
+        /// Output file, all channels decimated by [run].output_every: CSV, or Parquet if
+        /// the name ends in .parquet.
         #[arg(long)]
         out: Option<PathBuf>,
         /// Plot the chosen channels against distance (PNG).
@@ -48,6 +45,33 @@ enum Cmd {
     },
     /// List the output channels: name, SI unit, meaning.
     Channels {
+        #[arg(long)]
+        json: bool,
+    },
+    /// Golden fixtures: check (what tests and CI run) or update (then exits 3: review, commit).
+    Golden {
+        #[arg(value_enum)]
+        action: GoldenAction,
+        /// Scenarios (default: every fixtures/scenarios/*.toml).
+        scenarios: Vec<PathBuf>,
+        /// Golden directory (default: <scenario dir>/../golden).
+        #[arg(long)]
+        dir: Option<PathBuf>,
+        /// Only this precision (default: both).
+        #[arg(long, value_enum)]
+        precision: Option<Precision>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a scenario in f32 and in f64 and compare per channel against fixtures/tolerances.toml.
+    Compare {
+        scenario: PathBuf,
+        /// Tolerance file (default: <scenario dir>/../tolerances.toml).
+        #[arg(long)]
+        tolerances: Option<PathBuf>,
+        /// Print every channel, not only the worst ones.
+        #[arg(long)]
+        all: bool,
         #[arg(long)]
         json: bool,
     },
@@ -69,8 +93,8 @@ enum Cmd {
         /// Seed (overrides the scenario's).
         #[arg(long)]
         seed: Option<u64>,
-        #[arg(long, value_enum, default_value = "f64")]
-        precision: Precision,
+        #[arg(long, value_enum)]
+        precision: Option<Precision>,
         /// Output CSV (default: stdout summary only).
         #[arg(long)]
         out: Option<PathBuf>,
@@ -81,6 +105,12 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum, PartialEq, Eq)]
+enum GoldenAction {
+    Check,
+    Update,
 }
 
 /// Prints a line to stdout. A closed pipe (`railsim channels | head`) ends the program
@@ -102,10 +132,12 @@ macro_rules! say {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<ScenarioError>().is_some() {
+            if e.downcast_ref::<ScenarioError>().is_some()
+                || e.downcast_ref::<InputError>().is_some()
+            {
                 ExitCode::from(2)
             } else {
                 ExitCode::from(1)
@@ -114,8 +146,182 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> anyhow::Result<()> {
+fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.cmd {
+        Cmd::Golden {
+            action,
+            scenarios,
+            dir,
+            precision,
+            json,
+        } => golden_cmd(action, scenarios, dir, precision, json),
+        Cmd::Compare {
+            scenario,
+            tolerances,
+            all,
+            json,
+        } => compare_cmd(&scenario, tolerances.as_deref(), all, json),
+        cmd => other(cmd).map(|()| ExitCode::SUCCESS),
+    }
+}
+
+fn golden_cmd(
+    action: GoldenAction,
+    scenarios: Vec<PathBuf>,
+    dir: Option<PathBuf>,
+    precision: Option<Precision>,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let list = if scenarios.is_empty() {
+        golden::scenarios_in(Path::new("fixtures/scenarios"))?
+    } else {
+        scenarios
+    };
+    let res = match action {
+        GoldenAction::Check => golden::check(&list, dir.as_deref(), precision)?,
+        GoldenAction::Update => golden::update(&list, dir.as_deref(), precision)?,
+    };
+    let failed = res.iter().filter(|o| o.failed()).count();
+    if json {
+        say!(
+            "{}",
+            serde_json::json!({"action": if action == GoldenAction::Check {"check"} else {"update"},
+                "failed": failed, "results": res})
+        );
+    } else {
+        for o in &res {
+            say!(
+                "{:<10} {:<34} {}  {}",
+                o.status,
+                o.scenario,
+                o.precision,
+                o.got_hash
+            );
+            if o.failed() {
+                say!("    golden {}", o.golden);
+                if let Some(e) = &o.expected_hash {
+                    say!("    expected hash {e}, got {}", o.got_hash);
+                }
+                for d in o.diffs.iter().take(6) {
+                    match d.expected {
+                        Some(e) => say!(
+                            "    {:<30} expected {:<24} got {:<24} ({:+.3e} relative)",
+                            d.name,
+                            format!("{e:?}"),
+                            format!("{:?}", d.got),
+                            (d.got - e) / e.abs().max(f64::MIN_POSITIVE)
+                        ),
+                        None => say!("    {:<30} missing in the golden, got {:?}", d.name, d.got),
+                    }
+                }
+                if o.diffs.len() > 6 {
+                    say!("    … {} more summary values differ", o.diffs.len() - 6);
+                }
+                say!("    {}", o.message);
+            }
+        }
+    }
+    match action {
+        GoldenAction::Check => {
+            if !json {
+                say!("golden check: {} of {} ok", res.len() - failed, res.len());
+            }
+            Ok(if failed == 0 {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
+        }
+        GoldenAction::Update => {
+            let written = res.iter().filter(|o| o.status == "written").count();
+            eprintln!(
+                "golden update: {written} of {} goldens changed and were rewritten. Review them \
+                 (git diff fixtures/golden) and commit them knowingly; exiting with status 3 so \
+                 that this is never mistaken for a passing check.",
+                res.len()
+            );
+            Ok(ExitCode::from(3))
+        }
+    }
+}
+
+fn compare_cmd(
+    scenario: &Path,
+    tolerances: Option<&Path>,
+    all: bool,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    let r = railsim_harness::compare::compare(scenario, tolerances)?;
+    if json {
+        say!("{}", serde_json::to_string(&r)?);
+    } else {
+        say!(
+            "railsim compare {}: {} f32 vs f64, {} samples every {:e} {} ({:.2} s){}",
+            scenario.display(),
+            r.kind,
+            r.rows,
+            r.sample_interval,
+            if r.kind == "run" { "s" } else { "m" },
+            r.seconds,
+            if r.statistics_compared {
+                ", statistics compared"
+            } else {
+                ", pointwise only (short run)"
+            }
+        );
+        say!(
+            "{:<16} {:>11} {:>10} {:>10} {:>10} {:>10} {:>10}",
+            "channel",
+            "range",
+            "max/range",
+            "rms/range",
+            "stat/range",
+            "band/power",
+            "flag diff"
+        );
+        let mut rows: Vec<&railsim_harness::compare::ChannelDiff> = r.channels.iter().collect();
+        if !all {
+            rows.sort_by(|a, b| b.max_rel.total_cmp(&a.max_rel));
+            rows.truncate(12);
+        }
+        let f = |v: Option<f64>| v.map(|x| format!("{x:.2e}")).unwrap_or_else(|| "-".into());
+        for c in rows {
+            say!(
+                "{:<16} {:>11.4e} {:>10} {:>10} {:>10} {:>10} {:>10}",
+                c.name,
+                c.range,
+                f(c.metric("pointwise_max")),
+                f(c.metric("pointwise_rms")),
+                f(c.metric("statistics")),
+                f(c.metric("band_power")),
+                f(c.metric("flag_mismatch"))
+            );
+        }
+        if !all {
+            say!("(12 channels with the largest pointwise difference; --all for every channel)");
+        }
+        for c in &r.checks {
+            say!(
+                "{} {:<14} worst {:.3e} ({}) tolerance {:.1e}: {}",
+                if c.pass { "ok  " } else { "FAIL" },
+                c.metric,
+                c.worst,
+                c.channel,
+                c.tolerance,
+                c.why
+            );
+        }
+    }
+    Ok(if r.pass {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}
+
+fn other(cmd: Cmd) -> anyhow::Result<()> {
+    match cmd {
+        Cmd::Golden { .. } | Cmd::Compare { .. } => anyhow::bail!("internal: handled in run"),
         Cmd::Run {
             scenario,
             precision,
@@ -125,6 +331,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             json,
         } => {
             let sc = Scenario::load(&scenario)?;
+            let precision = precision.or(sc.run.precision).unwrap_or(Precision::F64);
             let t0 = std::time::Instant::now();
             let names: Vec<&str> = if plot.is_some() {
                 channels
@@ -135,20 +342,26 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             } else {
                 Vec::new()
             };
-            let (s, traces) = match precision {
-                Precision::F32 => railsim_harness::runner::run_with_traces::<f32>(
-                    &sc,
-                    &scenario,
-                    out.as_deref(),
-                    &names,
-                )?,
-                Precision::F64 => railsim_harness::runner::run_with_traces::<f64>(
-                    &sc,
-                    &scenario,
-                    out.as_deref(),
-                    &names,
-                )?,
+            let mut keep = vec![railsim_harness::runner::channel_index("s")?];
+            for n in &names {
+                keep.push(railsim_harness::runner::channel_index(n)?);
+            }
+            let setup = railsim_harness::runner::Setup::new(&sc, &scenario)?;
+            let opts = railsim_harness::runner::RunOptions {
+                out: out.as_deref(),
+                keep,
+                progress: true,
+                ..Default::default()
             };
+            let o = match precision {
+                Precision::F32 => {
+                    railsim_harness::runner::execute::<f32>(&setup, &scenario, &opts)?
+                }
+                Precision::F64 => {
+                    railsim_harness::runner::execute::<f64>(&setup, &scenario, &opts)?
+                }
+            };
+            let (s, traces) = (o.summary, o.columns);
             if let Some(p) = &plot {
                 let series: Vec<plot::Series> = names
                     .iter()
@@ -260,6 +473,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 Some(p) => Scenario::load(p)?,
                 None => Scenario::default(),
             };
+            let precision = precision.or(sc.run.precision).unwrap_or(Precision::F64);
             if let Some(s) = seed {
                 sc.seed = s;
             }
@@ -283,26 +497,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             if let Some(l) = length {
                 sc.run.distance = Length(l);
             }
-            let input = TrackInput {
-                sections: sc.sections(&path)?,
-                rail_centres: sc.track.rail_centres.0,
-                stream: sc.stream_params(&path)?,
-                defects: sc.defect_params(&path)?,
-            };
+            let input = TrackInput::from_scenario(&sc, &path)?;
             input.validate(&path, sc.run.start.0)?;
             let d = input.stream.dx;
-            let n = (sc.run.distance.0 / d).floor();
-            if !(n.is_finite() && (2.0..=1e9).contains(&n)) {
-                return Err(ScenarioError {
-                    file: path.clone(),
-                    line: None,
-                    column: None,
-                    field: "run.distance".into(),
-                    reason: format!("must give 2 ..= 1e9 samples at dx = {d} m"),
-                }
-                .into());
-            }
-            let n = n as usize;
+            let n = trackgen::sample_count(&path, sc.run.distance.0, d)?;
             let t0 = std::time::Instant::now();
             let rec = match precision {
                 Precision::F32 => trackgen::generate::<f32>(&input, sc.run.start.0, n)?,

@@ -1,16 +1,26 @@
 //! `railsim run`: a vehicle scenario through the kernel's [`Simulation`], in either
-//! precision, streaming the 98 output channels to CSV (atomically) and summarising what a
-//! test engineer looks at first.
+//! precision, streaming the 98 output channels to a file (CSV or Parquet, atomically) and
+//! summarising what a test engineer looks at first.
+//!
+//! The work is split in two so that `run`, `golden`, `compare`, the determinism tests and
+//! the overhead benchmark all execute exactly the same loop: [`Setup::new`] turns a parsed
+//! scenario into validated SI parameters once (every error names the file and field), and
+//! [`execute`] runs it in precision `T` with [`RunOptions`] saying what to keep.
 
-use crate::scenario::{Scenario, ScenarioError};
+use crate::output::RowWriter;
+use crate::scenario::{Scenario, ScenarioError, SpeedMode};
 use crate::trackgen::TrackInput;
 use railsim_kernel::Real;
 use railsim_kernel::scalar::Fnv1a;
-use railsim_kernel::sim::{CHANNELS, N_CHANNELS, SimParams, Simulation};
+use railsim_kernel::sim::{AdhesionZone, CHANNELS, N_CHANNELS, SimParams, Simulation};
+use railsim_kernel::speed::SpeedProfile;
 use railsim_kernel::track::TrackParams;
 use railsim_kernel::vehicle::model::Inputs;
-use std::io::Write;
+use railsim_kernel::vehicle::params::VehicleParams;
 use std::path::Path;
+
+/// The irregularity window of every harness run [samples].
+pub const WINDOW: usize = 128;
 
 /// The run summary (SI).
 #[derive(Clone, Debug, Default, serde::Serialize)]
@@ -34,6 +44,31 @@ pub struct Summary {
     pub hash: String,
 }
 
+impl Summary {
+    /// (name, value) pairs in a fixed order, for golden files and diffs; booleans as 0/1.
+    pub fn items(&self) -> Vec<(&'static str, f64)> {
+        vec![
+            ("steps", self.steps as f64),
+            ("rows", self.rows as f64),
+            ("distance_m", self.distance_m),
+            ("max_abs_yq", self.max_abs_yq),
+            ("max_dqq", self.max_dqq),
+            ("max_abs_sum_y_n", self.max_abs_sum_y_n),
+            ("max_q_n", self.max_q_n),
+            ("rms_body_ay_front", self.rms_body_ay_front),
+            ("rms_body_az_front", self.rms_body_az_front),
+            ("energy_contact_j", self.energy_contact_j),
+            (
+                "specific_resistance_n_per_kn",
+                self.specific_resistance_n_per_kn,
+            ),
+            ("wheel_lift", f64::from(u8::from(self.wheel_lift))),
+            ("flange_contact", f64::from(u8::from(self.flange_contact))),
+            ("nadal_exceeded", f64::from(u8::from(self.nadal_exceeded))),
+        ]
+    }
+}
+
 fn err(path: &Path, field: &str, reason: String) -> anyhow::Error {
     ScenarioError {
         file: path.into(),
@@ -43,6 +78,184 @@ fn err(path: &Path, field: &str, reason: String) -> anyhow::Error {
         reason,
     }
     .into()
+}
+
+/// How the speed is prescribed, validated (SI).
+#[derive(Clone, Debug)]
+pub enum Speed {
+    /// Constant speed [m/s]; the run is a fixed number of steps.
+    Constant(f64),
+    /// (carbody position along the track [m], speed [m/s]) points, linear in between;
+    /// the run ends when the carbody has travelled `distance`.
+    Profile(Vec<(f64, f64)>),
+}
+
+/// A scenario turned into validated SI parameters (precision-independent).
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub vehicle: VehicleParams,
+    pub input: TrackInput,
+    pub speed: Speed,
+    pub zones: Vec<AdhesionZone>,
+    /// Time step [s].
+    pub dt: f64,
+    /// Output every N-th step.
+    pub every: u64,
+    /// Carbody start position [m].
+    pub start: f64,
+    /// Irregularity fade-in length [m].
+    pub fade_in: f64,
+    /// Lowest speed for the stability check [m/s].
+    pub min_speed: f64,
+    /// Distance to travel [m].
+    pub distance: f64,
+    /// Steps of a constant-speed run, or the bound on a profile run.
+    pub max_steps: u64,
+    /// Vehicle weight [N].
+    pub weight: f64,
+}
+
+/// Most steps one run may take (≈ 11.6 days simulated at 0.5 ms).
+pub const MAX_STEPS: u64 = 2_000_000_000;
+
+impl Setup {
+    /// Validates `sc` (read from `path`) for a vehicle run. Errors are [`ScenarioError`]s
+    /// naming the field.
+    pub fn new(sc: &Scenario, path: &Path) -> anyhow::Result<Setup> {
+        let vehicle = sc.vehicle_params(path)?;
+        let input = TrackInput::from_scenario(sc, path)?;
+        // Track errors name their section, defect or the irregularities.
+        input.validate(path, sc.run.start.0)?;
+        let speed = match sc.speed_mode(path)? {
+            SpeedMode::Constant(v) => Speed::Constant(v),
+            SpeedMode::Profile(p) => Speed::Profile(p),
+        };
+        let lowest = match &speed {
+            Speed::Constant(v) => *v,
+            Speed::Profile(p) => p.iter().map(|x| x.1).fold(f64::INFINITY, f64::min),
+        };
+        let zones = sc.adhesion_zones(path)?;
+        let dt = sc.solver.dt.0;
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(err(path, "solver.dt", "must be finite and > 0".into()));
+        }
+        let every = sc.run.output_every.unwrap_or(2).max(1) as u64;
+        let weight = {
+            let m_bl = vehicle.bolster.map(|b| b.mass).unwrap_or(0.0);
+            (vehicle.carbody.mass
+                + 2.0 * m_bl
+                + 2.0 * vehicle.bogie.mass
+                + 4.0 * vehicle.wheelset.mass)
+                * 9.80665
+        };
+        let distance = sc.run.distance.0;
+        if !(distance.is_finite() && distance > 0.0) {
+            return Err(err(path, "run.distance", "must be finite and > 0".into()));
+        }
+        // A profile run ends on distance; every step advances at least lowest·dt.
+        let max_steps = match &speed {
+            Speed::Constant(v) => (distance / (v * dt)).ceil(),
+            Speed::Profile(_) => (distance / (lowest * dt)).ceil() * 1.01 + 16.0,
+        };
+        if max_steps.is_nan() || max_steps > MAX_STEPS as f64 {
+            return Err(err(
+                path,
+                "run.distance",
+                format!("{max_steps:.0} steps is beyond the harness limit of {MAX_STEPS}"),
+            ));
+        }
+        let setup = Setup {
+            min_speed: sc.solver.min_speed.map(|s| s.0).unwrap_or(lowest),
+            vehicle,
+            input,
+            speed,
+            zones,
+            dt,
+            every,
+            start: sc.run.start.0,
+            fade_in: sc.run.fade_in.map(|l| l.0).unwrap_or(20.0),
+            distance,
+            max_steps: max_steps as u64,
+            weight,
+        };
+        // Build once in f64 so that parameter errors surface here, with their field.
+        setup.build::<f64>(path)?;
+        Ok(setup)
+    }
+
+    /// A fresh simulation in precision `T`, at rest in equilibrium at the start.
+    pub fn build<T: Real>(&self, path: &Path) -> anyhow::Result<Simulation<T, WINDOW>> {
+        let tp = TrackParams {
+            sections: &self.input.sections,
+            rail_centres: self.input.rail_centres,
+            stream: self.input.stream,
+            defects: &self.input.defects,
+        };
+        let p = SimParams {
+            vehicle: &self.vehicle,
+            track: tp,
+            dt: self.dt,
+            start: self.start,
+            min_speed: self.min_speed,
+            body_sensor_height: self.vehicle.carbody.cg_height,
+            fade_in: self.fade_in,
+            adhesion_zones: &self.zones,
+        };
+        Simulation::<T, WINDOW>::new_checked(&p).map_err(|e| match e {
+            railsim_kernel::sim::SimError::TimeStepTooLarge { .. } => {
+                err(path, "solver.dt", e.to_string())
+            }
+            railsim_kernel::sim::SimError::Model(_) => err(path, "vehicle", e.to_string()),
+            railsim_kernel::sim::SimError::Track(_) => err(path, "track", e.to_string()),
+            _ => err(path, "", e.to_string()),
+        })
+    }
+
+    /// Output sample interval [s].
+    pub fn output_dt(&self) -> f64 {
+        self.dt * self.every as f64
+    }
+}
+
+/// An interruption of the run in the middle, to prove that it changes nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Split {
+    #[default]
+    None,
+    /// Before step max_steps/2 + 1: [`Simulation::snapshot`], 50 throw-away steps at twice the
+    /// speed, [`Simulation::restore`], continue.
+    Snapshot,
+    /// Before step max_steps/2 + 1: [`Simulation::save_state`], build a fresh simulation,
+    /// [`Simulation::restore_state`], continue.
+    SaveState,
+}
+
+/// What a run keeps besides its summary and hash.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions<'a> {
+    /// Output file: `.parquet` → Parquet, anything else → CSV (all channels).
+    pub out: Option<&'a Path>,
+    /// Channels (indices into [`CHANNELS`]) returned as f64 columns.
+    pub keep: Vec<usize>,
+    pub split: Split,
+    /// Draw a progress bar on stderr if the run lasts > 2 s and stderr is a terminal.
+    pub progress: bool,
+}
+
+/// The result of [`execute`].
+#[derive(Clone, Debug, Default)]
+pub struct RunOutput {
+    pub summary: Summary,
+    /// `columns[k][row]` is channel `keep[k]` (exact widening of f32 values).
+    pub columns: Vec<Vec<f64>>,
+}
+
+/// Index of a channel by name.
+pub fn channel_index(name: &str) -> anyhow::Result<usize> {
+    CHANNELS
+        .iter()
+        .position(|c| c.0 == name)
+        .ok_or_else(|| anyhow::anyhow!("unknown channel '{name}' (see `railsim channels`)"))
 }
 
 /// Runs `sc` in precision `T`; writes every `output_every`-th step to `out` if given.
@@ -58,104 +271,169 @@ pub fn run_with_traces<T: Real>(
     out: Option<&Path>,
     traces: &[&str],
 ) -> anyhow::Result<(Summary, Vec<Vec<f64>>)> {
-    let mut idx = Vec::new();
+    let mut keep = vec![channel_index("s")?];
     for t in traces {
-        let i = CHANNELS
-            .iter()
-            .position(|c| c.0 == *t)
-            .ok_or_else(|| anyhow::anyhow!("unknown channel '{t}' (see `railsim channels`)"))?;
-        idx.push(i);
+        keep.push(channel_index(t)?);
     }
-    let s_col = CHANNELS.iter().position(|c| c.0 == "s").unwrap_or(1);
-    let mut rec: Vec<Vec<f64>> = vec![Vec::new(); idx.len() + 1];
-    let vehicle = sc.vehicle_params(path)?;
-    let input = TrackInput {
-        sections: sc.sections(path)?,
-        rail_centres: sc.track.rail_centres.0,
-        stream: sc.stream_params(path)?,
-        defects: sc.defect_params(path)?,
-    };
-    // Track errors name their section, defect or the irregularities.
-    input.validate(path, sc.run.start.0)?;
-    let speed = sc
-        .run
-        .speed
-        .ok_or_else(|| err(path, "run.speed", "a vehicle run needs a speed".into()))?
-        .0;
-    if !(speed.is_finite() && speed > 0.0) {
-        return Err(err(path, "run.speed", "must be finite and > 0".into()));
-    }
-    let dt = sc.solver.dt.0;
-    let every = sc.run.output_every.unwrap_or(2).max(1) as u64;
-    let tp = TrackParams {
-        sections: &input.sections,
-        rail_centres: input.rail_centres,
-        stream: input.stream,
-        defects: &input.defects,
-    };
-    let p = SimParams {
-        vehicle: &vehicle,
-        track: tp,
-        dt,
-        start: sc.run.start.0,
-        min_speed: sc.solver.min_speed.map(|s| s.0).unwrap_or(speed),
-        body_sensor_height: vehicle.carbody.cg_height,
-        fade_in: sc.run.fade_in.map(|l| l.0).unwrap_or(20.0),
-        adhesion_zones: &[],
-    };
-    let mut sim = Simulation::<T, 128>::new_checked(&p).map_err(|e| match e {
-        railsim_kernel::sim::SimError::TimeStepTooLarge { .. } => {
-            err(path, "solver.dt", e.to_string())
+    let setup = Setup::new(sc, path)?;
+    let o = execute::<T>(
+        &setup,
+        path,
+        &RunOptions {
+            out,
+            keep,
+            ..Default::default()
+        },
+    )?;
+    Ok((o.summary, o.columns))
+}
+
+/// Shows a progress bar once a run has lasted 2 s, if stderr is a terminal.
+struct Progress {
+    enabled: bool,
+    t0: std::time::Instant,
+    bar: Option<indicatif::ProgressBar>,
+    total: u64,
+}
+
+impl Progress {
+    fn new(enabled: bool, total: u64) -> Self {
+        use std::io::IsTerminal;
+        Self {
+            enabled: enabled && std::io::stderr().is_terminal(),
+            t0: std::time::Instant::now(),
+            bar: None,
+            total,
         }
-        railsim_kernel::sim::SimError::Model(_) => err(path, "vehicle", e.to_string()),
-        railsim_kernel::sim::SimError::Track(_) => err(path, "track", e.to_string()),
-        _ => err(path, "", e.to_string()),
-    })?;
-    let weight = {
-        let m_bl = vehicle.bolster.map(|b| b.mass).unwrap_or(0.0);
-        (vehicle.carbody.mass + 2.0 * m_bl + 2.0 * vehicle.bogie.mass + 4.0 * vehicle.wheelset.mass)
-            * 9.80665
-    };
-    let distance = sc.run.distance.0;
-    if !(distance.is_finite() && distance > 0.0) {
-        return Err(err(path, "run.distance", "must be finite and > 0".into()));
     }
-    let n_steps = (distance / (speed * dt)).ceil() as u64;
-    if n_steps > 2_000_000_000 {
-        return Err(err(
-            path,
-            "run.distance",
-            format!("{n_steps} steps is beyond the harness limit"),
-        ));
-    }
-    let tmp = out.map(|o| o.with_extension("csv.partial"));
-    let mut writer = match &tmp {
-        Some(t) => {
-            if let Some(dir) = t.parent().filter(|d| !d.as_os_str().is_empty()) {
-                std::fs::create_dir_all(dir)?;
+    /// `done` out of the total (steps, or millimetres on a profile run).
+    fn tick(&mut self, done: u64) {
+        if !self.enabled {
+            return;
+        }
+        if self.bar.is_none() && self.t0.elapsed().as_secs_f64() > 2.0 {
+            let b = indicatif::ProgressBar::with_draw_target(
+                Some(self.total),
+                indicatif::ProgressDrawTarget::stderr(),
+            );
+            if let Ok(st) = indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{wide_bar}] {percent:>3}% eta {eta}",
+            ) {
+                b.set_style(st);
             }
-            let f =
-                std::fs::File::create(t).map_err(|e| anyhow::anyhow!("{}: {e}", t.display()))?;
-            let mut w = std::io::BufWriter::new(f);
-            let names: Vec<&str> = CHANNELS.iter().map(|c| c.0).collect();
-            writeln!(w, "{}", names.join(","))?;
-            Some(w)
+            self.bar = Some(b);
         }
+        if let Some(b) = &self.bar {
+            b.set_position(done);
+        }
+    }
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
+/// Runs `setup` in precision `T`. Every output row feeds the hash (FNV-1a over the
+/// canonical bits of all [`N_CHANNELS`] values), the summary, the kept columns and the
+/// output file; the file appears under its name only when the run completed.
+pub fn execute<T: Real>(
+    setup: &Setup,
+    path: &Path,
+    opts: &RunOptions<'_>,
+) -> anyhow::Result<RunOutput> {
+    let mut sim = setup.build::<T>(path)?;
+    let mut writer = match opts.out {
+        Some(o) => Some(RowWriter::create(o, T::NAME == "f32")?),
         None => None,
     };
-    let inp = Inputs {
-        speed: T::from_f64(speed),
+    let r = drive(setup, path, opts, &mut sim, writer.as_mut());
+    match (r, writer) {
+        (Ok(out), Some(w)) => {
+            w.commit()?;
+            Ok(out)
+        }
+        (Ok(out), None) => Ok(out),
+        (Err(e), Some(w)) => {
+            w.abandon();
+            Err(e)
+        }
+        (Err(e), None) => Err(e),
+    }
+}
+
+fn drive<T: Real>(
+    setup: &Setup,
+    path: &Path,
+    opts: &RunOptions<'_>,
+    sim: &mut Simulation<T, WINDOW>,
+    mut writer: Option<&mut RowWriter>,
+) -> anyhow::Result<RunOutput> {
+    let mut out = RunOutput {
+        columns: vec![Vec::new(); opts.keep.len()],
         ..Default::default()
     };
-    let mut s = Summary::default();
+    let profile = match &setup.speed {
+        Speed::Constant(_) => None,
+        Speed::Profile(p) => Some(
+            SpeedProfile::<T>::new_checked(p)
+                .map_err(|e| err(path, "run.speed_profile", e.to_string()))?,
+        ),
+    };
+    let inp = Inputs {
+        speed: T::from_f64(match setup.speed {
+            Speed::Constant(v) => v,
+            Speed::Profile(_) => 0.0,
+        }),
+        ..Default::default()
+    };
+    let start = railsim_kernel::Distance::from_metres(setup.start);
+    let travelled = |sim: &Simulation<T, WINDOW>| sim.position().metres_since::<f64>(start);
+    let split_at = setup.max_steps / 2;
+    let mut prog = Progress::new(
+        opts.progress,
+        match profile {
+            None => setup.max_steps,
+            Some(_) => (setup.distance * 1e3) as u64,
+        },
+    );
+    let s = &mut out.summary;
     let mut h = Fnv1a::new();
     let mut vals = [T::ZERO; N_CHANNELS];
     let (mut say, mut saz) = (0.0, 0.0);
-    let mut line = String::new();
-    for k in 1..=n_steps {
-        sim.step(&inp)
-            .map_err(|e| anyhow::anyhow!("step {k} (t = {:.6} s): {e}", sim.time().to_f64()))?;
-        if k % every != 0 && k != n_steps {
+    let mut k: u64 = 0;
+    loop {
+        let last = match profile {
+            None => k + 1 >= setup.max_steps,
+            Some(_) => false,
+        };
+        if k >= setup.max_steps {
+            if profile.is_some() {
+                return Err(anyhow::anyhow!(
+                    "{}: the speed profile did not cover run.distance in {} steps",
+                    path.display(),
+                    setup.max_steps
+                ));
+            }
+            break;
+        }
+        if opts.split != Split::None && k == split_at {
+            split(setup, path, sim, opts.split, &inp)?;
+        }
+        k += 1;
+        let r = match &profile {
+            None => sim.step(&inp),
+            Some(p) => sim.step_profile(p, &inp),
+        };
+        r.map_err(|e| anyhow::anyhow!("step {k} (t = {:.6} s): {e}", sim.time().to_f64()))?;
+        let done = profile.is_some() && travelled(sim) >= setup.distance;
+        if k.is_multiple_of(4096) {
+            prog.tick(match profile {
+                None => k,
+                Some(_) => (travelled(sim) * 1e3) as u64,
+            });
+        }
+        if !k.is_multiple_of(setup.every) && !last && !done {
             continue;
         }
         let o = sim.outputs().map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -163,11 +441,8 @@ pub fn run_with_traces<T: Real>(
         for v in &vals {
             h.write_real(*v);
         }
-        if !idx.is_empty() {
-            rec[0].push(vals[s_col].to_f64());
-            for (k, &i) in idx.iter().enumerate() {
-                rec[k + 1].push(vals[i].to_f64());
-            }
+        for (c, &i) in out.columns.iter_mut().zip(&opts.keep) {
+            c.push(vals[i].to_f64());
         }
         s.rows += 1;
         for j in 0..8 {
@@ -184,34 +459,60 @@ pub fn run_with_traces<T: Real>(
         s.flange_contact |= o.flange_contact;
         s.nadal_exceeded |= o.nadal_exceeded;
         s.energy_contact_j = o.energy_contact.to_f64();
-        if let Some(w) = writer.as_mut() {
-            line.clear();
-            for (i, v) in vals.iter().enumerate() {
-                if i > 0 {
-                    line.push(',');
-                }
-                line.push_str(&v.to_string());
-            }
-            writeln!(w, "{line}")?;
+        if let Some(w) = writer.as_deref_mut() {
+            w.row(&vals)?;
+        }
+        if last || done {
+            break;
         }
     }
+    prog.finish();
     s.steps = sim.steps();
-    s.distance_m = sim
-        .position()
-        .metres_since::<f64>(railsim_kernel::Distance::from_metres(sc.run.start.0));
+    s.distance_m = travelled(sim);
     let n = s.rows.max(1) as f64;
     s.rms_body_ay_front = (say / n).sqrt();
     s.rms_body_az_front = (saz / n).sqrt();
     s.specific_resistance_n_per_kn = if s.distance_m > 0.0 {
-        s.energy_contact_j / s.distance_m / (weight / 1000.0)
+        s.energy_contact_j / s.distance_m / (setup.weight / 1000.0)
     } else {
         0.0
     };
     s.hash = format!("{:016x}", h.finish());
-    if let (Some(mut w), Some(t), Some(o)) = (writer, tmp, out) {
-        w.flush()?;
-        drop(w);
-        std::fs::rename(&t, o)?;
+    Ok(out)
+}
+
+/// The mid-run interruption of [`Split`].
+fn split<T: Real>(
+    setup: &Setup,
+    path: &Path,
+    sim: &mut Simulation<T, WINDOW>,
+    how: Split,
+    inp: &Inputs<T>,
+) -> anyhow::Result<()> {
+    match how {
+        Split::None => {}
+        Split::Snapshot => {
+            let snap = sim.snapshot();
+            // Disturb everything that evolves: state, counters, window, last inputs.
+            let fast = Inputs {
+                speed: inp.speed + inp.speed + T::ONE,
+                ..*inp
+            };
+            for _ in 0..50 {
+                sim.step(&fast).map_err(|e| anyhow::anyhow!("{e}"))?;
+            }
+            // `restore` does not bring back the last step's inputs; the split sits
+            // between an output row and the next step, which sets them again.
+            sim.restore(&snap);
+        }
+        Split::SaveState => {
+            let st = sim.save_state();
+            let mut fresh = setup.build::<T>(path)?;
+            fresh
+                .restore_state(&st)
+                .map_err(|e| anyhow::anyhow!("{e}"))?;
+            *sim = fresh;
+        }
     }
-    Ok((s, rec))
+    Ok(())
 }

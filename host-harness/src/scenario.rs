@@ -39,6 +39,55 @@ pub struct Scenario {
     /// The solver (for `railsim run`).
     #[serde(default)]
     pub solver: SolverSpec,
+    /// Low-adhesion zones along the track (at most 8).
+    #[serde(default)]
+    pub friction_zones: Vec<FrictionZoneSpec>,
+}
+
+/// A stretch of track with its own coefficient of friction (leaves, water, sanding).
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionZoneSpec {
+    /// Start and end along the track (layout coordinate, like `run.start`).
+    pub start: Length,
+    pub end: Length,
+    /// Coefficient of friction inside the zone [1].
+    pub friction: f64,
+}
+
+/// Floating-point precision of the kernel in a run.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    F32,
+    F64,
+}
+
+impl Precision {
+    pub fn name(self) -> &'static str {
+        match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        }
+    }
+}
+
+/// One point of a speed profile: carbody position along the track and speed there.
+#[derive(Debug, Deserialize, Clone, Copy)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedPointSpec {
+    /// Carbody position along the track (layout coordinate, like `run.start`).
+    pub s: Length,
+    pub v: Speed,
+}
+
+/// How a vehicle run's speed is prescribed (SI), from [`Scenario::speed_mode`].
+#[derive(Debug, Clone)]
+pub enum SpeedMode {
+    /// [m/s]
+    Constant(f64),
+    /// (position [m], speed [m/s]) points, strictly increasing positions, speeds > 0.
+    Profile(Vec<(f64, f64)>),
 }
 
 /// A vehicle preset and the overrides engineers change most.
@@ -274,8 +323,13 @@ pub struct RunSpec {
     pub start: Length,
     #[serde(default = "default_distance")]
     pub distance: Length,
-    /// Constant speed of a vehicle run.
+    /// Constant speed of a vehicle run (or give `speed_profile`).
     pub speed: Option<Speed>,
+    /// Speed over the carbody position: linear between points, constant outside
+    /// (`[{ s = "0 m", v = "100 km/h" }, { s = "500 m", v = "80 km/h" }]`, ≤ 16 points).
+    pub speed_profile: Option<Vec<SpeedPointSpec>>,
+    /// Kernel precision (default f64; the command line's `--precision` overrides).
+    pub precision: Option<Precision>,
     /// Fade-in length of the stochastic irregularities (default 20 m).
     pub fade_in: Option<Length>,
     /// Output every N-th step (default 2: 1 kHz at dt = 0.5 ms).
@@ -288,6 +342,8 @@ impl Default for RunSpec {
             start: Length(0.0),
             distance: default_distance(),
             speed: None,
+            speed_profile: None,
+            precision: None,
             fade_in: None,
             output_every: None,
         }
@@ -695,6 +751,110 @@ pub fn cmu_two_pole(
 }
 
 impl Scenario {
+    /// The speed of a vehicle run: `run.speed` or `run.speed_profile` (exactly one).
+    pub fn speed_mode(&self, path: &Path) -> Result<SpeedMode, ScenarioError> {
+        match (&self.run.speed, &self.run.speed_profile) {
+            (Some(_), Some(_)) => Err(Self::err(
+                path,
+                "run.speed_profile",
+                "give either `speed` or `speed_profile`, not both",
+            )),
+            (None, None) => Err(Self::err(
+                path,
+                "run.speed",
+                "a vehicle run needs a speed (`speed` or `speed_profile`)",
+            )),
+            (Some(v), None) => {
+                if v.0.is_finite() && v.0 > 0.0 {
+                    Ok(SpeedMode::Constant(v.0))
+                } else {
+                    Err(Self::err(path, "run.speed", "must be finite and > 0"))
+                }
+            }
+            (None, Some(pts)) => {
+                let max = railsim_kernel::speed::MAX_POINTS;
+                if pts.is_empty() || pts.len() > max {
+                    return Err(Self::err(
+                        path,
+                        "run.speed_profile",
+                        format!("needs 1 ..= {max} points, has {}", pts.len()),
+                    ));
+                }
+                let mut out = Vec::with_capacity(pts.len());
+                for (i, p) in pts.iter().enumerate() {
+                    let f = |n: &str| format!("run.speed_profile[{i}].{n}");
+                    if !railsim_kernel::Distance::representable(p.s.0) {
+                        return Err(Self::err(path, f("s"), "not a finite track position"));
+                    }
+                    if i > 0 && p.s.0 <= pts[i - 1].s.0 {
+                        return Err(Self::err(
+                            path,
+                            f("s"),
+                            format!(
+                                "positions must be strictly increasing ({} m after {} m)",
+                                p.s.0,
+                                pts[i - 1].s.0
+                            ),
+                        ));
+                    }
+                    if !(p.v.0.is_finite() && p.v.0 > 0.0) {
+                        return Err(Self::err(
+                            path,
+                            f("v"),
+                            "must be finite and > 0 (a run ends on distance; it cannot stop)",
+                        ));
+                    }
+                    out.push((p.s.0, p.v.0));
+                }
+                Ok(SpeedMode::Profile(out))
+            }
+        }
+    }
+
+    /// The low-adhesion zones in SI, validated.
+    pub fn adhesion_zones(
+        &self,
+        path: &Path,
+    ) -> Result<Vec<railsim_kernel::sim::AdhesionZone>, ScenarioError> {
+        let max = railsim_kernel::sim::MAX_ZONES;
+        if self.friction_zones.len() > max {
+            return Err(Self::err(
+                path,
+                "friction_zones",
+                format!("at most {max} zones, has {}", self.friction_zones.len()),
+            ));
+        }
+        let mut out = Vec::new();
+        for (i, z) in self.friction_zones.iter().enumerate() {
+            let f = |n: &str| format!("friction_zones[{i}].{n}");
+            for (name, v) in [("start", z.start.0), ("end", z.end.0)] {
+                if !railsim_kernel::Distance::representable(v) {
+                    return Err(Self::err(path, f(name), "not a finite track position"));
+                }
+            }
+            if z.end.0 <= z.start.0 {
+                return Err(Self::err(
+                    path,
+                    f("end"),
+                    format!("must be > start ({} m <= {} m)", z.end.0, z.start.0),
+                ));
+            }
+            if !(z.friction.is_finite() && z.friction > 0.0 && z.friction <= 2.0) {
+                return Err(Self::err(
+                    path,
+                    f("friction"),
+                    format!("must be in (0, 2], is {}", z.friction),
+                ));
+            }
+            out.push(railsim_kernel::sim::AdhesionZone {
+                start: z.start.0,
+                end: z.end.0,
+                friction: z.friction,
+            });
+        }
+        Ok(out)
+    }
+
     /// The vehicle parameters of the scenario (preset + overrides), validated.
     pub fn vehicle_params(
         &self,

@@ -33,6 +33,20 @@ pub struct TrackInput {
 }
 
 impl TrackInput {
+    /// The track of a scenario in SI (not yet validated against the kernel: see
+    /// [`TrackInput::validate`]).
+    pub fn from_scenario(
+        sc: &crate::scenario::Scenario,
+        path: &std::path::Path,
+    ) -> Result<TrackInput, crate::scenario::ScenarioError> {
+        Ok(TrackInput {
+            sections: sc.sections(path)?,
+            rail_centres: sc.track.rail_centres.0,
+            stream: sc.stream_params(path)?,
+            defects: sc.defect_params(path)?,
+        })
+    }
+
     /// Builds the kernel track once to validate it, mapping a kernel error to the
     /// scenario field it comes from (`track.sections[i]`, `defects[i]`, `irregularities`).
     pub fn validate(
@@ -173,4 +187,24 @@ pub fn write_csv(path: &std::path::Path, rec: &Record, f32_precision: bool) -> a
     }
     std::fs::rename(&tmp, path)?;
     Ok(())
+}
+
+/// Samples of a `distance` [m] track record at spacing `dx` [m]: 2 ..= 1e9, else an error
+/// naming `run.distance`.
+pub fn sample_count(
+    file: &std::path::Path,
+    distance: f64,
+    dx: f64,
+) -> Result<usize, crate::scenario::ScenarioError> {
+    let n = (distance / dx).floor();
+    if !(n.is_finite() && (2.0..=1e9).contains(&n)) {
+        return Err(crate::scenario::ScenarioError {
+            file: file.into(),
+            line: None,
+            column: None,
+            field: "run.distance".into(),
+            reason: format!("must give 2 ..= 1e9 samples at dx = {dx} m"),
+        });
+    }
+    Ok(n as usize)
 }
