@@ -96,9 +96,8 @@ fn friction_zone_limits_the_creep_forces_inside_it() {
         // Max |F_tread| / Q of wheel 1 left while the carbody centre is at 206 … 316 m:
         // wheelset 1 is 0 … 14 m ahead of it, so inside the 200 … 350 m zone; tread only.
         let mut m = 0.0f64;
-        for k in 0..c[0].len() {
-            let s = c[0][k];
-            if (206.0..316.0).contains(&s) && c[4][k] == 0.0 {
+        for (k, s) in c[0].iter().enumerate() {
+            if (206.0..316.0).contains(s) && c[4][k] == 0.0 {
                 m = m.max(c[1][k].hypot(c[2][k]) / c[3][k]);
             }
         }
