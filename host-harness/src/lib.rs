@@ -8,6 +8,7 @@ pub mod compare;
 pub mod curves;
 pub mod golden;
 pub mod output;
+pub mod param_blob;
 mod parquet_out;
 pub mod plot;
 pub mod runner;

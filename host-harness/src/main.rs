@@ -105,6 +105,13 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Write a scenario's simulation parameters as a binary blob (for the C ABI / FMU).
+    Blob {
+        scenario: PathBuf,
+        /// Output file (e.g. out/s2.bin).
+        #[arg(short, long)]
+        out: PathBuf,
+    },
 }
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq, Eq)]
@@ -322,6 +329,10 @@ fn compare_cmd(
 fn other(cmd: Cmd) -> anyhow::Result<()> {
     match cmd {
         Cmd::Golden { .. } | Cmd::Compare { .. } => anyhow::bail!("internal: handled in run"),
+        Cmd::Blob { scenario, out } => {
+            say!("{}", railsim_harness::param_blob::command(&scenario, &out)?);
+            Ok(())
+        }
         Cmd::Run {
             scenario,
             precision,

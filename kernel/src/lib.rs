@@ -47,6 +47,7 @@
 
 mod fmt;
 
+pub mod blob;
 pub mod contact;
 pub mod distance;
 pub(crate) mod linalg;
