@@ -50,6 +50,7 @@ mod fmt;
 pub mod blob;
 pub mod contact;
 pub mod distance;
+pub mod lateral;
 pub(crate) mod linalg;
 pub mod noise;
 pub mod scalar;

@@ -609,6 +609,20 @@ impl<T: Real> Outputs<T> {
     }
 }
 
+/// The input checks of a step: finite speed ≥ 0, finite acceleration, torques and body
+/// loads, friction coefficients finite and > 0.
+pub(crate) fn inputs_valid<T: Real>(inputs: &Inputs<T>) -> bool {
+    let friction_ok = inputs
+        .friction
+        .is_none_or(|m| m.iter().all(|u| u.is_finite() && *u > T::ZERO));
+    inputs.speed.is_finite()
+        && inputs.speed >= T::ZERO
+        && inputs.accel.is_finite()
+        && inputs.torque.iter().all(|t| t.is_finite())
+        && inputs.body_loads.iter().flatten().all(|f| f.is_finite())
+        && friction_ok
+}
+
 /// The evolving state of a simulation as plain `Copy` data (HIL replay: store it, send it,
 /// restore it into any simulation built from the same parameters). The irregularity window
 /// is not part of it: the stochastic track is a deterministic function of the position,
@@ -763,19 +777,10 @@ impl<T: Real, const W: usize> Simulation<T, W> {
 
     /// One fixed step with `inputs` held over it.
     pub fn step(&mut self, inputs: &Inputs<T>) -> Result<(), SimError> {
-        let v = inputs.speed;
-        let friction_ok = inputs
-            .friction
-            .is_none_or(|m| m.iter().all(|u| u.is_finite() && *u > T::ZERO));
-        if !(v.is_finite()
-            && v >= T::ZERO
-            && inputs.accel.is_finite()
-            && inputs.torque.iter().all(|t| t.is_finite())
-            && inputs.body_loads.iter().flatten().all(|f| f.is_finite())
-            && friction_ok)
-        {
+        if !inputs_valid(inputs) {
             return Err(SimError::BadInput);
         }
+        let v = inputs.speed;
         let ds = Distance::from_metres(v * self.dt);
         let rear = self.s.saturating_sub(Distance::from_metres(self.reach));
         let front = self

@@ -129,93 +129,93 @@ pub struct Eval<T: Real> {
 /// The validated vehicle: parameters rounded to `T` and derived constants.
 #[derive(Clone, Debug)]
 pub struct Model<T: Real> {
-    m_b: T,
-    m_w: T,
-    i_w: [T; 3],
-    r0: T,
-    b0: T,
+    pub(crate) m_b: T,
+    pub(crate) m_w: T,
+    pub(crate) i_w: [T; 3],
+    pub(crate) r0: T,
+    pub(crate) b0: T,
     /// Longitudinal positions relative to the carbody centre [m].
-    x_b: [T; 2],
-    x_w: [T; 4],
+    pub(crate) x_b: [T; 2],
+    pub(crate) x_w: [T; 4],
     /// Wheelset positions relative to their bogie [m].
-    x_wb: [T; 4],
+    pub(crate) x_wb: [T; 4],
     /// The same offsets, and their halves, as fixed-point distances (no rounding per call).
-    d_b: [Distance; 2],
-    d_w: [Distance; 4],
-    d_b_half: [Distance; 2],
-    d_wb_half: [Distance; 4],
+    pub(crate) d_b: [Distance; 2],
+    pub(crate) d_w: [Distance; 4],
+    pub(crate) d_b_half: [Distance; 2],
+    pub(crate) d_wb_half: [Distance; 4],
     /// sin/cos of the tread and flange contact angles when they are constant (conical),
     /// computed once. Kept here rather than derived per call inside the profile: measured,
     /// deriving them from tan γ on every evaluation costs 4 % of a step on the Cortex-M4F
     /// (libm's sqrtf is software there, ~80 instructions) for no change in results.
-    tread_trig: Option<(T, T)>,
-    flange_trig: Option<(T, T)>,
-    kp: [T; 3],
-    cp: [T; 3],
-    dp: T,
-    zeta_pb: T,
-    zeta_pw: T,
-    ks: [T; 3],
-    cs: [T; 3],
-    ds: T,
-    zeta_sc: T,
-    zeta_sb: T,
-    k_roll: T,
-    k_yaw: T,
+    pub(crate) tread_trig: Option<(T, T)>,
+    pub(crate) flange_trig: Option<(T, T)>,
+    pub(crate) kp: [T; 3],
+    pub(crate) cp: [T; 3],
+    pub(crate) dp: T,
+    pub(crate) zeta_pb: T,
+    pub(crate) zeta_pw: T,
+    pub(crate) ks: [T; 3],
+    pub(crate) cs: [T; 3],
+    pub(crate) ds: T,
+    pub(crate) zeta_sc: T,
+    pub(crate) zeta_sb: T,
+    pub(crate) k_roll: T,
+    pub(crate) k_yaw: T,
     /// Yaw damper: damping [N·s/m], lateral semi-spacing [m], heights relative to the
     /// carbody and bogie centres of mass [m].
-    c_yd: T,
-    k_yd: T,
-    d_yd: T,
-    k_shear: T,
-    k_bend: T,
-    zeta_yc: T,
-    zeta_yb: T,
-    bump: Characteristic<T>,
+    pub(crate) c_yd: T,
+    pub(crate) k_yd: T,
+    pub(crate) d_yd: T,
+    pub(crate) k_shear: T,
+    pub(crate) k_bend: T,
+    pub(crate) zeta_yc: T,
+    pub(crate) zeta_yb: T,
+    pub(crate) bump: Characteristic<T>,
     /// Non-linear secondary dampers (force vs velocity) per axis, replacing `cs`.
-    dampers_s: [Option<Characteristic<T>>; 3],
-    m_r: [T; 2],
-    k_r: [T; 2],
-    c_r: [T; 2],
+    pub(crate) dampers_s: [Option<Characteristic<T>>; 3],
+    pub(crate) m_r: [T; 2],
+    pub(crate) k_r: [T; 2],
+    pub(crate) c_r: [T; 2],
     /// Static preloads: primary per axlebox, secondary per side, wheel load [N].
-    fp0: T,
-    fs0: T,
-    q0: T,
+    pub(crate) fp0: T,
+    pub(crate) fs0: T,
+    pub(crate) q0: T,
     /// Static Hertz penetration δ₀ [m].
-    delta0: T,
+    pub(crate) delta0: T,
     /// Static lateral force of the rails on the left wheel at state zero [N] (the right
     /// wheel's is its negative).
-    rail_y0: T,
-    hertz: HertzConstants<T>,
+    pub(crate) rail_y0: T,
+    pub(crate) hertz: HertzConstants<T>,
     /// a1·c_h^{1/3}, b1·c_h^{1/3}: semi-axes per √(penetration) [√m].
-    a_pen: T,
-    b_pen: T,
-    kalker: KalkerCoefficients<T>,
-    profile: Profile<T, PROFILE_ROWS>,
-    law: CreepLaw<T>,
-    shear: T,
-    mu: T,
-    c_contact: T,
-    k_flange: T,
-    c_flange: T,
-    g: T,
-    v_eps2: T,
+    pub(crate) a_pen: T,
+    pub(crate) b_pen: T,
+    pub(crate) kalker: KalkerCoefficients<T>,
+    pub(crate) profile: Profile<T, PROFILE_ROWS>,
+    pub(crate) law: CreepLaw<T>,
+    pub(crate) shear: T,
+    pub(crate) mu: T,
+    pub(crate) c_contact: T,
+    pub(crate) k_flange: T,
+    pub(crate) c_flange: T,
+    pub(crate) g: T,
+    pub(crate) v_eps2: T,
     /// Bolster: present, 1/mass, 1/yaw inertia, pivot lateral k, c, yaw k, c.
-    has_bolster: bool,
-    bl: [T; 6],
+    pub(crate) has_bolster: bool,
+    pub(crate) bl: [T; 6],
     /// 1/(carbody + bolsters) mass for the vertical equation.
-    inv_m_cz: T,
+    pub(crate) inv_m_cz: T,
     /// Reciprocals of the masses, inertias, r₀ and rail masses: the step path multiplies
     /// instead of dividing.
-    inv_m: [T; 3],
-    inv_i_c: [T; 3],
-    inv_i_b: [T; 3],
-    inv_i_w: [T; 3],
-    inv_r0: T,
-    inv_m_r: [T; 2],
+    pub(crate) inv_m: [T; 3],
+    pub(crate) inv_i_c: [T; 3],
+    pub(crate) inv_i_b: [T; 3],
+    pub(crate) inv_i_w: [T; 3],
+    pub(crate) inv_r0: T,
+    pub(crate) inv_m_r: [T; 2],
     /// Massless (first-order) rail directions (lateral, vertical) and 1/c of the supports.
-    massless: [bool; 2],
-    inv_c_r: [T; 2],
+    pub(crate) massless: [bool; 2],
+    pub(crate) inv_c_r: [T; 2],
 }
 
 /// Why a vehicle could not be built.
@@ -338,10 +338,10 @@ fn preload_pair<T: Real>(
 
 /// Relative frame of body B (at s_B) as seen from body A's frame (at s_A).
 #[derive(Clone, Copy, Default)]
-struct Rel<T: Real> {
+pub(crate) struct Rel<T: Real> {
     /// Offsets added to B's (y, z, φ, θ, ψ) and their rates.
-    q: [T; 5],
-    v: [T; 5],
+    pub(crate) q: [T; 5],
+    pub(crate) v: [T; 5],
 }
 
 impl<T: Real> Model<T> {
@@ -641,7 +641,7 @@ impl<T: Real> Model<T> {
     /// Frame of B relative to A from their geometry `ga`, `gb` and the midpoint's `gm`,
     /// `d` = s_B − s_A [m].
     #[inline]
-    fn rel(
+    pub(crate) fn rel(
         ga: &GeometryPoint<T>,
         gb: &GeometryPoint<T>,
         gm: &GeometryPoint<T>,

@@ -1,0 +1,317 @@
+//! The reduced lateral model (`railsim_kernel::lateral`) against physics and against the
+//! full model: equilibrium and symmetry, the kinematic wavelength, quasi-static load
+//! transfer, steady curving next to the full vehicle, and the stability limit.
+#![allow(clippy::needless_range_loop)]
+
+use railsim_kernel::Real;
+use railsim_kernel::lateral::{self, LateralSimulation};
+use railsim_kernel::sim::{SimError, SimParams, Simulation};
+use railsim_kernel::track::TrackParams;
+use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
+use railsim_kernel::track::stream::StreamParams;
+use railsim_kernel::vehicle::model::{self, Inputs};
+use railsim_kernel::vehicle::params::VehicleParams;
+
+fn params<'a>(
+    v: &'a VehicleParams,
+    sections: &'a [SectionParams],
+    dt: f64,
+    vmin: f64,
+) -> SimParams<'a> {
+    SimParams {
+        vehicle: v,
+        track: TrackParams {
+            sections,
+            rail_centres: 1.5,
+            stream: StreamParams {
+                spectra: [None; 4],
+                dx: 0.25,
+                seed: 1,
+            },
+            defects: &[],
+        },
+        dt,
+        start: 0.0,
+        min_speed: vmin,
+        body_sensor_height: 1.8,
+        fade_in: 0.0,
+        adhesion_zones: &[],
+    }
+}
+
+fn lat<T: Real>(
+    v: &VehicleParams,
+    sections: &[SectionParams],
+    dt: f64,
+    vmin: f64,
+) -> LateralSimulation<T, 128> {
+    LateralSimulation::new_checked(&params(v, sections, dt, vmin)).unwrap()
+}
+
+fn weight(v: &VehicleParams) -> f64 {
+    (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665
+}
+
+#[test]
+fn centred_on_smooth_tangent_stays_exactly_centred_with_static_loads() {
+    // Symmetric vehicle, centred start, no irregularity: every body and wheelset state
+    // stays exactly 0 (bit for bit); the rails, exactly antisymmetric, settle under the
+    // small difference between the quasi-static normal force Q/cos γ and the full
+    // model's static one (which carries the creep force's vertical part): < 1 µm. The
+    // quasi-static loads
+    // are W/8 per wheel (ΣQ = W to 1e-12).
+    let v = VehicleParams::manchester();
+    let mut sim = lat::<f64>(&v, &[], 1e-3, 30.0);
+    let inp = Inputs {
+        speed: 30.0,
+        ..Default::default()
+    };
+    for _ in 0..2000 {
+        sim.step(&inp).unwrap();
+    }
+    let x = sim.state();
+    assert!(x[..lateral::rail(0)].iter().all(|x| *x == 0.0));
+    for i in 0..4 {
+        let (l, r) = (x[lateral::rail(2 * i)], x[lateral::rail(2 * i + 1)]);
+        assert_eq!(l, -r);
+        assert!(l.abs() < 1e-6, "{l}");
+    }
+    let o = sim.outputs().unwrap();
+    let sum: f64 = o.wheels.iter().map(|w| w.q).sum();
+    assert!((sum / weight(&v) - 1.0).abs() < 1e-12, "{sum}");
+    assert!(o.dqq.iter().all(|d| d.abs() < 1e-12));
+}
+
+#[test]
+fn free_wheelset_kinematic_wavelength() {
+    // Klingel λ = 2π·√(r₀·b₀/γ) for coned wheelsets freed from the bogie (primary ≈ 0),
+    // rolling at 2 m/s. The reduced model has no wheelset roll, so Klingel's derivation
+    // applies exactly (no √(1 + γr₀/b₀) correction as in the full model): within 1 %.
+    use railsim_kernel::contact::profile::{Conical, Profile};
+    let mut v = VehicleParams::manchester();
+    let (r0, b0, tg) = (v.wheel_radius, v.contact.b0, 0.05);
+    v.contact.profile = Profile::Conical(Conical {
+        tan_gamma: tg,
+        r0,
+        flange_clearance: 0.007,
+        ..Conical::s1002_like()
+    });
+    v.primary.k[0] = 1.0;
+    v.primary.k[1] = 1.0;
+    v.primary.c = [0.0, 0.0, v.primary.c[2]];
+    v.secondary_yaw = 0.0;
+    let (speed, dt) = (2.0, 2e-4);
+    let mut sim = lat::<f64>(&v, &[], dt, speed);
+    let mut x = *sim.state();
+    for i in 0..4 {
+        x[lateral::wheelset(i)] = 0.001;
+    }
+    sim.set_state(x);
+    let klingel = 2.0 * std::f64::consts::PI * (r0 * b0 / tg).sqrt();
+    let inp = Inputs {
+        speed,
+        ..Default::default()
+    };
+    let (mut last, mut crossings) = (0.001, Vec::new());
+    for _ in 0..(3.5 * klingel / speed / dt) as usize {
+        sim.step(&inp).unwrap();
+        let y = sim.state()[lateral::wheelset(0)];
+        if (y > 0.0) != (last > 0.0) {
+            crossings.push(sim.time() - dt + last / (last - y) * dt);
+        }
+        last = y;
+    }
+    assert!(crossings.len() >= 6, "{crossings:?}");
+    let n = crossings.len() - 1;
+    let measured = 2.0 * (crossings[n] - crossings[0]) / n as f64 * speed;
+    eprintln!(
+        "wavelength {measured:.4} m, Klingel {klingel:.4} m ({:+.3} %)",
+        100.0 * (measured / klingel - 1.0)
+    );
+    assert!((measured / klingel - 1.0).abs() < 0.01);
+}
+
+/// Time-averaged (ws1 y, ws1 aoa, ws1 ΣY, ws1 Q_out − Q_in, ΣY of bogie 1's two axles)
+/// over 8–10 s in a left curve.
+fn curve_stats(reduced: bool, r: f64, h: f64, speed: f64) -> [f64; 5] {
+    let v = VehicleParams::manchester();
+    let sections = [
+        SectionParams::tangent(30.0),
+        SectionParams::spiral(60.0, SpiralLaw::Clothoid),
+        SectionParams::curve(2000.0, r, h),
+    ];
+    let dt = 2e-4;
+    let inp = Inputs {
+        speed,
+        ..Default::default()
+    };
+    let mut acc = [0.0; 5];
+    let mut n = 0.0;
+    let mut add = |o: &railsim_kernel::sim::Outputs<f64>| {
+        acc[0] += o.ws_y[0];
+        acc[1] += o.ws_aoa[0];
+        acc[2] += o.sum_y[0];
+        acc[3] += o.wheels[1].q - o.wheels[0].q;
+        acc[4] += o.sum_y[0] + o.sum_y[1];
+        n += 1.0;
+    };
+    let steps = (10.0 / dt) as usize;
+    if reduced {
+        let mut sim = lat::<f64>(&v, &sections, dt, speed);
+        for k in 0..steps {
+            sim.step(&inp).unwrap();
+            if k as f64 * dt >= 8.0 && k % 10 == 0 {
+                add(&sim.outputs().unwrap());
+            }
+        }
+    } else {
+        let mut sim: Simulation<f64, 128> =
+            Simulation::new_checked(&params(&v, &sections, dt, speed)).unwrap();
+        for k in 0..steps {
+            sim.step(&inp).unwrap();
+            if k as f64 * dt >= 8.0 && k % 10 == 0 {
+                add(&sim.outputs().unwrap());
+            }
+        }
+    }
+    acc.map(|a| a / n)
+}
+
+#[test]
+fn steady_curving_matches_the_full_model_and_the_quasi_static_transfer() {
+    // R = 1000 m, 100 mm cant, 35 m/s: 0.57 m/s² unbalanced, tread contact. The reduced
+    // model's quasi-static load transfer is the rigid-vehicle formula
+    // ΔQ = (M/4)·a_u·h/b₀ per wheelset exactly; the full model's is larger by the
+    // outward roll and shift of the sprung masses (0–25 %; its own moment balance is
+    // checked in vehicle_physics.rs). The leading wheelset's ΣY, lateral
+    // position and angle of attack agree with the full model within 10 % (the two models
+    // differ by roll, spin and vertical dynamics; what they share — creep, profile,
+    // suspension in the plane — sets these quantities). Measured: y −0.7 %, aoa −6 %,
+    // bogie ΣY +0.06 %, leading-axle ΣY 3.3 % of the bogie total.
+    let v = VehicleParams::manchester();
+    let (r, h, speed) = (1000.0, 0.1, 35.0);
+    let red = curve_stats(true, r, h, speed);
+    let full = curve_stats(false, r, h, speed);
+    let phi = (h / 1.5f64).asin();
+    let a_u = speed * speed / r * phi.cos() - 9.80665 * phi.sin();
+    let mt = v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass;
+    let hcg = (v.carbody.mass * v.carbody.cg_height
+        + 2.0 * v.bogie.mass * v.bogie.cg_height
+        + 4.0 * v.wheelset.mass * v.wheel_radius)
+        / mt;
+    let dq = mt / 4.0 * a_u * hcg / v.contact.b0;
+    eprintln!(
+        "reduced: y {:.3} mm, aoa {:.3} mrad, ΣY {:.0} N, ΔQ {:.0} N",
+        red[0] * 1e3,
+        red[1] * 1e3,
+        red[2],
+        red[3]
+    );
+    eprintln!(
+        "full:    y {:.3} mm, aoa {:.3} mrad, ΣY {:.0} N, ΔQ {:.0} N",
+        full[0] * 1e3,
+        full[1] * 1e3,
+        full[2],
+        full[3]
+    );
+    eprintln!(
+        "rigid-vehicle ΔQ {dq:.0} N; bogie-1 ΣY reduced {:.0} N, full {:.0} N",
+        red[4], full[4]
+    );
+    assert!((red[3] / dq - 1.0).abs() < 1e-6);
+    assert!(full[3] / dq > 1.0 && full[3] / dq < 1.25);
+    for k in 0..2 {
+        assert!(
+            (red[k] / full[k] - 1.0).abs() < 0.10,
+            "channel {k}: {} vs {}",
+            red[k],
+            full[k]
+        );
+    }
+    // The bogie's total lateral force is the centrifugal balance: 2 %. Its split between
+    // the axles depends on the yaw balance the models treat differently (roll, spin):
+    // the leading axle's ΣY, a small difference of large terms, within 5 % of the total.
+    assert!((red[4] / full[4] - 1.0).abs() < 0.02);
+    assert!((red[2] - full[2]).abs() < 0.05 * full[4].abs());
+}
+
+#[test]
+fn mirrored_curve_gives_the_mirrored_response() {
+    // A right curve is the mirror of a left one: every lateral state flips sign, to
+    // rounding (1e-9 of the largest state).
+    let v = VehicleParams::manchester();
+    let mk = |r: f64| {
+        [
+            SectionParams::tangent(10.0),
+            SectionParams::spiral(40.0, SpiralLaw::Clothoid),
+            SectionParams::curve(500.0, r, 0.08),
+        ]
+    };
+    let (left, right) = (mk(800.0), mk(-800.0));
+    let mut a = lat::<f64>(&v, &left, 5e-4, 30.0);
+    let mut b = lat::<f64>(&v, &right, 5e-4, 30.0);
+    let inp = Inputs {
+        speed: 30.0,
+        ..Default::default()
+    };
+    for _ in 0..4000 {
+        a.step(&inp).unwrap();
+        b.step(&inp).unwrap();
+    }
+    let scale = a.state()[..lateral::ENERGY]
+        .iter()
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(scale > 1e-4);
+    // Mirroring swaps the rails: left under a ↔ right under b.
+    let mirror = |k: usize| {
+        if k < lateral::rail(0) {
+            k
+        } else {
+            let j = (k - lateral::rail(0)) / 2;
+            lateral::rail(j ^ 1) + (k - lateral::rail(j))
+        }
+    };
+    for k in 0..lateral::ENERGY {
+        assert!(
+            (a.state()[k] + b.state()[mirror(k)]).abs() <= 1e-9 * scale,
+            "state {k}"
+        );
+    }
+    assert_eq!(a.state()[lateral::ENERGY], b.state()[lateral::ENERGY]);
+}
+
+#[test]
+fn time_step_limit_and_bad_input() {
+    // The reduced model has no vertical contact chain: its admissible step is several
+    // times the full model's (the rail-on-contact mode sets that one).
+    let v = VehicleParams::manchester();
+    let full_limit = match Simulation::<f64, 128>::new_checked(&params(&v, &[], 1.0, 10.0)) {
+        Err(SimError::TimeStepTooLarge { max_dt }) => max_dt,
+        other => panic!("{other:?}"),
+    };
+    let limit = match LateralSimulation::<f64, 128>::new_checked(&params(&v, &[], 1.0, 10.0)) {
+        Err(SimError::TimeStepTooLarge { max_dt }) => max_dt,
+        other => panic!("{other:?}"),
+    };
+    eprintln!(
+        "stability limit at 10 m/s: reduced {:.3} ms, full {:.3} ms",
+        limit * 1e3,
+        full_limit * 1e3
+    );
+    assert!(limit > 2.0 * full_limit);
+    assert!(
+        LateralSimulation::<f64, 128>::new_checked(&params(&v, &[], 0.999 * limit, 10.0)).is_ok()
+    );
+    let mut sim = lat::<f64>(&v, &[], 5e-4, 10.0);
+    let before = *sim.state();
+    assert_eq!(
+        sim.step(&Inputs {
+            speed: f64::NAN,
+            ..Default::default()
+        }),
+        Err(SimError::BadInput)
+    );
+    assert_eq!(sim.state(), &before);
+    assert_eq!(sim.steps(), 0);
+    let _ = model::N;
+}
