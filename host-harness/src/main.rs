@@ -466,6 +466,14 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                 "selftest vehicle f64 {:016x}",
                 selftest::vehicle_hash::<f64>().ok_or_else(none)?
             );
+            say!(
+                "selftest lateral f32 {:016x}",
+                selftest::lateral_hash::<f32>().ok_or_else(none)?
+            );
+            say!(
+                "selftest lateral f64 {:016x}",
+                selftest::lateral_hash::<f64>().ok_or_else(none)?
+            );
             Ok(())
         }
         Cmd::Track {

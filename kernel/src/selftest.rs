@@ -1,9 +1,11 @@
 //! A fixed computation shared by the bare-metal smoke image (`firmware/smoke`) and the
 //! host (`railsim selftest`), so that CI can compare their hashes bit for bit: 1000
-//! samples of an FRA class-4 irregularity stream, and 200 steps of the full vehicle on
-//! FRA class 6, both in precision `T`, hashed with FNV-1a over canonical bits.
+//! samples of an FRA class-4 irregularity stream, 200 steps of the full vehicle and 200
+//! of the reduced lateral model on FRA class 6, in precision `T`, hashed with FNV-1a over
+//! canonical bits. Also the stress run used for worst-case step costs.
 
 use crate::Distance;
+use crate::lateral::LateralSimulation;
 use crate::scalar::{Fnv1a, Real};
 use crate::sim::{SimParams, Simulation};
 use crate::track::TrackParams;
@@ -47,6 +49,75 @@ pub fn manchester_on_fra<T: Real>(
     sections: &[crate::track::geometry::SectionParams],
 ) -> Option<(Simulation<T, 128>, Inputs<T>)> {
     let v = VehicleParams::manchester();
+    let sim =
+        Simulation::<T, 128>::new_checked(&fra_params(&v, class, seed, dt, sections)?).ok()?;
+    Some((sim, inputs_30()))
+}
+
+/// The reduced lateral model ([`crate::lateral`]) on the same track as
+/// [`manchester_on_fra`].
+pub fn lateral_on_fra<T: Real>(
+    class: u8,
+    seed: u64,
+    dt: f64,
+    sections: &[crate::track::geometry::SectionParams],
+) -> Option<(LateralSimulation<T, 128>, Inputs<T>)> {
+    let v = VehicleParams::manchester();
+    let sim = LateralSimulation::<T, 128>::new_checked(&fra_params(&v, class, seed, dt, sections)?)
+        .ok()?;
+    Some((sim, inputs_30()))
+}
+
+fn inputs_30<T: Real>() -> Inputs<T> {
+    Inputs {
+        speed: T::from_f64(30.0),
+        ..Inputs::default()
+    }
+}
+
+/// The stress layout for worst-case step cost: 5 m tangent, 20 m clothoid into a 250 m
+/// curve with 50 mm cant (3.3 m/s² unbalanced at 30 m/s: hard flange contact on the
+/// leading wheelsets, the inner wheels unloaded), on FRA class 4 (see [`stress_friction`]
+/// for the low-adhesion part).
+pub const STRESS_SECTIONS: [crate::track::geometry::SectionParams; 3] = [
+    crate::track::geometry::SectionParams::Tangent {
+        length: 5.0,
+        gradient: 0.0,
+    },
+    crate::track::geometry::SectionParams::Spiral {
+        length: 20.0,
+        law: crate::track::geometry::SpiralLaw::Clothoid,
+        gradient: 0.0,
+    },
+    crate::track::geometry::SectionParams::Curve {
+        length: 1e4,
+        radius: 250.0,
+        cant: 0.05,
+        gradient: 0.0,
+    },
+];
+
+/// Friction for step `n` of a stress run: alternating 0.05 (low adhesion, saturated
+/// creep) and 0.4 every 100 steps, per wheel staggered.
+pub fn stress_friction<T: Real>(n: u32) -> Option<[T; 8]> {
+    let low = (n / 100).is_multiple_of(2);
+    let mut mu = [T::from_f64(0.4); 8];
+    for (j, m) in mu.iter_mut().enumerate() {
+        if low ^ (j % 2 == 1) {
+            *m = T::from_f64(0.05);
+        }
+    }
+    Some(mu)
+}
+
+/// Track and vehicle parameters of the reference runs.
+fn fra_params<'a>(
+    v: &'a VehicleParams,
+    class: u8,
+    seed: u64,
+    dt: f64,
+    sections: &'a [crate::track::geometry::SectionParams],
+) -> Option<SimParams<'a>> {
     let mut spectra = [None; 4];
     for ch in Channel::ALL {
         spectra[ch as usize] = Some(Preset::Fra(class).psd(ch, 304.8).ok()?);
@@ -61,8 +132,8 @@ pub fn manchester_on_fra<T: Real>(
         },
         defects: &[],
     };
-    let sp = SimParams {
-        vehicle: &v,
+    Some(SimParams {
+        vehicle: v,
         track: tp,
         dt,
         start: 0.0,
@@ -70,20 +141,31 @@ pub fn manchester_on_fra<T: Real>(
         body_sensor_height: 1.8,
         fade_in: 20.0,
         adhesion_zones: &[],
-    };
-    let sim = Simulation::<T, 128>::new_checked(&sp).ok()?;
-    Some((
-        sim,
-        Inputs {
-            speed: T::from_f64(30.0),
-            ..Inputs::default()
-        },
-    ))
+    })
 }
 
 /// The self-test simulation (FRA 6, seed 42, dt = 0.2 ms) and its inputs.
 pub fn vehicle_sim<T: Real>() -> Option<(Simulation<T, 128>, Inputs<T>)> {
     manchester_on_fra(6, 42, 2e-4, &[])
+}
+
+/// The reduced-model self-test simulation (FRA 6, seed 42, dt = 1 ms: one step per
+/// 1 kHz frame) and its inputs.
+pub fn lateral_sim<T: Real>() -> Option<(LateralSimulation<T, 128>, Inputs<T>)> {
+    lateral_on_fra(6, 42, 1e-3, &[])
+}
+
+/// Hash of the reduced model's state after each of 200 steps of [`lateral_sim`].
+pub fn lateral_hash<T: Real>() -> Option<u64> {
+    let (mut sim, inp) = lateral_sim::<T>()?;
+    let mut h = Fnv1a::new();
+    for _ in 0..200 {
+        sim.step(&inp).ok()?;
+        for x in sim.state() {
+            h.write_real(*x);
+        }
+    }
+    Some(h.finish())
 }
 
 /// Hash of the full state after each of 200 vehicle steps (0.2 ms, 30 m/s, FRA 6).

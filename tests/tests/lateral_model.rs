@@ -277,7 +277,9 @@ fn mirrored_curve_gives_the_mirrored_response() {
             "state {k}"
         );
     }
-    assert_eq!(a.state()[lateral::ENERGY], b.state()[lateral::ENERGY]);
+    // The energy sums the wheels in mirrored order: equal to rounding.
+    let (ea, eb) = (a.state()[lateral::ENERGY], b.state()[lateral::ENERGY]);
+    assert!((ea / eb - 1.0).abs() < 1e-12, "{ea} {eb}");
 }
 
 #[test]

@@ -142,6 +142,45 @@ pub fn semi_axes<T: Real>(h: &HertzConstants<T>, normal_force: T) -> (T, T) {
     h.semi_axes(normal_force)
 }
 
+/// ∛x for x > 0 (finite) in the scalar's own arithmetic: exact power-of-two range
+/// reduction into [1/8, 1) (steps of 2⁹ ↔ 2³, then 2³ ↔ 2), a rational first guess
+/// (1 + 2x)/(2 + x) (≤ 18 % off there), then four Halley steps
+/// y ← y·(y³ + 2x)/(2y³ + x) (cubic convergence: 0.18 → 2e-3 → 3e-9 → below rounding).
+///
+/// Why not libm: `cbrtf` works in f64, which is software on a Cortex-M4F (measured: the
+/// reduced lateral model spent more than half of its step in it). Only +, ×, ÷ — exactly
+/// rounded IEEE operations: bit-identical on every platform.
+#[inline]
+fn cube_root<T: Real>(x: T) -> T {
+    let (eighth, two) = (T::from_f64(0.125), T::TWO);
+    let (k512, inv512) = (T::from_f64(512.0), T::from_f64(1.0 / 512.0));
+    let (mut x, mut scale) = (x, T::ONE);
+    // Coarse: into [1/8, 64), 2^±9 per pass; 16 passes reach 2^±144 (f32's whole range;
+    // loads in f64 beyond that are not physical and only lose accuracy).
+    for _ in 0..16 {
+        if x < eighth {
+            x *= k512;
+            scale *= eighth;
+        } else if x >= T::from_f64(64.0) {
+            x *= inv512;
+            scale *= T::from_f64(8.0);
+        }
+    }
+    // Fine: into [1/8, 1), at most two passes of 2³.
+    for _ in 0..2 {
+        if x >= T::ONE {
+            x *= eighth;
+            scale *= two;
+        }
+    }
+    let mut y = (T::ONE + two * x) / (two + x);
+    for _ in 0..4 {
+        let y3 = y * y * y;
+        y = y * (y3 + two * x) / (two * y3 + x);
+    }
+    y * scale
+}
+
 impl HertzConstants<f64> {
     /// The constants rounded to the run-time scalar `T`.
     pub fn cast<T: Real>(&self) -> HertzConstants<T> {
@@ -160,7 +199,7 @@ impl<T: Real> HertzConstants<T> {
         if !positive(normal_force) {
             return (T::ZERO, T::ZERO);
         }
-        let s = normal_force.cbrt();
+        let s = cube_root(normal_force);
         (self.a1 * s, self.b1 * s)
     }
 
@@ -225,6 +264,24 @@ mod tests {
 
     fn rel(a: f64, b: f64) -> f64 {
         (a - b).abs() / b.abs()
+    }
+
+    /// The Halley cube root against libm over 1e-30 … 1e30 (every range-reduction path):
+    /// f64 within 2 ulp (4.5e-16), f32 within 2 ulp (2.4e-7).
+    #[test]
+    fn cube_root_matches_libm() {
+        let (mut w64, mut w32) = (0.0f64, 0.0f64);
+        for k in 0..6001 {
+            let x = libm::pow(10.0, -30.0 + 0.01 * k as f64);
+            w64 = w64.max(rel(cube_root(x), libm::cbrt(x)));
+            let xf = x as f32;
+            if xf > 0.0 && xf.is_finite() {
+                w32 = w32.max(rel(cube_root(xf) as f64, libm::cbrtf(xf) as f64));
+            }
+        }
+        println!("cube root: worst f64 {w64:.2e}, f32 {w32:.2e}");
+        assert!(w64 < 4.5e-16, "{w64}");
+        assert!(w32 < 2.4e-7, "{w32}");
     }
 
     #[test]
