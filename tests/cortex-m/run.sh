@@ -12,7 +12,7 @@ elf=target/thumbv7em-none-eabihf/release/railsim-smoke
 out=$(timeout 300 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic -icount shift=0 \
   -semihosting-config enable=on,target=native -kernel "$elf" | tr -d '\r')
 mcu=$(echo "$out" | grep '^selftest')
-cost=$(echo "$out" | grep -E '^(cost|stack)' || true)
+cost=$(echo "$out" | grep -E '^(cost|stack|size)' || true)
 host=$(./target/debug/railsim selftest)
 echo "--- Cortex-M4F (QEMU mps2-an386)"; echo "$mcu"
 echo "--- host ($(uname -m))"; echo "$host"

@@ -40,18 +40,53 @@ fn run() -> Option<i32> {
     hprintln!("selftest lateral f64 {:016x}", f);
     let mut syst = cortex_m::Peripherals::take()?.SYST;
     start(&mut syst);
-    // Full model (dt = 0.2 ms here; the host-accurate 0.5 ms is 2 steps per 1 kHz frame).
+    // Each measurement in its own frame, its stack use measured separately.
+    measured("vehicle f32", vehicle_f32)?;
+    measured("vehicle f64", vehicle_f64)?;
+    measured("lateral f32", lateral_f32)?;
+    measured("lateral f64", lateral_f64)?;
+    measured("stress vehicle f32", stress_vehicle)?;
+    measured("stress lateral f32", stress_lateral)?;
+    hprintln!(
+        "size Simulation<f32,128> {} B, Simulation<f64,128> {} B, LateralSimulation<f32,128> {} B, LateralSimulation<f64,128> {} B",
+        size_of::<railsim_kernel::sim::Simulation<f32, 128>>(),
+        size_of::<railsim_kernel::sim::Simulation<f64, 128>>(),
+        size_of::<railsim_kernel::lateral::LateralSimulation<f32, 128>>(),
+        size_of::<railsim_kernel::lateral::LateralSimulation<f64, 128>>()
+    );
+    Some(0)
+}
+
+/// Full model (dt = 0.2 ms here; the host-accurate 0.5 ms is 2 steps per 1 kHz frame).
+#[inline(never)]
+fn vehicle_f32() -> Option<()> {
     let (mut sim, inp) = selftest::vehicle_sim::<f32>()?;
-    report("vehicle f32", 200, || sim.step(&inp).is_ok())?;
+    report("vehicle f32", 200, || sim.step(&inp).is_ok())
+}
+
+#[inline(never)]
+fn vehicle_f64() -> Option<()> {
     let (mut sim, inp) = selftest::vehicle_sim::<f64>()?;
-    report("vehicle f64", 50, || sim.step(&inp).is_ok())?;
-    // Reduced lateral model at dt = 1 ms: one step per 1 kHz frame.
+    report("vehicle f64", 50, || sim.step(&inp).is_ok())
+}
+
+/// Reduced lateral model at dt = 1 ms: one step per 1 kHz frame.
+#[inline(never)]
+fn lateral_f32() -> Option<()> {
     let (mut sim, inp) = selftest::lateral_sim::<f32>()?;
-    report("lateral f32", 200, || sim.step(&inp).is_ok())?;
+    report("lateral f32", 200, || sim.step(&inp).is_ok())
+}
+
+#[inline(never)]
+fn lateral_f64() -> Option<()> {
     let (mut sim, inp) = selftest::lateral_sim::<f64>()?;
-    report("lateral f64", 50, || sim.step(&inp).is_ok())?;
-    // Stress: flange contact in a 250 m curve, unloaded inner wheels, saturated creep at
-    // μ = 0.05 alternating with 0.4, FRA 4; worst step over 600.
+    report("lateral f64", 50, || sim.step(&inp).is_ok())
+}
+
+/// Stress: flange contact in a 250 m curve, unloaded inner wheels, saturated creep at
+/// μ = 0.05 alternating with 0.4, FRA 4; worst step over 600.
+#[inline(never)]
+fn stress_vehicle() -> Option<()> {
     let (mut sim, mut inp) =
         selftest::manchester_on_fra::<f32>(4, 7, 5e-4, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
@@ -59,7 +94,11 @@ fn run() -> Option<i32> {
         inp.friction = selftest::stress_friction(n);
         n += 1;
         sim.step(&inp).is_ok()
-    })?;
+    })
+}
+
+#[inline(never)]
+fn stress_lateral() -> Option<()> {
     let (mut sim, mut inp) =
         selftest::lateral_on_fra::<f32>(4, 7, 1e-3, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
@@ -67,9 +106,7 @@ fn run() -> Option<i32> {
         inp.friction = selftest::stress_friction(n);
         n += 1;
         sim.step(&inp).is_ok()
-    })?;
-    report_stack();
-    Some(0)
+    })
 }
 
 /// SysTick on the core clock, full 24-bit reload. Under QEMU with `-icount shift=0` the
@@ -86,6 +123,7 @@ fn start(syst: &mut cortex_m::peripheral::SYST) {
 
 /// Mean and maximum instructions of `n` calls of `step` (each must succeed).
 fn report(name: &str, n: u32, mut step: impl FnMut() -> bool) -> Option<()> {
+    let sp = paint();
     let (mut total, mut max) = (0u64, 0u32);
     for _ in 0..n {
         let a = cortex_m::peripheral::SYST::get_current();
@@ -104,34 +142,56 @@ fn report(name: &str, n: u32, mut step: impl FnMut() -> bool) -> Option<()> {
         total * 40 / n as u64,
         max as u64 * 40
     );
+    hprintln!("stack {} (steps only) {} bytes", name, sp - lowest_used(sp));
     Some(())
 }
 
-/// Stack high-water mark: cortex-m-rt's `paint-stack` fills everything between
-/// `_stack_end` and `_stack_start` with 0xCCCC_CCCC at reset; the lowest overwritten word
-/// shows the peak use of everything above (the whole run, all models and precisions).
-fn report_stack() {
-    unsafe extern "C" {
-        static _stack_start: u32;
-        static _stack_end: u32;
-    }
-    let top = (&raw const _stack_start) as usize;
+unsafe extern "C" {
+    static _stack_end: u32;
+}
+
+/// Runs `f` and reports the stack it used (construction of its simulation included):
+/// paints the free stack below the current stack pointer with 0xCCCC_CCCC (the pattern
+/// cortex-m-rt's `paint-stack` uses at reset), runs `f`, and finds the lowest word that
+/// is no longer painted.
+fn measured(name: &str, f: fn() -> Option<()>) -> Option<()> {
+    let sp = paint();
+    f()?;
+    hprintln!(
+        "stack {} (build + run) {} bytes",
+        name,
+        sp - lowest_used(sp)
+    );
+    Some(())
+}
+
+/// Paints [_stack_end, sp − 256) and returns sp.
+#[inline(always)]
+fn paint() -> usize {
+    let sp = cortex_m::register::msp::read() as usize;
     let mut p = (&raw const _stack_end) as usize;
-    while p < top {
-        // SAFETY: p is 4-aligned (cortex-m-rt asserts `_stack_end % 4 == 0`) and inside
-        // the stack region [_stack_end, _stack_start), which is RAM owned by this program;
-        // a volatile read of a painted or used word has no side effects.
-        let w = unsafe { core::ptr::read_volatile(p as *const u32) };
-        if w != 0xCCCC_CCCC {
+    // Leave 256 bytes below the stack pointer for the painting code's own frame.
+    while p < sp - 256 {
+        // SAFETY: p is 4-aligned (`_stack_end % 4 == 0`, asserted by cortex-m-rt) and in
+        // [_stack_end, sp − 256): free stack of this single-threaded program with no
+        // interrupt handlers enabled, so nothing else lives there.
+        unsafe { core::ptr::write_volatile(p as *mut u32, 0xCCCC_CCCC) };
+        p += 4;
+    }
+    sp
+}
+
+/// The lowest stack word no longer painted (below `sp`).
+fn lowest_used(sp: usize) -> usize {
+    let mut p = (&raw const _stack_end) as usize;
+    while p < sp - 256 {
+        // SAFETY: as in `paint`: reading our own painted or used stack words.
+        if unsafe { core::ptr::read_volatile(p as *const u32) } != 0xCCCC_CCCC {
             break;
         }
         p += 4;
     }
-    hprintln!(
-        "stack high-water {} bytes (painted region {} bytes)",
-        top - p,
-        top - (&raw const _stack_end) as usize
-    );
+    p
 }
 
 #[panic_handler]
