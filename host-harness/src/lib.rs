@@ -4,8 +4,10 @@
 //! boundary), track generation, spectral analysis, plots, and the `railsim` CLI.
 //! It runs the same `railsim-kernel` in f32 and f64 in one process.
 
+pub mod bench;
 pub mod compare;
 pub mod curves;
+pub mod fmu_export;
 pub mod golden;
 pub mod output;
 pub mod param_blob;

@@ -75,6 +75,15 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Harness overhead: kernel alone vs the full run path (parse, hash, CSV/Parquet), min of N.
+    Bench {
+        /// Default: host-harness/benches/overhead-60s.toml (60 s simulated, 100 Hz output).
+        scenario: Option<PathBuf>,
+        #[arg(long, default_value_t = 5)]
+        repeat: u32,
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the kernel self-test hashes (the same computation the firmware image runs).
     Selftest,
     /// Generate a track (geometry + irregularities + defects) as CSV, from a scenario or flags.
@@ -111,6 +120,16 @@ enum Cmd {
         /// Output file (e.g. out/s2.bin).
         #[arg(short, long)]
         out: PathBuf,
+    },
+    /// Build an FMI 2.0 co-simulation FMU of a scenario (inputs, all channels as outputs).
+    Fmu {
+        scenario: PathBuf,
+        /// Output file NAME.fmu.
+        #[arg(short, long)]
+        out: PathBuf,
+        /// The railsim-fmu shared library (default: librailsim_fmu.so beside this executable).
+        #[arg(long)]
+        lib: Option<PathBuf>,
     },
 }
 
@@ -168,6 +187,42 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             all,
             json,
         } => compare_cmd(&scenario, tolerances.as_deref(), all, json),
+        Cmd::Bench {
+            scenario,
+            repeat,
+            json,
+        } => {
+            let p =
+                scenario.unwrap_or_else(|| PathBuf::from("host-harness/benches/overhead-60s.toml"));
+            let rs = [
+                railsim_harness::bench::bench::<f64>(&p, repeat)?,
+                railsim_harness::bench::bench::<f32>(&p, repeat)?,
+            ];
+            if json {
+                say!("{}", serde_json::to_string(&rs)?);
+            } else {
+                say!(
+                    "railsim bench {} (minimum of {repeat} interleaved runs each)",
+                    p.display()
+                );
+                for r in &rs {
+                    say!(
+                        "  {}: {} steps, {} rows; kernel {:.3} s; run without file {:.3} s ({:+.1} %), CSV {:.3} s ({:+.1} %), Parquet {:.3} s ({:+.1} %)",
+                        r.precision,
+                        r.steps,
+                        r.rows,
+                        r.kernel_s,
+                        r.run_no_file_s,
+                        r.overhead_no_file_pct,
+                        r.run_csv_s,
+                        r.overhead_csv_pct,
+                        r.run_parquet_s,
+                        r.overhead_parquet_pct
+                    );
+                }
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         cmd => other(cmd).map(|()| ExitCode::SUCCESS),
     }
 }
@@ -328,9 +383,18 @@ fn compare_cmd(
 
 fn other(cmd: Cmd) -> anyhow::Result<()> {
     match cmd {
-        Cmd::Golden { .. } | Cmd::Compare { .. } => anyhow::bail!("internal: handled in run"),
+        Cmd::Golden { .. } | Cmd::Compare { .. } | Cmd::Bench { .. } => {
+            anyhow::bail!("internal: handled in run")
+        }
         Cmd::Blob { scenario, out } => {
             say!("{}", railsim_harness::param_blob::command(&scenario, &out)?);
+            Ok(())
+        }
+        Cmd::Fmu { scenario, out, lib } => {
+            say!(
+                "{}",
+                railsim_harness::fmu_export::command(&scenario, &out, lib.as_deref())?
+            );
             Ok(())
         }
         Cmd::Run {

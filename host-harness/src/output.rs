@@ -7,7 +7,6 @@
 
 use railsim_kernel::Real;
 use railsim_kernel::sim::{CHANNELS, N_CHANNELS};
-use std::fmt::Write as _;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -70,12 +69,20 @@ impl RowWriter {
         match &mut self.sink {
             Sink::Csv { w, line } => {
                 line.clear();
+                let mut b = ryu::Buffer::new();
+                let single = T::NAME == "f32";
                 for (i, v) in vals.iter().enumerate() {
                     if i > 0 {
                         line.push(',');
                     }
-                    // Shortest representation that round-trips in the run's precision.
-                    let _ = write!(line, "{v}");
+                    // Shortest representation that round-trips in the run's precision
+                    // (ryu: 3× faster than `Display`, which made CSV 15 % of a run).
+                    let x = v.to_f64();
+                    line.push_str(if single {
+                        b.format(x as f32)
+                    } else {
+                        b.format(x)
+                    });
                 }
                 line.push('\n');
                 w.write_all(line.as_bytes())?;
