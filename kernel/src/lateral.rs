@@ -442,7 +442,7 @@ impl<T: Real> LateralModel<T> {
 
 /// The time-only inputs of the reduced model: the track seen by each body, and the
 /// quasi-static wheel loads and ellipses that follow from it at the step's speed.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct LateralForcing<T: Real> {
     pub track: Forcing<T>,
     /// Per wheel: Q [N], semi-axes a, b [m].
@@ -461,15 +461,13 @@ struct Stepping<'a, T: Real, const W: usize> {
 impl<T: Real, const W: usize> System<T, NL> for Stepping<'_, T, W> {
     type Error = TrackError;
     type Forcing = LateralForcing<T>;
-    fn forcing(&self, t: T) -> Result<LateralForcing<T>, TrackError> {
+    fn forcing(&self, t: T, f: &mut LateralForcing<T>) -> Result<(), TrackError> {
         let s = self
             .s0
             .saturating_add(Distance::from_metres(self.inputs.speed * (t - self.t0)));
-        let track = self.model.m.forcing(self.track, s)?;
-        Ok(LateralForcing {
-            wheels: self.model.loads(&track, self.inputs.speed),
-            track,
-        })
+        self.model.m.forcing_into(self.track, s, &mut f.track)?;
+        f.wheels = self.model.loads(&f.track, self.inputs.speed);
+        Ok(())
     }
     fn derivative(
         &self,
@@ -617,7 +615,8 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             t0: self.time(),
             inputs: self.last_inputs,
         };
-        let fc = sys.forcing(self.time()).map_err(SimError::Track)?;
+        let mut fc = LateralForcing::default();
+        sys.forcing(self.time(), &mut fc).map_err(SimError::Track)?;
         let mut e = crate::vehicle::model::Eval::default();
         let mut dx = [T::ZERO; NL];
         self.model

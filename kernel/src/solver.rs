@@ -72,11 +72,12 @@ pub const HEUN_REAL_AXIS_LIMIT: f64 = 2.0;
 pub trait System<T: Real, const N: usize> {
     /// The system's own failure (e.g. a track query outside the loaded window).
     type Error: Copy;
-    /// The time-only part of the right-hand side (plain data).
-    type Forcing;
+    /// The time-only part of the right-hand side (plain data; `Default` gives the
+    /// integrator a buffer to fill in place — no copies of it on the step path).
+    type Forcing: Default;
 
-    /// F(t), `t` \[s\].
-    fn forcing(&self, t: T) -> Result<Self::Forcing, Self::Error>;
+    /// Writes F(t) into `f`, `t` \[s\].
+    fn forcing(&self, t: T, f: &mut Self::Forcing) -> Result<(), Self::Error>;
 
     /// Writes g(F, x) = f(t, x) into `dx`; units of `x` and `dx` (per second) are the
     /// system's. Must write every component: the integrator zeroes `dx` before the call,
@@ -222,13 +223,14 @@ fn eval<T: Real, const N: usize, S: System<T, N>>(
     sys.derivative(f, x, dx).map_err(StepError::System)
 }
 
-/// F(t) for a stage.
+/// F(t) for a stage, into `f`.
 #[inline]
 fn forcing<T: Real, const N: usize, S: System<T, N>>(
     sys: &S,
     t: T,
-) -> Result<S::Forcing, StepError<S::Error>> {
-    sys.forcing(t).map_err(StepError::System)
+    f: &mut S::Forcing,
+) -> Result<(), StepError<S::Error>> {
+    sys.forcing(t, f).map_err(StepError::System)
 }
 
 /// Rejects a stage state with a non-finite component. The common path is a branch-free
@@ -297,24 +299,28 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         let h6 = h / T::from_f64(6.0);
         let t2 = t + h2;
 
-        eval(sys, &forcing(sys, t)?, x, &mut self.k1)?;
+        // One forcing buffer, refilled per distinct stage time.
+        let mut f = S::Forcing::default();
+        forcing(sys, t, &mut f)?;
+        eval(sys, &f, x, &mut self.k1)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k1[i];
         }
         check(&self.tmp)?;
         // One forcing for both midpoint stages.
-        let f2 = forcing(sys, t2)?;
-        eval(sys, &f2, &self.tmp, &mut self.k2)?;
+        forcing(sys, t2, &mut f)?;
+        eval(sys, &f, &self.tmp, &mut self.k2)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k2[i];
         }
         check(&self.tmp)?;
-        eval(sys, &f2, &self.tmp, &mut self.k3)?;
+        eval(sys, &f, &self.tmp, &mut self.k3)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k3[i];
         }
         check(&self.tmp)?;
-        eval(sys, &forcing(sys, t + h)?, &self.tmp, &mut self.k4)?;
+        forcing(sys, t + h, &mut f)?;
+        eval(sys, &f, &self.tmp, &mut self.k4)?;
         for i in 0..N {
             let s = self.k1[i] + T::TWO * self.k2[i];
             let s = s + T::TWO * self.k3[i];
@@ -371,12 +377,15 @@ impl<T: Real, const N: usize> Heun<T, N> {
     ) -> Result<(), StepError<S::Error>> {
         let h2 = h * T::HALF;
 
-        eval(sys, &forcing(sys, t)?, x, &mut self.k1)?;
+        let mut f = S::Forcing::default();
+        forcing(sys, t, &mut f)?;
+        eval(sys, &f, x, &mut self.k1)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k1[i];
         }
         check(&self.tmp)?;
-        eval(sys, &forcing(sys, t + h)?, &self.tmp, &mut self.k2)?;
+        forcing(sys, t + h, &mut f)?;
+        eval(sys, &f, &self.tmp, &mut self.k2)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * (self.k1[i] + self.k2[i]);
         }
@@ -403,7 +412,7 @@ mod tests {
     impl<T: Real> System<T, 2> for Oscillator<T> {
         type Error = Infallible;
         type Forcing = ();
-        fn forcing(&self, _t: T) -> Result<(), Infallible> {
+        fn forcing(&self, _t: T, _f: &mut ()) -> Result<(), Infallible> {
             Ok(())
         }
         fn derivative(&self, _f: &(), x: &[T; 2], dx: &mut [T; 2]) -> Result<(), Infallible> {
@@ -421,7 +430,7 @@ mod tests {
     impl<T: Real> System<T, 1> for Decay<T> {
         type Error = Infallible;
         type Forcing = ();
-        fn forcing(&self, _t: T) -> Result<(), Infallible> {
+        fn forcing(&self, _t: T, _f: &mut ()) -> Result<(), Infallible> {
             Ok(())
         }
         fn derivative(&self, _f: &(), x: &[T; 1], dx: &mut [T; 1]) -> Result<(), Infallible> {
@@ -591,7 +600,7 @@ mod tests {
     impl System<f64, 3> for Faulty {
         type Error = OwnError;
         type Forcing = ();
-        fn forcing(&self, _t: f64) -> Result<(), OwnError> {
+        fn forcing(&self, _t: f64, _f: &mut ()) -> Result<(), OwnError> {
             Ok(())
         }
         fn derivative(&self, _f: &(), x: &[f64; 3], dx: &mut [f64; 3]) -> Result<(), OwnError> {

@@ -174,6 +174,15 @@ impl<T: Real> CreepInputs<T> {
         }
     }
 
+    /// [`CreepInputs::folded_slip_velocities`] with √(a·b) [m] and C23/C22 supplied.
+    #[inline]
+    pub fn folded_slip_velocities_with(&self, sab: T, c23_over_c22: T) -> (T, T) {
+        (
+            self.xi_x * self.speed,
+            (self.xi_y + sab * c23_over_c22 * self.xi_sp) * self.speed,
+        )
+    }
+
     /// Slip velocities (ξx·V, ξy·V) [m/s].
     pub fn slip_velocities(&self) -> (T, T) {
         (self.xi_x * self.speed, self.xi_y * self.speed)
@@ -214,6 +223,18 @@ pub fn linear_kalker<T: Real>(inputs: &CreepInputs<T>) -> CreepForces<T> {
 
 /// Creep forces [N] on the wheel with the saturation law `law`.
 pub fn creep_forces<T: Real>(law: CreepLaw<T>, inputs: CreepInputs<T>) -> CreepForces<T> {
+    let sab = (inputs.a * inputs.b).sqrt();
+    creep_forces_sab(law, &inputs, sab)
+}
+
+/// [`creep_forces`] with √(a·b) [m] supplied by the caller (the step path knows it from
+/// the penetration without a square root: a·b ∝ δ).
+#[inline]
+pub fn creep_forces_sab<T: Real>(
+    law: CreepLaw<T>,
+    inputs: &CreepInputs<T>,
+    sab: T,
+) -> CreepForces<T> {
     let zero = CreepForces {
         fx: T::ZERO,
         fy: T::ZERO,
@@ -221,7 +242,6 @@ pub fn creep_forces<T: Real>(law: CreepLaw<T>, inputs: CreepInputs<T>) -> CreepF
     if !inputs.valid() {
         return zero;
     }
-    let sab = (inputs.a * inputs.b).sqrt();
     // Fast path for Shen–Hedrick–Elkins (the step path's law): the linear force, one √ and
     // one division; F_sat/|F_lin| = 1 − u/3 + u²/27 needs no division below u = 3. Taken
     // only when |F_lin| is finite and non-zero; absurd creepages fall through to the

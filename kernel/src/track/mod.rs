@@ -135,10 +135,18 @@ impl<T: Real, const W: usize> Track<T, W> {
     /// Geometry, channels and per-rail deviations at `s`.
     #[inline]
     pub fn at(&self, s: Distance) -> Result<TrackPoint<T>, TrackError> {
+        let mut p = TrackPoint::default();
+        self.at_into(s, &mut p)?;
+        Ok(p)
+    }
+
+    /// [`Track::at`] written in place (the step path: no copies of the result).
+    #[inline]
+    pub fn at_into(&self, s: Distance, out: &mut TrackPoint<T>) -> Result<(), TrackError> {
         let mut ch = self.stream.at(s)?;
-        if self.fade_inv_len > T::ZERO {
-            let u =
-                (s.metres_since::<T>(self.fade_start) * self.fade_inv_len).clamp(T::ZERO, T::ONE);
+        let u = (s.metres_since::<T>(self.fade_start) * self.fade_inv_len).clamp(T::ZERO, T::ONE);
+        // Past the fade (u = 1: w = 1, w′ = 0) the channels are unchanged, bit for bit.
+        if self.fade_inv_len > T::ZERO && u < T::ONE {
             let three = T::from_f64(3.0);
             let w = u * u * (three - T::TWO * u);
             let dw = T::from_f64(6.0) * u * (T::ONE - u) * self.fade_inv_len;
@@ -163,13 +171,12 @@ impl<T: Real, const W: usize> Track<T, W> {
             slope: a.slope - b.slope,
         };
         let (al, ga, ve, cr) = (ch[0], ch[1], ch[2], ch[3]);
-        Ok(TrackPoint {
-            geometry: self.layout.at(s),
-            channels: ch,
-            left_lateral: plus(al, half(ga)),
-            right_lateral: minus(al, half(ga)),
-            left_vertical: plus(ve, half(cr)),
-            right_vertical: minus(ve, half(cr)),
-        })
+        out.geometry = self.layout.at(s);
+        out.channels = ch;
+        out.left_lateral = plus(al, half(ga));
+        out.right_lateral = minus(al, half(ga));
+        out.left_vertical = plus(ve, half(cr));
+        out.right_vertical = minus(ve, half(cr));
+        Ok(())
     }
 }

@@ -190,6 +190,10 @@ pub struct Model<T: Real> {
     /// a1·c_h^{1/3}, b1·c_h^{1/3}: semi-axes per √(penetration) [√m].
     pub(crate) a_pen: T,
     pub(crate) b_pen: T,
+    /// √(a_pen·b_pen) [√m]: √(a·b) = sab_pen·√δ without a square root per contact.
+    pub(crate) sab_pen: T,
+    /// C23/C22 [√m … 1] for the spin-folded lateral creepage.
+    pub(crate) c23_over_c22: T,
     pub(crate) kalker: KalkerCoefficients<T>,
     pub(crate) profile: Profile<T, PROFILE_ROWS>,
     pub(crate) law: CreepLaw<T>,
@@ -293,6 +297,13 @@ impl<T: Real> Load<T> {
         self.m[1] += r[2] * sx - r[0] * sz;
         self.m[2] += r[0] * sy - r[1] * dx;
     }
+    /// A lateral force `fy` at `r`: r × (0, fy, 0) = (−r_z·fy, 0, r_x·fy).
+    #[inline]
+    fn add_y(&mut self, r: &[T; 3], fy: T) {
+        self.f[1] += fy;
+        self.m[0] -= r[2] * fy;
+        self.m[2] += r[0] * fy;
+    }
     /// A vertical force `fz` at `r`: r × (0, 0, fz) = (r_y·fz, −r_x·fz, 0).
     #[inline]
     fn add_z(&mut self, r: &[T; 3], fz: T) {
@@ -334,6 +345,28 @@ fn preload_pair<T: Real>(
     let arm_b = [rb[0], y_support - qb[0], rb[2]];
     la.add_z(&arm_a, fz_a);
     lb.add_z(&arm_b, -fz_a);
+}
+
+/// [`preload_pair`] for the left/right pair at (ξ, ±η, ζ) (`ra`, `rb` given for the left
+/// side), each side carrying `fz_a`: the lateral support position is the same on both
+/// sides up to ±η, so the pair sums to 2·f_z with the roll arm (y_support − y_body) of
+/// the pair's centre — one point evaluation instead of two.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn preload_pairs<T: Real>(
+    la: &mut Load<T>,
+    qa: &[T; 5],
+    ra: &[T; 3],
+    lb: &mut Load<T>,
+    qb: &[T; 5],
+    rb: &[T; 3],
+    fz_a: T,
+) {
+    // point(q, r)[1] does not depend on η.
+    let y_centre = point(qb, rb)[1];
+    let f2 = fz_a + fz_a;
+    la.add_z(&[ra[0], y_centre - qa[0], ra[2]], f2);
+    lb.add_z(&[rb[0], y_centre - qb[0], rb[2]], -f2);
 }
 
 /// Relative frame of body B (at s_B) as seen from body A's frame (at s_A).
@@ -501,6 +534,8 @@ impl<T: Real> Model<T> {
             hertz: h.cast(),
             a_pen: r(h.a1 * libm::cbrt(h.c_h)),
             b_pen: r(h.b1 * libm::cbrt(h.c_h)),
+            sab_pen: r(libm::sqrt(h.a1 * h.b1) * libm::cbrt(h.c_h)),
+            c23_over_c22: r(k.c23 / k.c22),
             kalker: k.cast(),
             profile: c.profile.cast(),
             law,
@@ -748,27 +783,34 @@ impl<T: Real> Model<T> {
         track: &Track<T, W>,
         s_c: Distance,
     ) -> Result<Forcing<T>, TrackError> {
+        let mut f = Forcing::default();
+        self.forcing_into(track, s_c, &mut f)?;
+        Ok(f)
+    }
+
+    /// [`Model::forcing`] written in place (the step path: no copies of the struct).
+    pub fn forcing_into<const W: usize>(
+        &self,
+        track: &Track<T, W>,
+        s_c: Distance,
+        f: &mut Forcing<T>,
+    ) -> Result<(), TrackError> {
         let s_b = [
             s_c.saturating_add(self.d_b[0]),
             s_c.saturating_add(self.d_b[1]),
         ];
-        let mut f = Forcing {
-            g_c: track.layout.at(s_c),
-            g_b: [track.layout.at(s_b[0]), track.layout.at(s_b[1])],
-            g_sec_mid: [
-                track.layout.at(s_c.saturating_add(self.d_b_half[0])),
-                track.layout.at(s_c.saturating_add(self.d_b_half[1])),
-            ],
-            g_prim_mid: [GeometryPoint::default(); 4],
-            tps: [crate::track::TrackPoint::default(); 4],
-        };
+        f.g_c = track.layout.at(s_c);
+        for k in 0..2 {
+            f.g_b[k] = track.layout.at(s_b[k]);
+            f.g_sec_mid[k] = track.layout.at(s_c.saturating_add(self.d_b_half[k]));
+        }
         for i in 0..4 {
             f.g_prim_mid[i] = track
                 .layout
                 .at(s_b[i / 2].saturating_add(self.d_wb_half[i]));
-            f.tps[i] = track.at(s_c.saturating_add(self.d_w[i]))?;
+            track.at_into(s_c.saturating_add(self.d_w[i]), &mut f.tps[i])?;
         }
-        Ok(f)
+        Ok(())
     }
 
     /// [`Model::evaluate`] with the track already read: the state-dependent dynamics.
@@ -825,7 +867,20 @@ impl<T: Real> Model<T> {
                 (qc, vc)
             };
             let mut lbl: Load<T> = Load::default();
+            let linear = !self.has_bolster && self.dampers_s.iter().all(Option::is_none);
+            if linear {
+                // Both sides at once (attachments differ only in the sign of η).
+                let ra = [self.x_b[k], self.ds, self.zeta_sc];
+                let rb = [T::ZERO, self.ds, self.zeta_sb];
+                let (fl, fr) = Self::spring_pair(&self.ks, &self.cs, &qc, &vc, &ra, &q, &w, &rb);
+                lb[k].add_pair(&rb, &fl, &fr, T::ONE);
+                lc.add_pair(&ra, &fl, &fr, -T::ONE);
+                preload_pairs(&mut lc, &qc, &ra, &mut lb[k], &q, &rb, self.fs0);
+            }
             for side in [T::ONE, -T::ONE] {
+                if linear {
+                    break;
+                }
                 let ra = [self.x_b[k], side * self.ds, self.zeta_sc];
                 let rb = [T::ZERO, side * self.ds, self.zeta_sb];
                 let mut f = Self::spring(&self.ks, &self.cs, &qu, &vu, &ra, &q, &w, &rb);
@@ -866,7 +921,7 @@ impl<T: Real> Model<T> {
                 let my = -(ky * (x[ob + 1] - qc[4]) + cy * (x[ob + 3] - vc[4]));
                 lbl.f[1] += fp;
                 lbl.m[2] += my;
-                lc.add(&rc, &[T::ZERO, -fp, T::ZERO]);
+                lc.add_y(&rc, -fp);
                 lc.m[2] -= my;
                 let gp = &g_b[k];
                 let a_u = v * v * gp.curvature * gp.cant_cos - g * gp.cant_sin;
@@ -909,13 +964,13 @@ impl<T: Real> Model<T> {
             let rb = [T::ZERO, T::ZERO, self.zeta_sb];
             let d = point(&q, &rb)[1] - point(&qu, &ra)[1];
             let fb = -self.bump.eval(d);
-            lb[k].add(&rb, &[T::ZERO, fb, T::ZERO]);
+            lb[k].add_y(&rb, fb);
             if self.has_bolster {
                 // The bump stop between bogie and bolster.
                 let [inv_m, ..] = self.bl;
                 dx[bolster(k) + 2] -= fb * inv_m;
             } else {
-                lc.add(&ra, &[T::ZERO, -fb, T::ZERO]);
+                lc.add_y(&ra, -fb);
             }
             // Anti-roll bar and secondary yaw stiffness.
             let mr = -self.k_roll * (q[2] - qc[2]);
@@ -994,21 +1049,17 @@ impl<T: Real> Model<T> {
                 q[j] += rel.q[j];
                 w[j] += rel.v[j];
             }
-            let (qa, va) = qb[k];
+            let (qa, va) = &qb[k];
             // Both axleboxes at once (attachments differ only in the sign of η).
             let ra = [self.x_wb[i], self.dp, self.zeta_pb];
             let rb = [T::ZERO, self.dp, self.zeta_pw];
-            let (fl, fr) = Self::spring_pair(&self.kp, &self.cp, &qa, &va, &ra, &q, &w, &rb);
+            let (fl, fr) = Self::spring_pair(&self.kp, &self.cp, qa, va, &ra, &q, &w, &rb);
             lw[i].add_pair(&rb, &fl, &fr, T::ONE);
             lb[k].add_pair(&ra, &fl, &fr, -T::ONE);
-            for side in [T::ONE, -T::ONE] {
-                let ra = [ra[0], side * self.dp, ra[2]];
-                let rb = [rb[0], side * self.dp, rb[2]];
-                preload_pair(&mut lb[k], &qa, &ra, &mut lw[i], &q, &rb, self.fp0);
-            }
+            preload_pairs(&mut lb[k], qa, &ra, &mut lw[i], &q, &rb, self.fp0);
 
             // Wheel–rail contact.
-            let tp = tps[i];
+            let tp = &tps[i];
             let kappa = tp.geometry.curvature;
             let spin = x[o + 8];
             let yaw_rate = vw[4] * inv_ve + kappa;
@@ -1071,11 +1122,12 @@ impl<T: Real> Model<T> {
                     c23: self.kalker.c23,
                     speed: ve,
                 };
-                let cf = creep::creep_forces(self.law, ci);
+                let sab = self.sab_pen * sd;
+                let cf = creep::creep_forces_sab(self.law, &ci, sab);
                 let (tx, ty) = (cf.fx, cf.fy);
                 // Power with the spin folded into the lateral slip (the model's own slip,
                 // ≥ 0 by construction; the spin moment is not modelled, C33 NOT FOUND).
-                let (svx, svy) = ci.folded_slip_velocities();
+                let (svx, svy) = ci.folded_slip_velocities_with(sab, self.c23_over_c22);
                 let mut p = creep::dissipated_power(cf, svx, svy);
                 let mut fx = tx;
                 let mut fy = -side * nf * sg + ty * cg;
@@ -1162,7 +1214,7 @@ impl<T: Real> Model<T> {
             }
 
             // Wheelset equations in its own frame.
-            let gp = tp.geometry;
+            let gp = &tp.geometry;
             let (sp, cpz) = (gp.cant_sin, gp.cant_cos);
             let a_u = v * v * kappa * cpz - g * sp;
             let a_z = g * cpz + v * v * kappa * sp;
@@ -1237,7 +1289,7 @@ impl<T: Real> Model<T> {
 
 /// The time-only part of the vehicle's right-hand side: the track seen by each body
 /// ([`Model::forcing`]).
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct Forcing<T: Real> {
     /// Geometry at the carbody centre.
     pub g_c: GeometryPoint<T>,
@@ -1264,11 +1316,11 @@ pub struct Stepping<'a, T: Real, const W: usize> {
 impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
     type Error = TrackError;
     type Forcing = Forcing<T>;
-    fn forcing(&self, t: T) -> Result<Forcing<T>, TrackError> {
+    fn forcing(&self, t: T, f: &mut Forcing<T>) -> Result<(), TrackError> {
         let s = self
             .s0
             .saturating_add(Distance::from_metres(self.inputs.speed * (t - self.t0)));
-        self.model.forcing(self.track, s)
+        self.model.forcing_into(self.track, s, f)
     }
     fn derivative(&self, f: &Forcing<T>, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
         self.model.evaluate_forced(f, &self.inputs, x, dx, None);
