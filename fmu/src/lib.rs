@@ -1,0 +1,1221 @@
+//! # railsim-fmu: an FMI 2.0 co-simulation FMU
+//!
+//! The shared library inside the FMUs that `railsim fmu SCENARIO -o NAME.fmu` writes. It
+//! is generic: the scenario is the parameter blob `resources/params.bin`
+//! ([`railsim_kernel::blob`]), read at `fmi2Instantiate`, whose checksum is the FMU's
+//! GUID. The simulation is the f64 kernel with the harness's window.
+//!
+//! * Variables ([`inputs`], [`outputs`], [`parameters`]): the inputs of
+//!   `railsim_kernel::vehicle::model::Inputs` (speed, acceleration, torque per wheelset,
+//!   friction per wheel — all 0 means the vehicle's friction and the adhesion zones —
+//!   external loads on carbody and bogie frames), every output channel by its kernel name
+//!   and unit, and the fixed parameters `dt`, `seed`, `vehicle_friction` (set before
+//!   initialisation; the simulation is rebuilt when one changes).
+//! * `fmi2DoStep` advances an integer number of fixed steps and rejects a communication
+//!   step that is not a multiple of dt (within 1e-6·dt + 1e-12·t), or a communication
+//!   point that is not the FMU's current time.
+//! * `fmi2GetFMUstate`/`fmi2SetFMUstate` copy the whole simulation (bit-identical
+//!   continuation); serialised states are the kernel's `SimState` plus the inputs as
+//!   64-bit words, restored by regenerating the irregularity window.
+//!
+//! This is a host artefact: it uses std and the heap. Unsafe code is confined to the
+//! C boundary; each block says why it holds.
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
+#![allow(non_snake_case, non_camel_case_types, non_upper_case_globals)]
+
+use railsim_kernel::Distance;
+use railsim_kernel::blob::{self, DecodedParams};
+use railsim_kernel::sim::{CHANNELS, N_CHANNELS, SimState, Simulation};
+use railsim_kernel::vehicle::model::{Inputs, N};
+use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+
+/// Irregularity window [samples] (as the harness, so results equal `railsim run`).
+pub const WINDOW: usize = 128;
+/// The library's FMI model identifier (file `binaries/<platform>/railsim_fmu.so`).
+pub const MODEL_IDENTIFIER: &str = "railsim_fmu";
+/// Parameter blob inside the FMU.
+pub const BLOB_RESOURCE: &str = "params.bin";
+/// Start values of the inputs (value references 0…28, f64 little-endian each): an FMU
+/// starts from the start values of its model description, which the library cannot read.
+pub const START_RESOURCE: &str = "inputs.bin";
+
+/// A model variable: name, value reference, unit, description.
+#[derive(Clone, Debug)]
+pub struct Var {
+    pub name: String,
+    pub vr: u32,
+    pub unit: &'static str,
+    pub description: String,
+}
+
+/// Value reference of the first output; output i is `OUTPUT_VR0 + i` (CHANNELS order).
+pub const OUTPUT_VR0: u32 = 100;
+/// Real parameters: dt, vehicle_friction.
+pub const VR_DT: u32 = 1000;
+pub const VR_FRICTION: u32 = 1001;
+/// Integer parameter: seed.
+pub const VR_SEED: u32 = 0;
+const N_INPUTS: u32 = 29;
+
+/// The inputs, value references 0…28.
+pub fn inputs() -> Vec<Var> {
+    let mut v = Vec::new();
+    let mut push = |name: String, unit, description: String| {
+        let vr = v.len() as u32;
+        v.push(Var {
+            name,
+            vr,
+            unit,
+            description,
+        })
+    };
+    push("speed".into(), "m/s", "vehicle speed (>= 0)".into());
+    push("accel".into(), "m/s^2", "dV/dt".into());
+    for i in 1..=4 {
+        push(
+            format!("torque_ws{i}"),
+            "N.m",
+            format!("traction (+) / braking (-) torque on wheelset {i}"),
+        );
+    }
+    for i in 1..=4 {
+        for s in ["l", "r"] {
+            push(
+                format!("friction_w{i}{s}"),
+                "1",
+                format!(
+                    "coefficient of friction at wheel {i}{s} (all 0 = the vehicle's and the adhesion zones)"
+                ),
+            );
+        }
+    }
+    for body in ["carbody", "bogie1", "bogie2"] {
+        for (q, unit, what) in [
+            ("fy", "N", "lateral force"),
+            ("fz", "N", "vertical force"),
+            ("mx", "N.m", "roll moment"),
+            ("my", "N.m", "pitch moment"),
+            ("mz", "N.m", "yaw moment"),
+        ] {
+            push(
+                format!("{body}_{q}"),
+                unit,
+                format!("external {what} on the {body} (track-following body frame)"),
+            );
+        }
+    }
+    debug_assert_eq!(v.len() as u32, N_INPUTS);
+    v
+}
+
+/// Start values of the inputs: `speed`, everything else 0.
+pub fn start_values(speed: f64) -> [f64; N_INPUTS as usize] {
+    let mut s = [0.0; N_INPUTS as usize];
+    s[0] = speed;
+    s
+}
+
+/// The outputs: every kernel channel, value reference `OUTPUT_VR0 + index`.
+pub fn outputs() -> Vec<Var> {
+    CHANNELS
+        .iter()
+        .enumerate()
+        .map(|(i, c)| Var {
+            name: c.0.into(),
+            vr: OUTPUT_VR0 + i as u32,
+            unit: c.1,
+            description: c.2.into(),
+        })
+        .collect()
+}
+
+/// Real parameters (fixed): (var, start value from the blob).
+pub fn parameters(p: &DecodedParams) -> Vec<(Var, f64)> {
+    vec![
+        (
+            Var {
+                name: "dt".into(),
+                vr: VR_DT,
+                unit: "s",
+                description: "fixed time step (the communication step must be a multiple)".into(),
+            },
+            p.dt,
+        ),
+        (
+            Var {
+                name: "vehicle_friction".into(),
+                vr: VR_FRICTION,
+                unit: "1",
+                description: "coefficient of friction of the vehicle outside adhesion zones".into(),
+            },
+            p.vehicle.contact.friction,
+        ),
+    ]
+}
+
+/// The FMU's GUID for a blob.
+pub fn guid(blob_bytes: &[u8]) -> String {
+    format!("{{railsim-{:016x}}}", blob::checksum(blob_bytes))
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `modelDescription.xml` for `blob_bytes`; `speed` is the start value of the speed
+/// input [m/s], the default experiment runs to `stop_time` [s] in steps of `step` [s].
+pub fn model_description(
+    model_name: &str,
+    blob_bytes: &[u8],
+    speed: f64,
+    stop_time: f64,
+    step: f64,
+) -> Result<String, blob::BlobError> {
+    use std::fmt::Write;
+    let p = blob::decode(blob_bytes)?;
+    let (ins, outs, pars) = (inputs(), outputs(), parameters(&p));
+    let mut units: Vec<&str> = ins
+        .iter()
+        .chain(&outs)
+        .map(|v| v.unit)
+        .chain(pars.iter().map(|p| p.0.unit))
+        .collect();
+    units.sort();
+    units.dedup();
+    let mut x = String::new();
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{}" description="railsim rail vehicle-track dynamics (f64 kernel), parameters from resources/{BLOB_RESOURCE}" generationTool="railsim {}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
+        xml_escape(model_name),
+        guid(blob_bytes),
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{MODEL_IDENTIFIER}" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true"/>"#
+    );
+    let _ = writeln!(x, "  <UnitDefinitions>");
+    for u in &units {
+        let _ = writeln!(x, r#"    <Unit name="{}"/>"#, xml_escape(u));
+    }
+    let _ = writeln!(x, "  </UnitDefinitions>");
+    let _ = writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="0" stopTime="{stop_time:?}" stepSize="{step:?}"/>"#
+    );
+    let _ = writeln!(x, "  <ModelVariables>");
+    let mut index = 0usize;
+    let mut output_index = Vec::new();
+    for v in &ins {
+        index += 1;
+        let start = start_values(speed)[v.vr as usize];
+        let _ = writeln!(
+            x,
+            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="input" variability="continuous"><Real start="{start:?}" unit="{}"/></ScalarVariable>"#,
+            xml_escape(&v.name),
+            v.vr,
+            xml_escape(&v.description),
+            xml_escape(v.unit)
+        );
+    }
+    for v in &outs {
+        index += 1;
+        output_index.push(index);
+        let _ = writeln!(
+            x,
+            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="output" variability="continuous" initial="calculated"><Real unit="{}"/></ScalarVariable>"#,
+            xml_escape(&v.name),
+            v.vr,
+            xml_escape(&v.description),
+            xml_escape(v.unit)
+        );
+    }
+    for (v, start) in &pars {
+        let _ = writeln!(
+            x,
+            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="parameter" variability="fixed" initial="exact"><Real start="{start:?}" unit="{}"/></ScalarVariable>"#,
+            xml_escape(&v.name),
+            v.vr,
+            xml_escape(&v.description),
+            xml_escape(v.unit)
+        );
+    }
+    let _ = writeln!(
+        x,
+        r#"    <ScalarVariable name="seed" valueReference="{VR_SEED}" description="seed of the stochastic irregularities (low 31 bits; -1 = the scenario's)" causality="parameter" variability="fixed" initial="exact"><Integer start="-1"/></ScalarVariable>"#
+    );
+    let _ = writeln!(x, "  </ModelVariables>");
+    let _ = writeln!(x, "  <ModelStructure>");
+    let _ = writeln!(x, "    <Outputs>");
+    for i in &output_index {
+        let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+    }
+    let _ = writeln!(x, "    </Outputs>");
+    let _ = writeln!(x, "    <InitialUnknowns>");
+    for i in &output_index {
+        let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+    }
+    let _ = writeln!(x, "    </InitialUnknowns>");
+    let _ = writeln!(x, "  </ModelStructure>");
+    let _ = writeln!(x, "</fmiModelDescription>");
+    Ok(x)
+}
+
+// ---------------------------------------------------------------------------------------
+// The FMI functions
+
+pub type fmi2Status = c_int;
+pub const fmi2OK: fmi2Status = 0;
+pub const fmi2Warning: fmi2Status = 1;
+pub const fmi2Discard: fmi2Status = 2;
+pub const fmi2Error: fmi2Status = 3;
+pub const fmi2Fatal: fmi2Status = 4;
+type fmi2Component = *mut c_void;
+type fmi2FMUstate = *mut c_void;
+type fmi2Boolean = c_int;
+type fmi2ValueReference = c_uint;
+const FMI2_COSIMULATION: c_int = 1;
+
+type Logger =
+    unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...);
+
+/// fmi2CallbackFunctions.
+#[repr(C)]
+pub struct fmi2CallbackFunctions {
+    logger: Option<Logger>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, fmi2Status)>,
+    component_environment: *mut c_void,
+}
+
+#[derive(Clone)]
+struct State {
+    sim: Simulation<f64, WINDOW>,
+    inputs: Inputs<f64>,
+    friction: [f64; 8],
+}
+
+struct Instance {
+    name: CString,
+    resources: std::path::PathBuf,
+    logger: Option<Logger>,
+    env: *mut c_void,
+    /// The blob's parameters with the FMU parameters applied.
+    params: DecodedParams,
+    original: DecodedParams,
+    seed: i32,
+    dirty: bool,
+    st: State,
+    t0: f64,
+    cache: Option<[f64; N_CHANNELS]>,
+}
+
+impl Instance {
+    fn log(&self, status: fmi2Status, msg: &str) {
+        let Some(l) = self.logger else { return };
+        let Ok(m) = CString::new(msg) else { return };
+        // SAFETY: the logger is the importer's variadic C function; "%s" consumes exactly
+        // the one string argument given; all strings are NUL-terminated and live.
+        unsafe {
+            l(
+                self.env,
+                self.name.as_ptr(),
+                status,
+                c"railsim".as_ptr(),
+                c"%s".as_ptr(),
+                m.as_ptr(),
+            )
+        };
+    }
+    fn error(&self, msg: &str) -> fmi2Status {
+        self.log(fmi2Error, msg);
+        fmi2Error
+    }
+    fn build(&mut self) -> Result<(), String> {
+        let sim = Simulation::<f64, WINDOW>::new_checked(&self.params.params())
+            .map_err(|e| e.to_string())?;
+        self.st.sim = sim;
+        self.cache = None;
+        self.dirty = false;
+        Ok(())
+    }
+    fn time(&self) -> f64 {
+        self.t0 + self.st.sim.steps() as f64 * self.params.dt
+    }
+    fn channels(&mut self) -> Result<[f64; N_CHANNELS], String> {
+        if let Some(c) = self.cache {
+            return Ok(c);
+        }
+        let o = self.st.sim.outputs().map_err(|e| e.to_string())?;
+        let mut c = [0.0; N_CHANNELS];
+        o.write_channels(&mut c);
+        self.cache = Some(c);
+        Ok(c)
+    }
+    fn real(&mut self, vr: u32) -> Result<f64, String> {
+        let i = &self.st.inputs;
+        Ok(match vr {
+            0 => i.speed,
+            1 => i.accel,
+            2..=5 => i.torque[vr as usize - 2],
+            6..=13 => self.st.friction[vr as usize - 6],
+            14..=28 => i.body_loads[(vr as usize - 14) / 5][(vr as usize - 14) % 5],
+            VR_DT => self.params.dt,
+            VR_FRICTION => self.params.vehicle.contact.friction,
+            v if (OUTPUT_VR0..OUTPUT_VR0 + N_CHANNELS as u32).contains(&v) => {
+                self.channels()?[(v - OUTPUT_VR0) as usize]
+            }
+            _ => return Err(format!("unknown Real value reference {vr}")),
+        })
+    }
+    fn set_real(&mut self, vr: u32, x: f64) -> Result<(), String> {
+        if !x.is_finite() {
+            return Err(format!("value reference {vr}: {x} is not finite"));
+        }
+        let i = &mut self.st.inputs;
+        match vr {
+            0 if x >= 0.0 => i.speed = x,
+            0 => return Err("speed must be >= 0".into()),
+            1 => i.accel = x,
+            2..=5 => i.torque[vr as usize - 2] = x,
+            6..=13 if x >= 0.0 => {
+                self.st.friction[vr as usize - 6] = x;
+                let f = self.st.friction;
+                i.friction = if f.iter().all(|u| *u == 0.0) {
+                    None
+                } else {
+                    Some(f)
+                };
+            }
+            6..=13 => return Err("friction must be >= 0".into()),
+            14..=28 => i.body_loads[(vr as usize - 14) / 5][(vr as usize - 14) % 5] = x,
+            VR_DT if x > 0.0 => {
+                self.params.dt = x;
+                self.dirty = true;
+            }
+            VR_FRICTION if x > 0.0 => {
+                self.params.vehicle.contact.friction = x;
+                self.dirty = true;
+            }
+            _ => return Err(format!("Real value reference {vr} cannot be set to {x}")),
+        }
+        Ok(())
+    }
+    /// The inputs' start values from `resources/inputs.bin` (absent: all 0).
+    fn apply_start(&mut self, dir: &std::path::Path) -> Result<(), String> {
+        self.st.inputs = Inputs::default();
+        self.st.friction = [0.0; 8];
+        let Ok(b) = std::fs::read(dir.join(START_RESOURCE)) else {
+            return Ok(());
+        };
+        if b.len() != 8 * N_INPUTS as usize {
+            return Err(format!("resources/{START_RESOURCE}: wrong size"));
+        }
+        for (vr, c) in b.chunks_exact(8).enumerate() {
+            let mut w = [0u8; 8];
+            w.copy_from_slice(c);
+            self.set_real(vr as u32, f64::from_le_bytes(w))?;
+        }
+        self.inputs_ok()
+    }
+    fn inputs_ok(&self) -> Result<(), String> {
+        let f = self.st.friction;
+        if f.iter().any(|u| *u != 0.0) && f.iter().any(|u| *u <= 0.0) {
+            return Err("friction inputs: all 0 (vehicle's) or all > 0".into());
+        }
+        Ok(())
+    }
+}
+
+/// # Safety
+/// `c` is NULL or a component returned by `fmi2Instantiate` and not yet freed.
+unsafe fn inst<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
+    // SAFETY: by contract a live `Box<Instance>` from `fmi2Instantiate`, or NULL.
+    unsafe { (c as *mut Instance).as_mut() }
+}
+
+/// Reads `nvr` value references.
+///
+/// # Safety
+/// `vr` is NULL or readable for `nvr` elements.
+unsafe fn vrs<'a>(vr: *const fmi2ValueReference, nvr: usize) -> &'a [fmi2ValueReference] {
+    if vr.is_null() || nvr == 0 {
+        return &[];
+    }
+    // SAFETY: non-null and readable for `nvr` elements by contract.
+    unsafe { std::slice::from_raw_parts(vr, nvr) }
+}
+
+fn resource_dir(location: &str) -> std::path::PathBuf {
+    let p = location
+        .strip_prefix("file://")
+        .map(|r| r.strip_prefix("localhost").unwrap_or(r))
+        .or_else(|| location.strip_prefix("file:"))
+        .unwrap_or(location);
+    // Percent-decode (spaces and the like in paths).
+    let b = p.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = b
+            .get(i + 1..i + 3)
+            .and_then(|h| std::str::from_utf8(h).ok());
+        if b[i] == b'%'
+            && let Some(Ok(v)) = hex.map(|h| u8::from_str_radix(h, 16))
+        {
+            out.push(v);
+            i += 3;
+            continue;
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    std::path::PathBuf::from(String::from_utf8_lossy(&out).into_owned())
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: *const c_char,
+    fmu_type: c_int,
+    guid: *const c_char,
+    resource_location: *const c_char,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    _logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let cstr = |p: *const c_char| {
+        if p.is_null() {
+            None
+        } else {
+            // SAFETY: non-null NUL-terminated strings by the FMI contract.
+            Some(unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned())
+        }
+    };
+    // SAFETY: NULL or a valid callbacks struct by contract.
+    let cb = unsafe { functions.as_ref() };
+    let name = cstr(instance_name).unwrap_or_default();
+    let logger = cb.and_then(|c| c.logger);
+    let env = cb.map_or(std::ptr::null_mut(), |c| c.component_environment);
+    let fail = |msg: String| -> fmi2Component {
+        if let (Some(l), Ok(n), Ok(m)) = (logger, CString::new(name.clone()), CString::new(msg)) {
+            // SAFETY: as in `Instance::log`.
+            unsafe {
+                l(
+                    env,
+                    n.as_ptr(),
+                    fmi2Error,
+                    c"railsim".as_ptr(),
+                    c"%s".as_ptr(),
+                    m.as_ptr(),
+                )
+            };
+        }
+        std::ptr::null_mut()
+    };
+    if fmu_type != FMI2_COSIMULATION {
+        return fail("railsim is a co-simulation FMU only".into());
+    }
+    let Some(loc) = cstr(resource_location) else {
+        return fail("no resource location".into());
+    };
+    let path = resource_dir(&loc).join(BLOB_RESOURCE);
+    let bytes = match std::fs::read(&path) {
+        Ok(b) => b,
+        Err(e) => return fail(format!("{}: {e}", path.display())),
+    };
+    if let Some(g) = cstr(guid)
+        && g != self::guid(&bytes)
+    {
+        return fail(format!(
+            "GUID {g} does not match the parameter blob ({})",
+            self::guid(&bytes)
+        ));
+    }
+    let params = match blob::decode(&bytes) {
+        Ok(p) => p,
+        Err(e) => return fail(format!("{}: {e}", path.display())),
+    };
+    let sim = match Simulation::<f64, WINDOW>::new_checked(&params.params()) {
+        Ok(s) => s,
+        Err(e) => return fail(format!("{}: {e}", path.display())),
+    };
+    let mut i = Box::new(Instance {
+        name: CString::new(name.clone()).unwrap_or_default(),
+        resources: resource_dir(&loc),
+        logger,
+        env,
+        original: params.clone(),
+        params,
+        seed: -1,
+        dirty: false,
+        st: State {
+            sim,
+            inputs: Inputs::default(),
+            friction: [0.0; 8],
+        },
+        t0: 0.0,
+        cache: None,
+    });
+    let dir = i.resources.clone();
+    if let Err(e) = i.apply_start(&dir) {
+        return fail(e);
+    }
+    Box::into_raw(i) as fmi2Component
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if !c.is_null() {
+        // SAFETY: a pointer from `Box::into_raw` in `fmi2Instantiate`, freed once.
+        drop(unsafe { Box::from_raw(c as *mut Instance) });
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    _on: fmi2Boolean,
+    _n: usize,
+    _categories: *const *const c_char,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    if unsafe { inst(c) }.is_some() {
+        fmi2OK
+    } else {
+        fmi2Error
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: f64,
+    start_time: f64,
+    _stop_time_defined: fmi2Boolean,
+    _stop_time: f64,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    if !start_time.is_finite() {
+        return i.error("start time not finite");
+    }
+    i.t0 = start_time;
+    fmi2OK
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: FMI contract.
+    if unsafe { inst(c) }.is_some() {
+        fmi2OK
+    } else {
+        fmi2Error
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    if i.dirty
+        && let Err(e) = i.build()
+    {
+        return i.error(&format!("parameters rejected: {e}"));
+    }
+    fmi2OK
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    // SAFETY: FMI contract.
+    if unsafe { inst(c) }.is_some() {
+        fmi2OK
+    } else {
+        fmi2Error
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    i.params = i.original.clone();
+    i.seed = -1;
+    i.t0 = 0.0;
+    let dir = i.resources.clone();
+    match i.apply_start(&dir).and_then(|()| i.build()) {
+        Ok(()) => fmi2OK,
+        Err(e) => i.error(&e),
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut f64,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    // SAFETY: FMI contract (arrays of `nvr`).
+    let refs = unsafe { vrs(vr, nvr) };
+    if value.is_null() && nvr > 0 {
+        return i.error("NULL value array");
+    }
+    for (k, r) in refs.iter().enumerate() {
+        match i.real(*r) {
+            // SAFETY: `value` has `nvr` elements by contract; k < nvr.
+            Ok(x) => unsafe { *value.add(k) = x },
+            Err(e) => return i.error(&e),
+        }
+    }
+    fmi2OK
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const f64,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    // SAFETY: FMI contract.
+    let refs = unsafe { vrs(vr, nvr) };
+    if value.is_null() && nvr > 0 {
+        return i.error("NULL value array");
+    }
+    // All or nothing: a rejected value leaves every input as it was.
+    let saved = (
+        i.st.inputs,
+        i.st.friction,
+        i.params.dt,
+        i.params.vehicle.contact.friction,
+        i.dirty,
+    );
+    for (k, r) in refs.iter().enumerate() {
+        // SAFETY: `value` has `nvr` elements by contract.
+        let x = unsafe { *value.add(k) };
+        if let Err(e) = i.set_real(*r, x).and_then(|()| i.inputs_ok()) {
+            (
+                i.st.inputs,
+                i.st.friction,
+                i.params.dt,
+                i.params.vehicle.contact.friction,
+                i.dirty,
+            ) = saved;
+            return i.error(&e);
+        }
+    }
+    fmi2OK
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut c_int,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    // SAFETY: FMI contract.
+    for (k, r) in unsafe { vrs(vr, nvr) }.iter().enumerate() {
+        if *r != VR_SEED || value.is_null() {
+            return i.error(&format!("unknown Integer value reference {r}"));
+        }
+        // SAFETY: `value` has `nvr` elements by contract.
+        unsafe { *value.add(k) = i.seed };
+    }
+    fmi2OK
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const c_int,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    // SAFETY: FMI contract.
+    for (k, r) in unsafe { vrs(vr, nvr) }.iter().enumerate() {
+        if *r != VR_SEED || value.is_null() {
+            return i.error(&format!("unknown Integer value reference {r}"));
+        }
+        // SAFETY: `value` has `nvr` elements by contract.
+        let s = unsafe { *value.add(k) };
+        i.seed = s;
+        i.params.stream.seed = if s < 0 {
+            i.original.stream.seed
+        } else {
+            s as u64
+        };
+        i.dirty = true;
+    }
+    fmi2OK
+}
+
+macro_rules! no_vars {
+    ($get:ident, $set:ident, $t:ty) => {
+        /// # Safety
+        /// FMI 2.0 contract.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $get(
+            _c: fmi2Component,
+            _vr: *const fmi2ValueReference,
+            nvr: usize,
+            _value: *mut $t,
+        ) -> fmi2Status {
+            if nvr == 0 { fmi2OK } else { fmi2Error }
+        }
+        /// # Safety
+        /// FMI 2.0 contract.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $set(
+            _c: fmi2Component,
+            _vr: *const fmi2ValueReference,
+            nvr: usize,
+            _value: *const $t,
+        ) -> fmi2Status {
+            if nvr == 0 { fmi2OK } else { fmi2Error }
+        }
+    };
+}
+no_vars!(fmi2GetBoolean, fmi2SetBoolean, fmi2Boolean);
+no_vars!(fmi2GetString, fmi2SetString, *const c_char);
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    current: f64,
+    h: f64,
+    _no_set_prior: fmi2Boolean,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    let dt = i.params.dt;
+    let now = i.time();
+    let tol = 1e-6 * dt + 1e-12 * now.abs();
+    if !(current.is_finite() && (current - now).abs() <= tol) {
+        return i.error(&format!(
+            "communication point {current} is not the FMU's time {now}"
+        ));
+    }
+    let n = (h / dt).round();
+    if !(h.is_finite() && n >= 0.0 && (h - n * dt).abs() <= tol) {
+        return i.error(&format!(
+            "communication step {h} s is not a multiple of the fixed step dt = {dt} s"
+        ));
+    }
+    for _ in 0..n as u64 {
+        i.cache = None;
+        if let Err(e) = i.st.sim.step(&i.st.inputs) {
+            return i.error(&format!("step at t = {}: {e}", i.time()));
+        }
+    }
+    fmi2OK
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(_c: fmi2Component) -> fmi2Status {
+    fmi2Error
+}
+
+macro_rules! status_fn {
+    ($name:ident, $t:ty) => {
+        /// # Safety
+        /// FMI 2.0 contract.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(_c: fmi2Component, _kind: c_int, _v: *mut $t) -> fmi2Status {
+            fmi2Discard
+        }
+    };
+}
+status_fn!(fmi2GetStatus, fmi2Status);
+status_fn!(fmi2GetRealStatus, f64);
+status_fn!(fmi2GetIntegerStatus, c_int);
+status_fn!(fmi2GetBooleanStatus, fmi2Boolean);
+status_fn!(fmi2GetStringStatus, *const c_char);
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    _c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _n: usize,
+    _order: *const c_int,
+    _value: *const f64,
+) -> fmi2Status {
+    fmi2Error
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    _c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _n: usize,
+    _order: *const c_int,
+    _value: *mut f64,
+) -> fmi2Status {
+    fmi2Error
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    _c: fmi2Component,
+    _u: *const fmi2ValueReference,
+    _nu: usize,
+    _k: *const fmi2ValueReference,
+    _nk: usize,
+    _dk: *const f64,
+    _du: *mut f64,
+) -> fmi2Status {
+    fmi2Error
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    if s.is_null() {
+        return i.error("NULL FMU state pointer");
+    }
+    // SAFETY: non-null; FMI contract: NULL or a state from this FMU.
+    let old = unsafe { *s } as *mut State;
+    if old.is_null() {
+        // SAFETY: writable by contract.
+        unsafe { *s = Box::into_raw(Box::new(i.st.clone())) as fmi2FMUstate };
+    } else {
+        // SAFETY: a live `Box<State>` from an earlier call (FMI allows overwriting it).
+        unsafe { *old = i.st.clone() };
+    }
+    fmi2OK
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, s: fmi2FMUstate) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    // SAFETY: NULL or a live `Box<State>` from `fmi2GetFMUstate`/`fmi2DeSerializeFMUstate`.
+    match unsafe { (s as *const State).as_ref() } {
+        Some(st) => {
+            i.st = st.clone();
+            i.cache = None;
+            fmi2OK
+        }
+        None => i.error("NULL FMU state"),
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(_c: fmi2Component, s: *mut fmi2FMUstate) -> fmi2Status {
+    if s.is_null() {
+        return fmi2OK;
+    }
+    // SAFETY: non-null; contract: NULL or a state from this FMU.
+    let p = unsafe { *s } as *mut State;
+    if !p.is_null() {
+        // SAFETY: a pointer from `Box::into_raw`, freed once (the slot is cleared).
+        drop(unsafe { Box::from_raw(p) });
+        // SAFETY: writable by contract.
+        unsafe { *s = std::ptr::null_mut() };
+    }
+    fmi2OK
+}
+
+const SER_MAGIC: u64 = u64::from_le_bytes(*b"RSIMFMUS");
+const SER_WORDS: usize = 2 + N + 2 + 30 + 30 + 8;
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    _c: fmi2Component,
+    _s: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    if size.is_null() {
+        return fmi2Error;
+    }
+    // SAFETY: non-null, writable by contract.
+    unsafe { *size = 8 * SER_WORDS };
+    fmi2OK
+}
+
+fn put_inputs(w: &mut Vec<u64>, i: &Inputs<f64>) {
+    w.extend([i.speed.to_bits(), i.accel.to_bits()]);
+    w.extend(i.torque.map(f64::to_bits));
+    w.push(i.friction.is_some() as u64);
+    w.extend(i.friction.unwrap_or([0.0; 8]).map(f64::to_bits));
+    w.extend(i.body_loads.iter().flatten().map(|x| x.to_bits()));
+}
+
+fn get_inputs(r: &mut impl Iterator<Item = u64>) -> Inputs<f64> {
+    let mut f = || f64::from_bits(r.next().unwrap_or(0));
+    let speed = f();
+    let accel = f();
+    let torque = [f(), f(), f(), f()];
+    let has = f().to_bits() == 1;
+    let fr: [f64; 8] = std::array::from_fn(|_| f());
+    let body_loads = std::array::from_fn(|_| std::array::from_fn(|_| f()));
+    Inputs {
+        speed,
+        accel,
+        torque,
+        friction: has.then_some(fr),
+        body_loads,
+    }
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    s: fmi2FMUstate,
+    out: *mut u8,
+    size: usize,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    // SAFETY: a live state from this FMU, or NULL.
+    let Some(st) = (unsafe { (s as *const State).as_ref() }) else {
+        return i.error("NULL FMU state");
+    };
+    if out.is_null() || size != 8 * SER_WORDS {
+        return i.error("serialisation buffer NULL or of the wrong size");
+    }
+    let ss = st.sim.save_state();
+    let mut w = vec![SER_MAGIC, N as u64];
+    w.extend(ss.state.map(f64::to_bits));
+    w.extend([ss.steps, ss.s.0 as u64]);
+    put_inputs(&mut w, &ss.last_inputs);
+    put_inputs(&mut w, &st.inputs);
+    w.extend(st.friction.map(f64::to_bits));
+    // SAFETY: `out` is writable for `size` = 8·SER_WORDS bytes (checked).
+    let dst = unsafe { std::slice::from_raw_parts_mut(out, size) };
+    for (d, v) in dst.chunks_exact_mut(8).zip(w) {
+        d.copy_from_slice(&v.to_le_bytes());
+    }
+    fmi2OK
+}
+
+/// # Safety
+/// FMI 2.0 contract.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    bytes: *const u8,
+    size: usize,
+    s: *mut fmi2FMUstate,
+) -> fmi2Status {
+    // SAFETY: FMI contract.
+    let Some(i) = (unsafe { inst(c) }) else {
+        return fmi2Error;
+    };
+    if bytes.is_null() || s.is_null() || size != 8 * SER_WORDS {
+        return i.error("serialised FMU state NULL or of the wrong size");
+    }
+    // SAFETY: readable for `size` bytes by contract.
+    let src = unsafe { std::slice::from_raw_parts(bytes, size) };
+    let mut r = src.chunks_exact(8).map(|c| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(c);
+        u64::from_le_bytes(b)
+    });
+    if r.next() != Some(SER_MAGIC) || r.next() != Some(N as u64) {
+        return i.error("not a railsim FMU state");
+    }
+    let state = std::array::from_fn(|_| f64::from_bits(r.next().unwrap_or(0)));
+    let steps = r.next().unwrap_or(0);
+    let pos = Distance(r.next().unwrap_or(0) as i64);
+    let last_inputs = get_inputs(&mut r);
+    let inputs = get_inputs(&mut r);
+    let friction = std::array::from_fn(|_| f64::from_bits(r.next().unwrap_or(0)));
+    let mut st = i.st.clone();
+    let ss = SimState {
+        state,
+        steps,
+        s: pos,
+        last_inputs,
+    };
+    if !ss.state.iter().all(|x| x.is_finite()) {
+        return i.error("serialised FMU state has non-finite values");
+    }
+    if let Err(e) = st.sim.restore_state(&ss) {
+        return i.error(&format!("serialised FMU state: {e}"));
+    }
+    st.inputs = inputs;
+    st.friction = friction;
+    // SAFETY: writable by contract; the previous content (if any) is the caller's to free.
+    unsafe { *s = Box::into_raw(Box::new(st)) as fmi2FMUstate };
+    fmi2OK
+}
+
+/// The FMU archive: `modelDescription.xml`, `binaries/linux64/railsim_fmu.so` (the
+/// `library` bytes: this crate's cdylib) and `resources/params.bin` (the blob). Entries
+/// are stored uncompressed.
+pub fn package(
+    model_name: &str,
+    blob_bytes: &[u8],
+    library: &[u8],
+    speed: f64,
+    stop_time: f64,
+    step: f64,
+) -> Result<Vec<u8>, String> {
+    use std::io::Write;
+    let xml = model_description(model_name, blob_bytes, speed, stop_time, step)
+        .map_err(|e| e.to_string())?;
+    let mut z = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
+    let opt = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Stored)
+        .unix_permissions(0o644);
+    let start: Vec<u8> = start_values(speed)
+        .iter()
+        .flat_map(|x| x.to_le_bytes())
+        .collect();
+    let entries: [(String, &[u8]); 4] = [
+        ("modelDescription.xml".into(), xml.as_bytes()),
+        (format!("binaries/linux64/{MODEL_IDENTIFIER}.so"), library),
+        (format!("resources/{BLOB_RESOURCE}"), blob_bytes),
+        (format!("resources/{START_RESOURCE}"), &start),
+    ];
+    for (name, bytes) in entries {
+        z.start_file(name, opt).map_err(|e| e.to_string())?;
+        z.write_all(bytes).map_err(|e| e.to_string())?;
+    }
+    let cur = z.finish().map_err(|e| e.to_string())?;
+    Ok(cur.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn blob_bytes() -> Vec<u8> {
+        let v = railsim_kernel::vehicle::params::VehicleParams::manchester();
+        let p = railsim_kernel::sim::SimParams {
+            vehicle: &v,
+            track: railsim_kernel::track::TrackParams {
+                sections: &[],
+                rail_centres: 1.5,
+                stream: railsim_kernel::track::stream::StreamParams {
+                    spectra: [None; 4],
+                    dx: 0.25,
+                    seed: 1,
+                },
+                defects: &[],
+            },
+            dt: 2e-4,
+            start: 0.0,
+            min_speed: 10.0,
+            body_sensor_height: 1.8,
+            fade_in: 20.0,
+            adhesion_zones: &[],
+        };
+        let mut b = vec![0u8; blob::MAX_LEN];
+        let n = blob::encode(&p, &mut b).unwrap();
+        b.truncate(n);
+        b
+    }
+
+    #[test]
+    fn description_lists_every_channel_once() {
+        let b = blob_bytes();
+        let x = model_description("m", &b, 20.0, 1.0, 4e-4).unwrap();
+        assert_eq!(x.matches(r#"causality="output""#).count(), N_CHANNELS);
+        assert_eq!(x.matches(r#"causality="input""#).count(), N_INPUTS as usize);
+        for c in CHANNELS {
+            assert!(x.contains(&format!(r#"name="{}""#, c.0)), "{}", c.0);
+        }
+        assert!(x.contains(&guid(&b)));
+        assert!(x.contains(r#"<Real start="20.0" unit="m/s"/>"#));
+        let z = package("m", &b, b"ELF", 20.0, 1.0, 4e-4).unwrap();
+        assert_eq!(&z[..2], b"PK");
+    }
+}

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# FMU check: builds `railsim fmu` of a scenario, validates it with fmpy (PyPI), simulates
+# it, and compares all channels bit for bit (f64) with `railsim run` of the same
+# scenario (its CSV prints every value with the shortest round-trip representation).
+# Exit 0 only on a valid FMU and a bit-exact match. Needs `pip install fmpy`.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+scenario=${1:-fixtures/scenarios/s2-manchester-t43.toml}
+out=target/fmu-test
+mkdir -p "$out"
+cargo build -q -p railsim-harness -p railsim-fmu
+./target/debug/railsim fmu "$scenario" -o "$out/railsim.fmu"
+./target/debug/railsim run "$scenario" --precision f64 --out "$out/native.csv" >/dev/null
+# The first 0.8 s of the run through fmpy (Python drives every step), all of it natively.
+python3 tests/fmu/check.py "$out/railsim.fmu" "$out/native.csv" "${FMU_STOP_TIME:-0.8}"
