@@ -109,6 +109,9 @@ pub struct IrregularityStream<T: Real, const W: usize> {
     /// Index of the next sample to generate (= first + len).
     next: u32,
     dx: Distance,
+    /// log2 of Δx in raw Q32.32 units when Δx is a power of two (0.25 m, 0.125 m …): the
+    /// read's index is then a shift, not a 64-bit division (same integers).
+    dx_shift: Option<u32>,
     inv_dx: T,
     dx_m: T,
 }
@@ -151,6 +154,8 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
             first: 0,
             next: 0,
             dx,
+            dx_shift: (dx.0 > 0 && (dx.0 as u64).is_power_of_two())
+                .then(|| (dx.0 as u64).trailing_zeros()),
             inv_dx: T::from_f64(1.0 / dx_used),
             dx_m: T::from_f64(dx_used),
         };
@@ -256,8 +261,11 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
         if d < 0 {
             return Err(StreamError::BeforeOrigin);
         }
-        let k = d / self.dx.0;
-        let rem = d - k * self.dx.0;
+        // d ≥ 0 here, so the shift and mask equal the division and remainder.
+        let (k, rem) = match self.dx_shift {
+            Some(sh) => (d >> sh, d & ((1i64 << sh) - 1)),
+            None => (d / self.dx.0, d % self.dx.0),
+        };
         let k = u32::try_from(k).map_err(|_| StreamError::EndOfTrack)?;
         if k < self.first || k.saturating_add(1) >= self.next {
             return Err(StreamError::OutsideWindow);
