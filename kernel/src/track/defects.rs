@@ -492,7 +492,8 @@ fn apply<T: Real>(target: Target, v: ValueSlope<T>, out: &mut ChannelSum<T>) {
         Channel::CrossLevel as usize,
     );
     match target {
-        Target::Channel(ch) => add(&mut out[ch as usize], v, T::ONE),
+        // & 3: a no-op for the four channels that proves the index in bounds.
+        Target::Channel(ch) => add(&mut out[ch as usize & 3], v, T::ONE),
         Target::LeftLateral => {
             add(&mut out[a], half, T::ONE);
             add(&mut out[g], v, T::ONE);

@@ -336,7 +336,8 @@ impl<T: Real> ShapingFilter<T> {
     pub fn output(&self) -> (T, T) {
         let mut y = T::ZERO;
         let mut dy = T::ZERO;
-        for i in 0..self.order as usize {
+        // ≤ M by construction; the min makes it provable (no bounds check, no panic path).
+        for i in 0..(self.order as usize).min(M) {
             y += self.c[i] * self.x[i];
             dy += self.ca[i] * self.x[i];
         }
@@ -346,7 +347,7 @@ impl<T: Real> ShapingFilter<T> {
     /// Advances one sample Δx, drawing `order` variates from `noise`.
     #[inline]
     pub fn advance(&mut self, noise: &mut impl FnMut() -> T) {
-        let n = self.order as usize;
+        let n = (self.order as usize).min(M);
         let mut xi = [T::ZERO; M];
         for v in xi.iter_mut().take(n) {
             *v = noise();

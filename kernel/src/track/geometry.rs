@@ -348,7 +348,13 @@ impl<T: Real> Layout<T> {
             Err(0) => 0,
             Err(i) => i - 1,
         };
-        let sec = &secs[idx];
+        let Some(sec) = secs.get(idx) else {
+            // Unreachable (idx < len); `get` keeps the step path free of panic branches.
+            return GeometryPoint {
+                cant_cos: T::ONE,
+                ..GeometryPoint::default()
+            };
+        };
         let x_raw = s.metres_since::<T>(sec.start);
         // Before the first and after the last section the end values continue: the
         // curvature stays constant and the heading keeps integrating it.

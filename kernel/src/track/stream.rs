@@ -186,7 +186,7 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
         if d < 0 {
             return Err(StreamError::BeforeOrigin);
         }
-        let k = d / self.dx.0;
+        let k = d.checked_div(self.dx.0).ok_or(StreamError::BadSpacing)?;
         u32::try_from(k).map_err(|_| StreamError::EndOfTrack)
     }
 
@@ -264,7 +264,10 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
         // d ≥ 0 here, so the shift and mask equal the division and remainder.
         let (k, rem) = match self.dx_shift {
             Some(sh) => (d >> sh, d & ((1i64 << sh) - 1)),
-            None => (d / self.dx.0, d % self.dx.0),
+            None => (
+                d.checked_div(self.dx.0).ok_or(StreamError::BadSpacing)?,
+                d.checked_rem(self.dx.0).ok_or(StreamError::BadSpacing)?,
+            ),
         };
         let k = u32::try_from(k).map_err(|_| StreamError::EndOfTrack)?;
         if k < self.first || k.saturating_add(1) >= self.next {

@@ -96,11 +96,15 @@ impl<T: Real> Characteristic<T> {
         }
         let v = val.unwrap_or_else(|| {
             // Extrapolate the last segment (from the previous point, or the origin).
-            let (xl, fl) = (self.x[n - 1], self.f[n - 1]);
-            let (xp, fp) = if n >= 2 {
-                (self.x[n - 2], self.f[n - 2])
-            } else {
-                (T::ZERO, T::ZERO)
+            // (`get` rather than indexing: n ∈ [1, MAX_POINTS] always, but this keeps the
+            // step path free of panic branches, which the no-panic proof checks.)
+            let at = |i: usize| (self.x.get(i).copied(), self.f.get(i).copied());
+            let (Some(xl), Some(fl)) = at(n - 1) else {
+                return T::ZERO;
+            };
+            let (xp, fp) = match at(n.wrapping_sub(2)) {
+                (Some(xp), Some(fp)) if n >= 2 => (xp, fp),
+                _ => (T::ZERO, T::ZERO),
             };
             fl + (a - xl) * (fl - fp) / (xl - xp)
         });

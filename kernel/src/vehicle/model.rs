@@ -1065,7 +1065,9 @@ impl<T: Real> Model<T> {
             let yaw_rate = vw[4] * inv_ve + kappa;
             let mut sum_y = T::ZERO;
             for (wi, side) in [(0usize, T::ONE), (1usize, -T::ONE)] {
-                let j = 2 * i + wi;
+                // & 7 changes nothing (i < 4, wi < 2) but lets the compiler prove every
+                // index below in bounds: no panic branch on the step path.
+                let j = (2 * i + wi) & 7;
                 let ro = rail(j);
                 let (lat, vert) = if wi == 0 {
                     (tp.left_lateral, tp.left_vertical)
