@@ -7,6 +7,7 @@
 pub mod bench;
 pub mod compare;
 pub mod curves;
+pub mod fmu_export;
 pub mod golden;
 pub mod output;
 pub mod param_blob;

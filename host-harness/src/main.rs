@@ -121,6 +121,16 @@ enum Cmd {
         #[arg(short, long)]
         out: PathBuf,
     },
+    /// Build an FMI 2.0 co-simulation FMU of a scenario (inputs, all channels as outputs).
+    Fmu {
+        scenario: PathBuf,
+        /// Output file NAME.fmu.
+        #[arg(short, long)]
+        out: PathBuf,
+        /// The railsim-fmu shared library (default: librailsim_fmu.so beside this executable).
+        #[arg(long)]
+        lib: Option<PathBuf>,
+    },
 }
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq, Eq)]
@@ -378,6 +388,13 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
         }
         Cmd::Blob { scenario, out } => {
             say!("{}", railsim_harness::param_blob::command(&scenario, &out)?);
+            Ok(())
+        }
+        Cmd::Fmu { scenario, out, lib } => {
+            say!(
+                "{}",
+                railsim_harness::fmu_export::command(&scenario, &out, lib.as_deref())?
+            );
             Ok(())
         }
         Cmd::Run {
