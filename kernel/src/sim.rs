@@ -643,6 +643,8 @@ pub struct Snapshot<T: Real, const W: usize> {
     pub state: [T; N],
     pub steps: u64,
     pub s: Distance,
+    /// The inputs of the last step (what [`Simulation::outputs`] reports with).
+    pub last_inputs: Inputs<T>,
     track: Track<T, W>,
 }
 
@@ -913,6 +915,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             state: self.state,
             steps: self.steps,
             s: self.s,
+            last_inputs: self.last_inputs,
             track: self.track.clone(),
         }
     }
@@ -949,6 +952,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         self.state = snap.state;
         self.steps = snap.steps;
         self.s = snap.s;
+        self.last_inputs = snap.last_inputs;
         self.track = snap.track.clone();
     }
 }

@@ -1443,3 +1443,31 @@ fn external_body_loads_are_carried_to_the_rails() {
     bad.body_loads[2][4] = f64::NAN;
     assert_eq!(sim.step(&bad), Err(railsim_kernel::sim::SimError::BadInput));
 }
+
+#[test]
+fn restore_brings_back_the_outputs_of_the_snapshot() {
+    // A snapshot carries the last step's inputs: outputs() right after restore equals
+    // outputs() at the snapshot, bit for bit, even after steps with other inputs.
+    let v = VehicleParams::manchester();
+    let mut sim = build::<f64>(&v, &[], &[], 5e-4, 10.0);
+    let a = Inputs {
+        speed: 30.0,
+        torque: [2e3; 4],
+        ..Default::default()
+    };
+    for _ in 0..200 {
+        sim.step(&a).unwrap();
+    }
+    let snap = sim.snapshot();
+    let before = sim.outputs().unwrap();
+    let b = Inputs {
+        speed: 12.0,
+        ..Default::default()
+    };
+    for _ in 0..50 {
+        sim.step(&b).unwrap();
+    }
+    assert_ne!(sim.outputs().unwrap(), before);
+    sim.restore(&snap);
+    assert_eq!(sim.outputs().unwrap(), before);
+}
