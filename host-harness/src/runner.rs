@@ -109,7 +109,10 @@ pub struct Setup {
     pub min_speed: f64,
     /// Distance to travel [m].
     pub distance: f64,
-    /// Steps of a constant-speed run, or the bound on a profile run.
+    /// The run length was given as `run.duration`: exactly `max_steps` steps (a profile
+    /// run then ends on time, not distance; `distance` is ∞ for it).
+    pub timed: bool,
+    /// Steps of a constant-speed or timed run, or the bound on a profile run.
     pub max_steps: u64,
     /// Vehicle weight [N].
     pub weight: f64,
@@ -148,19 +151,31 @@ impl Setup {
                 + 4.0 * vehicle.wheelset.mass)
                 * 9.80665
         };
-        let distance = sc.run.distance.0;
-        if !(distance.is_finite() && distance > 0.0) {
-            return Err(err(path, "run.distance", "must be finite and > 0".into()));
-        }
-        // A profile run ends on distance; every step advances at least lowest·dt.
-        let max_steps = match &speed {
-            Speed::Constant(v) => (distance / (v * dt)).ceil(),
-            Speed::Profile(_) => (distance / (lowest * dt)).ceil() * 1.01 + 16.0,
+        let duration = sc.run.duration.map(|d| d.0);
+        let (field, distance, max_steps) = match (duration, &speed) {
+            (Some(t), _) if !(t.is_finite() && t > 0.0) => {
+                return Err(err(path, "run.duration", "must be finite and > 0".into()));
+            }
+            // A duration fixes the step count; a constant speed then covers V·t.
+            (Some(t), Speed::Constant(v)) => ("run.duration", v * t, (t / dt).ceil()),
+            (Some(t), Speed::Profile(_)) => ("run.duration", f64::INFINITY, (t / dt).ceil()),
+            (None, _) => {
+                let distance = sc.run.distance.0;
+                if !(distance.is_finite() && distance > 0.0) {
+                    return Err(err(path, "run.distance", "must be finite and > 0".into()));
+                }
+                // A profile run ends on distance; every step advances at least lowest·dt.
+                let steps = match &speed {
+                    Speed::Constant(v) => (distance / (v * dt)).ceil(),
+                    Speed::Profile(_) => (distance / (lowest * dt)).ceil() * 1.01 + 16.0,
+                };
+                ("run.distance", distance, steps)
+            }
         };
         if max_steps.is_nan() || max_steps > MAX_STEPS as f64 {
             return Err(err(
                 path,
-                "run.distance",
+                field,
                 format!("{max_steps:.0} steps is beyond the harness limit of {MAX_STEPS}"),
             ));
         }
@@ -175,6 +190,7 @@ impl Setup {
             start: sc.run.start.0,
             fade_in: sc.run.fade_in.map(|l| l.0).unwrap_or(20.0),
             distance,
+            timed: duration.is_some(),
             max_steps: max_steps as u64,
             weight,
         };
@@ -393,8 +409,8 @@ fn drive<T: Real>(
     let mut prog = Progress::new(
         opts.progress,
         match profile {
-            None => setup.max_steps,
-            Some(_) => (setup.distance * 1e3) as u64,
+            Some(_) if !setup.timed => (setup.distance * 1e3) as u64,
+            _ => setup.max_steps,
         },
     );
     let s = &mut out.summary;
@@ -403,12 +419,10 @@ fn drive<T: Real>(
     let (mut say, mut saz) = (0.0, 0.0);
     let mut k: u64 = 0;
     loop {
-        let last = match profile {
-            None => k + 1 >= setup.max_steps,
-            Some(_) => false,
-        };
+        let on_distance = profile.is_some() && !setup.timed;
+        let last = !on_distance && k + 1 >= setup.max_steps;
         if k >= setup.max_steps {
-            if profile.is_some() {
+            if on_distance {
                 return Err(anyhow::anyhow!(
                     "{}: the speed profile did not cover run.distance in {} steps",
                     path.display(),
@@ -426,11 +440,11 @@ fn drive<T: Real>(
             Some(p) => sim.step_profile(p, &inp),
         };
         r.map_err(|e| anyhow::anyhow!("step {k} (t = {:.6} s): {e}", sim.time().to_f64()))?;
-        let done = profile.is_some() && travelled(sim) >= setup.distance;
+        let done = on_distance && travelled(sim) >= setup.distance;
         if k.is_multiple_of(4096) {
             prog.tick(match profile {
-                None => k,
-                Some(_) => (travelled(sim) * 1e3) as u64,
+                Some(_) if !setup.timed => (travelled(sim) * 1e3) as u64,
+                _ => k,
             });
         }
         if !k.is_multiple_of(setup.every) && !last && !done {

@@ -6,7 +6,7 @@
 
 use crate::curves;
 use crate::studies;
-use crate::units::{Angle, Length, Speed};
+use crate::units::{Angle, Length, Speed, Time};
 use railsim_kernel::track::defects::{DefectParams, JointShape, Target};
 use railsim_kernel::track::geometry::{DEFAULT_RAIL_CENTRES, SectionParams, SpiralLaw};
 use railsim_kernel::track::spectrum::{Channel, FRA_LAMBDA_MAX, Preset, RationalPsd};
@@ -323,6 +323,9 @@ pub struct RunSpec {
     pub start: Length,
     #[serde(default = "default_distance")]
     pub distance: Length,
+    /// Run length as a time instead of `distance` ("10 s", "2 min"): a constant-speed run
+    /// covers V·duration, a profile run ends after this time wherever it is.
+    pub duration: Option<Time>,
     /// Constant speed of a vehicle run (or give `speed_profile`).
     pub speed: Option<Speed>,
     /// Speed over the carbody position: linear between points, constant outside
@@ -341,6 +344,7 @@ impl Default for RunSpec {
         Self {
             start: Length(0.0),
             distance: default_distance(),
+            duration: None,
             speed: None,
             speed_profile: None,
             precision: None,

@@ -125,3 +125,25 @@ fn precision_in_the_file_is_read() {
     let sc = Scenario::parse("[run]\nspeed = \"10 m/s\"\n", Path::new("p.toml")).unwrap();
     assert_eq!(sc.run.precision, None);
 }
+
+#[test]
+fn duration_sets_the_run_length_in_time() {
+    // `run.duration` instead of `distance`: a constant-speed run covers V·t in exactly
+    // t/dt steps (4 s at 72 km/h = 80 m, 8000 steps); a profile run ends on time.
+    let text = format!("{CURVE}[run]\nspeed = \"72 km/h\"\nduration = \"4 s\"\n");
+    let (s, _) = run(&text, &["s"]);
+    assert_eq!(s.steps, 8000);
+    assert!((s.distance_m - 80.0).abs() < 1e-6, "{}", s.distance_m);
+    let text = format!(
+        "{CURVE}[run]\nspeed_profile = [{{ s = \"0 m\", v = \"100 km/h\" }}, {{ s = \"100 m\", v = \"80 km/h\" }}]\nduration = \"2 s\"\n"
+    );
+    let (s, _) = run(&text, &["s"]);
+    assert_eq!(s.steps, 4000);
+    // 2 s from 100 km/h decelerating at ≈ 0.05 m/s² per metre: between 2 s at 80 km/h
+    // (44.4 m) and 2 s at 100 km/h (55.6 m).
+    assert!(
+        s.distance_m > 44.4 && s.distance_m < 55.6,
+        "{}",
+        s.distance_m
+    );
+}
