@@ -5,6 +5,7 @@
 //! It runs the same `railsim-kernel` in f32 and f64 in one process.
 
 pub mod bench;
+pub mod campaign;
 pub mod compare;
 pub mod curves;
 pub mod fmu_export;
@@ -15,6 +16,7 @@ mod parquet_out;
 pub mod plot;
 pub mod runner;
 pub mod scenario;
+pub mod stats;
 pub mod studies;
 pub mod trackgen;
 pub mod units;

@@ -43,6 +43,21 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Run a campaign (grid × Monte Carlo × Latin Hypercube over a base scenario), or
+    /// `campaign merge DIR… --out DIR` to join shards. Writes runs.csv, groups.csv/json.
+    Campaign {
+        /// The campaign file, or `merge` followed by the shard directories.
+        #[arg(required = true)]
+        items: Vec<PathBuf>,
+        /// Output directory (default out/campaign-NAME).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Run only the runs i with i % n == k (k/n, 0 <= k < n).
+        #[arg(long)]
+        shard: Option<String>,
+        #[arg(long)]
+        json: bool,
+    },
     /// List the output channels: name, SI unit, meaning.
     Channels {
         #[arg(long)]
@@ -385,6 +400,61 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
     match cmd {
         Cmd::Golden { .. } | Cmd::Compare { .. } | Cmd::Bench { .. } => {
             anyhow::bail!("internal: handled in run")
+        }
+        Cmd::Campaign {
+            items,
+            out,
+            shard,
+            json,
+        } => {
+            use railsim_harness::campaign;
+            let r = if items[0].as_os_str() == "merge" {
+                if shard.is_some() {
+                    return Err(InputError("campaign merge takes no --shard".into()).into());
+                }
+                let out = out.ok_or_else(|| InputError("campaign merge needs --out DIR".into()))?;
+                campaign::merge(&items[1..], &out)?
+            } else {
+                if items.len() != 1 {
+                    return Err(InputError(
+                        "campaign takes one campaign file (or `merge DIR…`)".into(),
+                    )
+                    .into());
+                }
+                let shard = match &shard {
+                    Some(s) => campaign::parse_shard(s)?,
+                    None => (0, 1),
+                };
+                let out = out.unwrap_or_else(|| {
+                    let stem = items[0]
+                        .file_stem()
+                        .map(|s| s.to_string_lossy().into_owned())
+                        .unwrap_or_default();
+                    PathBuf::from(format!("out/campaign-{stem}"))
+                });
+                campaign::run(&items[0], &out, shard, true)?
+            };
+            if json {
+                say!("{}", serde_json::to_string(&r)?);
+            } else {
+                say!(
+                    "railsim campaign {}: {} of {} runs ({} failed) in {:.2} s, {:.1} runs/s on {} threads -> {}{}",
+                    r.name,
+                    r.runs,
+                    r.total_runs,
+                    r.failed,
+                    r.seconds,
+                    r.runs_per_second,
+                    r.threads,
+                    r.out,
+                    if r.groups_written {
+                        " (runs.csv, groups.csv, groups.json)"
+                    } else {
+                        " (runs.csv of this shard; merge for groups)"
+                    }
+                );
+            }
+            Ok(())
         }
         Cmd::Blob { scenario, out } => {
             say!("{}", railsim_harness::param_blob::command(&scenario, &out)?);

@@ -1,0 +1,1245 @@
+//! `railsim campaign`: one base scenario run over factors, in parallel, with statistics per
+//! group.
+//!
+//! A campaign file names a base scenario (relative to the campaign file) and its factors:
+//!
+//! - `[[grid]]` factors: a scenario field path and a list of values (`field = "run.speed"`,
+//!   `values = ["60 km/h", "80 km/h"]`), or named `levels`, each a table of overrides set
+//!   together (`{ label = "A", set = { "run.speed" = "60 km/h", "track.sections[0].radius" =
+//!   "300 m" } }`). Their combinations are the **groups**.
+//! - `[monte_carlo]`: `realisations` track realisations; realisation r runs with
+//!   `seed = mix64(campaign.seed + GOLDEN·(r + 1)) >> 1` (SplitMix64's finaliser; the shift
+//!   keeps the seed inside TOML's 63-bit integers). The seed depends on r only, not on the
+//!   group: every group sees the same N tracks (common random numbers), so differences
+//!   between groups are not confounded with track-sampling noise.
+//! - `[lhs]`: `samples` Latin Hypercube points of `[[lhs.variables]]` (normal, uniform or
+//!   lognormal with mean and cv), from [`stats::latin_hypercube`] seeded with
+//!   `mix64(campaign.seed ^ LHS_DOMAIN)`; sample j is the same point in every group.
+//!
+//! Run index i enumerates grid combination g (first factor most significant), then
+//! realisation r, then LHS sample j: i = (g·R + r)·L + j. Overrides edit the base scenario's
+//! parsed `toml::Value` and then go through the normal scenario deserialisation and
+//! [`Setup::new`], so every override is validated like a hand-written file (errors name the
+//! file, the field and the run). `--shard k/n` runs the indices i ≡ k (mod n) (round robin,
+//! so every shard gets a share of every group); `railsim campaign merge` joins the shards'
+//! `runs.csv` and recomputes the groups from them, exactly as a single process does, so the
+//! merged files are byte-identical to an unsharded run.
+//!
+//! Outputs in DIR: `runs.csv` (one row per run, by index: inputs, seed, status, metrics),
+//! `groups.csv` / `groups.json` (per group: n, mean, sd, cv = sd/mean, 95 % t-interval of
+//! the mean, min, p5, p50, p95, max per metric), `campaign.json` (the manifest the merge
+//! checks), and `influence.csv` if the campaign has an `[influence]` table (S2's
+//! IF = P/P₀ of band powers against a baseline group).
+
+use crate::runner::{self, RunOptions, Setup};
+use crate::scenario::{Precision, Scenario, ScenarioError};
+use crate::stats::{self, Distribution, GOLDEN, mix64};
+use crate::units;
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Domain constant of the LHS generator's seed ("LHS" in ASCII, high bytes).
+pub const LHS_DOMAIN: u64 = 0x4C48_5300_0000_0000;
+
+/// A campaign file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignSpec {
+    #[serde(default)]
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// Base scenario, relative to the campaign file.
+    pub base: PathBuf,
+    /// Campaign seed (Monte Carlo and LHS streams derive from it).
+    #[serde(default)]
+    pub seed: u64,
+    /// Kernel precision (default: the scenario's, else f64).
+    pub precision: Option<Precision>,
+    /// Energy metrics also after this distance travelled (S3: 30 m).
+    pub skip: Option<units::Length>,
+    /// Overrides applied to every run.
+    #[serde(default)]
+    pub set: BTreeMap<String, toml::Value>,
+    #[serde(default)]
+    pub grid: Vec<GridSpec>,
+    pub monte_carlo: Option<MonteCarloSpec>,
+    pub lhs: Option<LhsSpec>,
+    pub influence: Option<InfluenceSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Column name (default: the field path).
+    pub name: Option<String>,
+    /// Field path (`run.speed`, `defects[0].code`), with `values`.
+    pub field: Option<String>,
+    #[serde(default)]
+    pub values: Vec<toml::Value>,
+    /// Or named levels, each a set of overrides.
+    #[serde(default)]
+    pub levels: Vec<LevelSpec>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LevelSpec {
+    pub label: String,
+    pub set: BTreeMap<String, toml::Value>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MonteCarloSpec {
+    pub realisations: u32,
+    /// The seed field (default `seed`).
+    pub field: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LhsSpec {
+    pub samples: u32,
+    pub variables: Vec<LhsVariable>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LhsVariable {
+    pub name: Option<String>,
+    pub field: String,
+    /// `normal` | `uniform` | `lognormal`.
+    pub distribution: String,
+    /// A number (SI) or a value with a unit ("280 km/h").
+    pub mean: toml::Value,
+    pub cv: f64,
+}
+
+/// S2's influence factors: band power of `signals` per run, IF = P/P₀ per group against the
+/// group whose factor `factor` has label `baseline`.
+#[derive(Debug, Deserialize, Clone, PartialEq, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct InfluenceSpec {
+    pub factor: String,
+    pub baseline: String,
+    pub signals: Vec<String>,
+    /// Frequency band [Hz] (default 0–20 Hz).
+    pub band_hz: Option<[f64; 2]>,
+}
+
+fn cerr(file: &Path, field: impl Into<String>, reason: impl Into<String>) -> anyhow::Error {
+    ScenarioError {
+        file: file.into(),
+        line: None,
+        column: None,
+        field: field.into(),
+        reason: reason.into(),
+    }
+    .into()
+}
+
+/// One grid factor, resolved: name and (label, overrides) per level.
+#[derive(Debug, Clone)]
+struct Factor {
+    name: String,
+    levels: Vec<(String, Vec<(String, toml::Value)>)>,
+}
+
+/// A campaign resolved into its runs (nothing executed yet).
+#[derive(Debug)]
+pub struct Campaign {
+    pub file: PathBuf,
+    pub name: String,
+    pub base: PathBuf,
+    base_value: toml::Value,
+    campaign_seed: u64,
+    precision: Option<Precision>,
+    skip: Option<f64>,
+    set: Vec<(String, toml::Value)>,
+    factors: Vec<Factor>,
+    realisations: u32,
+    seed_field: String,
+    seed_mc: bool,
+    lhs_names: Vec<String>,
+    lhs_fields: Vec<String>,
+    lhs: Option<stats::Lhs>,
+    samples: u32,
+    influence: Option<InfluenceSpec>,
+}
+
+/// The manifest written beside the results (checked by `merge`).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
+pub struct Manifest {
+    pub name: String,
+    pub total_runs: usize,
+    pub groups: usize,
+    pub factors: Vec<String>,
+    pub lhs_variables: Vec<String>,
+    pub metrics: Vec<String>,
+    pub influence: Option<InfluenceSpec>,
+}
+
+fn label_of(v: &toml::Value) -> String {
+    match v {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Float(f) => format!("{f:?}"),
+        o => o.to_string(),
+    }
+}
+
+/// Parses a value with a unit of any dimension, or a bare number (SI).
+fn si_value(v: &toml::Value) -> Result<f64, String> {
+    match v {
+        toml::Value::Float(f) => Ok(*f),
+        toml::Value::Integer(i) => Ok(*i as f64),
+        toml::Value::String(s) => {
+            use units::Dim;
+            for d in [Dim::Speed, Dim::Length, Dim::Angle, Dim::Time, Dim::Ratio] {
+                if let Ok(x) = units::parse(s, d) {
+                    return Ok(x);
+                }
+            }
+            Err(format!(
+                "'{s}' is not a number or a value with a known unit"
+            ))
+        }
+        o => Err(format!(
+            "expected a number or a string with a unit, got {o}"
+        )),
+    }
+}
+
+enum Seg {
+    Key(String),
+    Index(usize),
+}
+
+fn parse_path(p: &str) -> Result<Vec<Seg>, String> {
+    let mut out = Vec::new();
+    for part in p.split('.') {
+        let (key, mut rest) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        if key.is_empty() {
+            return Err(format!("empty key in field path '{p}'"));
+        }
+        out.push(Seg::Key(key.to_string()));
+        while !rest.is_empty() {
+            let close = rest
+                .find(']')
+                .filter(|_| rest.starts_with('['))
+                .ok_or_else(|| format!("malformed index in field path '{p}'"))?;
+            let idx = rest[1..close]
+                .parse::<usize>()
+                .map_err(|_| format!("index '{}' in '{p}' is not an integer", &rest[1..close]))?;
+            out.push(Seg::Index(idx));
+            rest = &rest[close + 1..];
+        }
+    }
+    Ok(out)
+}
+
+/// Sets `path` in a TOML document, creating missing tables (not array elements).
+pub fn set_path(doc: &mut toml::Value, path: &str, v: toml::Value) -> Result<(), String> {
+    let segs = parse_path(path)?;
+    let mut cur = doc;
+    for (k, s) in segs.iter().enumerate() {
+        let last = k + 1 == segs.len();
+        cur = match s {
+            Seg::Key(key) => {
+                let t = cur
+                    .as_table_mut()
+                    .ok_or_else(|| format!("'{path}': '{key}' is inside a non-table value"))?;
+                if last {
+                    t.insert(key.clone(), v);
+                    return Ok(());
+                }
+                t.entry(key.clone())
+                    .or_insert_with(|| toml::Value::Table(Default::default()))
+            }
+            Seg::Index(i) => {
+                let a = cur.as_array_mut().ok_or_else(|| {
+                    format!("'{path}': [{i}] indexes a value that is not an array")
+                })?;
+                let n = a.len();
+                let e = a.get_mut(*i).ok_or_else(|| {
+                    format!("'{path}': index {i} is out of range (the base has {n} elements)")
+                })?;
+                if last {
+                    *e = v;
+                    return Ok(());
+                }
+                e
+            }
+        };
+    }
+    Ok(())
+}
+
+/// One run: its index, group and inputs.
+#[derive(Debug, Clone)]
+pub struct RunPlan {
+    pub index: usize,
+    pub group: usize,
+    pub labels: Vec<String>,
+    pub realisation: u32,
+    pub sample: u32,
+    pub seed: u64,
+    pub lhs: Vec<f64>,
+}
+
+/// The seed of Monte Carlo realisation `r`.
+pub fn realisation_seed(campaign_seed: u64, r: u32) -> u64 {
+    mix64(campaign_seed.wrapping_add(GOLDEN.wrapping_mul(u64::from(r) + 1))) >> 1
+}
+
+impl Campaign {
+    /// Reads and resolves a campaign file: errors name the file and field (exit 2).
+    pub fn load(file: &Path) -> anyhow::Result<Campaign> {
+        let text = std::fs::read_to_string(file)
+            .map_err(|e| cerr(file, "", format!("cannot read: {e}")))?;
+        let spec: CampaignSpec = serde_path_to_error::deserialize(toml::Deserializer::new(&text))
+            .map_err(|e| {
+            let field = e.path().to_string();
+            let inner = e.into_inner();
+            let (line, column) = match inner.span() {
+                Some(span) => {
+                    let before = &text[..span.start.min(text.len())];
+                    let line = before.matches('\n').count() + 1;
+                    let col = before.len() - before.rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+                    (Some(line), Some(col))
+                }
+                None => (None, None),
+            };
+            anyhow::Error::from(ScenarioError {
+                file: file.into(),
+                line,
+                column,
+                field: if field == "." { String::new() } else { field },
+                reason: inner.message().to_string(),
+            })
+        })?;
+        Self::resolve(file, spec)
+    }
+
+    fn resolve(file: &Path, spec: CampaignSpec) -> anyhow::Result<Campaign> {
+        let base = file.parent().unwrap_or(Path::new(".")).join(&spec.base);
+        let btext = std::fs::read_to_string(&base).map_err(|e| {
+            cerr(
+                file,
+                "base",
+                format!("cannot read base scenario {}: {e}", base.display()),
+            )
+        })?;
+        let base_value: toml::Value = toml::from_str(&btext).map_err(|e| {
+            anyhow::Error::from(ScenarioError {
+                file: base.clone(),
+                line: None,
+                column: None,
+                field: String::new(),
+                reason: e.message().to_string(),
+            })
+        })?;
+        let mut factors = Vec::new();
+        for (k, g) in spec.grid.iter().enumerate() {
+            let f = |n: &str| format!("grid[{k}].{n}");
+            let levels: Vec<(String, Vec<(String, toml::Value)>)> = match (
+                &g.field,
+                g.values.is_empty(),
+                g.levels.is_empty(),
+            ) {
+                (Some(field), false, true) => {
+                    parse_path(field).map_err(|m| cerr(file, f("field"), m))?;
+                    g.values
+                        .iter()
+                        .map(|v| (label_of(v), vec![(field.clone(), v.clone())]))
+                        .collect()
+                }
+                (None, true, false) => g
+                    .levels
+                    .iter()
+                    .map(|l| {
+                        (
+                            l.label.clone(),
+                            l.set.iter().map(|(a, b)| (a.clone(), b.clone())).collect(),
+                        )
+                    })
+                    .collect(),
+                _ => {
+                    return Err(cerr(
+                        file,
+                        f("field"),
+                        "give either `field` with a non-empty `values`, or a non-empty `levels`",
+                    ));
+                }
+            };
+            let name = g
+                .name
+                .clone()
+                .or_else(|| g.field.clone())
+                .unwrap_or_else(|| format!("factor{k}"));
+            factors.push(Factor { name, levels });
+        }
+        let (realisations, seed_field, seed_mc) = match &spec.monte_carlo {
+            Some(m) => {
+                if m.realisations == 0 {
+                    return Err(cerr(file, "monte_carlo.realisations", "must be >= 1"));
+                }
+                (
+                    m.realisations,
+                    m.field.clone().unwrap_or_else(|| "seed".into()),
+                    true,
+                )
+            }
+            None => (1, "seed".into(), false),
+        };
+        let (samples, lhs, lhs_names, lhs_fields) = match &spec.lhs {
+            Some(l) => {
+                if l.samples == 0 || l.variables.is_empty() {
+                    return Err(cerr(
+                        file,
+                        "lhs.samples",
+                        "needs samples >= 1 and at least one variable",
+                    ));
+                }
+                let mut d = Vec::new();
+                for (k, v) in l.variables.iter().enumerate() {
+                    let f = |n: &str| format!("lhs.variables[{k}].{n}");
+                    parse_path(&v.field).map_err(|m| cerr(file, f("field"), m))?;
+                    let mean = si_value(&v.mean).map_err(|m| cerr(file, f("mean"), m))?;
+                    if !(v.cv.is_finite() && v.cv >= 0.0) {
+                        return Err(cerr(file, f("cv"), "must be finite and >= 0"));
+                    }
+                    if !mean.is_finite() {
+                        return Err(cerr(file, f("mean"), "must be finite"));
+                    }
+                    d.push(match v.distribution.as_str() {
+                        "normal" => Distribution::Normal { mean, cv: v.cv },
+                        "uniform" => Distribution::Uniform { mean, cv: v.cv },
+                        "lognormal" if mean > 0.0 => Distribution::Lognormal { mean, cv: v.cv },
+                        "lognormal" => {
+                            return Err(cerr(file, f("mean"), "a lognormal mean must be > 0"));
+                        }
+                        o => {
+                            return Err(cerr(
+                                file,
+                                f("distribution"),
+                                format!(
+                                    "unknown distribution '{o}' (allowed: normal, uniform, lognormal)"
+                                ),
+                            ));
+                        }
+                    });
+                }
+                let design =
+                    stats::latin_hypercube(l.samples as usize, &d, mix64(spec.seed ^ LHS_DOMAIN));
+                (
+                    l.samples,
+                    Some(design),
+                    l.variables
+                        .iter()
+                        .map(|v| v.name.clone().unwrap_or_else(|| v.field.clone()))
+                        .collect(),
+                    l.variables.iter().map(|v| v.field.clone()).collect(),
+                )
+            }
+            None => (1, None, Vec::new(), Vec::new()),
+        };
+        if let Some(inf) = &spec.influence {
+            if !factors.iter().any(|f| f.name == inf.factor) {
+                return Err(cerr(
+                    file,
+                    "influence.factor",
+                    format!("'{}' is not the name of a grid factor", inf.factor),
+                ));
+            }
+            for (k, s) in inf.signals.iter().enumerate() {
+                runner::channel_index(s)
+                    .map_err(|e| cerr(file, format!("influence.signals[{k}]"), e.to_string()))?;
+            }
+            if let Some([lo, hi]) = inf.band_hz
+                && !(lo >= 0.0 && hi > lo && hi.is_finite())
+            {
+                return Err(cerr(file, "influence.band_hz", "needs 0 <= low < high"));
+            }
+        }
+        let skip = spec.skip.map(|l| l.0);
+        if let Some(s) = skip
+            && !(s.is_finite() && s >= 0.0)
+        {
+            return Err(cerr(file, "skip", "must be finite and >= 0"));
+        }
+        let c = Campaign {
+            file: file.into(),
+            name: if spec.name.is_empty() {
+                file.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            } else {
+                spec.name.clone()
+            },
+            base,
+            base_value,
+            campaign_seed: spec.seed,
+            precision: spec.precision,
+            skip,
+            set: spec.set.into_iter().collect(),
+            factors,
+            realisations,
+            seed_field,
+            seed_mc,
+            lhs_names,
+            lhs_fields,
+            lhs,
+            samples,
+            influence: spec.influence,
+        };
+        // Every name must be a distinct column.
+        let mut seen = std::collections::BTreeSet::new();
+        for n in c.factors.iter().map(|f| &f.name).chain(&c.lhs_names) {
+            if !seen.insert(n.clone()) || FIXED.contains(&n.as_str()) {
+                return Err(cerr(
+                    file,
+                    "grid",
+                    format!("factor name '{n}' is used twice or is a reserved column"),
+                ));
+            }
+        }
+        Ok(c)
+    }
+
+    pub fn groups(&self) -> usize {
+        self.factors.iter().map(|f| f.levels.len()).product()
+    }
+
+    pub fn total_runs(&self) -> usize {
+        self.groups() * self.realisations as usize * self.samples as usize
+    }
+
+    /// The plan of run `i` (< [`Campaign::total_runs`]).
+    pub fn plan(&self, i: usize) -> RunPlan {
+        let l = self.samples as usize;
+        let r = self.realisations as usize;
+        let (g, rest) = (i / (r * l), i % (r * l));
+        let (real, sample) = (rest / l, rest % l);
+        let mut labels = vec![String::new(); self.factors.len()];
+        let mut q = g;
+        for (k, f) in self.factors.iter().enumerate().rev() {
+            labels[k] = f.levels[q % f.levels.len()].0.clone();
+            q /= f.levels.len();
+        }
+        let seed = if self.seed_mc {
+            realisation_seed(self.campaign_seed, real as u32)
+        } else {
+            self.base_value
+                .get("seed")
+                .and_then(|v| v.as_integer())
+                .unwrap_or(0) as u64
+        };
+        RunPlan {
+            index: i,
+            group: g,
+            labels,
+            realisation: real as u32,
+            sample: sample as u32,
+            seed,
+            lhs: self
+                .lhs
+                .as_ref()
+                .map(|d| d.x[sample].clone())
+                .unwrap_or_default(),
+        }
+    }
+
+    /// The scenario of a run: the base document with the overrides, validated.
+    pub fn scenario(&self, p: &RunPlan) -> anyhow::Result<(Scenario, Setup)> {
+        let mut doc = self.base_value.clone();
+        let mut g = p.group;
+        let mut level_idx = vec![0; self.factors.len()];
+        for (k, f) in self.factors.iter().enumerate().rev() {
+            level_idx[k] = g % f.levels.len();
+            g /= f.levels.len();
+        }
+        let what = || {
+            format!(
+                "campaign {} run {} ({})",
+                self.file.display(),
+                p.index,
+                self.describe(p)
+            )
+        };
+        let mut sets: Vec<(&str, toml::Value)> = self
+            .set
+            .iter()
+            .map(|(a, b)| (a.as_str(), b.clone()))
+            .collect();
+        for (k, f) in self.factors.iter().enumerate() {
+            for (a, b) in &f.levels[level_idx[k]].1 {
+                sets.push((a, b.clone()));
+            }
+        }
+        if self.seed_mc {
+            sets.push((&self.seed_field, toml::Value::Integer(p.seed as i64)));
+        }
+        for (f, x) in self.lhs_fields.iter().zip(&p.lhs) {
+            sets.push((f, toml::Value::Float(*x)));
+        }
+        for (path, v) in sets {
+            set_path(&mut doc, path, v).map_err(|m| {
+                anyhow::Error::from(ScenarioError {
+                    file: self.file.clone(),
+                    line: None,
+                    column: None,
+                    field: path.to_string(),
+                    reason: format!("{m} ({})", what()),
+                })
+            })?;
+        }
+        let sc: Scenario = serde_path_to_error::deserialize(doc).map_err(|e| {
+            let field = e.path().to_string();
+            anyhow::Error::from(ScenarioError {
+                file: self.base.clone(),
+                line: None,
+                column: None,
+                field,
+                reason: format!(
+                    "{} (after the overrides of {})",
+                    e.into_inner().message(),
+                    what()
+                ),
+            })
+        })?;
+        let setup = Setup::new(&sc, &self.base).map_err(|e| e.context(what()))?;
+        Ok((sc, setup))
+    }
+
+    fn describe(&self, p: &RunPlan) -> String {
+        let mut v: Vec<String> = self
+            .factors
+            .iter()
+            .zip(&p.labels)
+            .map(|(f, l)| format!("{} = {l}", f.name))
+            .collect();
+        if self.seed_mc {
+            v.push(format!("realisation {} seed {}", p.realisation, p.seed));
+        }
+        for (n, x) in self.lhs_names.iter().zip(&p.lhs) {
+            v.push(format!("{n} = {x:?}"));
+        }
+        v.join(", ")
+    }
+
+    /// The metric columns of this campaign.
+    pub fn metrics(&self) -> Vec<String> {
+        let mut m: Vec<String> = BASE_METRICS.iter().map(|s| s.to_string()).collect();
+        if self.skip.is_some() {
+            m.extend(SKIP_METRICS.iter().map(|s| s.to_string()));
+        }
+        if let Some(inf) = &self.influence {
+            m.extend(inf.signals.iter().map(|s| format!("bp_{s}")));
+        }
+        m
+    }
+
+    pub fn manifest(&self) -> Manifest {
+        Manifest {
+            name: self.name.clone(),
+            total_runs: self.total_runs(),
+            groups: self.groups(),
+            factors: self.factors.iter().map(|f| f.name.clone()).collect(),
+            lhs_variables: self.lhs_names.clone(),
+            metrics: self.metrics(),
+            influence: self.influence.clone(),
+        }
+    }
+}
+
+/// The fixed columns of runs.csv besides factors and LHS variables.
+const FIXED: [&str; 6] = ["run", "group", "realisation", "sample", "seed", "status"];
+
+/// Metrics of every run (SI).
+pub const BASE_METRICS: [&str; 9] = [
+    "max_abs_yq",
+    "max_dqq",
+    "max_abs_sum_y_n",
+    "max_q_n",
+    "rms_body_ay_front",
+    "rms_body_az_front",
+    "energy_contact_j",
+    "mean_power_contact_w",
+    "specific_resistance_n_per_kn",
+];
+
+/// Metrics after `skip`: S3's f = W/(S·Q) over the section after the skip distance.
+pub const SKIP_METRICS: [&str; 2] = ["mean_power_skip_w", "specific_resistance_skip_n_per_kn"];
+
+fn fmt_f(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// Runs one plan; returns the row of runs.csv (all fields as text).
+fn execute(c: &Campaign, p: &RunPlan, setup: &Setup) -> Vec<String> {
+    let mut row = vec![p.index.to_string(), p.group.to_string()];
+    row.extend(p.labels.iter().cloned());
+    row.push(p.realisation.to_string());
+    row.push(p.sample.to_string());
+    row.push(p.seed.to_string());
+    row.extend(p.lhs.iter().map(|x| fmt_f(*x)));
+    let nm = c.metrics().len();
+    match measure(c, setup) {
+        Ok(m) => {
+            row.push("ok".into());
+            row.extend(m.into_iter().map(fmt_f));
+        }
+        Err(e) => {
+            row.push(format!("error: {e:#}").replace(['\n', '\r'], " "));
+            row.extend(std::iter::repeat_n(String::new(), nm));
+        }
+    }
+    row
+}
+
+fn measure(c: &Campaign, setup: &Setup) -> anyhow::Result<Vec<f64>> {
+    let precision = c.precision.unwrap_or(Precision::F64);
+    let mut keep = vec![
+        runner::channel_index("t")?,
+        runner::channel_index("s")?,
+        runner::channel_index("energy_contact")?,
+    ];
+    if let Some(inf) = &c.influence {
+        for s in &inf.signals {
+            keep.push(runner::channel_index(s)?);
+        }
+    }
+    let opts = RunOptions {
+        keep,
+        ..Default::default()
+    };
+    let o = match precision {
+        Precision::F32 => runner::execute::<f32>(setup, &c.base, &opts)?,
+        Precision::F64 => runner::execute::<f64>(setup, &c.base, &opts)?,
+    };
+    let s = &o.summary;
+    let secs = s.steps as f64 * setup.dt;
+    let mut m = vec![
+        s.max_abs_yq,
+        s.max_dqq,
+        s.max_abs_sum_y_n,
+        s.max_q_n,
+        s.rms_body_ay_front,
+        s.rms_body_az_front,
+        s.energy_contact_j,
+        if secs > 0.0 {
+            s.energy_contact_j / secs
+        } else {
+            0.0
+        },
+        s.specific_resistance_n_per_kn,
+    ];
+    let (t, d, e) = (&o.columns[0], &o.columns[1], &o.columns[2]);
+    if let Some(skip) = c.skip {
+        // The first output row at or past the skip distance; W, S, T counted from there.
+        let k = d.iter().position(|&x| x >= skip);
+        let (p, f) = match k {
+            Some(k) if d.len() > k + 1 && d[d.len() - 1] > d[k] => {
+                let n = d.len() - 1;
+                let w = e[n] - e[k];
+                (
+                    w / (t[n] - t[k]),
+                    w / (d[n] - d[k]) / (setup.weight / 1000.0),
+                )
+            }
+            _ => (f64::NAN, f64::NAN),
+        };
+        m.push(p);
+        m.push(f);
+    }
+    if let Some(inf) = &c.influence {
+        let [lo, hi] = inf.band_hz.unwrap_or([0.0, 20.0]);
+        let tau = std::f64::consts::TAU;
+        for col in &o.columns[3..] {
+            let bp = crate::welch::periodogram_hamming(col, setup.output_dt())
+                .map(|p| crate::welch::band_power(&p, tau * lo, tau * hi))?;
+            m.push(bp);
+        }
+    }
+    Ok(m)
+}
+
+/// Parsed `k/n` of `--shard`.
+pub fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
+    let bad = || {
+        crate::golden::InputError(format!(
+            "--shard '{s}': expected k/n with integers 0 <= k < n (e.g. 0/4)"
+        ))
+    };
+    let (a, b) = s.split_once('/').ok_or_else(bad)?;
+    let (k, n) = (
+        a.trim().parse::<usize>().map_err(|_| bad())?,
+        b.trim().parse::<usize>().map_err(|_| bad())?,
+    );
+    if n == 0 || k >= n {
+        return Err(bad().into());
+    }
+    Ok((k, n))
+}
+
+/// What a campaign command reports.
+#[derive(Debug, serde::Serialize)]
+pub struct Report {
+    pub name: String,
+    pub out: String,
+    pub runs: usize,
+    pub total_runs: usize,
+    pub failed: usize,
+    pub groups_written: bool,
+    pub seconds: f64,
+    pub runs_per_second: f64,
+    pub threads: usize,
+}
+
+/// Runs a campaign (or shard `k` of `n`) and writes DIR.
+pub fn run(
+    file: &Path,
+    out: &Path,
+    shard: (usize, usize),
+    progress: bool,
+) -> anyhow::Result<Report> {
+    let c = Campaign::load(file)?;
+    let t0 = std::time::Instant::now();
+    let idx: Vec<usize> = (shard.0..c.total_runs()).step_by(shard.1).collect();
+    // Validate every run before any runs: the first invalid one (by index) is the error.
+    let setups: Vec<anyhow::Result<(RunPlan, Setup)>> = idx
+        .par_iter()
+        .map(|&i| {
+            let p = c.plan(i);
+            c.scenario(&p).map(|(_, s)| (p, s))
+        })
+        .collect();
+    let mut ready = Vec::with_capacity(setups.len());
+    for s in setups {
+        ready.push(s?);
+    }
+    let bar = progress_bar(progress, ready.len() as u64);
+    let rows: Vec<Vec<String>> = ready
+        .par_iter()
+        .map(|(p, s)| {
+            let r = execute(&c, p, s);
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+            r
+        })
+        .collect();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let man = c.manifest();
+    let failed = rows.iter().filter(|r| !is_ok(&man, r)).count();
+    let complete = shard.1 == 1;
+    write_outputs(out, &man, &header(&man), &rows, complete)?;
+    let secs = t0.elapsed().as_secs_f64();
+    Ok(Report {
+        name: c.name.clone(),
+        out: out.display().to_string(),
+        runs: rows.len(),
+        total_runs: c.total_runs(),
+        failed,
+        groups_written: complete,
+        seconds: secs,
+        runs_per_second: rows.len() as f64 / secs.max(1e-9),
+        threads: rayon::current_num_threads(),
+    })
+}
+
+fn progress_bar(enabled: bool, n: u64) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if !enabled || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let b =
+        indicatif::ProgressBar::with_draw_target(Some(n), indicatif::ProgressDrawTarget::stderr());
+    if let Ok(st) = indicatif::ProgressStyle::with_template(
+        "{elapsed_precise} [{wide_bar}] {pos}/{len} runs, eta {eta}",
+    ) {
+        b.set_style(st);
+    }
+    Some(b)
+}
+
+fn header(m: &Manifest) -> Vec<String> {
+    let mut h: Vec<String> = vec!["run".into(), "group".into()];
+    h.extend(m.factors.iter().cloned());
+    h.extend(["realisation", "sample", "seed"].map(String::from));
+    h.extend(m.lhs_variables.iter().cloned());
+    h.push("status".into());
+    h.extend(m.metrics.iter().cloned());
+    h
+}
+
+fn status_col(m: &Manifest) -> usize {
+    5 + m.factors.len() + m.lhs_variables.len()
+}
+
+fn is_ok(m: &Manifest, row: &[String]) -> bool {
+    row.get(status_col(m)).map(|s| s == "ok").unwrap_or(false)
+}
+
+fn io_err(p: &Path, e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("{}: {e}", p.display())
+}
+
+/// Writes `text` to `path` atomically (PATH.partial → PATH).
+fn write_atomic(path: &Path, text: &[u8]) -> anyhow::Result<()> {
+    let tmp = crate::output::partial_path(path);
+    std::fs::write(&tmp, text).map_err(|e| io_err(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
+}
+
+fn write_outputs(
+    out: &Path,
+    man: &Manifest,
+    header: &[String],
+    rows: &[Vec<String>],
+    complete: bool,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(header)?;
+    for r in rows {
+        w.write_record(r)?;
+    }
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+    write_atomic(&out.join("runs.csv"), &bytes)?;
+    let mut mj = serde_json::to_string_pretty(man)?;
+    mj.push('\n');
+    write_atomic(&out.join("campaign.json"), mj.as_bytes())?;
+    if complete {
+        let g = group_stats(man, rows);
+        write_atomic(&out.join("groups.csv"), &groups_csv(man, &g)?)?;
+        let mut gj = serde_json::to_string_pretty(&g)?;
+        gj.push('\n');
+        write_atomic(&out.join("groups.json"), gj.as_bytes())?;
+        if let Some(inf) = &man.influence {
+            write_atomic(&out.join("influence.csv"), &influence_csv(man, inf, &g)?)?;
+        }
+    }
+    Ok(())
+}
+
+/// Statistics of one metric over a group's successful runs.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct MetricStats {
+    pub mean: f64,
+    pub sd: f64,
+    /// Normalised deviation sd/mean.
+    pub cv: f64,
+    pub ci95_low: f64,
+    pub ci95_high: f64,
+    pub min: f64,
+    pub p5: f64,
+    pub p50: f64,
+    pub p95: f64,
+    pub max: f64,
+}
+
+/// The statistic columns of each metric in groups.csv, in order.
+pub const STAT_COLUMNS: [&str; 10] = [
+    "mean",
+    "sd",
+    "cv",
+    "ci95_low",
+    "ci95_high",
+    "min",
+    "p5",
+    "p50",
+    "p95",
+    "max",
+];
+
+impl MetricStats {
+    /// Sample statistics of `v` (sd with n − 1; the 95 % interval of the mean is
+    /// mean ± t_{0.975}(n − 1)·sd/√n; NaN where n is too small).
+    pub fn of(v: &[f64]) -> MetricStats {
+        let n = v.len();
+        let mut s: Vec<f64> = v.iter().copied().filter(|x| !x.is_nan()).collect();
+        s.sort_by(f64::total_cmp);
+        let nf = s.len() as f64;
+        let mean = if s.is_empty() {
+            f64::NAN
+        } else {
+            s.iter().sum::<f64>() / nf
+        };
+        let sd = if s.len() > 1 {
+            (s.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (nf - 1.0)).sqrt()
+        } else {
+            f64::NAN
+        };
+        let half = stats::t_quantile(0.975, nf - 1.0) * sd / nf.sqrt();
+        let _ = n;
+        MetricStats {
+            mean,
+            sd,
+            cv: sd / mean,
+            ci95_low: mean - half,
+            ci95_high: mean + half,
+            min: s.first().copied().unwrap_or(f64::NAN),
+            p5: stats::percentile_sorted(&s, 0.05),
+            p50: stats::percentile_sorted(&s, 0.5),
+            p95: stats::percentile_sorted(&s, 0.95),
+            max: s.last().copied().unwrap_or(f64::NAN),
+        }
+    }
+    fn values(&self) -> [f64; 10] {
+        [
+            self.mean,
+            self.sd,
+            self.cv,
+            self.ci95_low,
+            self.ci95_high,
+            self.min,
+            self.p5,
+            self.p50,
+            self.p95,
+            self.max,
+        ]
+    }
+}
+
+/// One row of groups.csv / groups.json.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct GroupStats {
+    pub group: usize,
+    pub factors: BTreeMap<String, String>,
+    pub n: usize,
+    pub n_failed: usize,
+    pub metrics: BTreeMap<String, MetricStats>,
+    #[serde(skip)]
+    labels: Vec<String>,
+}
+
+/// Groups from runs.csv rows (strings, so that a merge computes exactly what a single
+/// process does).
+pub fn group_stats(m: &Manifest, rows: &[Vec<String>]) -> Vec<GroupStats> {
+    let st = status_col(m);
+    let mut by: BTreeMap<usize, Vec<&Vec<String>>> = BTreeMap::new();
+    for r in rows {
+        let g = r.get(1).and_then(|g| g.parse::<usize>().ok()).unwrap_or(0);
+        by.entry(g).or_default().push(r);
+    }
+    by.into_iter()
+        .map(|(g, rs)| {
+            let labels: Vec<String> = rs[0][2..2 + m.factors.len()].to_vec();
+            let ok: Vec<&&Vec<String>> = rs.iter().filter(|r| r[st] == "ok").collect();
+            let metrics = m
+                .metrics
+                .iter()
+                .enumerate()
+                .map(|(k, name)| {
+                    let v: Vec<f64> = ok
+                        .iter()
+                        .map(|r| r[st + 1 + k].parse::<f64>().unwrap_or(f64::NAN))
+                        .collect();
+                    (name.clone(), MetricStats::of(&v))
+                })
+                .collect();
+            GroupStats {
+                group: g,
+                factors: m
+                    .factors
+                    .iter()
+                    .cloned()
+                    .zip(labels.iter().cloned())
+                    .collect(),
+                n: ok.len(),
+                n_failed: rs.len() - ok.len(),
+                metrics,
+                labels,
+            }
+        })
+        .collect()
+}
+
+fn groups_csv(m: &Manifest, gs: &[GroupStats]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut h: Vec<String> = vec!["group".into()];
+    h.extend(m.factors.iter().cloned());
+    h.extend(["n", "n_failed"].map(String::from));
+    for name in &m.metrics {
+        for s in STAT_COLUMNS {
+            h.push(format!("{name}_{s}"));
+        }
+    }
+    w.write_record(&h)?;
+    for g in gs {
+        let mut r = vec![g.group.to_string()];
+        r.extend(g.labels.iter().cloned());
+        r.push(g.n.to_string());
+        r.push(g.n_failed.to_string());
+        for name in &m.metrics {
+            if let Some(ms) = g.metrics.get(name) {
+                r.extend(ms.values().iter().map(|x| fmt_f(*x)));
+            }
+        }
+        w.write_record(&r)?;
+    }
+    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// influence.csv: per group and signal, IF = P̄/P̄₀ (mean band power over the group's runs
+/// against the baseline group's; inf if P̄₀ = 0), IF normalised by its maximum over the
+/// non-baseline groups, and whether it survives S2's IF_norm ≥ 0.1 cut.
+fn influence_csv(m: &Manifest, inf: &InfluenceSpec, gs: &[GroupStats]) -> anyhow::Result<Vec<u8>> {
+    let fi = m.factors.iter().position(|f| *f == inf.factor).unwrap_or(0);
+    let base = gs.iter().find(|g| g.labels.get(fi) == Some(&inf.baseline));
+    let mean = |g: &GroupStats, s: &str| {
+        g.metrics
+            .get(&format!("bp_{s}"))
+            .map(|x| x.mean)
+            .unwrap_or(f64::NAN)
+    };
+    let ifs: Vec<Vec<f64>> = gs
+        .iter()
+        .map(|g| {
+            inf.signals
+                .iter()
+                .map(|s| match base {
+                    Some(b) => mean(g, s) / mean(b, s),
+                    None => f64::NAN,
+                })
+                .collect()
+        })
+        .collect();
+    // IF/max IF = P/max P (P₀ cancels), which stays defined when the baseline's band
+    // power is 0 (a symmetric run on smooth track has no lateral response at all).
+    let maxes: Vec<f64> = inf
+        .signals
+        .iter()
+        .map(|s| {
+            gs.iter()
+                .filter(|g| g.labels.get(fi) != Some(&inf.baseline))
+                .map(|g| mean(g, s))
+                .filter(|x| x.is_finite())
+                .fold(f64::NAN, f64::max)
+        })
+        .collect();
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut h: Vec<String> = vec!["group".into()];
+    h.extend(m.factors.iter().cloned());
+    for s in &inf.signals {
+        h.push(format!("{s}_p"));
+        h.push(format!("{s}_if"));
+        h.push(format!("{s}_if_norm"));
+        h.push(format!("{s}_kept"));
+    }
+    w.write_record(&h)?;
+    for (g, v) in gs.iter().zip(&ifs) {
+        let mut r = vec![g.group.to_string()];
+        r.extend(g.labels.iter().cloned());
+        for (k, s) in inf.signals.iter().enumerate() {
+            let norm = mean(g, s) / maxes[k];
+            r.push(fmt_f(mean(g, s)));
+            r.push(fmt_f(v[k]));
+            r.push(fmt_f(norm));
+            r.push(u8::from(norm >= 0.1).to_string());
+        }
+        w.write_record(&r)?;
+    }
+    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// `railsim campaign merge DIR… --out DIR`: joins shards' runs.csv (same manifest, every
+/// run index exactly once) and writes the same files a single process writes.
+pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<Report> {
+    let t0 = std::time::Instant::now();
+    let ierr = |m: String| anyhow::Error::from(crate::golden::InputError(m));
+    if dirs.is_empty() {
+        return Err(ierr("campaign merge: give the shard directories".into()));
+    }
+    let mut man: Option<Manifest> = None;
+    let mut all: Vec<Vec<String>> = Vec::new();
+    for d in dirs {
+        let mp = d.join("campaign.json");
+        let text =
+            std::fs::read_to_string(&mp).map_err(|e| ierr(format!("{}: {e}", mp.display())))?;
+        let m: Manifest = serde_json::from_str(&text)
+            .map_err(|e| ierr(format!("{}: not a campaign manifest: {e}", mp.display())))?;
+        if let Some(first) = &man
+            && *first != m
+        {
+            return Err(ierr(format!(
+                "{}: a different campaign (name, runs, factors or metrics) than {}",
+                mp.display(),
+                dirs[0].display()
+            )));
+        }
+        let rp = d.join("runs.csv");
+        let mut rd = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_path(&rp)
+            .map_err(|e| ierr(format!("{}: {e}", rp.display())))?;
+        let want = header(&m);
+        let got: Vec<String> = rd
+            .headers()
+            .map_err(|e| ierr(format!("{}: {e}", rp.display())))?
+            .iter()
+            .map(String::from)
+            .collect();
+        if got != want {
+            return Err(ierr(format!(
+                "{}: header does not match campaign.json",
+                rp.display()
+            )));
+        }
+        for (k, rec) in rd.records().enumerate() {
+            let rec = rec.map_err(|e| ierr(format!("{}: row {}: {e}", rp.display(), k + 1)))?;
+            all.push(rec.iter().map(String::from).collect());
+        }
+        man = Some(m);
+    }
+    let man = man.ok_or_else(|| ierr("no shards".into()))?;
+    let mut keyed: Vec<(usize, Vec<String>)> = Vec::with_capacity(all.len());
+    for r in all {
+        let i = r[0]
+            .parse::<usize>()
+            .map_err(|_| ierr(format!("run index '{}' is not an integer", r[0])))?;
+        keyed.push((i, r));
+    }
+    keyed.sort_by_key(|k| k.0);
+    for (k, (i, _)) in keyed.iter().enumerate() {
+        if *i != k {
+            return Err(ierr(format!(
+                "campaign merge: run {} is {} (the shards must hold runs 0..{} exactly once)",
+                k,
+                if *i > k { "missing" } else { "duplicated" },
+                man.total_runs
+            )));
+        }
+    }
+    if keyed.len() != man.total_runs {
+        return Err(ierr(format!(
+            "campaign merge: {} of {} runs present",
+            keyed.len(),
+            man.total_runs
+        )));
+    }
+    let rows: Vec<Vec<String>> = keyed.into_iter().map(|k| k.1).collect();
+    let failed = rows.iter().filter(|r| !is_ok(&man, r)).count();
+    write_outputs(out, &man, &header(&man), &rows, true)?;
+    let secs = t0.elapsed().as_secs_f64();
+    Ok(Report {
+        name: man.name.clone(),
+        out: out.display().to_string(),
+        runs: rows.len(),
+        total_runs: man.total_runs,
+        failed,
+        groups_written: true,
+        seconds: secs,
+        runs_per_second: rows.len() as f64 / secs.max(1e-9),
+        threads: rayon::current_num_threads(),
+    })
+}
