@@ -525,19 +525,7 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
         if p.dt > limit {
             return Err(SimError::TimeStepTooLarge { max_dt: limit });
         }
-        let reach = p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase + 1.0;
-        let mut track = Track::new_checked(&p.track, Distance::from_metres(p.start - reach))
-            .map_err(SimError::Track)?;
-        let front = p.start + p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase;
-        track.set_fade_in(Distance::from_metres(front), T::from_f64(p.fade_in));
-        track
-            .advance(
-                Distance::from_metres(p.start - reach),
-                Distance::from_metres(p.start + reach),
-            )
-            .map_err(SimError::Track)?;
-        let mu = p.vehicle.contact.friction;
-        let tb = libm::tan(p.vehicle.contact.profile.flange_angle());
+        let (track, reach) = crate::sim::start_track(p)?;
         let s0 = Distance::from_metres(p.start);
         Ok(Self {
             model,
@@ -551,7 +539,7 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             reach: T::from_f64(reach),
             x_b: T::from_f64(p.vehicle.bogie_semi_spacing),
             semi_wheelbase: T::from_f64(p.vehicle.semi_wheelbase),
-            nadal: T::from_f64((tb - mu) / (1.0 + mu * tb)),
+            nadal: T::from_f64(crate::sim::nadal_limit(p.vehicle)),
             last_inputs: Inputs::default(),
         })
     }
@@ -635,14 +623,8 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             sum_y: e.axle_sum_y,
             ..Outputs::default()
         };
-        for j in 0..8 {
-            let w = &e.wheels[j];
-            o.yq[j] = if w.q > T::ZERO { w.y / w.q } else { T::ZERO };
-            o.dqq[j] = (q0 - w.q) / q0;
-            o.wheel_lift |= w.q <= T::ZERO;
-            o.flange_contact |= w.flange;
-            o.nadal_exceeded |= w.q > T::ZERO && o.yq[j] > self.nadal;
-        }
+        crate::sim::wheel_summary(&mut o, q0, self.nadal);
+        o.wheel_lift = e.wheels.iter().any(|w| w.q <= T::ZERO);
         for i in 0..4 {
             o.ws_y[i] = x[wheelset(i)];
             o.ws_aoa[i] = x[wheelset(i) + 1];

@@ -609,6 +609,51 @@ impl<T: Real> Outputs<T> {
     }
 }
 
+/// The track of a simulation starting at `p.start`, its window covering the vehicle
+/// (± `reach` [m] around the carbody centre, returned), the irregularities fading in
+/// ahead of the leading wheelset. Shared by both models.
+pub(crate) fn start_track<T: Real, const W: usize>(
+    p: &SimParams<'_>,
+) -> Result<(Track<T, W>, f64), SimError> {
+    if !(p.fade_in.is_finite() && p.fade_in >= 0.0) {
+        return Err(SimError::BadInput);
+    }
+    let front = p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase;
+    let reach = front + 1.0;
+    let mut track = Track::new_checked(&p.track, Distance::from_metres(p.start - reach))
+        .map_err(SimError::Track)?;
+    track.set_fade_in(
+        Distance::from_metres(p.start + front),
+        T::from_f64(p.fade_in),
+    );
+    track
+        .advance(
+            Distance::from_metres(p.start - reach),
+            Distance::from_metres(p.start + reach),
+        )
+        .map_err(SimError::Track)?;
+    Ok((track, reach))
+}
+
+/// Nadal's Y/Q limit (tan β − μ)/(1 + μ·tan β) for the flange angle β and friction μ.
+pub(crate) fn nadal_limit(v: &VehicleParams) -> f64 {
+    let mu = v.contact.friction;
+    let tb = libm::tan(v.contact.profile.flange_angle());
+    (tb - mu) / (1.0 + mu * tb)
+}
+
+/// Y/Q, ΔQ/Q = (Q₀ − Q)/Q₀, the flange flag and Nadal's criterion from the per-wheel
+/// results in `o.wheels` (the lift flag is each model's own).
+pub(crate) fn wheel_summary<T: Real>(o: &mut Outputs<T>, q0: T, nadal: T) {
+    for j in 0..8 {
+        let w = o.wheels[j];
+        o.yq[j] = if w.q > T::ZERO { w.y / w.q } else { T::ZERO };
+        o.dqq[j] = (q0 - w.q) / q0;
+        o.flange_contact |= w.flange;
+        o.nadal_exceeded |= w.q > T::ZERO && o.yq[j] > nadal;
+    }
+}
+
 /// The input checks of a step: finite speed ≥ 0, finite acceleration, torques and body
 /// loads, friction coefficients finite and > 0.
 pub(crate) fn inputs_valid<T: Real>(inputs: &Inputs<T>) -> bool {
@@ -709,24 +754,8 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         if p.dt > limit {
             return Err(SimError::TimeStepTooLarge { max_dt: limit });
         }
-        let reach = p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase + 1.0;
         let s0 = Distance::from_metres(p.start);
-        if !(p.fade_in.is_finite() && p.fade_in >= 0.0) {
-            return Err(SimError::BadInput);
-        }
-        let mut track = Track::new_checked(&p.track, Distance::from_metres(p.start - reach))
-            .map_err(SimError::Track)?;
-        let front_start = p.start + p.vehicle.bogie_semi_spacing + p.vehicle.semi_wheelbase;
-        track.set_fade_in(Distance::from_metres(front_start), T::from_f64(p.fade_in));
-        track
-            .advance(
-                Distance::from_metres(p.start - reach),
-                Distance::from_metres(p.start + reach),
-            )
-            .map_err(SimError::Track)?;
-        let mu = p.vehicle.contact.friction;
-        let beta = p.vehicle.contact.profile.flange_angle();
-        let tb = libm::tan(beta);
+        let (track, reach) = start_track(p)?;
         Ok(Self {
             model,
             track,
@@ -742,7 +771,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             x_b: T::from_f64(p.vehicle.bogie_semi_spacing),
             semi_wheelbase: T::from_f64(p.vehicle.semi_wheelbase),
             dp: T::from_f64(p.vehicle.primary.semi_spacing),
-            nadal: T::from_f64((tb - mu) / (1.0 + mu * tb)),
+            nadal: T::from_f64(nadal_limit(p.vehicle)),
             last_inputs: Inputs::default(),
             zones,
             n_zones: p.adhesion_zones.len(),
@@ -868,14 +897,8 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             sum_y: e.axle_sum_y,
             ..Outputs::default()
         };
-        for j in 0..8 {
-            let w = &e.wheels[j];
-            o.yq[j] = if w.q > T::ZERO { w.y / w.q } else { T::ZERO };
-            o.dqq[j] = (q0 - w.q) / q0;
-            o.wheel_lift |= w.penetration <= T::ZERO;
-            o.flange_contact |= w.flange;
-            o.nadal_exceeded |= w.q > T::ZERO && o.yq[j] > self.nadal;
-        }
+        wheel_summary(&mut o, q0, self.nadal);
+        o.wheel_lift = e.wheels.iter().any(|w| w.penetration <= T::ZERO);
         for i in 0..4 {
             let b = model::wheelset(i);
             o.ws_y[i] = x[b];
