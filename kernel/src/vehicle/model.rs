@@ -877,10 +877,9 @@ impl<T: Real> Model<T> {
                 lc.add_pair(&ra, &fl, &fr, -T::ONE);
                 preload_pairs(&mut lc, &qc, &ra, &mut lb[k], &q, &rb, self.fs0);
             }
-            for side in [T::ONE, -T::ONE] {
-                if linear {
-                    break;
-                }
+            // Otherwise side by side (the bolster and non-linear damper cases).
+            let sides: &[T] = if linear { &[] } else { &[T::ONE, -T::ONE] };
+            for &side in sides {
                 let ra = [self.x_b[k], side * self.ds, self.zeta_sc];
                 let rb = [T::ZERO, side * self.ds, self.zeta_sb];
                 let mut f = Self::spring(&self.ks, &self.cs, &qu, &vu, &ra, &q, &w, &rb);
