@@ -349,33 +349,14 @@ impl<T: Real> LateralModel<T> {
                 let mut fyw = -side * nf * sg + cf.fy * cg;
                 let mut mzw = -side * (m.b0 - pos) * cf.fx;
                 let mut flange = false;
-                if let Some((fp, fpen)) = m.profile.flange(dy) {
-                    let lat_f = (m.k_flange * fpen + m.c_flange * ddy).max(T::ZERO);
-                    if lat_f > T::ZERO {
-                        flange = true;
-                        let (sf, _) = m
-                            .flange_trig
-                            .unwrap_or_else(|| (fp.angle.sin(), fp.angle.cos()));
-                        let n_f = lat_f / sf;
-                        let xf = -(fp.radius - m.r0) * m.inv_r0 - side * m.b0 * yaw_rate;
-                        let (af, bf) = m.hertz.semi_axes(n_f);
-                        let ff = creep::creep_forces(
-                            m.law,
-                            CreepInputs {
-                                xi_x: xf,
-                                xi_y: T::ZERO,
-                                xi_sp: T::ZERO,
-                                normal_force: n_f,
-                                a: af,
-                                b: bf,
-                                ..ci
-                            },
-                        );
-                        fyw -= side * lat_f;
-                        mzw -= side * m.b0 * ff.fx;
-                        p -= ve * ff.fx * xf;
-                        fx += ff.fx;
-                    }
+                if let Some(fc) =
+                    m.flange_contact(dy, ddy, side, yaw_rate, T::ZERO, inv_ve, ve, mu_w[j])
+                {
+                    flange = true;
+                    fyw -= side * fc.lateral;
+                    mzw -= side * m.b0 * fc.fx;
+                    p -= ve * fc.fx * fc.xi_x;
+                    fx += fc.fx;
                 }
                 lw[i][0] += fyw;
                 lw[i][1] += mzw;

@@ -813,6 +813,65 @@ impl<T: Real> Model<T> {
         Ok(())
     }
 
+    /// Flange contact of one wheel (`side` +1 left, −1 right) at its lateral displacement
+    /// `dy` [m] towards the flange and rate `ddy` [m/s]: the lateral spring–damper force
+    /// on the rail, the normal force it implies, and the longitudinal creep force with its
+    /// creepage (yaw rate term `yaw_rate` [1/m], wheelset spin perturbation `spin`
+    /// [rad/s], 1/V and V [s/m, m/s], friction `mu`). `None` without contact. Shared by
+    /// the full and the reduced model.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn flange_contact(
+        &self,
+        dy: T,
+        ddy: T,
+        side: T,
+        yaw_rate: T,
+        spin: T,
+        inv_ve: T,
+        ve: T,
+        mu: T,
+    ) -> Option<FlangeContact<T>> {
+        let (fp, fpen) = self.profile.flange(dy)?;
+        let lateral = (self.k_flange * fpen + self.c_flange * ddy).max(T::ZERO);
+        if lateral <= T::ZERO {
+            return None;
+        }
+        let (sf, cos) = self
+            .flange_trig
+            .unwrap_or_else(|| (fp.angle.sin(), fp.angle.cos()));
+        let normal = lateral / sf;
+        let xi_x = -(fp.radius - self.r0) * self.inv_r0
+            - side * self.b0 * yaw_rate
+            - spin * fp.radius * inv_ve;
+        let (a, b) = self.hertz.semi_axes(normal);
+        let ff = creep::creep_forces(
+            self.law,
+            CreepInputs {
+                xi_x,
+                xi_y: T::ZERO,
+                xi_sp: T::ZERO,
+                normal_force: normal,
+                mu,
+                a,
+                b,
+                g_modulus: self.shear,
+                c11: self.kalker.c11,
+                c22: self.kalker.c22,
+                c23: self.kalker.c23,
+                speed: ve,
+            },
+        );
+        Some(FlangeContact {
+            lateral,
+            normal,
+            cos,
+            radius: fp.radius,
+            fx: ff.fx,
+            xi_x,
+        })
+    }
+
     /// [`Model::evaluate`] with the track already read: the state-dependent dynamics.
     /// `dx` must be all zeros on entry. Cannot fail (non-finite results are the caller's
     /// check, see [`crate::solver`]).
@@ -1134,45 +1193,19 @@ impl<T: Real> Model<T> {
                 let mut fy = -side * nf * sg + ty * cg;
                 let mut fz = nf * cg + side * ty * sg;
                 let mut flange = false;
-                if let Some((fp, fpen)) = self.profile.flange(dy) {
-                    let lat_f = (self.k_flange * fpen + self.c_flange * ddy).max(T::ZERO);
-                    if lat_f > T::ZERO {
-                        flange = true;
-                        let (sf, cfl) = self
-                            .flange_trig
-                            .unwrap_or_else(|| (fp.angle.sin(), fp.angle.cos()));
-                        let n_f = lat_f / sf;
-                        let xf = -(fp.radius - self.r0) * self.inv_r0
-                            - side * self.b0 * yaw_rate
-                            - spin * fp.radius * inv_ve;
-                        let (af, bf) = self.hertz.semi_axes(n_f);
-                        let ff = creep::creep_forces(
-                            self.law,
-                            CreepInputs {
-                                xi_x: xf,
-                                xi_y: T::ZERO,
-                                xi_sp: T::ZERO,
-                                normal_force: n_f,
-                                mu: mu_w[j],
-                                a: af,
-                                b: bf,
-                                g_modulus: self.shear,
-                                c11: self.kalker.c11,
-                                c22: self.kalker.c22,
-                                c23: self.kalker.c23,
-                                speed: ve,
-                            },
-                        );
-                        fy -= side * lat_f;
-                        fz += n_f * cfl;
-                        lw[i].add(
-                            &[T::ZERO, side * self.b0, -fp.radius],
-                            &[ff.fx, T::ZERO, T::ZERO],
-                        );
-                        dx[o + 8] -= fp.radius * ff.fx * self.inv_i_w[1];
-                        p -= ve * ff.fx * xf;
-                        fx += ff.fx;
-                    }
+                if let Some(fc) =
+                    self.flange_contact(dy, ddy, side, yaw_rate, spin, inv_ve, ve, mu_w[j])
+                {
+                    flange = true;
+                    fy -= side * fc.lateral;
+                    fz += fc.normal * fc.cos;
+                    lw[i].add(
+                        &[T::ZERO, side * self.b0, -fc.radius],
+                        &[fc.fx, T::ZERO, T::ZERO],
+                    );
+                    dx[o + 8] -= fc.radius * fc.fx * self.inv_i_w[1];
+                    p -= ve * fc.fx * fc.xi_x;
+                    fx += fc.fx;
                 }
                 // Tread forces on the wheelset at the contact point: it stays on the rail
                 // head, so it lies at σ·(b₀ − Δy_c) from the wheelset centre (Δy_c the
@@ -1286,6 +1319,21 @@ impl<T: Real> Model<T> {
             e.power = power;
         }
     }
+}
+
+/// A flange contact ([`Model::flange_contact`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct FlangeContact<T: Real> {
+    /// Lateral force between flange and rail [N] (≥ 0, pushing the wheel off the rail).
+    pub(crate) lateral: T,
+    /// Normal force [N] and cosine of the flange angle.
+    pub(crate) normal: T,
+    pub(crate) cos: T,
+    /// Rolling radius at the flange contact [m].
+    pub(crate) radius: T,
+    /// Longitudinal creep force on the wheel [N] and its creepage [1].
+    pub(crate) fx: T,
+    pub(crate) xi_x: T,
 }
 
 /// The time-only part of the vehicle's right-hand side: the track seen by each body
