@@ -437,17 +437,18 @@ struct Stepping<'a, T: Real, const W: usize> {
     model: &'a LateralModel<T>,
     track: &'a Track<T, W>,
     s0: Distance,
-    t0: T,
     inputs: Inputs<T>,
 }
 
 impl<T: Real, const W: usize> System<T, NL> for Stepping<'_, T, W> {
     type Error = TrackError;
     type Forcing = LateralForcing<T>;
-    fn forcing(&self, t: T, f: &mut LateralForcing<T>) -> Result<(), TrackError> {
+    fn forcing(&self, _t: T, tau: T, f: &mut LateralForcing<T>) -> Result<(), TrackError> {
+        // The stage point from τ (not from t − t0, which rounds): τ = h is exactly the
+        // next step's start, s0 + V·dt.
         let s = self
             .s0
-            .saturating_add(Distance::from_metres(self.inputs.speed * (t - self.t0)));
+            .saturating_add(Distance::from_metres(self.inputs.speed * tau));
         self.model.m.forcing_into(self.track, s, &mut f.track)?;
         f.wheels = self.model.loads(&f.track, self.inputs.speed);
         Ok(())
@@ -473,6 +474,11 @@ pub struct LateralSimulation<T: Real, const W: usize> {
     track: Track<T, W>,
     state: [T; NL],
     rk: Rk4<T, NL>,
+    /// The last step's end forcing, the position and the speed it is for (the
+    /// quasi-static wheel loads depend on V): reused by a step that starts there at that
+    /// speed (see [`Rk4::step_reusing`]).
+    forcing: LateralForcing<T>,
+    forcing_at: Option<(Distance, T)>,
     dt: T,
     steps: u64,
     s0: Distance,
@@ -513,6 +519,8 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             track,
             state: [T::ZERO; NL],
             rk: Rk4::new(),
+            forcing: LateralForcing::default(),
+            forcing_at: None,
             dt: T::from_f64(p.dt),
             steps: 0,
             s0,
@@ -566,13 +574,19 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             model: &self.model,
             track: &self.track,
             s0: self.s,
-            t0: self.time(),
             inputs: *inputs,
         };
         let t = self.time();
-        self.rk.step(&sys, t, self.dt, &mut self.state)?;
+        // Bitwise speed comparison (−0 ≠ +0 is harmless, NaN cannot get here).
+        let reuse = self
+            .forcing_at
+            .is_some_and(|(s, v)| s == self.s && v.to_bits_u64() == inputs.speed.to_bits_u64());
+        self.forcing_at = None;
+        self.rk
+            .step_reusing(&sys, t, self.dt, &mut self.state, &mut self.forcing, reuse)?;
         self.steps += 1;
         self.s = self.s.saturating_add(ds);
+        self.forcing_at = Some((self.s, inputs.speed));
         self.last_inputs = *inputs;
         Ok(())
     }
@@ -583,11 +597,11 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             model: &self.model,
             track: &self.track,
             s0: self.s,
-            t0: self.time(),
             inputs: self.last_inputs,
         };
         let mut fc = LateralForcing::default();
-        sys.forcing(self.time(), &mut fc).map_err(SimError::Track)?;
+        sys.forcing(self.time(), T::ZERO, &mut fc)
+            .map_err(SimError::Track)?;
         let mut e = crate::vehicle::model::Eval::default();
         let mut dx = [T::ZERO; NL];
         self.model

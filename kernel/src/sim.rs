@@ -14,7 +14,7 @@ use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::{Rk4, StepError};
 use crate::track::{Track, TrackError, TrackParams};
-use crate::vehicle::model::{self, Eval, Inputs, Model, ModelError, N, Stepping};
+use crate::vehicle::model::{self, Eval, Forcing, Inputs, Model, ModelError, N, Stepping};
 use crate::vehicle::params::VehicleParams;
 
 /// A stretch of track with its own coefficient of friction (low adhesion: leaves, water).
@@ -700,6 +700,10 @@ pub struct Simulation<T: Real, const W: usize> {
     track: Track<T, W>,
     state: [T; N],
     rk: Rk4<T, N>,
+    /// The last step's end forcing (the track seen by the vehicle) and the position it is
+    /// for: the next step starts there and reuses it (see [`Rk4::step_reusing`]).
+    forcing: Forcing<T>,
+    forcing_at: Option<Distance>,
     dt: T,
     steps: u64,
     s0: Distance,
@@ -761,6 +765,8 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             track,
             state: [T::ZERO; N],
             rk: Rk4::new(),
+            forcing: Forcing::default(),
+            forcing_at: None,
             dt: T::from_f64(p.dt),
             steps: 0,
             s0,
@@ -827,13 +833,17 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             model: &self.model,
             track: &self.track,
             s0: self.s,
-            t0: self.time(),
             inputs,
         };
         let t = self.time();
-        self.rk.step(&sys, t, self.dt, &mut self.state)?;
+        let reuse = self.forcing_at == Some(self.s);
+        // Invalid until the step succeeds (on failure the buffer is unspecified).
+        self.forcing_at = None;
+        self.rk
+            .step_reusing(&sys, t, self.dt, &mut self.state, &mut self.forcing, reuse)?;
         self.steps += 1;
         self.s = self.s.saturating_add(ds);
+        self.forcing_at = Some(self.s);
         self.last_inputs = inputs;
         Ok(())
     }
@@ -967,6 +977,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         self.steps = st.steps;
         self.s = st.s;
         self.last_inputs = st.last_inputs;
+        self.forcing_at = None;
         Ok(())
     }
 
@@ -977,5 +988,6 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         self.s = snap.s;
         self.last_inputs = snap.last_inputs;
         self.track = snap.track.clone();
+        self.forcing_at = None;
     }
 }

@@ -76,8 +76,11 @@ pub trait System<T: Real, const N: usize> {
     /// integrator a buffer to fill in place — no copies of it on the step path).
     type Forcing: Default;
 
-    /// Writes F(t) into `f`, `t` \[s\].
-    fn forcing(&self, t: T, f: &mut Self::Forcing) -> Result<(), Self::Error>;
+    /// Writes F(t + τ) into `f` for a stage at `tau` \[s\] after the step start `t` \[s\]
+    /// (τ = 0, h/2 or h exactly: a system that depends on time through a position uses
+    /// τ, so the end of one step and the start of the next are the same point, bit for
+    /// bit, and the end forcing can be reused, see [`Rk4::step_reusing`]).
+    fn forcing(&self, t: T, tau: T, f: &mut Self::Forcing) -> Result<(), Self::Error>;
 
     /// Writes g(F, x) = f(t, x) into `dx`; units of `x` and `dx` (per second) are the
     /// system's. Must write every component: the integrator zeroes `dx` before the call,
@@ -207,11 +210,17 @@ fn first_non_finite<T: Real, const N: usize>(v: &[T; N]) -> Option<usize> {
     v.iter().position(|c| !c.is_finite())
 }
 
-/// Evaluates `sys` at (t, x) into `dx` (zeroed first). The derivative itself is not
-/// checked: every stage derivative enters the next stage state (or the result) as
-/// x + c·k (c = h/2, h or h/6; also for h = 0, since 0·∞ and 0·NaN are NaN), so a
-/// non-finite component of k is non-finite at the same index there, and [`check`] on
-/// that state catches it before any evaluation sees it. Halves the checking per step.
+/// Evaluates `sys` at (t, x) into `dx` (zeroed first). Neither the derivative nor the
+/// stage states are checked: every stage derivative k enters the result as
+/// x + c·(… + k + …) (c = h/6 for RK4, h/2 for Heun; also for h = 0, since 0·∞ and 0·NaN
+/// are NaN), and a sum with a non-finite term is non-finite (∞ − ∞ = NaN), so a
+/// non-finite component of any k is non-finite at the same index of the result, where
+/// [`check`] catches it before the state is written. A non-finite stage state can only
+/// come from a non-finite k (x is finite) or from an overflow of x + c·k, which needs
+/// |x| within c·|k| of the largest float: the state is garbage long before that. The
+/// systems evaluated here cannot panic on any input (the no-panic proof), so a stage
+/// that sees a NaN costs nothing but its own arithmetic. One check per step instead of
+/// four.
 #[inline]
 fn eval<T: Real, const N: usize, S: System<T, N>>(
     sys: &S,
@@ -223,14 +232,15 @@ fn eval<T: Real, const N: usize, S: System<T, N>>(
     sys.derivative(f, x, dx).map_err(StepError::System)
 }
 
-/// F(t) for a stage, into `f`.
+/// F(t + τ) for a stage, into `f`.
 #[inline]
 fn forcing<T: Real, const N: usize, S: System<T, N>>(
     sys: &S,
     t: T,
+    tau: T,
     f: &mut S::Forcing,
 ) -> Result<(), StepError<S::Error>> {
-    sys.forcing(t, f).map_err(StepError::System)
+    sys.forcing(t, tau, f).map_err(StepError::System)
 }
 
 /// Rejects a stage state with a non-finite component. The common path is a branch-free
@@ -285,8 +295,8 @@ impl<T: Real, const N: usize> Rk4<T, N> {
     /// ```
     ///
     /// evaluated exactly in that order per component (h/2 = h·½ and 2·k are exact; h/6 is
-    /// one division), with no fused operations. Exactly four derivative calls on success;
-    /// on failure the step stops at the failing stage (at most four) and `x` is untouched.
+    /// one division), with no fused operations. Exactly four derivative calls; a
+    /// non-finite result (from any stage, see `eval`) is rejected and `x` is untouched.
     #[inline]
     pub fn step<S: System<T, N>>(
         &mut self,
@@ -295,32 +305,52 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         h: T,
         x: &mut [T; N],
     ) -> Result<(), StepError<S::Error>> {
+        let mut f = S::Forcing::default();
+        self.step_reusing(sys, t, h, x, &mut f, false)
+    }
+
+    /// [`Rk4::step`] with the forcing buffer `f` supplied by the caller: if `f_is_start`,
+    /// `f` already holds F(t + 0) (e.g. the previous step's end forcing at the same point)
+    /// and it is not recomputed; on success `f` holds F(t + h), ready for the next step.
+    /// Three forcings per step become two, bit-identically, when F(t + h) of this step is
+    /// F(t′ + 0) of the next: true for a system whose forcing depends on an exact stage
+    /// point (the vehicle reads the track at the integer position s0 + V·τ), not for one
+    /// computing t + τ in floating point (t′ = (n+1)·h need not equal t + h). The caller
+    /// decides (the simulations key the buffer by position). On failure the content of
+    /// `f` is unspecified.
+    #[inline]
+    pub fn step_reusing<S: System<T, N>>(
+        &mut self,
+        sys: &S,
+        t: T,
+        h: T,
+        x: &mut [T; N],
+        f: &mut S::Forcing,
+        f_is_start: bool,
+    ) -> Result<(), StepError<S::Error>> {
         let h2 = h * T::HALF;
         let h6 = h / T::from_f64(6.0);
-        let t2 = t + h2;
 
-        // One forcing buffer, refilled per distinct stage time.
-        let mut f = S::Forcing::default();
-        forcing(sys, t, &mut f)?;
-        eval(sys, &f, x, &mut self.k1)?;
+        if !f_is_start {
+            forcing(sys, t, T::ZERO, f)?;
+        }
+        eval(sys, f, x, &mut self.k1)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k1[i];
         }
-        check(&self.tmp)?;
         // One forcing for both midpoint stages.
-        forcing(sys, t2, &mut f)?;
-        eval(sys, &f, &self.tmp, &mut self.k2)?;
+        let mut fm = S::Forcing::default();
+        forcing(sys, t, h2, &mut fm)?;
+        eval(sys, &fm, &self.tmp, &mut self.k2)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k2[i];
         }
-        check(&self.tmp)?;
-        eval(sys, &f, &self.tmp, &mut self.k3)?;
+        eval(sys, &fm, &self.tmp, &mut self.k3)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k3[i];
         }
-        check(&self.tmp)?;
-        forcing(sys, t + h, &mut f)?;
-        eval(sys, &f, &self.tmp, &mut self.k4)?;
+        forcing(sys, t, h, f)?;
+        eval(sys, f, &self.tmp, &mut self.k4)?;
         for i in 0..N {
             let s = self.k1[i] + T::TWO * self.k2[i];
             let s = s + T::TWO * self.k3[i];
@@ -378,13 +408,12 @@ impl<T: Real, const N: usize> Heun<T, N> {
         let h2 = h * T::HALF;
 
         let mut f = S::Forcing::default();
-        forcing(sys, t, &mut f)?;
+        forcing(sys, t, T::ZERO, &mut f)?;
         eval(sys, &f, x, &mut self.k1)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k1[i];
         }
-        check(&self.tmp)?;
-        forcing(sys, t + h, &mut f)?;
+        forcing(sys, t, h, &mut f)?;
         eval(sys, &f, &self.tmp, &mut self.k2)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * (self.k1[i] + self.k2[i]);
@@ -412,7 +441,7 @@ mod tests {
     impl<T: Real> System<T, 2> for Oscillator<T> {
         type Error = Infallible;
         type Forcing = ();
-        fn forcing(&self, _t: T, _f: &mut ()) -> Result<(), Infallible> {
+        fn forcing(&self, _t: T, _tau: T, _f: &mut ()) -> Result<(), Infallible> {
             Ok(())
         }
         fn derivative(&self, _f: &(), x: &[T; 2], dx: &mut [T; 2]) -> Result<(), Infallible> {
@@ -430,7 +459,7 @@ mod tests {
     impl<T: Real> System<T, 1> for Decay<T> {
         type Error = Infallible;
         type Forcing = ();
-        fn forcing(&self, _t: T, _f: &mut ()) -> Result<(), Infallible> {
+        fn forcing(&self, _t: T, _tau: T, _f: &mut ()) -> Result<(), Infallible> {
             Ok(())
         }
         fn derivative(&self, _f: &(), x: &[T; 1], dx: &mut [T; 1]) -> Result<(), Infallible> {
@@ -600,7 +629,7 @@ mod tests {
     impl System<f64, 3> for Faulty {
         type Error = OwnError;
         type Forcing = ();
-        fn forcing(&self, _t: f64, _f: &mut ()) -> Result<(), OwnError> {
+        fn forcing(&self, _t: f64, _tau: f64, _f: &mut ()) -> Result<(), OwnError> {
             Ok(())
         }
         fn derivative(&self, _f: &(), x: &[f64; 3], dx: &mut [f64; 3]) -> Result<(), OwnError> {
@@ -632,7 +661,8 @@ mod tests {
         x.map(f64::to_bits)
     }
 
-    /// (d) Failures leave the state bit-identical and stop at the failing stage.
+    /// (d) Failures leave the state bit-identical; a system error stops at its stage, a
+    /// non-finite stage is caught in the result.
     #[test]
     fn failures_leave_state_untouched() {
         let x0 = [0.3f64, -1.7, 2.5e-7];
@@ -645,11 +675,8 @@ mod tests {
             Err(StepError::NonFinite { index: 1 })
         );
         assert_eq!(bits(&x), bits(&x0));
-        assert_eq!(
-            sys.calls.get(),
-            3,
-            "stage 4 must not run after a bad stage 3"
-        );
+        // The NaN from stage 3 is caught in the result, after all four stages.
+        assert_eq!(sys.calls.get(), 4);
 
         let sys = faulty(2, false);
         let mut x = x0;
@@ -697,6 +724,66 @@ mod tests {
             Err(StepError::System(OwnError))
         );
         assert_eq!(bits(&x), bits(&before));
+    }
+
+    /// A mass on a spring driven through a "track" read at an integer position
+    /// s0 + round(V·τ) (like the vehicle): counts forcing evaluations.
+    struct Driven {
+        s0: i64,
+        v: f64,
+        forcings: Cell<u32>,
+    }
+
+    impl System<f64, 2> for Driven {
+        type Error = Infallible;
+        type Forcing = f64;
+        fn forcing(&self, _t: f64, tau: f64, f: &mut f64) -> Result<(), Infallible> {
+            self.forcings.set(self.forcings.get() + 1);
+            let s = self.s0 + libm::round(self.v * tau * 1e6) as i64;
+            *f = libm::sin(s as f64 * 1e-6);
+            Ok(())
+        }
+        fn derivative(&self, f: &f64, x: &[f64; 2], dx: &mut [f64; 2]) -> Result<(), Infallible> {
+            dx[0] = x[1];
+            dx[1] = -40.0 * x[0] - 0.3 * x[1] + *f;
+            Ok(())
+        }
+    }
+
+    /// (f) Reusing the end forcing as the next start gives the same bits as computing it
+    /// again, with two forcings per step instead of three.
+    #[test]
+    fn reused_end_forcing_is_bit_identical() {
+        let (h, v) = (0.01, 3.7);
+        let ds = libm::round(v * h * 1e6) as i64;
+        let (mut a, mut b) = ([0.1f64, 0.0], [0.1f64, 0.0]);
+        let (mut ra, mut rb) = (Rk4::new(), Rk4::new());
+        let mut f = 0.0;
+        let (mut fa, mut fb) = (0, 0);
+        for n in 0..200u64 {
+            let t = time_at(n, h);
+            let sa = Driven {
+                s0: n as i64 * ds,
+                v,
+                forcings: Cell::new(0),
+            };
+            ra.step(&sa, t, h, &mut a).unwrap();
+            fa += sa.forcings.get();
+            let sb = Driven {
+                s0: n as i64 * ds,
+                v,
+                forcings: Cell::new(0),
+            };
+            rb.step_reusing(&sb, t, h, &mut b, &mut f, n > 0).unwrap();
+            fb += sb.forcings.get();
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "step {n}");
+        }
+        assert_eq!((fa, fb), (600, 401));
+        assert!(
+            a[0].abs() > 1e-4,
+            "the forcing drives the oscillator: {}",
+            a[0]
+        );
     }
 
     /// (e) f32 and f64 agree to 1e-5 after 100 RK4 steps of 10 ms (one period). Budget:

@@ -211,6 +211,13 @@ impl<T: Real> HertzConstants<T> {
         self.c_h * penetration * penetration.sqrt()
     }
 
+    /// [`HertzConstants::normal_force`] for δ > 0 with √δ already known (`root` [m^½]):
+    /// c_h·δ·√δ, the same operations in the same order (bit-identical).
+    #[inline]
+    pub fn normal_force_with_root(&self, penetration: T, root: T) -> T {
+        self.c_h * penetration * root
+    }
+
     /// Penetration δ = (P/c_h)^{2/3} [m] at normal force P [N]; 0 for P ≤ 0.
     pub fn penetration(&self, normal_force: T) -> T {
         if !positive(normal_force) {

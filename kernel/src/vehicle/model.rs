@@ -1088,8 +1088,10 @@ impl<T: Real> Model<T> {
             }
         }
 
-        // Primary suspension: bogie (A) – wheelset i (B); and the contacts.
-        let mut power = T::ZERO;
+        // Primary suspension: bogie (A) – wheelset i (B), and the contact kinematics of
+        // its two wheels.
+        let mut ck = [ContactKin::<T>::default(); 8];
+        let mut cfs = [ContactForces::<T>::default(); 8];
         for i in 0..4 {
             let k = i / 2;
             let o = wheelset(i);
@@ -1116,12 +1118,9 @@ impl<T: Real> Model<T> {
             lb[k].add_pair(&ra, &fl, &fr, -T::ONE);
             preload_pairs(&mut lb[k], qa, &ra, &mut lw[i], &q, &rb, self.fp0);
 
-            // Wheel–rail contact.
             let tp = &tps[i];
-            let kappa = tp.geometry.curvature;
+            let yaw_rate = vw[4] * inv_ve + tp.geometry.curvature;
             let spin = x[o + 8];
-            let yaw_rate = vw[4] * inv_ve + kappa;
-            let mut sum_y = T::ZERO;
             for (wi, side) in [(0usize, T::ONE), (1usize, -T::ONE)] {
                 // & 7 changes nothing (i < 4, wi < 2) but lets the compiler prove every
                 // index below in bounds: no panic branch on the step path.
@@ -1155,46 +1154,89 @@ impl<T: Real> Model<T> {
                     + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0));
                 let ddelta =
                     cg * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy);
-                let (nf, pen) = if delta > T::ZERO {
-                    let n = self.hertz.normal_force(delta) + self.c_contact * ddelta;
-                    (n.max(T::ZERO), delta)
-                } else {
-                    (T::ZERO, delta)
+                ck[j] = ContactKin {
+                    side,
+                    dy,
+                    ddy,
+                    r,
+                    sg,
+                    cg,
+                    pos,
+                    delta,
+                    ddelta,
+                    xi_x: -(r - self.r0) * self.inv_r0
+                        - side * self.b0 * yaw_rate
+                        - spin * r * inv_ve,
+                    xi_y: (vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4],
+                    xi_sp: yaw_rate * cg - side * sg / r,
                 };
-                // Ellipse from the elastic penetration: N_e^{1/3} = c_h^{1/3}·√δ (no cbrt).
-                let sd = pen.max(T::ZERO).sqrt();
-                let (a, b) = (self.a_pen * sd, self.b_pen * sd);
-                let xi_x =
-                    -(r - self.r0) * self.inv_r0 - side * self.b0 * yaw_rate - spin * r * inv_ve;
-                let xi_y = (vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4];
-                let xi_sp = yaw_rate * cg - side * sg / r;
-                let ci = CreepInputs {
-                    xi_x,
-                    xi_y,
-                    xi_sp,
-                    normal_force: nf,
-                    mu: mu_w[j],
-                    a,
-                    b,
-                    g_modulus: self.shear,
-                    c11: self.kalker.c11,
-                    c22: self.kalker.c22,
-                    c23: self.kalker.c23,
-                    speed: ve,
-                };
-                let sab = self.sab_pen * sd;
-                let cf = creep::creep_forces_sab(self.law, &ci, sab);
-                let (tx, ty) = (cf.fx, cf.fy);
-                // Power with the spin folded into the lateral slip (the model's own slip,
-                // ≥ 0 by construction; the spin moment is not modelled, C33 NOT FOUND).
-                let (svx, svy) = ci.folded_slip_velocities_with(sab, self.c23_over_c22);
-                let mut p = creep::dissipated_power(cf, svx, svy);
+            }
+        }
+
+        // Normal and tread creep forces of the eight wheels. No wheel depends on another
+        // here, so their √ and ÷ latency chains overlap instead of queueing behind each
+        // other's accumulation; the sums below keep their order (bit-identical).
+        for j in 0..8 {
+            let c = &ck[j];
+            // One √δ for both the Hertz force and the ellipse (N_e^{1/3} = c_h^{1/3}·√δ).
+            let sd = c.delta.max(T::ZERO).sqrt();
+            let nf = if c.delta > T::ZERO {
+                let n = self.hertz.normal_force_with_root(c.delta, sd) + self.c_contact * c.ddelta;
+                n.max(T::ZERO)
+            } else {
+                T::ZERO
+            };
+            let ci = CreepInputs {
+                xi_x: c.xi_x,
+                xi_y: c.xi_y,
+                xi_sp: c.xi_sp,
+                normal_force: nf,
+                mu: mu_w[j],
+                a: self.a_pen * sd,
+                b: self.b_pen * sd,
+                g_modulus: self.shear,
+                c11: self.kalker.c11,
+                c22: self.kalker.c22,
+                c23: self.kalker.c23,
+                speed: ve,
+            };
+            let sab = self.sab_pen * sd;
+            let cf = creep::creep_forces_sab(self.law, &ci, sab);
+            // Power with the spin folded into the lateral slip (the model's own slip,
+            // ≥ 0 by construction; the spin moment is not modelled, C33 NOT FOUND).
+            let (svx, svy) = ci.folded_slip_velocities_with(sab, self.c23_over_c22);
+            cfs[j] = ContactForces {
+                normal: nf,
+                tx: cf.fx,
+                ty: cf.fy,
+                power: creep::dissipated_power(cf, svx, svy),
+            };
+        }
+
+        // Flange contacts, the contact forces on wheelsets and rails, and the wheelset
+        // equations.
+        let mut power = T::ZERO;
+        for i in 0..4 {
+            let o = wheelset(i);
+            let vw = [x[o + 4], x[o + 5], x[o + 6], T::ZERO, x[o + 7]];
+            let tp = &tps[i];
+            let kappa = tp.geometry.curvature;
+            let spin = x[o + 8];
+            let yaw_rate = vw[4] * inv_ve + kappa;
+            let mut sum_y = T::ZERO;
+            for wi in 0..2 {
+                let j = (2 * i + wi) & 7;
+                let ro = rail(j);
+                let c = &ck[j];
+                let (side, nf) = (c.side, cfs[j].normal);
+                let (tx, ty) = (cfs[j].tx, cfs[j].ty);
+                let mut p = cfs[j].power;
                 let mut fx = tx;
-                let mut fy = -side * nf * sg + ty * cg;
-                let mut fz = nf * cg + side * ty * sg;
+                let mut fy = -side * nf * c.sg + ty * c.cg;
+                let mut fz = nf * c.cg + side * ty * c.sg;
                 let mut flange = false;
                 if let Some(fc) =
-                    self.flange_contact(dy, ddy, side, yaw_rate, spin, inv_ve, ve, mu_w[j])
+                    self.flange_contact(c.dy, c.ddy, side, yaw_rate, spin, inv_ve, ve, mu_w[j])
                 {
                     flange = true;
                     fy -= side * fc.lateral;
@@ -1211,12 +1253,15 @@ impl<T: Real> Model<T> {
                 // head, so it lies at σ·(b₀ − Δy_c) from the wheelset centre (Δy_c the
                 // contact position on the wheel, = Δy for the cone), r below the axle. The
                 // flange's longitudinal force was added above.
-                lw[i].add(&[T::ZERO, side * (self.b0 - pos), -r], &[tx, fy, fz]);
-                dx[o + 8] -= r * tx * self.inv_i_w[1];
+                lw[i].add(&[T::ZERO, side * (self.b0 - c.pos), -c.r], &[tx, fy, fz]);
+                dx[o + 8] -= c.r * tx * self.inv_i_w[1];
                 power += p;
                 sum_y += fy;
                 // Rail: the opposite of the force on the wheel, minus its static part (the
                 // preloads Q₀ vertically and the spread force laterally).
+                let (yr, zr) = (x[ro], x[ro + 1]);
+                let vyr = if self.massless[0] { T::ZERO } else { x[ro + 2] };
+                let vzr = if self.massless[1] { T::ZERO } else { x[ro + 3] };
                 let (fry, frz) = (-fy + side * self.rail_y0, -fz + self.q0);
                 if self.massless[0] {
                     dx[ro] = (fry - self.k_r[0] * yr) * self.inv_c_r[0];
@@ -1236,8 +1281,8 @@ impl<T: Real> Model<T> {
                         y: -side * fy,
                         fx,
                         fy: ty,
-                        dy,
-                        penetration: pen,
+                        dy: c.dy,
+                        penetration: c.delta,
                         power: p,
                         flange,
                     };
@@ -1321,6 +1366,38 @@ impl<T: Real> Model<T> {
     }
 }
 
+/// One wheel's tread contact kinematics, between the two passes of
+/// [`Model::evaluate_forced`].
+#[derive(Clone, Copy, Debug, Default)]
+struct ContactKin<T: Real> {
+    /// +1 left, −1 right.
+    side: T,
+    /// Wheel-to-rail lateral displacement towards the flange [m] and its rate [m/s].
+    dy: T,
+    ddy: T,
+    /// Rolling radius [m], sine and cosine of the contact angle, contact position [m].
+    r: T,
+    sg: T,
+    cg: T,
+    pos: T,
+    /// Normal approach [m] and its rate [m/s].
+    delta: T,
+    ddelta: T,
+    /// Longitudinal, lateral [1] and spin [1/m] creepages.
+    xi_x: T,
+    xi_y: T,
+    xi_sp: T,
+}
+
+/// One wheel's tread forces: normal N [N], creep forces on the wheel [N], power [W].
+#[derive(Clone, Copy, Debug, Default)]
+struct ContactForces<T: Real> {
+    normal: T,
+    tx: T,
+    ty: T,
+    power: T,
+}
+
 /// A flange contact ([`Model::flange_contact`]).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FlangeContact<T: Real> {
@@ -1356,19 +1433,20 @@ pub struct Forcing<T: Real> {
 pub struct Stepping<'a, T: Real, const W: usize> {
     pub model: &'a Model<T>,
     pub track: &'a Track<T, W>,
-    /// Carbody position at `t0`.
+    /// Carbody position at the step start.
     pub s0: Distance,
-    pub t0: T,
     pub inputs: Inputs<T>,
 }
 
 impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
     type Error = TrackError;
     type Forcing = Forcing<T>;
-    fn forcing(&self, t: T, f: &mut Forcing<T>) -> Result<(), TrackError> {
+    fn forcing(&self, _t: T, tau: T, f: &mut Forcing<T>) -> Result<(), TrackError> {
+        // The stage point from τ (not from t − t0, which rounds): τ = h is exactly the
+        // next step's start, s0 + V·dt.
         let s = self
             .s0
-            .saturating_add(Distance::from_metres(self.inputs.speed * (t - self.t0)));
+            .saturating_add(Distance::from_metres(self.inputs.speed * tau));
         self.model.forcing_into(self.track, s, f)
     }
     fn derivative(&self, f: &Forcing<T>, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
