@@ -7,9 +7,11 @@
 pub mod bench;
 pub mod campaign;
 pub mod compare;
+pub mod critical;
 pub mod curves;
 pub mod fmu_export;
 pub mod golden;
+pub mod modes;
 pub mod output;
 pub mod param_blob;
 mod parquet_out;
