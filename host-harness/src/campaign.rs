@@ -34,7 +34,8 @@
 use crate::runner::{self, RunOptions, Setup};
 use crate::scenario::{Precision, Scenario, ScenarioError};
 use crate::stats::{self, Distribution, GOLDEN, mix64};
-use crate::units;
+use crate::{dsp, units};
+use railsim_kernel::sim::CHANNELS;
 use rayon::prelude::*;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -68,6 +69,104 @@ pub struct CampaignSpec {
     pub monte_carlo: Option<MonteCarloSpec>,
     pub lhs: Option<LhsSpec>,
     pub influence: Option<InfluenceSpec>,
+    /// Runs whose full trace (all channels, CSV) is kept under DIR/traces/: a list of run
+    /// indices, or `"first-of-group"`.
+    pub traces: Option<TracesSpec>,
+    /// Channels of the trace files (default: all 98; `t`, `s` and the plotted channels are
+    /// always included).
+    pub trace_channels: Option<Vec<String>>,
+    /// Figures written to DIR/plots/ (see [`PlotSpec`]).
+    pub plots: Option<PlotSpec>,
+    /// S3's comparison of a metric with closed-form curve-resistance formulas.
+    pub closed_form: Option<ClosedFormSpec>,
+}
+
+/// Which runs keep their traces.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(untagged)]
+pub enum TracesSpec {
+    Runs(Vec<usize>),
+    Rule(String),
+}
+
+/// The figures of a campaign (PNG, written after the statistics; `--no-plots` skips them).
+#[derive(Debug, Deserialize, Clone, PartialEq, serde::Serialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct PlotSpec {
+    /// Metrics drawn as one boxplot and one histogram panel per group.
+    #[serde(default)]
+    pub metrics: Vec<String>,
+    /// Group means of a metric against a grid factor (its labels read as numbers), one
+    /// line per level of `series`.
+    #[serde(default)]
+    pub lines: Vec<LinePlotSpec>,
+    /// The influence-factor heat-map (groups × signals) of `[influence]`.
+    #[serde(default)]
+    pub heatmap: bool,
+    /// Channels drawn against time for the traced runs (one PNG per channel).
+    #[serde(default)]
+    pub traces: Vec<String>,
+    /// A short-time Fourier transform map of one channel per traced run.
+    pub stft: Option<StftSpec>,
+}
+
+#[derive(Debug, Deserialize, Clone, PartialEq, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinePlotSpec {
+    pub metric: String,
+    /// The factor on the x axis.
+    pub x: String,
+    /// The factor whose levels are the lines (default: one line).
+    pub series: Option<String>,
+}
+
+#[derive(Debug, Deserialize, Clone, PartialEq, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct StftSpec {
+    pub signal: String,
+    /// Frame length and hop [output samples].
+    pub nperseg: usize,
+    pub hop: usize,
+    /// Highest frequency shown [Hz] (default: Nyquist).
+    pub f_max: Option<f64>,
+}
+
+/// `[closed_form]`: the group means of `metric` (the specific resistance f [N/kN]) in
+/// the groups where `where` holds (S3: quality = "I"), next to the curve-resistance
+/// formulas of datasheet §6, with R, V and h read from the run's scenario fields.
+#[derive(Debug, Deserialize, Clone, PartialEq, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClosedFormSpec {
+    pub metric: String,
+    /// The factor naming the curves (one row per level).
+    pub factor: String,
+    #[serde(default, rename = "where")]
+    pub filter: BTreeMap<String, String>,
+    /// Field paths of the curve radius, cant and the speed.
+    pub radius: String,
+    pub cant: String,
+    pub speed: String,
+    /// Rigid (bogie) wheelbase for the German textbook formula [m].
+    pub wheelbase_m: f64,
+    /// Rail-centre distance for the unbalanced acceleration [m] (default 1.5).
+    pub rail_centres_m: Option<f64>,
+}
+
+/// One group's inputs of the closed-form table.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
+pub struct CurveRow {
+    pub group: usize,
+    pub label: String,
+    pub radius_m: f64,
+    pub speed_m_s: f64,
+    pub cant_m: f64,
+}
+
+/// The resolved closed-form comparison (kept in the manifest so a merge can write it).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
+pub struct ClosedForm {
+    pub spec: ClosedFormSpec,
+    pub rows: Vec<CurveRow>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -128,6 +227,32 @@ pub struct InfluenceSpec {
     pub signals: Vec<String>,
     /// Frequency band [Hz] (default 0–20 Hz).
     pub band_hz: Option<[f64; 2]>,
+    /// Per-signal band and analysis window (S4's table: Y/Q 0–50 Hz over 30 m …).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub windows: Vec<SignalWindow>,
+}
+
+/// The band and the distance window of one influence signal.
+#[derive(Debug, Deserialize, Clone, PartialEq, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SignalWindow {
+    pub signal: String,
+    pub band_hz: Option<[f64; 2]>,
+    /// Carbody distance travelled (channel `s`) from–to [m]; default the whole run.
+    pub s_m: Option<[f64; 2]>,
+}
+
+impl InfluenceSpec {
+    /// Band [Hz] and window [m] of `signal`.
+    fn window_of(&self, signal: &str) -> ([f64; 2], Option<[f64; 2]>) {
+        let w = self.windows.iter().find(|w| w.signal == signal);
+        (
+            w.and_then(|w| w.band_hz)
+                .or(self.band_hz)
+                .unwrap_or([0.0, 20.0]),
+            w.and_then(|w| w.s_m),
+        )
+    }
 }
 
 fn cerr(file: &Path, field: impl Into<String>, reason: impl Into<String>) -> anyhow::Error {
@@ -168,6 +293,12 @@ pub struct Campaign {
     lhs: Option<stats::Lhs>,
     samples: u32,
     influence: Option<InfluenceSpec>,
+    /// Sorted run indices whose traces are kept.
+    traces: Vec<usize>,
+    /// Channel indices of the trace files (empty: all channels).
+    trace_channels: Vec<usize>,
+    plots: Option<PlotSpec>,
+    closed_form: Option<ClosedForm>,
 }
 
 /// The manifest written beside the results (checked by `merge`).
@@ -180,6 +311,13 @@ pub struct Manifest {
     pub lhs_variables: Vec<String>,
     pub metrics: Vec<String>,
     pub influence: Option<InfluenceSpec>,
+    #[serde(default)]
+    pub plots: Option<PlotSpec>,
+    #[serde(default)]
+    pub closed_form: Option<ClosedForm>,
+    /// Runs with a trace in DIR/traces/.
+    #[serde(default)]
+    pub traces: Vec<usize>,
 }
 
 fn label_of(v: &toml::Value) -> String {
@@ -278,6 +416,18 @@ pub fn set_path(doc: &mut toml::Value, path: &str, v: toml::Value) -> Result<(),
         };
     }
     Ok(())
+}
+
+/// The value at `path` in a TOML document, if present.
+pub fn get_path(doc: &toml::Value, path: &str) -> Option<toml::Value> {
+    let mut cur = doc;
+    for s in parse_path(path).ok()? {
+        cur = match s {
+            Seg::Key(k) => cur.get(k.as_str())?,
+            Seg::Index(i) => cur.get(i)?,
+        };
+    }
+    Some(cur.clone())
 }
 
 /// One run: its index, group and inputs.
@@ -497,6 +647,10 @@ impl Campaign {
             lhs,
             samples,
             influence: spec.influence,
+            traces: Vec::new(),
+            trace_channels: Vec::new(),
+            plots: spec.plots,
+            closed_form: None,
         };
         // Every name must be a distinct column.
         let mut seen = std::collections::BTreeSet::new();
@@ -509,7 +663,185 @@ impl Campaign {
                 ));
             }
         }
+        let mut c = c;
+        c.resolve_outputs(file, spec.traces, spec.closed_form)?;
+        if let Some(chs) = spec.trace_channels {
+            let mut names: Vec<String> = vec!["t".into(), "s".into()];
+            names.extend(chs);
+            if let Some(p) = &c.plots {
+                names.extend(p.traces.iter().cloned());
+                names.extend(p.stft.iter().map(|s| s.signal.clone()));
+            }
+            for (k, n) in names.iter().enumerate() {
+                let i = runner::channel_index(n)
+                    .map_err(|e| cerr(file, format!("trace_channels[{k}]"), e.to_string()))?;
+                if !c.trace_channels.contains(&i) {
+                    c.trace_channels.push(i);
+                }
+            }
+        }
         Ok(c)
+    }
+
+    /// Validates and resolves `traces`, `[plots]`, `[closed_form]` and the influence
+    /// windows (errors name the field).
+    fn resolve_outputs(
+        &mut self,
+        file: &Path,
+        traces: Option<TracesSpec>,
+        closed_form: Option<ClosedFormSpec>,
+    ) -> anyhow::Result<()> {
+        let per_group = self.realisations as usize * self.samples as usize;
+        self.traces = match traces {
+            None => Vec::new(),
+            Some(TracesSpec::Rule(r)) if r == "first-of-group" => {
+                (0..self.groups()).map(|g| g * per_group).collect()
+            }
+            Some(TracesSpec::Rule(r)) => {
+                return Err(cerr(
+                    file,
+                    "traces",
+                    format!("unknown rule '{r}' (give run indices or \"first-of-group\")"),
+                ));
+            }
+            Some(TracesSpec::Runs(mut v)) => {
+                v.sort_unstable();
+                v.dedup();
+                if let Some(&i) = v.iter().find(|&&i| i >= self.total_runs()) {
+                    return Err(cerr(
+                        file,
+                        "traces",
+                        format!("run {i} does not exist ({} runs)", self.total_runs()),
+                    ));
+                }
+                v
+            }
+        };
+        let metrics = self.metrics();
+        let factor = |name: &str, field: String| -> anyhow::Result<()> {
+            if self.factors.iter().any(|f| f.name == name) {
+                Ok(())
+            } else {
+                Err(cerr(
+                    file,
+                    field,
+                    format!("'{name}' is not the name of a grid factor"),
+                ))
+            }
+        };
+        let metric = |name: &str, field: String| -> anyhow::Result<()> {
+            if metrics.iter().any(|m| m == name) {
+                Ok(())
+            } else {
+                Err(cerr(
+                    file,
+                    field,
+                    format!(
+                        "'{name}' is not a metric of this campaign ({})",
+                        metrics.join(", ")
+                    ),
+                ))
+            }
+        };
+        if let Some(inf) = &self.influence {
+            for (k, w) in inf.windows.iter().enumerate() {
+                let f = |n: &str| format!("influence.windows[{k}].{n}");
+                if !inf.signals.contains(&w.signal) {
+                    return Err(cerr(file, f("signal"), "not one of influence.signals"));
+                }
+                if let Some([lo, hi]) = w.band_hz
+                    && !(lo >= 0.0 && hi > lo && hi.is_finite())
+                {
+                    return Err(cerr(file, f("band_hz"), "needs 0 <= low < high"));
+                }
+                if let Some([a, b]) = w.s_m
+                    && !(a.is_finite() && b > a && b.is_finite())
+                {
+                    return Err(cerr(file, f("s_m"), "needs from < to, finite"));
+                }
+            }
+        }
+        if let Some(p) = &self.plots {
+            for (k, m) in p.metrics.iter().enumerate() {
+                metric(m, format!("plots.metrics[{k}]"))?;
+            }
+            for (k, l) in p.lines.iter().enumerate() {
+                metric(&l.metric, format!("plots.lines[{k}].metric"))?;
+                factor(&l.x, format!("plots.lines[{k}].x"))?;
+                if let Some(sr) = &l.series {
+                    factor(sr, format!("plots.lines[{k}].series"))?;
+                }
+            }
+            if p.heatmap && self.influence.is_none() {
+                return Err(cerr(file, "plots.heatmap", "needs an [influence] table"));
+            }
+            for (k, ch) in p.traces.iter().enumerate() {
+                runner::channel_index(ch)
+                    .map_err(|e| cerr(file, format!("plots.traces[{k}]"), e.to_string()))?;
+            }
+            if let Some(st) = &p.stft {
+                runner::channel_index(&st.signal)
+                    .map_err(|e| cerr(file, "plots.stft.signal", e.to_string()))?;
+                if st.nperseg < 8 || st.hop == 0 {
+                    return Err(cerr(file, "plots.stft", "needs nperseg >= 8 and hop >= 1"));
+                }
+            }
+            if (!p.traces.is_empty() || p.stft.is_some()) && self.traces.is_empty() {
+                return Err(cerr(
+                    file,
+                    "plots",
+                    "trace plots need runs with traces (`traces = [..]` or \"first-of-group\")",
+                ));
+            }
+        }
+        if let Some(cf) = closed_form {
+            metric(&cf.metric, "closed_form.metric".into())?;
+            factor(&cf.factor, "closed_form.factor".into())?;
+            for k in cf.filter.keys() {
+                factor(k, format!("closed_form.where.{k}"))?;
+            }
+            let fi = self
+                .factors
+                .iter()
+                .position(|f| f.name == cf.factor)
+                .unwrap_or(0);
+            let mut rows = Vec::new();
+            for g in 0..self.groups() {
+                let p = self.plan(g * per_group);
+                let keep = cf.filter.iter().all(|(k, v)| {
+                    self.factors
+                        .iter()
+                        .position(|f| &f.name == k)
+                        .is_some_and(|i| &p.labels[i] == v)
+                });
+                if !keep {
+                    continue;
+                }
+                let doc = self.document(&p)?;
+                let num = |field: &str, name: &str| -> anyhow::Result<f64> {
+                    let v = get_path(&doc, field).ok_or_else(|| {
+                        cerr(
+                            file,
+                            format!("closed_form.{name}"),
+                            format!("'{field}' is not set in group {g}"),
+                        )
+                    })?;
+                    si_value(&v).map_err(|m| cerr(file, format!("closed_form.{name}"), m))
+                };
+                rows.push(CurveRow {
+                    group: g,
+                    label: p.labels[fi].clone(),
+                    radius_m: num(&cf.radius, "radius")?.abs(),
+                    speed_m_s: num(&cf.speed, "speed")?,
+                    cant_m: num(&cf.cant, "cant")?,
+                });
+            }
+            if rows.is_empty() {
+                return Err(cerr(file, "closed_form.where", "no group matches"));
+            }
+            self.closed_form = Some(ClosedForm { spec: cf, rows });
+        }
+        Ok(())
     }
 
     pub fn groups(&self) -> usize {
@@ -557,6 +889,35 @@ impl Campaign {
 
     /// The scenario of a run: the base document with the overrides, validated.
     pub fn scenario(&self, p: &RunPlan) -> anyhow::Result<(Scenario, Setup)> {
+        let doc = self.document(p)?;
+        let what = || {
+            format!(
+                "campaign {} run {} ({})",
+                self.file.display(),
+                p.index,
+                self.describe(p)
+            )
+        };
+        let sc: Scenario = serde_path_to_error::deserialize(doc).map_err(|e| {
+            let field = e.path().to_string();
+            anyhow::Error::from(ScenarioError {
+                file: self.base.clone(),
+                line: None,
+                column: None,
+                field,
+                reason: format!(
+                    "{} (after the overrides of {})",
+                    e.into_inner().message(),
+                    what()
+                ),
+            })
+        })?;
+        let setup = Setup::new(&sc, &self.base).map_err(|e| e.context(what()))?;
+        Ok((sc, setup))
+    }
+
+    /// The base scenario's TOML with the run's overrides applied (not yet validated).
+    pub fn document(&self, p: &RunPlan) -> anyhow::Result<toml::Value> {
         let mut doc = self.base_value.clone();
         let mut g = p.group;
         let mut level_idx = vec![0; self.factors.len()];
@@ -599,22 +960,7 @@ impl Campaign {
                 })
             })?;
         }
-        let sc: Scenario = serde_path_to_error::deserialize(doc).map_err(|e| {
-            let field = e.path().to_string();
-            anyhow::Error::from(ScenarioError {
-                file: self.base.clone(),
-                line: None,
-                column: None,
-                field,
-                reason: format!(
-                    "{} (after the overrides of {})",
-                    e.into_inner().message(),
-                    what()
-                ),
-            })
-        })?;
-        let setup = Setup::new(&sc, &self.base).map_err(|e| e.context(what()))?;
-        Ok((sc, setup))
+        Ok(doc)
     }
 
     fn describe(&self, p: &RunPlan) -> String {
@@ -636,6 +982,7 @@ impl Campaign {
     /// The metric columns of this campaign.
     pub fn metrics(&self) -> Vec<String> {
         let mut m: Vec<String> = BASE_METRICS.iter().map(|s| s.to_string()).collect();
+        m.extend(EN14363_METRICS.iter().map(|s| s.to_string()));
         if self.skip.is_some() {
             m.extend(SKIP_METRICS.iter().map(|s| s.to_string()));
         }
@@ -654,6 +1001,9 @@ impl Campaign {
             lhs_variables: self.lhs_names.clone(),
             metrics: self.metrics(),
             influence: self.influence.clone(),
+            plots: self.plots.clone(),
+            closed_form: self.closed_form.clone(),
+            traces: self.traces.clone(),
         }
     }
 }
@@ -674,6 +1024,71 @@ pub const BASE_METRICS: [&str; 9] = [
     "specific_resistance_n_per_kn",
 ];
 
+/// EN 14363-style metrics of every run: 2 m sliding-window means (window ending at each
+/// output sample) of Y/Q per wheel and ΣY per axle, their largest |value| and the
+/// 99.85 % / 0.15 % percentiles (the upper taken as the largest over wheels/axles, the
+/// lower as the smallest); the carbody accelerations above the front bogie band-passed
+/// 0.4–10 Hz ([`dsp::bandpass`]), RMS and largest |value|.
+pub const EN14363_METRICS: [&str; 10] = [
+    "max_win2m_yq",
+    "p99_85_win2m_yq",
+    "p0_15_win2m_yq",
+    "max_win2m_sum_y_n",
+    "p99_85_win2m_sum_y_n",
+    "p0_15_win2m_sum_y_n",
+    "rms_body_ay_front_0p4_10hz",
+    "max_body_ay_front_0p4_10hz",
+    "rms_body_az_front_0p4_10hz",
+    "max_body_az_front_0p4_10hz",
+];
+
+/// The EN 14363 window length [m] and band [Hz].
+pub const WINDOW_M: f64 = 2.0;
+pub const BAND_HZ: [f64; 2] = [0.4, 10.0];
+
+/// The channels behind [`EN14363_METRICS`]: 8 Y/Q, 4 ΣY, 2 carbody accelerations.
+fn en14363_channels() -> Vec<String> {
+    let mut v = Vec::new();
+    for a in 1..=4 {
+        for side in ["l", "r"] {
+            v.push(format!("w{a}{side}_yq"));
+        }
+    }
+    for a in 1..=4 {
+        v.push(format!("ws{a}_sum_y"));
+    }
+    v.push("body_ay_front".into());
+    v.push("body_az_front".into());
+    v
+}
+
+/// [`EN14363_METRICS`] from the distance `s`, the 14 columns of [`en14363_channels`] and
+/// the output interval `dt` [s].
+pub fn en14363_metrics(s: &[f64], cols: &[Vec<f64>], dt: f64) -> Vec<f64> {
+    let agg = |range: std::ops::Range<usize>| {
+        let st: Vec<dsp::WindowStats> = cols[range]
+            .iter()
+            .map(|c| dsp::WindowStats::of(&dsp::sliding_mean(s, c, WINDOW_M)))
+            .collect();
+        [
+            st.iter().fold(f64::NAN, |m, w| m.max(w.max_abs)),
+            st.iter().fold(f64::NAN, |m, w| m.max(w.p99_85)),
+            st.iter().fold(f64::NAN, |m, w| m.min(w.p0_15)),
+        ]
+    };
+    let mut m = Vec::with_capacity(10);
+    m.extend(agg(0..8));
+    m.extend(agg(8..12));
+    let bp = dsp::bandpass(BAND_HZ[0], BAND_HZ[1], 1.0 / dt);
+    for c in &cols[12..14] {
+        let y = dsp::filter(&bp, c);
+        let n = y.len().max(1) as f64;
+        m.push((y.iter().map(|v| v * v).sum::<f64>() / n).sqrt());
+        m.push(y.iter().fold(0.0, |a: f64, v| a.max(v.abs())));
+    }
+    m
+}
+
 /// Metrics after `skip`: S3's f = W/(S·Q) over the section after the skip distance.
 pub const SKIP_METRICS: [&str; 2] = ["mean_power_skip_w", "specific_resistance_skip_n_per_kn"];
 
@@ -682,7 +1097,7 @@ fn fmt_f(x: f64) -> String {
 }
 
 /// Runs one plan; returns the row of runs.csv (all fields as text).
-fn execute(c: &Campaign, p: &RunPlan, setup: &Setup) -> Vec<String> {
+fn execute(c: &Campaign, p: &RunPlan, setup: &Setup, out: &Path) -> Vec<String> {
     let mut row = vec![p.index.to_string(), p.group.to_string()];
     row.extend(p.labels.iter().cloned());
     row.push(p.realisation.to_string());
@@ -690,7 +1105,7 @@ fn execute(c: &Campaign, p: &RunPlan, setup: &Setup) -> Vec<String> {
     row.push(p.seed.to_string());
     row.extend(p.lhs.iter().map(|x| fmt_f(*x)));
     let nm = c.metrics().len();
-    match measure(c, setup) {
+    match measure(c, p, setup, out) {
         Ok(m) => {
             row.push("ok".into());
             row.extend(m.into_iter().map(fmt_f));
@@ -703,26 +1118,59 @@ fn execute(c: &Campaign, p: &RunPlan, setup: &Setup) -> Vec<String> {
     row
 }
 
-fn measure(c: &Campaign, setup: &Setup) -> anyhow::Result<Vec<f64>> {
+/// The trace file of run `i` in DIR.
+pub fn trace_path(dir: &Path, i: usize) -> PathBuf {
+    dir.join("traces").join(format!("run-{i:05}.csv"))
+}
+
+fn measure(c: &Campaign, p: &RunPlan, setup: &Setup, out: &Path) -> anyhow::Result<Vec<f64>> {
     let precision = c.precision.unwrap_or(Precision::F64);
     let mut keep = vec![
         runner::channel_index("t")?,
         runner::channel_index("s")?,
         runner::channel_index("energy_contact")?,
     ];
+    let n_en = keep.len();
+    for ch in en14363_channels() {
+        keep.push(runner::channel_index(&ch)?);
+    }
+    let n_inf = keep.len();
     if let Some(inf) = &c.influence {
         for s in &inf.signals {
             keep.push(runner::channel_index(s)?);
         }
     }
+    let traced = c.traces.binary_search(&p.index).is_ok();
+    let trace = traced.then(|| trace_path(out, p.index));
+    let n_tr = keep.len();
+    if traced {
+        keep.extend(c.trace_channels.iter().copied());
+    }
     let opts = RunOptions {
         keep,
+        // All channels through the run's own writer, or the chosen ones below.
+        out: trace.as_deref().filter(|_| c.trace_channels.is_empty()),
         ..Default::default()
     };
     let o = match precision {
         Precision::F32 => runner::execute::<f32>(setup, &c.base, &opts)?,
         Precision::F64 => runner::execute::<f64>(setup, &c.base, &opts)?,
     };
+    if let Some(tp) = &trace
+        && !c.trace_channels.is_empty()
+    {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record(c.trace_channels.iter().map(|&i| CHANNELS[i].0))?;
+        let cols = &o.columns[n_tr..];
+        for r in 0..cols.first().map_or(0, Vec::len) {
+            w.write_record(
+                cols.iter()
+                    .map(|col| ryu::Buffer::new().format(col[r]).to_string()),
+            )?;
+        }
+        let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))?;
+        write_atomic(tp, &bytes)?;
+    }
     let s = &o.summary;
     let secs = s.steps as f64 * setup.dt;
     let mut m = vec![
@@ -741,6 +1189,11 @@ fn measure(c: &Campaign, setup: &Setup) -> anyhow::Result<Vec<f64>> {
         s.specific_resistance_n_per_kn,
     ];
     let (t, d, e) = (&o.columns[0], &o.columns[1], &o.columns[2]);
+    m.extend(en14363_metrics(
+        d,
+        &o.columns[n_en..n_inf],
+        setup.output_dt(),
+    ));
     if let Some(skip) = c.skip {
         // The first output row at or past the skip distance; W, S, T counted from there.
         let k = d.iter().position(|&x| x >= skip);
@@ -759,10 +1212,19 @@ fn measure(c: &Campaign, setup: &Setup) -> anyhow::Result<Vec<f64>> {
         m.push(f);
     }
     if let Some(inf) = &c.influence {
-        let [lo, hi] = inf.band_hz.unwrap_or([0.0, 20.0]);
         let tau = std::f64::consts::TAU;
-        for col in &o.columns[3..] {
-            let bp = crate::welch::periodogram_hamming(col, setup.output_dt())
+        for (sig, col) in inf.signals.iter().zip(&o.columns[n_inf..]) {
+            let ([lo, hi], win) = inf.window_of(sig);
+            let part: Vec<f64> = match win {
+                Some([a, b]) => d
+                    .iter()
+                    .zip(col)
+                    .filter(|(x, _)| **x >= a && **x <= b)
+                    .map(|(_, v)| *v)
+                    .collect(),
+                None => col.clone(),
+            };
+            let bp = crate::welch::periodogram_hamming(&part, setup.output_dt())
                 .map(|p| crate::welch::band_power(&p, tau * lo, tau * hi))?;
             m.push(bp);
         }
@@ -800,16 +1262,33 @@ pub struct Report {
     pub seconds: f64,
     pub runs_per_second: f64,
     pub threads: usize,
+    /// Figures written (paths).
+    pub plots: Vec<String>,
 }
 
-/// Runs a campaign (or shard `k` of `n`) and writes DIR.
+/// Runs a campaign (or shard `k` of `n`) and writes DIR, figures included.
 pub fn run(
     file: &Path,
     out: &Path,
     shard: (usize, usize),
     progress: bool,
 ) -> anyhow::Result<Report> {
+    run_with(file, out, shard, progress, true)
+}
+
+/// As [`run`]; `plots = false` skips DIR/plots/ (`--no-plots`).
+pub fn run_with(
+    file: &Path,
+    out: &Path,
+    shard: (usize, usize),
+    progress: bool,
+    plots: bool,
+) -> anyhow::Result<Report> {
     let c = Campaign::load(file)?;
+    if !c.traces.is_empty() {
+        let d = out.join("traces");
+        std::fs::create_dir_all(&d).map_err(|e| io_err(&d, e))?;
+    }
     let t0 = std::time::Instant::now();
     let idx: Vec<usize> = (shard.0..c.total_runs()).step_by(shard.1).collect();
     // Validate every run before any runs: the first invalid one (by index) is the error.
@@ -828,7 +1307,7 @@ pub fn run(
     let rows: Vec<Vec<String>> = ready
         .par_iter()
         .map(|(p, s)| {
-            let r = execute(&c, p, s);
+            let r = execute(&c, p, s, out);
             if let Some(b) = &bar {
                 b.inc(1);
             }
@@ -841,7 +1320,7 @@ pub fn run(
     let man = c.manifest();
     let failed = rows.iter().filter(|r| !is_ok(&man, r)).count();
     let complete = shard.1 == 1;
-    write_outputs(out, &man, &header(&man), &rows, complete)?;
+    let figures = write_outputs(out, &man, &header(&man), &rows, complete, plots)?;
     let secs = t0.elapsed().as_secs_f64();
     Ok(Report {
         name: c.name.clone(),
@@ -853,6 +1332,7 @@ pub fn run(
         seconds: secs,
         runs_per_second: rows.len() as f64 / secs.max(1e-9),
         threads: rayon::current_num_threads(),
+        plots: figures,
     })
 }
 
@@ -906,8 +1386,10 @@ fn write_outputs(
     header: &[String],
     rows: &[Vec<String>],
     complete: bool,
-) -> anyhow::Result<()> {
+    plots: bool,
+) -> anyhow::Result<Vec<String>> {
     std::fs::create_dir_all(out).map_err(|e| io_err(out, e))?;
+    let mut figures = Vec::new();
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(header)?;
     for r in rows {
@@ -927,8 +1409,86 @@ fn write_outputs(
         if let Some(inf) = &man.influence {
             write_atomic(&out.join("influence.csv"), &influence_csv(man, inf, &g)?)?;
         }
+        if let Some(cf) = &man.closed_form {
+            write_atomic(&out.join("closed_form.csv"), &closed_form_csv(cf, &g)?)?;
+        }
+        if plots && let Some(ps) = &man.plots {
+            figures = crate::campaign_plots::render(out, man, ps, rows, &g)?;
+        }
     }
-    Ok(())
+    crate::campaign_parquet::write_runs(&out.join("runs.parquet"), man, header, rows)?;
+    Ok(figures)
+}
+
+/// The curve-resistance formulas of datasheet §6 [N/kN] for radius `r` [m]: Röckl
+/// 650/(R − 55) for R ≥ 300 m and 500/(R − 30) below; USSR 700/R; US 446/R; the German
+/// 1930s textbook's summer form (233.2 + 103.4·A)/R with the rigid wheelbase A [m]
+/// (kg/t = N/kN); Astakhov 200/R + 1.5·|a_u| (kgf/t, a_u [m/s²] in the track plane).
+pub fn closed_form_formulas(r: f64, wheelbase: f64, a_u: f64) -> [(&'static str, f64); 5] {
+    [
+        (
+            "f_roeckl",
+            if r >= 300.0 {
+                650.0 / (r - 55.0)
+            } else {
+                500.0 / (r - 30.0)
+            },
+        ),
+        ("f_ussr_700", 700.0 / r),
+        ("f_us_446", 446.0 / r),
+        ("f_german_summer", (233.2 + 103.4 * wheelbase) / r),
+        ("f_astakhov", 200.0 / r + 1.5 * a_u.abs()),
+    ]
+}
+
+/// closed_form.csv: per curve, R, V, h, a_u, the simulated group mean of the metric (ideal
+/// track), Röckl's value, their ratio and the other formulas.
+fn closed_form_csv(cf: &ClosedForm, gs: &[GroupStats]) -> anyhow::Result<Vec<u8>> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut h: Vec<String> = [
+        "curve", "group", "R_m", "V_m_s", "h_m", "a_u_m_s2", "f_sim", "f_sim_sd", "n", "f_roeckl",
+        "ratio",
+    ]
+    .map(String::from)
+    .to_vec();
+    for (name, _) in closed_form_formulas(1000.0, 1.0, 0.0).iter().skip(1) {
+        h.push(name.to_string());
+    }
+    w.write_record(&h)?;
+    let b = cf.spec.rail_centres_m.unwrap_or(1.5);
+    for r in &cf.rows {
+        let a_u = r.speed_m_s * r.speed_m_s / r.radius_m - 9.80665 * r.cant_m / b;
+        let ms = gs
+            .iter()
+            .find(|g| g.group == r.group)
+            .and_then(|g| g.metrics.get(&cf.spec.metric));
+        let (f, sd, n) = ms
+            .map(|m| {
+                (
+                    m.mean,
+                    m.sd,
+                    gs.iter().find(|g| g.group == r.group).map_or(0, |g| g.n),
+                )
+            })
+            .unwrap_or((f64::NAN, f64::NAN, 0));
+        let forms = closed_form_formulas(r.radius_m, cf.spec.wheelbase_m, a_u);
+        let mut row = vec![
+            r.label.clone(),
+            r.group.to_string(),
+            fmt_f(r.radius_m),
+            fmt_f(r.speed_m_s),
+            fmt_f(r.cant_m),
+            fmt_f(a_u),
+            fmt_f(f),
+            fmt_f(sd),
+            n.to_string(),
+            fmt_f(forms[0].1),
+            fmt_f(f / forms[0].1),
+        ];
+        row.extend(forms[1..].iter().map(|x| fmt_f(x.1)));
+        w.write_record(&row)?;
+    }
+    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
 }
 
 /// Statistics of one metric over a group's successful runs.
@@ -936,6 +1496,8 @@ fn write_outputs(
 pub struct MetricStats {
     pub mean: f64,
     pub sd: f64,
+    /// Standard error of the mean sd/√n (S4's "mean of maxima with standard error").
+    pub se: f64,
     /// Normalised deviation sd/mean.
     pub cv: f64,
     pub ci95_low: f64,
@@ -948,9 +1510,10 @@ pub struct MetricStats {
 }
 
 /// The statistic columns of each metric in groups.csv, in order.
-pub const STAT_COLUMNS: [&str; 10] = [
+pub const STAT_COLUMNS: [&str; 11] = [
     "mean",
     "sd",
+    "se",
     "cv",
     "ci95_low",
     "ci95_high",
@@ -984,6 +1547,7 @@ impl MetricStats {
         MetricStats {
             mean,
             sd,
+            se: sd / nf.sqrt(),
             cv: sd / mean,
             ci95_low: mean - half,
             ci95_high: mean + half,
@@ -994,10 +1558,11 @@ impl MetricStats {
             max: s.last().copied().unwrap_or(f64::NAN),
         }
     }
-    fn values(&self) -> [f64; 10] {
+    fn values(&self) -> [f64; 11] {
         [
             self.mean,
             self.sd,
+            self.se,
             self.cv,
             self.ci95_low,
             self.ci95_high,
@@ -1018,8 +1583,9 @@ pub struct GroupStats {
     pub n: usize,
     pub n_failed: usize,
     pub metrics: BTreeMap<String, MetricStats>,
+    /// Factor labels in factor order.
     #[serde(skip)]
-    labels: Vec<String>,
+    pub labels: Vec<String>,
 }
 
 /// Groups from runs.csv rows (strings, so that a merge computes exactly what a single
@@ -1094,8 +1660,64 @@ fn groups_csv(m: &Manifest, gs: &[GroupStats]) -> anyhow::Result<Vec<u8>> {
 /// against the baseline group's; inf if P̄₀ = 0), IF normalised by its maximum over the
 /// non-baseline groups, and whether it survives S2's IF_norm ≥ 0.1 cut.
 fn influence_csv(m: &Manifest, inf: &InfluenceSpec, gs: &[GroupStats]) -> anyhow::Result<Vec<u8>> {
+    let t = influence_table(m, inf, gs);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut h: Vec<String> = vec!["group".into()];
+    h.extend(m.factors.iter().cloned());
+    for s in &inf.signals {
+        h.push(format!("{s}_p"));
+        h.push(format!("{s}_if"));
+        h.push(format!("{s}_if_norm"));
+        h.push(format!("{s}_kept"));
+    }
+    w.write_record(&h)?;
+    for (g, v) in gs.iter().zip(&t) {
+        let mut r = vec![g.group.to_string()];
+        r.extend(g.labels.iter().cloned());
+        for x in v {
+            r.push(fmt_f(x.p));
+            r.push(fmt_f(x.factor));
+            r.push(fmt_f(x.norm));
+            r.push(u8::from(x.norm >= IF_CUT).to_string());
+        }
+        w.write_record(&r)?;
+    }
+    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+}
+
+/// S2's cut: influence factors normalised below this are discarded.
+pub const IF_CUT: f64 = 0.1;
+
+/// One cell of the influence table.
+#[derive(Clone, Copy, Debug)]
+pub struct Influence {
+    /// Mean band power of the group.
+    pub p: f64,
+    /// IF = P/P₀ against the group's baseline.
+    pub factor: f64,
+    /// P / max P over the non-baseline groups.
+    pub norm: f64,
+}
+
+/// `table[group][signal]` of the influence factors.
+pub fn influence_table(
+    m: &Manifest,
+    inf: &InfluenceSpec,
+    gs: &[GroupStats],
+) -> Vec<Vec<Influence>> {
     let fi = m.factors.iter().position(|f| *f == inf.factor).unwrap_or(0);
-    let base = gs.iter().find(|g| g.labels.get(fi) == Some(&inf.baseline));
+    // The baseline of a group: the group with the same levels of the other factors and
+    // the baseline level of `factor` (with one factor, the one baseline group).
+    let base_of = |g: &GroupStats| {
+        gs.iter().find(|b| {
+            b.labels.get(fi) == Some(&inf.baseline)
+                && b.labels
+                    .iter()
+                    .zip(&g.labels)
+                    .enumerate()
+                    .all(|(k, (x, y))| k == fi || x == y)
+        })
+    };
     let mean = |g: &GroupStats, s: &str| {
         g.metrics
             .get(&format!("bp_{s}"))
@@ -1107,7 +1729,7 @@ fn influence_csv(m: &Manifest, inf: &InfluenceSpec, gs: &[GroupStats]) -> anyhow
         .map(|g| {
             inf.signals
                 .iter()
-                .map(|s| match base {
+                .map(|s| match base_of(g) {
                     Some(b) => mean(g, s) / mean(b, s),
                     None => f64::NAN,
                 })
@@ -1127,34 +1749,30 @@ fn influence_csv(m: &Manifest, inf: &InfluenceSpec, gs: &[GroupStats]) -> anyhow
                 .fold(f64::NAN, f64::max)
         })
         .collect();
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let mut h: Vec<String> = vec!["group".into()];
-    h.extend(m.factors.iter().cloned());
-    for s in &inf.signals {
-        h.push(format!("{s}_p"));
-        h.push(format!("{s}_if"));
-        h.push(format!("{s}_if_norm"));
-        h.push(format!("{s}_kept"));
-    }
-    w.write_record(&h)?;
-    for (g, v) in gs.iter().zip(&ifs) {
-        let mut r = vec![g.group.to_string()];
-        r.extend(g.labels.iter().cloned());
-        for (k, s) in inf.signals.iter().enumerate() {
-            let norm = mean(g, s) / maxes[k];
-            r.push(fmt_f(mean(g, s)));
-            r.push(fmt_f(v[k]));
-            r.push(fmt_f(norm));
-            r.push(u8::from(norm >= 0.1).to_string());
-        }
-        w.write_record(&r)?;
-    }
-    w.into_inner().map_err(|e| anyhow::anyhow!("{e}"))
+    gs.iter()
+        .zip(&ifs)
+        .map(|(g, v)| {
+            inf.signals
+                .iter()
+                .enumerate()
+                .map(|(k, s)| Influence {
+                    p: mean(g, s),
+                    factor: v[k],
+                    norm: mean(g, s) / maxes[k],
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// `railsim campaign merge DIR… --out DIR`: joins shards' runs.csv (same manifest, every
 /// run index exactly once) and writes the same files a single process writes.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<Report> {
+    merge_with(dirs, out, true)
+}
+
+/// As [`merge`]; also copies the shards' traces; `plots = false` skips the figures.
+pub fn merge_with(dirs: &[PathBuf], out: &Path, plots: bool) -> anyhow::Result<Report> {
     let t0 = std::time::Instant::now();
     let ierr = |m: String| anyhow::Error::from(crate::golden::InputError(m));
     if dirs.is_empty() {
@@ -1229,7 +1847,22 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<Report> {
     }
     let rows: Vec<Vec<String>> = keyed.into_iter().map(|k| k.1).collect();
     let failed = rows.iter().filter(|r| !is_ok(&man, r)).count();
-    write_outputs(out, &man, &header(&man), &rows, true)?;
+    for i in &man.traces {
+        // Exactly one shard ran run i; its trace goes where a single process writes it.
+        let to = trace_path(out, *i);
+        if let Some(from) = dirs.iter().map(|d| trace_path(d, *i)).find(|p| p.exists()) {
+            if from != to {
+                let d = out.join("traces");
+                std::fs::create_dir_all(&d).map_err(|e| io_err(&d, e))?;
+                std::fs::copy(&from, &to).map_err(|e| io_err(&from, e))?;
+            }
+        } else if !to.exists() {
+            return Err(ierr(format!(
+                "campaign merge: the trace of run {i} is in no shard"
+            )));
+        }
+    }
+    let figures = write_outputs(out, &man, &header(&man), &rows, true, plots)?;
     let secs = t0.elapsed().as_secs_f64();
     Ok(Report {
         name: man.name.clone(),
@@ -1241,5 +1874,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<Report> {
         seconds: secs,
         runs_per_second: rows.len() as f64 / secs.max(1e-9),
         threads: rayon::current_num_threads(),
+        plots: figures,
     })
 }

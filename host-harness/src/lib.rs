@@ -6,9 +6,12 @@
 
 pub mod bench;
 pub mod campaign;
+mod campaign_parquet;
+pub mod campaign_plots;
 pub mod compare;
 pub mod critical;
 pub mod curves;
+pub mod dsp;
 pub mod fmu_export;
 pub mod golden;
 pub mod modes;

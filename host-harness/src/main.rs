@@ -55,6 +55,9 @@ enum Cmd {
         /// Run only the runs i with i % n == k (k/n, 0 <= k < n).
         #[arg(long)]
         shard: Option<String>,
+        /// Do not draw the figures of [plots] (DIR/plots/).
+        #[arg(long)]
+        no_plots: bool,
         #[arg(long)]
         json: bool,
     },
@@ -604,6 +607,7 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
             items,
             out,
             shard,
+            no_plots,
             json,
         } => {
             use railsim_harness::campaign;
@@ -612,7 +616,7 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                     return Err(InputError("campaign merge takes no --shard".into()).into());
                 }
                 let out = out.ok_or_else(|| InputError("campaign merge needs --out DIR".into()))?;
-                campaign::merge(&items[1..], &out)?
+                campaign::merge_with(&items[1..], &out, !no_plots)?
             } else {
                 if items.len() != 1 {
                     return Err(InputError(
@@ -631,7 +635,7 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                         .unwrap_or_default();
                     PathBuf::from(format!("out/campaign-{stem}"))
                 });
-                campaign::run(&items[0], &out, shard, true)?
+                campaign::run_with(&items[0], &out, shard, true, !no_plots)?
             };
             if json {
                 say!("{}", serde_json::to_string(&r)?);

@@ -318,12 +318,34 @@ pub fn lines(
     y_label: &str,
     series: &[Series],
 ) -> Result<()> {
+    lines_impl(path, title, x_label, y_label, series, false)
+}
+
+/// As [`lines`], with a dot at every point (for a few points per series).
+pub fn lines_with_points(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+) -> Result<()> {
+    lines_impl(path, title, x_label, y_label, series, true)
+}
+
+fn lines_impl(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    markers: bool,
+) -> Result<()> {
     prepare(path)?;
     let data = series
         .iter()
         .map(|s| points(s, 1.0, false))
         .collect::<Result<Vec<_>>>()?;
-    let root = BitMapBackend::new(path, (1400, 600)).into_drawing_area();
+    let root = BitMapBackend::new(path, LINES_SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let xr = linear_range(data.iter().flatten().map(|p| p.0));
     let yr = linear_range(data.iter().flatten().map(|p| p.1));
@@ -347,6 +369,11 @@ pub fn lines(
         // Wide strokes on many short, steep segments leave gaps in plotters'
         // bitmap rasteriser, so dense curves are drawn 1 px wide.
         let width = if pts.len() > 700 { 1 } else { 2 };
+        if markers {
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 5, c.filled())))
+                .map_err(plot_err)?;
+        }
         chart
             .draw_series(LineSeries::new(pts, c.stroke_width(width)))
             .map_err(plot_err)?
@@ -363,6 +390,487 @@ pub fn lines(
             .draw()
             .map_err(plot_err)?;
     }
+    root.present()
+        .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))
+}
+
+/// Width and height of a PNG file from its IHDR chunk (for tests and checks).
+pub fn png_size(path: &Path) -> Result<(u32, u32)> {
+    let b = std::fs::read(path).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+    ensure!(
+        b.len() > 24
+            && b[..8] == [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A]
+            && &b[12..16] == b"IHDR",
+        "{} is not a PNG",
+        path.display()
+    );
+    let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+    Ok((be(16), be(20)))
+}
+
+/// Size of [`boxplots`] images.
+pub const BOXPLOT_SIZE: (u32, u32) = (1400, 700);
+/// Width of [`histograms`] images; the height is 280 px per row of panels (+ 60).
+pub const HISTOGRAM_WIDTH: u32 = 1400;
+/// Size of [`spectrogram`] images.
+pub const SPECTROGRAM_SIZE: (u32, u32) = (1400, 700);
+/// Width of [`heatmap`] images; the height is 140 + 34 px per row.
+pub const HEATMAP_WIDTH: u32 = 1400;
+/// Size of [`lines`] images.
+pub const LINES_SIZE: (u32, u32) = (1400, 600);
+
+/// Five-number summary of a boxplot (Tukey): quartiles by type-7 interpolation,
+/// whiskers at the most extreme values within 1.5·IQR of the box, the rest outliers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoxStats {
+    pub q1: f64,
+    pub median: f64,
+    pub q3: f64,
+    pub whisker_lo: f64,
+    pub whisker_hi: f64,
+    pub mean: f64,
+    pub outliers: Vec<f64>,
+}
+
+impl BoxStats {
+    /// `None` without finite values.
+    pub fn of(v: &[f64]) -> Option<BoxStats> {
+        let mut s: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        if s.is_empty() {
+            return None;
+        }
+        s.sort_by(f64::total_cmp);
+        let q = |p: f64| crate::stats::percentile_sorted(&s, p);
+        let (q1, median, q3) = (q(0.25), q(0.5), q(0.75));
+        let (lo, hi) = (q1 - 1.5 * (q3 - q1), q3 + 1.5 * (q3 - q1));
+        let inside: Vec<f64> = s.iter().copied().filter(|x| *x >= lo && *x <= hi).collect();
+        Some(BoxStats {
+            q1,
+            median,
+            q3,
+            whisker_lo: inside.first().copied().unwrap_or(q1),
+            whisker_hi: inside.last().copied().unwrap_or(q3),
+            mean: s.iter().sum::<f64>() / s.len() as f64,
+            outliers: s.iter().copied().filter(|x| *x < lo || *x > hi).collect(),
+        })
+    }
+}
+
+/// Group labels under the x axis of a chart whose x coordinate is the group index.
+fn group_labels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    px: &[(i32, i32)],
+    labels: &[String],
+) -> Result<()> {
+    let style =
+        TextStyle::from((FONT, 15).into_font()).pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Top,
+        ));
+    for (p, l) in px.iter().zip(labels) {
+        root.draw(&Text::new(l.clone(), (p.0, p.1 + 6), style.clone()))
+            .map_err(plot_err)?;
+    }
+    Ok(())
+}
+
+/// A boxplot per group ([`BoxStats`]: box = quartiles, line = median, × = mean, whiskers
+/// 1.5·IQR, dots = outliers); [`BOXPLOT_SIZE`] PNG.
+pub fn boxplots(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    groups: &[(String, Vec<f64>)],
+) -> Result<()> {
+    prepare(path)?;
+    let stats: Vec<Option<BoxStats>> = groups.iter().map(|g| BoxStats::of(&g.1)).collect();
+    let root = BitMapBackend::new(path, BOXPLOT_SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_err)?;
+    let n = groups.len().max(1);
+    let yr = linear_range(
+        groups
+            .iter()
+            .flat_map(|g| g.1.iter().copied())
+            .filter(|x| x.is_finite()),
+    );
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 26))
+        .margin(12)
+        .margin_bottom(40)
+        .x_label_area_size(20)
+        .y_label_area_size(90)
+        .build_cartesian_2d(-0.5..(n as f64 - 0.5), yr.clone())
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(0)
+        .y_desc(y_label)
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .draw()
+        .map_err(plot_err)?;
+    let c = colour(0);
+    for (i, st) in stats.iter().enumerate() {
+        let Some(b) = st else { continue };
+        let x = i as f64;
+        let w = 0.3;
+        chart
+            .draw_series([
+                Rectangle::new([(x - w, b.q1), (x + w, b.q3)], c.mix(0.25).filled()),
+                Rectangle::new([(x - w, b.q1), (x + w, b.q3)], c.stroke_width(2)),
+            ])
+            .map_err(plot_err)?;
+        chart
+            .draw_series([
+                PathElement::new(
+                    vec![(x - w, b.median), (x + w, b.median)],
+                    BLACK.stroke_width(3),
+                ),
+                PathElement::new(vec![(x, b.q3), (x, b.whisker_hi)], c.stroke_width(2)),
+                PathElement::new(vec![(x, b.q1), (x, b.whisker_lo)], c.stroke_width(2)),
+                PathElement::new(
+                    vec![(x - w / 2.0, b.whisker_hi), (x + w / 2.0, b.whisker_hi)],
+                    c.stroke_width(2),
+                ),
+                PathElement::new(
+                    vec![(x - w / 2.0, b.whisker_lo), (x + w / 2.0, b.whisker_lo)],
+                    c.stroke_width(2),
+                ),
+            ])
+            .map_err(plot_err)?;
+        chart
+            .draw_series(std::iter::once(Cross::new(
+                (x, b.mean),
+                6,
+                colour(1).stroke_width(2),
+            )))
+            .map_err(plot_err)?;
+        chart
+            .draw_series(
+                b.outliers
+                    .iter()
+                    .map(|&y| Circle::new((x, y), 3, BLACK.filled())),
+            )
+            .map_err(plot_err)?;
+    }
+    let px: Vec<(i32, i32)> = (0..groups.len())
+        .map(|i| chart.backend_coord(&(i as f64, yr.start)))
+        .collect();
+    let labels: Vec<String> = groups.iter().map(|g| g.0.clone()).collect();
+    group_labels(&root, &px, &labels)?;
+    root.present()
+        .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))
+}
+
+/// Histogram bin edges: `bins` equal bins over [min, max] of all finite values (a unit
+/// range around a single value).
+pub fn bin_edges(vals: impl Iterator<Item = f64>, bins: usize) -> Vec<f64> {
+    let (lo, hi) = vals
+        .filter(|x| x.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    let (lo, hi) = if !lo.is_finite() {
+        (0.0, 1.0)
+    } else if hi <= lo {
+        (
+            lo - 0.5 * lo.abs().max(1e-12),
+            hi + 0.5 * hi.abs().max(1e-12),
+        )
+    } else {
+        (lo, hi)
+    };
+    let bins = bins.max(1);
+    (0..=bins)
+        .map(|k| lo + (hi - lo) * k as f64 / bins as f64)
+        .collect()
+}
+
+/// Counts per bin (the last bin closed on the right).
+pub fn histogram_counts(v: &[f64], edges: &[f64]) -> Vec<usize> {
+    let nb = edges.len().saturating_sub(1);
+    let mut c = vec![0; nb];
+    if nb == 0 {
+        return c;
+    }
+    let (lo, hi) = (edges[0], edges[nb]);
+    for &x in v.iter().filter(|x| x.is_finite()) {
+        if x < lo || x > hi {
+            continue;
+        }
+        let k = (((x - lo) / (hi - lo)) * nb as f64).floor() as usize;
+        c[k.min(nb - 1)] += 1;
+    }
+    c
+}
+
+/// One histogram panel per group on common bins (Sturges: ⌈log₂ n⌉ + 1 bins for the
+/// largest group, 5–30), six panels per row; [`HISTOGRAM_WIDTH`] × (280·rows + 60) PNG.
+pub fn histograms(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    groups: &[(String, Vec<f64>)],
+) -> Result<()> {
+    prepare(path)?;
+    let nmax = groups.iter().map(|g| g.1.len()).max().unwrap_or(1).max(1);
+    let bins = ((nmax as f64).log2().ceil() as usize + 1).clamp(5, 30);
+    let edges = bin_edges(groups.iter().flat_map(|g| g.1.iter().copied()), bins);
+    let cols = groups.len().clamp(1, 6);
+    let rows = groups.len().div_ceil(cols).max(1);
+    let h = 280 * rows as u32 + 60;
+    let root = BitMapBackend::new(path, (HISTOGRAM_WIDTH, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_err)?;
+    let body = root.titled(title, (FONT, 26)).map_err(plot_err)?;
+    let panels = body.split_evenly((rows, cols));
+    let xr = edges[0]..edges[edges.len() - 1];
+    for (k, (label, v)) in groups.iter().enumerate() {
+        let counts = histogram_counts(v, &edges);
+        let top = counts.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
+        let mut chart = ChartBuilder::on(&panels[k])
+            .caption(
+                format!(
+                    "{label} (n = {})",
+                    v.iter().filter(|x| x.is_finite()).count()
+                ),
+                (FONT, 16),
+            )
+            .margin(8)
+            .x_label_area_size(38)
+            .y_label_area_size(40)
+            .build_cartesian_2d(xr.clone(), 0.0..top)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_labels(4)
+            .y_labels(4)
+            .x_desc(x_label)
+            .label_style((FONT, 12))
+            .axis_desc_style((FONT, 13))
+            .draw()
+            .map_err(plot_err)?;
+        let c = colour(k % 7);
+        chart
+            .draw_series(counts.iter().enumerate().map(|(b, &n)| {
+                Rectangle::new(
+                    [(edges[b], 0.0), (edges[b + 1], n as f64)],
+                    c.mix(0.7).filled(),
+                )
+            }))
+            .map_err(plot_err)?;
+    }
+    root.present()
+        .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))
+}
+
+/// A colour ramp (viridis, linear between five anchors) for t in [0, 1].
+pub fn ramp(t: f64) -> RGBColor {
+    const A: [(f64, f64, f64); 5] = [
+        (68.0, 1.0, 84.0),
+        (59.0, 82.0, 139.0),
+        (33.0, 145.0, 140.0),
+        (94.0, 201.0, 98.0),
+        (253.0, 231.0, 37.0),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    } * 4.0;
+    let i = (t.floor() as usize).min(3);
+    let f = t - i as f64;
+    let l = |a: f64, b: f64| (a + (b - a) * f).round() as u8;
+    RGBColor(
+        l(A[i].0, A[i + 1].0),
+        l(A[i].1, A[i + 1].1),
+        l(A[i].2, A[i + 1].2),
+    )
+}
+
+/// A heat-map of `values[row][col]` in [0, 1] (e.g. IF normalised by its maximum): each
+/// cell coloured by [`ramp`] and labelled with its value; cells below `cut` grey (the
+/// S2 IF < 0.1 cut). [`HEATMAP_WIDTH`] × (140 + 34·rows) PNG.
+pub fn heatmap(
+    path: &Path,
+    title: &str,
+    rows: &[String],
+    cols: &[String],
+    values: &[Vec<f64>],
+    cut: f64,
+) -> Result<()> {
+    prepare(path)?;
+    let (nr, nc) = (rows.len().max(1), cols.len().max(1));
+    let h = 140 + 34 * nr as u32;
+    let root = BitMapBackend::new(path, (HEATMAP_WIDTH, h)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_err)?;
+    let body = root
+        .titled(&format!("{title} (grey: below the {cut} cut)"), (FONT, 24))
+        .map_err(plot_err)?;
+    let mut chart = ChartBuilder::on(&body)
+        .margin(12)
+        .margin_top(30)
+        .x_label_area_size(10)
+        .y_label_area_size(140)
+        .build_cartesian_2d(0.0..nc as f64, nr as f64..0.0)
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_labels(0)
+        .y_labels(0)
+        .draw()
+        .map_err(plot_err)?;
+    let centre =
+        TextStyle::from((FONT, 14).into_font()).pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Center,
+        ));
+    for (r, row) in values.iter().enumerate() {
+        for (c, &v) in row.iter().enumerate() {
+            let kept = v >= cut;
+            let fill = if kept {
+                ramp(v)
+            } else {
+                RGBColor(215, 215, 215)
+            };
+            let (x, y) = (c as f64, r as f64);
+            chart
+                .draw_series([
+                    Rectangle::new([(x, y), (x + 1.0, y + 1.0)], fill.filled()),
+                    Rectangle::new([(x, y), (x + 1.0, y + 1.0)], WHITE.stroke_width(1)),
+                ])
+                .map_err(plot_err)?;
+            let txt = if v.is_finite() {
+                format!("{v:.2}")
+            } else {
+                "–".into()
+            };
+            let ink = if kept && v < 0.6 { WHITE } else { BLACK };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    txt,
+                    (x + 0.5, y + 0.5),
+                    centre.color(&ink),
+                )))
+                .map_err(plot_err)?;
+        }
+    }
+    let right =
+        TextStyle::from((FONT, 14).into_font()).pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Right,
+            plotters::style::text_anchor::VPos::Center,
+        ));
+    for (r, l) in rows.iter().enumerate() {
+        let p = chart.backend_coord(&(0.0, r as f64 + 0.5));
+        root.draw(&Text::new(l.clone(), (p.0 - 8, p.1), right.clone()))
+            .map_err(plot_err)?;
+    }
+    let bottom =
+        TextStyle::from((FONT, 14).into_font()).pos(plotters::style::text_anchor::Pos::new(
+            plotters::style::text_anchor::HPos::Center,
+            plotters::style::text_anchor::VPos::Bottom,
+        ));
+    for (c, l) in cols.iter().enumerate() {
+        let p = chart.backend_coord(&(c as f64 + 0.5, 0.0));
+        root.draw(&Text::new(l.clone(), (p.0, p.1 - 4), bottom.clone()))
+            .map_err(plot_err)?;
+    }
+    root.present()
+        .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))
+}
+
+/// A time–frequency map: `power[k][j]` at time `t[k]` [s] and frequency `f[j]` [Hz],
+/// coloured by 10·log₁₀(P/P_max) over the top `range_db` dB ([`ramp`]), frequencies up to
+/// `f_max`, with a colour bar; [`SPECTROGRAM_SIZE`] PNG.
+pub fn spectrogram(
+    path: &Path,
+    title: &str,
+    t: &[f64],
+    f: &[f64],
+    power: &[Vec<f64>],
+    f_max: f64,
+    range_db: f64,
+) -> Result<()> {
+    prepare(path)?;
+    ensure!(!t.is_empty() && f.len() >= 2, "spectrogram: no frames");
+    let root = BitMapBackend::new(path, SPECTROGRAM_SIZE).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_err)?;
+    let (main, bar) = root.split_horizontally(1250);
+    let nf = f.iter().take_while(|x| **x <= f_max).count().max(2);
+    let pmax = power
+        .iter()
+        .flat_map(|r| r[..nf.min(r.len())].iter().copied())
+        .filter(|x| x.is_finite())
+        .fold(0.0, f64::max);
+    let dt = if t.len() > 1 { t[1] - t[0] } else { 1.0 };
+    let df = f[1] - f[0];
+    let mut chart = ChartBuilder::on(&main)
+        .caption(title, (FONT, 24))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (t[0] - dt / 2.0)..(t[t.len() - 1] + dt / 2.0),
+            0.0..(f[nf - 1] + df / 2.0),
+        )
+        .map_err(plot_err)?;
+    chart
+        .configure_mesh()
+        .disable_mesh()
+        .x_desc("t [s]")
+        .y_desc("f [Hz]")
+        .label_style((FONT, 16))
+        .axis_desc_style((FONT, 18))
+        .draw()
+        .map_err(plot_err)?;
+    let level = |p: f64| {
+        if pmax > 0.0 && p > 0.0 {
+            1.0 + (10.0 * (p / pmax).log10()) / range_db
+        } else {
+            0.0
+        }
+    };
+    for (k, row) in power.iter().enumerate() {
+        let x = t[k];
+        chart
+            .draw_series(row.iter().take(nf).enumerate().map(|(j, &p)| {
+                let y = f[j];
+                Rectangle::new(
+                    [
+                        (x - dt / 2.0, (y - df / 2.0).max(0.0)),
+                        (x + dt / 2.0, y + df / 2.0),
+                    ],
+                    ramp(level(p)).filled(),
+                )
+            }))
+            .map_err(plot_err)?;
+    }
+    let mut cb = ChartBuilder::on(&bar)
+        .margin(12)
+        .margin_top(50)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, -range_db..0.0)
+        .map_err(plot_err)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .x_labels(0)
+        .y_desc("dB re max")
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 14))
+        .draw()
+        .map_err(plot_err)?;
+    let steps = 64;
+    cb.draw_series((0..steps).map(|i| {
+        let a = -range_db + range_db * i as f64 / steps as f64;
+        let b = -range_db + range_db * (i + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            ramp(i as f64 / (steps - 1) as f64).filled(),
+        )
+    }))
+    .map_err(plot_err)?;
     root.present()
         .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))
 }

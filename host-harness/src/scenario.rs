@@ -102,6 +102,46 @@ pub struct VehicleSpec {
     pub creep_law: Option<String>,
     /// Conicity of the conical tread.
     pub conicity: Option<f64>,
+    /// Static axle load as a mass ("17 t", "16500 kg", or a number in kg): the carbody
+    /// mass is scaled so that the vehicle's weight is 4 × axle load × g, with its roll,
+    /// pitch and yaw inertias in proportion (bogies, wheelsets, bolsters unchanged).
+    pub axle_load: Option<AxleLoad>,
+}
+
+/// A mass [kg] from `"17 t"`, `"16500 kg"` or a bare number (kg).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AxleLoad(pub f64);
+
+impl<'de> Deserialize<'de> for AxleLoad {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            Num(f64),
+            Text(String),
+        }
+        let bad = |t: &str| {
+            serde::de::Error::custom(format!(
+                "'{t}' is not a mass (expected e.g. \"17 t\", \"16500 kg\" or a number in kg)"
+            ))
+        };
+        match Raw::deserialize(d)? {
+            Raw::Num(x) => Ok(AxleLoad(x)),
+            Raw::Text(t) => {
+                let s = t.trim();
+                let (num, unit) = s
+                    .find(|c: char| c.is_alphabetic())
+                    .map(|i| (s[..i].trim(), s[i..].trim()))
+                    .ok_or_else(|| bad(&t))?;
+                let x: f64 = num.parse().map_err(|_| bad(&t))?;
+                match unit {
+                    "t" => Ok(AxleLoad(x * 1000.0)),
+                    "kg" => Ok(AxleLoad(x)),
+                    _ => Err(bad(&t)),
+                }
+            }
+        }
+    }
 }
 
 /// Fixed-step solver settings.
@@ -905,6 +945,28 @@ impl Scenario {
                     ));
                 }
             }
+        }
+        if let Some(AxleLoad(m)) = spec.axle_load {
+            let others = 2.0 * v.bolster.map(|b| b.mass).unwrap_or(0.0)
+                + 2.0 * v.bogie.mass
+                + 4.0 * v.wheelset.mass;
+            let body = 4.0 * m - others;
+            if !(m.is_finite() && body > 0.0) {
+                return Err(Self::err(
+                    path,
+                    "vehicle.axle_load",
+                    format!(
+                        "{m} kg per axle: the carbody would have {body:.0} kg (bogies, \
+                         wheelsets and bolsters alone are {others:.0} kg, i.e. {:.0} kg per axle)",
+                        others / 4.0
+                    ),
+                ));
+            }
+            let k = body / v.carbody.mass;
+            v.carbody.mass = body;
+            v.carbody.ixx *= k;
+            v.carbody.iyy *= k;
+            v.carbody.izz *= k;
         }
         v.validate()
             .map_err(|e| Self::err(path, format!("vehicle.{}", e.field), e.to_string()))?;

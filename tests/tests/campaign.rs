@@ -383,6 +383,7 @@ fn committed_campaign_fixtures_resolve_and_validate() {
         ("s2-influence.toml", 15),
         ("s3-curve-resistance.toml", 90),
         ("s4-lhs.toml", 300),
+        ("s1-curve-entry.toml", 5),
     ] {
         let c = Campaign::load(&root().join("fixtures/campaigns").join(name)).unwrap();
         assert_eq!(c.total_runs(), runs, "{name}");
