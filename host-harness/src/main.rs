@@ -410,7 +410,7 @@ fn critical_cmd(
     for rp in &r.ramps {
         match rp.speed_km_per_h {
             Some(v) => say!(
-                "ramp {:.1} km/h/s from {:.1} km/h (limit cycle {:.2} mm after {:.0} s): ws1 amplitude < {:.1} mm at {v:.1} km/h",
+                "ramp {:.2} km/h/s from {:.1} km/h (limit cycle {:.2} mm after {:.0} s): ws1 amplitude < {:.1} mm at {v:.1} km/h",
                 rp.rate_km_per_h_per_s,
                 rp.start_km_per_h,
                 rp.amplitude_at_start_m * 1e3,
@@ -418,7 +418,7 @@ fn critical_cmd(
                 critical::DEAD_AMPLITUDE_M * 1e3
             ),
             None => say!(
-                "ramp {:.1} km/h/s from {:.1} km/h (amplitude {:.3} mm after {:.0} s): {}",
+                "ramp {:.2} km/h/s from {:.1} km/h (amplitude {:.3} mm after {:.0} s): {}",
                 rp.rate_km_per_h_per_s,
                 rp.start_km_per_h,
                 rp.amplitude_at_start_m * 1e3,

@@ -716,7 +716,18 @@ pub fn eigen(a: &DMatrix<f64>) -> anyhow::Result<Vec<EigenPair>> {
         .fold(0.0f64, |m, x| m.max(x.abs()))
         .max(f64::MIN_POSITIVE);
     let mut out = Vec::with_capacity(n);
+    // Balanced-coordinate vectors found so far, for the orthogonalisation within a cluster.
+    let mut found: Vec<(Complex<f64>, DVector<Complex<f64>>)> = Vec::with_capacity(n);
     for &lam in &lams {
+        // A repeated eigenvalue (the two identical, decoupled bogies give exact pairs) has
+        // an eigenspace, not a vector: each further vector of the cluster is kept
+        // orthogonal to the ones already found (as LAPACK's inverse iteration does), so
+        // the pair is a basis and not the same vector twice.
+        let cluster: Vec<&DVector<Complex<f64>>> = found
+            .iter()
+            .filter(|(l, _)| (l - lam).norm() <= 1e-8 * lam.norm().max(f64::MIN_POSITIVE))
+            .map(|(_, v)| v)
+            .collect();
         // A shift off the eigenvalue by a relative 1e-10 (and never below 1e-14‖A‖) keeps
         // the factorisation regular; the iteration then converges at the rate
         // |μ − λ|/|μ − λ_next|.
@@ -734,9 +745,14 @@ pub fn eigen(a: &DMatrix<f64>) -> anyhow::Result<Vec<EigenPair>> {
             x = lu
                 .solve(&x)
                 .ok_or_else(|| anyhow::anyhow!("inverse iteration: singular shift"))?;
+            for v in &cluster {
+                let c = v.dotc(&x);
+                x -= *v * c;
+            }
             let nx = x.norm();
             x /= Complex::new(nx, 0.0);
         }
+        found.push((lam, x.clone()));
         // Back from the balanced coordinates: x = D·y.
         for i in 0..n {
             x[i] *= d[i];
@@ -893,7 +909,8 @@ pub fn is_first_order(lam: Complex<f64>) -> bool {
 ///
 /// * Carbody lateral + roll is a sway mode: *lower sway* when the roll centre
 ///   (ζ = Re(y/φ) above the centre of mass, where the lateral motion y − ζφ vanishes) is
-///   above the centre of mass, *upper sway* when below; else bounce, pitch or yaw.
+///   below the centre of mass (the lower-frequency, lateral-dominated one), *upper sway*
+///   when above (roll-dominated); else bounce, pitch or yaw.
 /// * Bogies, wheelsets: "bogie 1 bounce", "bogies 1+2 yaw (anti-phase)". A lateral or
 ///   yaw mode whose frequency is within a factor 1.5 of a kinematic frequency V/λ (free
 ///   wheelset or rigid bogie, [`kinematic_wavelengths`]) is marked "(kinematic)": the
@@ -966,7 +983,7 @@ pub fn label(
                     "carbody lateral".to_string()
                 } else {
                     let zeta = (y * phi.conj()).re / phi.norm_sqr();
-                    if zeta > 0.0 {
+                    if zeta < 0.0 {
                         format!("carbody lower sway (roll centre {zeta:+.2} m)")
                     } else {
                         format!("carbody upper sway (roll centre {zeta:+.2} m)")
