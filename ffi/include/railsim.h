@@ -85,6 +85,11 @@ typedef struct railsim_inputs {
   // External loads on the carbody (0), front (1) and rear (2) bogie frame: lateral,
   // vertical force [N], roll, pitch, yaw moment [N·m] (track-following body frame).
   double body_loads[3][5];
+  // Failed suspension elements (fault injection; 0 = healthy), one byte per kind:
+  // byte 0 broken primary springs, 1 failed primary dampers (bit 2i + s: wheelset i,
+  // s = 0 left / 1 right), 2 failed secondary dampers, 3 failed yaw dampers (bit
+  // 2k + s: bogie k, bits 0–3 only). See the kernel's `Faults`.
+  uint32_t faults;
 } railsim_inputs;
 
 #ifdef __cplusplus

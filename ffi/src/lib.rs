@@ -38,7 +38,7 @@ use railsim_kernel::sim::{CHANNELS, N_CHANNELS, SimError, SimParams, SimState, S
 use railsim_kernel::track::TrackParams;
 use railsim_kernel::track::spectrum::{Channel, Preset};
 use railsim_kernel::track::stream::StreamParams;
-use railsim_kernel::vehicle::model::{Inputs, N};
+use railsim_kernel::vehicle::model::{Faults, Inputs, N};
 use railsim_kernel::vehicle::params::VehicleParams;
 use railsim_kernel::{Distance, scalar};
 
@@ -139,6 +139,11 @@ pub struct railsim_inputs {
     /// External loads on the carbody (0), front (1) and rear (2) bogie frame: lateral,
     /// vertical force [N], roll, pitch, yaw moment [N·m] (track-following body frame).
     pub body_loads: [[f64; 5]; 3],
+    /// Failed suspension elements (fault injection; 0 = healthy), one byte per kind:
+    /// byte 0 broken primary springs, 1 failed primary dampers (bit 2i + s: wheelset i,
+    /// s = 0 left / 1 right), 2 failed secondary dampers, 3 failed yaw dampers (bit
+    /// 2k + s: bogie k, bits 0–3 only). See the kernel's `Faults`.
+    pub faults: u32,
 }
 
 const HANDLE_MAGIC: u32 = u32::from_le_bytes(*b"RSIM");
@@ -526,6 +531,7 @@ fn convert_inputs<T: Real>(i: &railsim_inputs) -> Result<Inputs<T>, railsim_stat
         torque: i.torque.map(t),
         friction,
         body_loads: i.body_loads.map(|b| b.map(t)),
+        faults: Faults::from_word(i.faults),
     };
     // Checked after rounding: a finite double may overflow f32.
     let ok = inp.speed.is_finite()
@@ -533,6 +539,7 @@ fn convert_inputs<T: Real>(i: &railsim_inputs) -> Result<Inputs<T>, railsim_stat
         && inp.accel.is_finite()
         && inp.torque.iter().all(|x| x.is_finite())
         && inp.body_loads.iter().flatten().all(|x| x.is_finite())
+        && inp.faults.valid()
         && inp
             .friction
             .is_none_or(|m| m.iter().all(|u| u.is_finite() && *u > T::ZERO));
@@ -848,9 +855,9 @@ pub extern "C" fn railsim_error_name(code: i32) -> *const c_char {
 // Snapshots
 
 const SNAP_MAGIC: u64 = u64::from_le_bytes(*b"RSIMSNAP");
-const SNAP_VERSION: u64 = 1;
+const SNAP_VERSION: u64 = 2; // 2: inputs carry the fault word
 const SNAP_HEADER: usize = 6;
-const INPUT_WORDS: usize = 2 + 4 + 1 + 8 + 15;
+const INPUT_WORDS: usize = 2 + 4 + 1 + 8 + 15 + 1;
 const SNAP_WORDS: usize = SNAP_HEADER + N + 2 + 2 * INPUT_WORDS;
 /// Snapshot size [bytes] (both precisions).
 pub const SNAPSHOT_SIZE: usize = 8 * SNAP_WORDS;
@@ -885,6 +892,7 @@ impl WordWriter<'_> {
             .iter()
             .for_each(|x| self.r(*x));
         i.body_loads.iter().flatten().for_each(|x| self.r(*x));
+        self.u(u64::from(i.faults.to_word()));
     }
 }
 
@@ -914,13 +922,16 @@ impl WordReader<'_> {
         let has = self.u();
         let f: [T; 8] = core::array::from_fn(|_| self.r());
         let body_loads = core::array::from_fn(|_| core::array::from_fn(|_| self.r()));
-        self.finite &= has <= 1;
+        let word = self.u();
+        let faults = Faults::from_word(u32::try_from(word).unwrap_or(u32::MAX));
+        self.finite &= has <= 1 && word <= u64::from(u32::MAX) && faults.valid();
         Inputs {
             speed,
             accel,
             torque,
             friction: (has == 1).then_some(f),
             body_loads,
+            faults,
         }
     }
 }
@@ -1068,6 +1079,7 @@ pub fn reference_hash<T: Real>() -> Option<u64> {
         torque: i.torque.map(T::from_f64),
         friction: None,
         body_loads: i.body_loads.map(|b| b.map(T::from_f64)),
+        faults: Faults::NONE,
     };
     let mut h = Fnv1a::new();
     let mut ch = [T::ZERO; N_CHANNELS];
@@ -1097,5 +1109,6 @@ pub fn reference_inputs() -> railsim_inputs {
             [0.0; 5],
             [0.0, 0.0, 0.0, 0.0, -50.0],
         ],
+        faults: 0,
     }
 }

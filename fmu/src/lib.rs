@@ -30,7 +30,7 @@
 use railsim_kernel::Distance;
 use railsim_kernel::blob::{self, DecodedParams};
 use railsim_kernel::sim::{CHANNELS, N_CHANNELS, SimState, Simulation};
-use railsim_kernel::vehicle::model::{Inputs, N};
+use railsim_kernel::vehicle::model::{Faults, Inputs, N};
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 
 /// Irregularity window [samples] (as the harness, so results equal `railsim run`).
@@ -1031,6 +1031,7 @@ fn put_inputs(w: &mut Vec<u64>, i: &Inputs<f64>) {
     w.push(i.friction.is_some() as u64);
     w.extend(i.friction.unwrap_or([0.0; 8]).map(f64::to_bits));
     w.extend(i.body_loads.iter().flatten().map(|x| x.to_bits()));
+    w.push(u64::from(i.faults.to_word()));
 }
 
 fn get_inputs(r: &mut impl Iterator<Item = u64>) -> Inputs<f64> {
@@ -1041,12 +1042,14 @@ fn get_inputs(r: &mut impl Iterator<Item = u64>) -> Inputs<f64> {
     let has = f().to_bits() == 1;
     let fr: [f64; 8] = std::array::from_fn(|_| f());
     let body_loads = std::array::from_fn(|_| std::array::from_fn(|_| f()));
+    let faults = Faults::from_word(u32::try_from(f().to_bits()).unwrap_or(0));
     Inputs {
         speed,
         accel,
         torque,
         friction: has.then_some(fr),
         body_loads,
+        faults,
     }
 }
 

@@ -41,7 +41,7 @@ use crate::scalar::Real;
 use crate::sim::{Outputs, SimError, SimParams};
 use crate::solver::{Rk4, System};
 use crate::track::{Track, TrackError};
-use crate::vehicle::model::{Forcing, Inputs, Model, WheelOut};
+use crate::vehicle::model::{Faults, Forcing, Inputs, Model, WheelOut};
 use crate::vehicle::params::VehicleParams;
 
 /// Number of states.
@@ -74,6 +74,10 @@ pub struct LateralModel<T: Real> {
     /// Secondary yaw stiffness and damping per bogie [N·m/rad, N·m·s/rad].
     k_sec_yaw: T,
     c_sec_yaw: T,
+    /// One yaw damper's and (without bolster) one secondary damper's share of
+    /// `c_sec_yaw`, c·d² [N·m·s/rad] (lost when it fails).
+    c_yd_side: T,
+    c_sx_side: T,
     /// Quasi-static loads: mass per wheelset [kg], h/(2b₀) [1].
     m_share: T,
     h_over_2b: T,
@@ -115,6 +119,12 @@ impl<T: Real> LateralModel<T> {
             inv_izc: r(1.0 / p.carbody.izz),
             k_sec_yaw: r(k_yaw),
             c_sec_yaw: r(c_yaw),
+            c_yd_side: r(yd / 2.0),
+            c_sx_side: r(if p.bolster.is_some() {
+                0.0
+            } else {
+                p.secondary.c[0] * ds * ds
+            }),
             m_share: r(total / 4.0),
             h_over_2b: r(h / (2.0 * b0)),
             inv_2b: r(1.0 / (2.0 * b0)),
@@ -243,14 +253,29 @@ impl<T: Real> LateralModel<T> {
             let xb = m.x_b[k];
             let d = qb[0] + rel.q[0] - (qc[0] + qc[1] * xb);
             let dd = vb[0] + rel.v[0] - (vc[0] + vc[1] * xb);
-            let damp = match &m.dampers_s[1] {
-                Some(c) => T::TWO * c.eval(dd),
-                None => T::TWO * m.cs[1] * dd,
+            // Failed dampers (fault injection): each side's share is lost.
+            let failed = Faults::pair(inp.faults.secondary_damper, k);
+            let n_ok = T::from_f64(f64::from(2u8.saturating_sub(failed.count_ones() as u8)));
+            let damp = match (&m.dampers_s[1], failed) {
+                (Some(c), 0) => T::TWO * c.eval(dd),
+                (None, 0) => T::TWO * m.cs[1] * dd,
+                (Some(c), _) => n_ok * c.eval(dd),
+                (None, _) => n_ok * m.cs[1] * dd,
             };
             let fy = -(T::TWO * m.ks[1] * d + damp) - m.bump.eval(d);
             let dpsi = qb[1] + rel.q[4] - qc[1];
             let dpsi_v = vb[1] + rel.v[4] - vc[1];
-            let mz = -(self.k_sec_yaw * dpsi + self.c_sec_yaw * dpsi_v);
+            let yaw_failed = Faults::pair(inp.faults.yaw_damper, k);
+            let c_yaw = if failed == 0 && yaw_failed == 0 {
+                self.c_sec_yaw
+            } else {
+                // Lose a failed yaw damper's c·d² and (no bolster) a failed secondary
+                // damper's longitudinal c·d_s².
+                let lost = T::from_f64(f64::from(yaw_failed.count_ones() as u8)) * self.c_yd_side
+                    + T::from_f64(f64::from(failed.count_ones() as u8)) * self.c_sx_side;
+                self.c_sec_yaw - lost
+            };
+            let mz = -(self.k_sec_yaw * dpsi + c_yaw * dpsi_v);
             lb[k][0] += fy;
             lb[k][1] += mz;
             lc[0] -= fy;
@@ -289,11 +314,28 @@ impl<T: Real> LateralModel<T> {
             let xw = m.x_wb[i];
             let d = qw[0] + rel.q[0] - (qb[0] + qb[1] * xw);
             let dd = vw[0] + rel.v[0] - (vb[0] + vb[1] * xw);
-            let fy = -T::TWO * (m.kp[1] * d + m.cp[1] * dd);
             let dpsi = qw[1] + rel.q[4] - qb[1];
             let dpsi_v = vw[1] + rel.v[4] - vb[1];
-            let dp2 = T::TWO * m.dp * m.dp;
-            let mz = -dp2 * (m.kp[0] * dpsi + m.cp[0] * dpsi_v);
+            let (broken, failed) = (
+                Faults::pair(inp.faults.primary_spring, i),
+                Faults::pair(inp.faults.primary_damper, i),
+            );
+            let (fy, mz) = if broken | failed == 0 {
+                let dp2 = T::TWO * m.dp * m.dp;
+                (
+                    -T::TWO * (m.kp[1] * d + m.cp[1] * dd),
+                    -dp2 * (m.kp[0] * dpsi + m.cp[0] * dpsi_v),
+                )
+            } else {
+                // Fault injection: the intact axleboxes of the pair.
+                let nk = T::from_f64(f64::from(2u8.saturating_sub(broken.count_ones() as u8)));
+                let nc = T::from_f64(f64::from(2u8.saturating_sub(failed.count_ones() as u8)));
+                let dp2 = m.dp * m.dp;
+                (
+                    -(nk * m.kp[1] * d + nc * m.cp[1] * dd),
+                    -dp2 * (nk * m.kp[0] * dpsi + nc * m.cp[0] * dpsi_v),
+                )
+            };
             lw[i][0] += fy;
             lw[i][1] += mz;
             lb[k][0] -= fy;

@@ -655,7 +655,7 @@ pub(crate) fn wheel_summary<T: Real>(o: &mut Outputs<T>, q0: T, nadal: T) {
 }
 
 /// The input checks of a step: finite speed ≥ 0, finite acceleration, torques and body
-/// loads, friction coefficients finite and > 0.
+/// loads, friction coefficients finite and > 0, faults naming existing elements.
 pub(crate) fn inputs_valid<T: Real>(inputs: &Inputs<T>) -> bool {
     let friction_ok = inputs
         .friction
@@ -665,6 +665,7 @@ pub(crate) fn inputs_valid<T: Real>(inputs: &Inputs<T>) -> bool {
         && inputs.accel.is_finite()
         && inputs.torque.iter().all(|t| t.is_finite())
         && inputs.body_loads.iter().flatten().all(|f| f.is_finite())
+        && inputs.faults.valid()
         && friction_ok
 }
 

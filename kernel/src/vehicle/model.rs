@@ -94,6 +94,77 @@ pub struct Inputs<T: Real> {
     /// pitch, yaw moment [N·m]) at the centre of mass, in the body's track-following frame
     /// (+y left, +z up). An actuator between two bodies is a pair of opposite loads.
     pub body_loads: [[T; 5]; 3],
+    /// Element failures (fault injection; default: none).
+    pub faults: Faults,
+}
+
+/// Failed suspension elements, injected through [`Inputs`] (a rig's fault scenarios:
+/// switch them on at any step, off again at any later one). Bit b of a mask is one
+/// element: an axlebox b = 2i + s of wheelset i, a bogie side b = 2k + s of bogie k
+/// (s = 0 left, 1 right, in the direction of travel). 0 = healthy. A failed element
+/// exerts no force at all; the rest of the vehicle carries what it carried.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Faults {
+    /// Broken primary springs, bits 0–7: no stiffness in any direction and no share of
+    /// the static preload (the coil is gone: the corner drops onto the others).
+    pub primary_spring: u8,
+    /// Failed primary dampers (no damping in any direction), bits 0–7.
+    pub primary_damper: u8,
+    /// Failed secondary dampers (no damping in any direction, linear or not), bits 0–3.
+    pub secondary_damper: u8,
+    /// Failed yaw dampers (no force; a series stiffness's internal state is frozen),
+    /// bits 0–3.
+    pub yaw_damper: u8,
+}
+
+impl Faults {
+    /// No failure.
+    pub const NONE: Faults = Faults {
+        primary_spring: 0,
+        primary_damper: 0,
+        secondary_damper: 0,
+        yaw_damper: 0,
+    };
+
+    /// Only existing elements are named (bogie-side masks use bits 0–3).
+    pub const fn valid(&self) -> bool {
+        self.secondary_damper < 16 && self.yaw_damper < 16
+    }
+
+    /// Packed in one word (C ABI, FMU, snapshots): byte 0 `primary_spring`, 1
+    /// `primary_damper`, 2 `secondary_damper`, 3 `yaw_damper`.
+    pub const fn to_word(self) -> u32 {
+        u32::from_le_bytes([
+            self.primary_spring,
+            self.primary_damper,
+            self.secondary_damper,
+            self.yaw_damper,
+        ])
+    }
+
+    /// Inverse of [`Faults::to_word`] (check [`Faults::valid`] after).
+    pub const fn from_word(w: u32) -> Faults {
+        let [a, b, c, d] = w.to_le_bytes();
+        Faults {
+            primary_spring: a,
+            primary_damper: b,
+            secondary_damper: c,
+            yaw_damper: d,
+        }
+    }
+
+    /// The two bits (left, right) of the pair starting at bit `2n` of `mask`.
+    #[inline]
+    pub(crate) const fn pair(mask: u8, n: usize) -> u8 {
+        (mask >> ((2 * n) & 6)) & 3
+    }
+
+    /// Whether element `bit` of `mask` has failed.
+    #[inline]
+    pub(crate) const fn has(mask: u8, bit: usize) -> bool {
+        (mask >> (bit & 7)) & 1 == 1
+    }
 }
 
 /// Per-wheel results of one evaluation.
@@ -632,6 +703,8 @@ impl<T: Real> Model<T> {
     /// the stiffest elements (contact on the rail mass, rail supports, flange, primary
     /// springs, and the first-order creep "dampers" f/V).
     pub fn stability_limit(&self, v: T) -> T {
+        /// Wheel load [× Q₀] up to which the creep rates are covered.
+        const DYNAMIC_LOAD: f64 = 1.0;
         let (a, b) = self.hertz.semi_axes(self.q0);
         let kh = T::from_f64(1.5) * self.hertz.normal_force(self.delta0) / self.delta0;
         let mut w2 = T::ZERO;
@@ -662,6 +735,15 @@ impl<T: Real> Model<T> {
         let mut lam = T::TWO * f22 / (ve * self.m_w);
         lam = lam.max(f11 * self.r0 * self.r0 / (ve * self.i_w[1]));
         lam = lam.max(T::TWO * f11 * self.b0 * self.b0 / (ve * self.i_w[2]));
+        // A massive rail's lateral velocity is in ξy: the same creep damping f22/V acts
+        // on the rail mass (100 kg against a 1.8 t wheelset: usually the fastest rate at
+        // low speed). At the dynamic load DYNAMIC_LOAD·Q₀ (f22 ∝ (ab) ∝ N^{2/3}): a wheel
+        // loaded to 1.9·Q₀ (a broken corner spring, fault injection) at 10 m/s went
+        // unstable at a dt the static-load limit accepted.
+        if self.m_r[0] > T::ZERO && !self.massless[0] {
+            let overload = T::from_f64(libm::cbrt(DYNAMIC_LOAD * DYNAMIC_LOAD));
+            lam = lam.max(overload * f22 / (ve * self.m_r[0]));
+        }
         // Massless rails: first-order rates (k_support + k_contact)/c.
         if self.massless[1] {
             lam = lam.max((self.k_r[1] + kh) * self.inv_c_r[1]);
@@ -926,7 +1008,9 @@ impl<T: Real> Model<T> {
                 (qc, vc)
             };
             let mut lbl: Load<T> = Load::default();
-            let linear = !self.has_bolster && self.dampers_s.iter().all(Option::is_none);
+            let sec_faults = Faults::pair(inp.faults.secondary_damper, k);
+            let linear =
+                !self.has_bolster && self.dampers_s.iter().all(Option::is_none) && sec_faults == 0;
             if linear {
                 // Both sides at once (attachments differ only in the sign of η).
                 let ra = [self.x_b[k], self.ds, self.zeta_sc];
@@ -936,15 +1020,22 @@ impl<T: Real> Model<T> {
                 lc.add_pair(&ra, &fl, &fr, -T::ONE);
                 preload_pairs(&mut lc, &qc, &ra, &mut lb[k], &q, &rb, self.fs0);
             }
-            // Otherwise side by side (the bolster and non-linear damper cases).
-            let sides: &[T] = if linear { &[] } else { &[T::ONE, -T::ONE] };
-            for &side in sides {
+            // Otherwise side by side (the bolster, non-linear damper and failed damper
+            // cases).
+            let sides: &[(usize, T)] = if linear {
+                &[]
+            } else {
+                &[(0, T::ONE), (1, -T::ONE)]
+            };
+            for &(si, side) in sides {
                 let ra = [self.x_b[k], side * self.ds, self.zeta_sc];
                 let rb = [T::ZERO, side * self.ds, self.zeta_sb];
-                let mut f = Self::spring(&self.ks, &self.cs, &qu, &vu, &ra, &q, &w, &rb);
+                let failed = Faults::has(inp.faults.secondary_damper, 2 * k + si);
+                let cs = if failed { [T::ZERO; 3] } else { self.cs };
+                let mut f = Self::spring(&self.ks, &cs, &qu, &vu, &ra, &q, &w, &rb);
                 // Non-linear dampers: swap the linear term c·v for F(v) on those axes.
                 for (ax, d) in self.dampers_s.iter().enumerate() {
-                    if let Some(d) = d {
+                    if let (Some(d), false) = (d, failed) {
                         let rel_v = point(&w, &rb)[ax] - point(&vc, &ra)[ax];
                         f[ax] += self.cs[ax] * rel_v - d.eval(rel_v);
                     }
@@ -993,6 +1084,10 @@ impl<T: Real> Model<T> {
             // F = −k_s·(Δ − x_d) on the bogie, ẋ_d = k_s·(Δ − x_d)/c.
             if self.c_yd > T::ZERO {
                 for (si, side) in [(0usize, T::ONE), (1usize, -T::ONE)] {
+                    if Faults::has(inp.faults.yaw_damper, 2 * k + si) {
+                        // No force; dx of a series stiffness's state stays 0 (frozen).
+                        continue;
+                    }
                     let ra = [self.x_b[k], side * self.d_yd, self.zeta_yc];
                     let rb = [T::ZERO, side * self.d_yd, self.zeta_yb];
                     let f = if self.k_yd > T::ZERO {
@@ -1110,13 +1205,31 @@ impl<T: Real> Model<T> {
                 w[j] += rel.v[j];
             }
             let (qa, va) = &qb[k];
-            // Both axleboxes at once (attachments differ only in the sign of η).
-            let ra = [self.x_wb[i], self.dp, self.zeta_pb];
-            let rb = [T::ZERO, self.dp, self.zeta_pw];
-            let (fl, fr) = Self::spring_pair(&self.kp, &self.cp, qa, va, &ra, &q, &w, &rb);
-            lw[i].add_pair(&rb, &fl, &fr, T::ONE);
-            lb[k].add_pair(&ra, &fl, &fr, -T::ONE);
-            preload_pairs(&mut lb[k], qa, &ra, &mut lw[i], &q, &rb, self.fp0);
+            if Faults::pair(inp.faults.primary_spring | inp.faults.primary_damper, i) == 0 {
+                // Both axleboxes at once (attachments differ only in the sign of η).
+                let ra = [self.x_wb[i], self.dp, self.zeta_pb];
+                let rb = [T::ZERO, self.dp, self.zeta_pw];
+                let (fl, fr) = Self::spring_pair(&self.kp, &self.cp, qa, va, &ra, &q, &w, &rb);
+                lw[i].add_pair(&rb, &fl, &fr, T::ONE);
+                lb[k].add_pair(&ra, &fl, &fr, -T::ONE);
+                preload_pairs(&mut lb[k], qa, &ra, &mut lw[i], &q, &rb, self.fp0);
+            } else {
+                // A failed element: axlebox by axlebox.
+                for (si, side) in [(0usize, T::ONE), (1usize, -T::ONE)] {
+                    let broken = Faults::has(inp.faults.primary_spring, 2 * i + si);
+                    let failed = Faults::has(inp.faults.primary_damper, 2 * i + si);
+                    let kp = if broken { [T::ZERO; 3] } else { self.kp };
+                    let cp = if failed { [T::ZERO; 3] } else { self.cp };
+                    let ra = [self.x_wb[i], side * self.dp, self.zeta_pb];
+                    let rb = [T::ZERO, side * self.dp, self.zeta_pw];
+                    let f = Self::spring(&kp, &cp, qa, va, &ra, &q, &w, &rb);
+                    lw[i].add(&rb, &f);
+                    lb[k].add(&ra, &[-f[0], -f[1], -f[2]]);
+                    if !broken {
+                        preload_pair(&mut lb[k], qa, &ra, &mut lw[i], &q, &rb, self.fp0);
+                    }
+                }
+            }
 
             let tp = &tps[i];
             let yaw_rate = vw[4] * inv_ve + tp.geometry.curvature;

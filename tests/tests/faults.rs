@@ -1,0 +1,419 @@
+//! Fault injection through the input API (`Inputs::faults`, `Inputs::friction`) and the
+//! track (defects): every fault produces its documented consequence and flag, the
+//! simulation keeps running with finite outputs, and a rejected fault leaves the state
+//! untouched. Each test asserts numbers from statics or from the healthy run.
+#![allow(clippy::needless_range_loop)]
+
+use railsim_kernel::Real;
+use railsim_kernel::lateral::LateralSimulation;
+use railsim_kernel::sim::{Outputs, SimError, SimParams, Simulation};
+use railsim_kernel::track::TrackParams;
+use railsim_kernel::track::defects::{DefectParams, Target};
+use railsim_kernel::track::geometry::SectionParams;
+use railsim_kernel::track::stream::StreamParams;
+use railsim_kernel::vehicle::model::{self, Faults, Inputs};
+use railsim_kernel::vehicle::params::VehicleParams;
+
+const G: f64 = 9.80665;
+
+fn params<'a>(
+    v: &'a VehicleParams,
+    sections: &'a [SectionParams],
+    defects: &'a [DefectParams],
+    dt: f64,
+) -> SimParams<'a> {
+    SimParams {
+        vehicle: v,
+        track: TrackParams {
+            sections,
+            rail_centres: 1.5,
+            stream: StreamParams {
+                spectra: [None; 4],
+                dx: 0.25,
+                seed: 1,
+            },
+            defects,
+        },
+        dt,
+        start: 0.0,
+        min_speed: 20.0,
+        body_sensor_height: 1.8,
+        fade_in: 0.0,
+        adhesion_zones: &[],
+    }
+}
+
+fn sim<T: Real>(
+    v: &VehicleParams,
+    sections: &[SectionParams],
+    defects: &[DefectParams],
+) -> Simulation<T, 128> {
+    Simulation::new_checked(&params(v, sections, defects, 5e-4)).unwrap()
+}
+
+fn inputs(speed: f64, faults: Faults) -> Inputs<f64> {
+    Inputs {
+        speed,
+        faults,
+        ..Default::default()
+    }
+}
+
+fn finite(o: &Outputs<f64>) -> bool {
+    let mut ch = [0.0; railsim_kernel::sim::N_CHANNELS];
+    o.write_channels(&mut ch);
+    ch.iter().all(|c| c.is_finite())
+}
+
+/// Peak |ws1 lateral displacement| over the last `window` steps of `steps` at `speed`.
+fn lateral_peak(sim: &mut Simulation<f64, 128>, inp: &Inputs<f64>, steps: usize) -> f64 {
+    let mut peak = 0.0f64;
+    for k in 0..steps {
+        sim.step(inp).unwrap();
+        if k >= steps - 2000 {
+            peak = peak.max(sim.state()[model::wheelset(0)].abs());
+        }
+    }
+    peak
+}
+
+#[test]
+fn broken_primary_spring_lifts_its_wheel_and_keeps_the_static_sums() {
+    // The wheelset 1 left axlebox spring breaks (bit 0) at 25 m/s on smooth tangent.
+    // Statics of the bogie frame on the three springs left (a three-legged table): the
+    // front-right and rear-left springs take half the frame's load each, the rear-right
+    // none. With the axleboxes outside the wheels (d_p = 1.0 m > b₀ = 0.75 m), the
+    // front-right spring's 2·F_p0 levers the wheelset's left wheel up:
+    // Q_l = m_w·g/2 − 2·F_p0·(d_p − b₀)/(2b₀) < 0, so that wheel lifts (Q = 0, ΔQ/Q = 1,
+    // the lift flag). The carbody still rests half on each bogie: the front bogie's four
+    // wheels carry half the weight and all eight the whole (time-averaged, 0.1 %). The
+    // run continues with finite outputs; repairing the spring restores the statics.
+    let v = VehicleParams::manchester();
+    let w = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * G;
+    let fp0 = (v.carbody.mass + 2.0 * v.bogie.mass) * G / 8.0;
+    let (dp, b0) = (v.primary.semi_spacing, v.contact.b0);
+    let q_l = v.wheelset.mass * G / 2.0 - 2.0 * fp0 * (dp - b0) / (2.0 * b0);
+    assert!(q_l < 0.0, "the three-legged statics predict lift: {q_l}");
+    let mut s = sim::<f64>(&v, &[], &[]);
+    let broken = Faults {
+        primary_spring: 1,
+        ..Faults::NONE
+    };
+    let inp = inputs(25.0, broken);
+    let (mut sum, mut front, mut n, mut lift) = (0.0, 0.0, 0.0, 0usize);
+    for k in 0..20_000 {
+        s.step(&inp).unwrap();
+        let o = s.outputs().unwrap();
+        assert!(finite(&o));
+        if k >= 16_000 {
+            // Settled (the slowest mode, carbody bounce at 1 Hz, ζ 0.13): average 2 s.
+            sum += o.wheels.iter().map(|w| w.q).sum::<f64>();
+            front += o.wheels[..4].iter().map(|w| w.q).sum::<f64>();
+            n += 1.0;
+            lift += o.wheel_lift as usize;
+        }
+    }
+    let o = s.outputs().unwrap();
+    eprintln!(
+        "broken FL spring: Q = {:?} N; ΣQ/W {:.5}, front/(W/2) {:.5}, lift on {lift} of {n} samples",
+        o.wheels.iter().map(|w| w.q.round()).collect::<Vec<_>>(),
+        sum / n / w,
+        front / n / (w / 2.0)
+    );
+    assert!((sum / n / w - 1.0).abs() < 1e-3);
+    // The front bogie sinks at the broken corner and the carbody pitches with it; the
+    // secondary's longitudinal stiffness at its height then moves a little load between
+    // the bogies (measured 0.17 %).
+    assert!((front / n / (w / 2.0) - 1.0).abs() < 5e-3);
+    assert!(lift as f64 == n && o.wheels[0].q == 0.0 && o.dqq[0] == 1.0);
+    // Repaired: back to the static loads (ΔQ/Q below 1e-3 everywhere).
+    let healthy = inputs(25.0, Faults::NONE);
+    for _ in 0..20_000 {
+        s.step(&healthy).unwrap();
+    }
+    let o = s.outputs().unwrap();
+    let worst = o.dqq.iter().fold(0.0f64, |m, d| m.max(d.abs()));
+    eprintln!("after repair: worst |ΔQ/Q| {worst:.2e}");
+    assert!(
+        worst < 1e-3 && !o.wheel_lift,
+        "after repair ΔQ/Q up to {worst}"
+    );
+}
+
+#[test]
+fn failed_yaw_dampers_let_the_high_speed_car_hunt() {
+    // The S4 EMU relies on its 2450 kN·s/m yaw dampers. At 200 km/h, from the same 3 mm
+    // kick, the healthy car settles and the car with all four yaw dampers failed hunts
+    // (a limit cycle into flange contact); the same holds for the reduced model.
+    let v = VehicleParams::emu();
+    let speed = 200.0 / 3.6;
+    let mut peaks = [0.0; 2];
+    for (n, faults) in [
+        Faults::NONE,
+        Faults {
+            yaw_damper: 0b1111,
+            ..Faults::NONE
+        },
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut s = sim::<f64>(&v, &[], &[]);
+        let mut x = *s.state();
+        x[model::wheelset(0)] = 0.003;
+        s.set_state(x);
+        peaks[n] = lateral_peak(&mut s, &inputs(speed, faults), 16_000);
+        assert!(finite(&s.outputs().unwrap()));
+    }
+    eprintln!(
+        "EMU 200 km/h, ws1 lateral peak over the last 1 s: healthy {:.3} mm, yaw dampers failed {:.3} mm",
+        peaks[0] * 1e3,
+        peaks[1] * 1e3
+    );
+    assert!(peaks[0] < 0.1e-3, "healthy car must settle: {}", peaks[0]);
+    assert!(
+        peaks[1] > 2e-3,
+        "failed yaw dampers must hunt: {}",
+        peaks[1]
+    );
+
+    // Reduced model: same comparison.
+    let mut lpeaks = [0.0; 2];
+    for (n, faults) in [
+        Faults::NONE,
+        Faults {
+            yaw_damper: 0b1111,
+            ..Faults::NONE
+        },
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        // 0.5 ms: at 1 ms (accepted by its stability limit) the failed-damper hunting
+        // into flange contact goes non-finite, which the step reports (NonFinite).
+        let mut s =
+            LateralSimulation::<f64, 128>::new_checked(&params(&v, &[], &[], 5e-4)).unwrap();
+        let mut x = *s.state();
+        x[railsim_kernel::lateral::wheelset(0)] = 0.003;
+        s.set_state(x);
+        let inp = inputs(speed, faults);
+        for k in 0..16_000 {
+            s.step(&inp).unwrap();
+            if k >= 14_000 {
+                lpeaks[n] = f64::max(
+                    lpeaks[n],
+                    s.state()[railsim_kernel::lateral::wheelset(0)].abs(),
+                );
+            }
+        }
+    }
+    eprintln!(
+        "reduced model: healthy {:.3} mm, failed {:.3} mm",
+        lpeaks[0] * 1e3,
+        lpeaks[1] * 1e3
+    );
+    // The reduced model (quasi-static wheel loads) is closer to its own critical speed
+    // here: the healthy kick still rings at 0.18 mm after 8 s, 2 % of the hunting.
+    assert!(
+        lpeaks[0] < 0.05 * lpeaks[1] && lpeaks[1] > 2e-3,
+        "{lpeaks:?}"
+    );
+}
+
+#[test]
+fn failed_secondary_dampers_leave_the_carbody_bounce_undamped() {
+    // Carbody dropped 20 mm from equilibrium: with the secondary vertical dampers the
+    // bounce decays; with all four failed, only the primary dampers (through the
+    // secondary springs) and the rail damping remain. Logarithmic decrement of the
+    // carbody vertical displacement over the first two periods.
+    let v = VehicleParams::manchester();
+    let mut zeta = [0.0; 2];
+    for (n, faults) in [
+        Faults::NONE,
+        Faults {
+            secondary_damper: 0b1111,
+            ..Faults::NONE
+        },
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let mut s = sim::<f64>(&v, &[], &[]);
+        let mut x = *s.state();
+        x[model::CARBODY + 1] = -0.02;
+        s.set_state(x);
+        let inp = inputs(25.0, faults);
+        // Successive maxima of z_c.
+        let (mut prev, mut prev2, mut maxima) = (0.0, 0.0, Vec::new());
+        for _ in 0..12_000 {
+            s.step(&inp).unwrap();
+            let z = s.state()[model::CARBODY + 1];
+            if prev > prev2 && prev > z && prev > 0.0 {
+                maxima.push(prev);
+            }
+            prev2 = prev;
+            prev = z;
+        }
+        assert!(maxima.len() >= 3, "{maxima:?}");
+        let delta = (maxima[0] / maxima[2]).ln() / 2.0;
+        zeta[n] =
+            delta / (4.0 * std::f64::consts::PI * std::f64::consts::PI + delta * delta).sqrt();
+        assert!(finite(&s.outputs().unwrap()));
+    }
+    eprintln!(
+        "carbody bounce damping ratio: healthy {:.4}, secondary dampers failed {:.4}",
+        zeta[0], zeta[1]
+    );
+    // Healthy: the secondary dampers give ζ of order c/(2√(k·m)) ≈ 0.1–0.3 for this
+    // vehicle; failed: less than a quarter of it.
+    assert!(zeta[0] > 0.05, "{zeta:?}");
+    assert!(zeta[1] < 0.25 * zeta[0], "{zeta:?}");
+}
+
+#[test]
+fn sudden_loss_of_adhesion_under_traction_spins_the_wheelset() {
+    // 20 kN·m traction on wheelset 1 at μ = 0.4 is carried by creep (small slip); when
+    // μ drops to 0.02 on its wheels, the creep force saturates at μ·N and the wheelset
+    // spins up at (T − r·ΣFx)/I_y. Outputs stay finite; recovery when μ returns.
+    let v = VehicleParams::manchester();
+    let mut s = sim::<f64>(&v, &[], &[]);
+    // 8 kN·m: r·ΣFx = T needs 37 % of the adhesion μ·ΣQ = 0.4·109 kN.
+    let torque = 8e3;
+    let mut inp = inputs(20.0, Faults::NONE);
+    inp.torque[0] = torque;
+    for _ in 0..2000 {
+        s.step(&inp).unwrap();
+    }
+    let spin_grip = s.state()[model::wheelset(0) + 8];
+    let fx_grip = {
+        let o = s.outputs().unwrap();
+        o.wheels[0].fx + o.wheels[1].fx
+    };
+    // The torque is balanced by the creep forces: r·ΣFx = T (1 %).
+    assert!(
+        (fx_grip * v.wheel_radius / torque - 1.0).abs() < 0.01,
+        "{fx_grip}"
+    );
+    let mut mu = [0.4; 8];
+    mu[0] = 0.02;
+    mu[1] = 0.02;
+    inp.friction = Some(mu);
+    let n_steps = 2000;
+    let mut max_ratio = 0.0f64;
+    for _ in 0..n_steps {
+        s.step(&inp).unwrap();
+        let o = s.outputs().unwrap();
+        assert!(finite(&o));
+        for w in 0..2 {
+            let n = o.wheels[w].q; // ≈ N·cos γ; γ small
+            max_ratio = max_ratio.max(o.wheels[w].fx.abs() / (0.02 * n));
+        }
+    }
+    let spin = s.state()[model::wheelset(0) + 8];
+    let o = s.outputs().unwrap();
+    let fx = o.wheels[0].fx + o.wheels[1].fx;
+    let expected_rate = (torque - v.wheel_radius * fx) / v.wheelset.iyy;
+    let rate = (spin - spin_grip) / (n_steps as f64 * 5e-4);
+    eprintln!(
+        "grip: r·ΣFx/T = {:.4}; low μ: |Fx|/(μQ) ≤ {max_ratio:.4}, spin-up {rate:.2} rad/s² (expected {expected_rate:.2})",
+        fx_grip * v.wheel_radius / torque
+    );
+    // Saturated at |Fx| = μ·N, and Q ≈ N·cos γ: |Fx|/(μQ) → 1/cos γ (1.011 for the
+    // preset's cone, measured 1.0112); 2 % bound, and at least 0.98 (it does saturate).
+    assert!(max_ratio < 1.02 && max_ratio > 0.98, "{max_ratio}");
+    // Spin-up rate from the torque balance (2 %: Fx settles within the first steps).
+    assert!(
+        (rate / expected_rate - 1.0).abs() < 0.02,
+        "{rate} vs {expected_rate}"
+    );
+}
+
+#[test]
+fn a_deep_dip_lifts_the_wheel_and_the_run_continues() {
+    // A 30 mm, 2 m cosine dip under the left rail at 40 m/s: the wheel cannot follow
+    // (the dip's vertical acceleration 2π²·A·V²/λ² ≈ 237 m/s² ≫ g), it lifts (Q = 0,
+    // ΔQ/Q = 1, the lift flag), lands again and the run goes on with finite outputs.
+    let v = VehicleParams::manchester();
+    let dip = [DefectParams::Cosine {
+        target: Target::LeftVertical,
+        start: 30.0,
+        wavelength: 2.0,
+        cycles: 1,
+        amplitude: -0.030,
+    }];
+    let mut s = sim::<f64>(&v, &[], &dip);
+    let inp = inputs(40.0, Faults::NONE);
+    let (mut lifted_steps, mut max_dqq) = (0usize, 0.0f64);
+    for _ in 0..6000 {
+        s.step(&inp).unwrap();
+        let o = s.outputs().unwrap();
+        assert!(finite(&o));
+        if o.wheel_lift {
+            lifted_steps += 1;
+        }
+        max_dqq = max_dqq.max(o.dqq[0]);
+    }
+    let o = s.outputs().unwrap();
+    eprintln!(
+        "dip: lift flag on {lifted_steps} steps, max ΔQ/Q {max_dqq:.3}; at the end lift = {}",
+        o.wheel_lift
+    );
+    assert!(lifted_steps > 0 && (max_dqq - 1.0).abs() < 1e-12);
+    assert!(
+        !o.wheel_lift && o.dqq[0].abs() < 0.05,
+        "landed: {}",
+        o.dqq[0]
+    );
+}
+
+#[test]
+fn flange_climb_conditions_raise_the_nadal_flag() {
+    // A 120 m curve without cant at 80 km/h (a_y = 4.1 m/s²) on dry rail (μ = 0.6): the
+    // leading outer wheel climbs onto its flange (the tread unloads: Y/Q reaches
+    // tan δ = tan 70° = 2.747, flange-only contact), far above Nadal's limit; the flags
+    // say so and the simulation continues with finite outputs.
+    let mut v = VehicleParams::manchester();
+    v.contact.friction = 0.6;
+    let sections = [
+        SectionParams::tangent(20.0),
+        SectionParams::spiral(30.0, railsim_kernel::track::geometry::SpiralLaw::Clothoid),
+        SectionParams::curve(200.0, 120.0, 0.0),
+    ];
+    let mut s = sim::<f64>(&v, &sections, &[]);
+    let inp = inputs(80.0 / 3.6, Faults::NONE);
+    let (mut nadal, mut flange, mut max_yq) = (0usize, 0usize, 0.0f64);
+    for _ in 0..12_000 {
+        s.step(&inp).unwrap();
+        let o = s.outputs().unwrap();
+        assert!(finite(&o));
+        nadal += o.nadal_exceeded as usize;
+        flange += o.flange_contact as usize;
+        max_yq = max_yq.max(o.yq.iter().fold(0.0f64, |m, y| m.max(y.abs())));
+    }
+    eprintln!(
+        "R120 at μ 0.6: flange on {flange} steps, Nadal exceeded on {nadal}, max |Y/Q| {max_yq:.3}"
+    );
+    assert!(
+        flange > 1000 && nadal > 1000,
+        "flange {flange}, nadal {nadal}"
+    );
+    let tan_delta = libm::tan(70f64.to_radians());
+    assert!((max_yq / tan_delta - 1.0).abs() < 0.01, "{max_yq}");
+}
+
+#[test]
+fn invalid_faults_are_rejected_and_leave_the_state() {
+    let v = VehicleParams::manchester();
+    let mut s = sim::<f64>(&v, &[], &[]);
+    for _ in 0..10 {
+        s.step(&inputs(20.0, Faults::NONE)).unwrap();
+    }
+    let before = s.save_state();
+    let bad = Faults {
+        yaw_damper: 0b1_0000, // bogie 2 has no third side
+        ..Faults::NONE
+    };
+    assert_eq!(s.step(&inputs(20.0, bad)), Err(SimError::BadInput));
+    assert_eq!(s.save_state(), before);
+    assert_eq!(Faults::from_word(bad.to_word()), bad);
+}
