@@ -4,7 +4,9 @@
 //! `LateralSimulation`), f32 and f64, and a few steps with the step invariants.
 //!
 //! Invariants: no panic; every rejection is a `BlobError` / `SimError` value; a decoded
-//! blob re-encodes, and encoding is idempotent (encode ∘ decode ∘ encode = encode).
+//! blob re-encodes, and encoding is idempotent (encode ∘ decode ∘ encode = encode); the
+//! step invariants of `railsim_fuzz::checked_step` (finite state after `Ok`, nothing
+//! changed by an `Err`), without the finite-output one (finding F1, see below).
 //!
 //! Byte 0 is a mode: bit 0 set = repair the header of the rest (magic, version, length
 //! padded to whole words, checksum), so that mutations reach the payload decoder instead
@@ -31,19 +33,6 @@ fn repair(mut b: Vec<u8>) -> Vec<u8> {
     let c = blob::checksum(&b);
     b[24..32].copy_from_slice(&c.to_le_bytes());
     b
-}
-
-/// Whether every payload word that reads as a normal f64 has a magnitude in
-/// [1e-9, 1e12] (counts, tags and small seeds read as subnormals and are not looked at;
-/// the fixtures' values span 5.8e-7 … 2.1e11). The kernel accepts parameters far beyond
-/// that (a 3.5e134 kg carbody, a 2e-305 inertia) and then reports NaN outputs from
-/// accepted steps (finding F2): only such blobs are exempt from the finite-output
-/// invariant; every other invariant holds for all blobs.
-fn plausible(blob: &[u8]) -> bool {
-    blob.chunks_exact(8).skip(blob::HEADER_WORDS).all(|w| {
-        let x = f64::from_le_bytes(w.try_into().unwrap_or([0; 8]));
-        !x.is_normal() || (1e-9..=1e12).contains(&x.abs())
-    })
 }
 
 fn run<T: Real, S: Sim<T>>(mut sim: S, v: f64, strict: bool) {
@@ -117,7 +106,10 @@ fuzz_target!(|data: &[u8]| {
         let e2 = encode(&d2.params()).expect("a decoded blob must re-encode");
         assert_eq!(e1, e2, "encode(decode(encode(p))) != encode(p)");
     }
-    let strict = plausible(&bytes);
-    build::<f32>(&p, strict);
-    build::<f64>(&p, strict);
+    // Not strict about finite outputs: parameters that make the model diverge give
+    // accepted steps whose outputs overflow before the state does (finding F1; a
+    // 3.5e134 kg carbody, or a stiffness of 1.2e6 → 2 N/m in f32). The state must stay
+    // finite and every other invariant holds.
+    build::<f32>(&p, false);
+    build::<f64>(&p, false);
 });

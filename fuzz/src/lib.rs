@@ -4,7 +4,8 @@
 //!
 //! The invariants (issue 7, "Bad input, found by machines"):
 //! * nothing panics;
-//! * after a step that returned `Ok`, `outputs()` is `Ok` and every one of the 98
+//! * after a step that returned `Ok`, the state is finite, `outputs()` is `Ok` and
+//!   every one of the 98
 //!   channels is finite — checked while every accepted input so far lies in the rig
 //!   envelope ([`in_envelope`]); beyond it (a 4e12 N·m roll moment, f64::MAX torque) the
 //!   kernel accepts steps whose outputs overflow (finding F1 in the README's Hardening
@@ -16,7 +17,7 @@
 use railsim_kernel::Real;
 use railsim_kernel::lateral::LateralSimulation;
 use railsim_kernel::sim::{N_CHANNELS, SimError, Simulation};
-use railsim_kernel::vehicle::model::Inputs;
+use railsim_kernel::vehicle::model::{Faults, Inputs};
 
 /// Window of the simulations the targets build (as the harness and the C ABI).
 pub const W: usize = 128;
@@ -77,7 +78,8 @@ impl<'a> Bytes<'a> {
 }
 
 /// The inputs of one step from the reader: speed (normal, jumps, zero, negative,
-/// non-finite), dV/dt, torques, friction per wheel 0…2 (or the vehicle's), body loads.
+/// non-finite), dV/dt, torques, friction per wheel 0…2 (or the vehicle's), body loads,
+/// failed springs and dampers.
 pub fn inputs(b: &mut Bytes<'_>, v_nominal: f64) -> Inputs<f64> {
     let speed = match b.u8() % 8 {
         0..=3 => v_nominal,
@@ -125,12 +127,24 @@ pub fn inputs(b: &mut Bytes<'_>, v_nominal: f64) -> Inputs<f64> {
             *l = b.value(1e5);
         }
     }
+    // Element failures (fault injection), sometimes.
+    let faults = if b.u8() % 4 == 3 {
+        Faults {
+            primary_spring: b.u8(),
+            primary_damper: b.u8(),
+            secondary_damper: b.u8() & 0x0f,
+            yaw_damper: b.u8() & 0x0f,
+        }
+    } else {
+        Faults::NONE
+    };
     Inputs {
         speed,
         accel,
         torque,
         friction,
         body_loads,
+        faults,
     }
 }
 
@@ -143,6 +157,7 @@ pub fn to_t<T: Real>(i: &Inputs<f64>) -> Inputs<T> {
         torque: i.torque.map(c),
         friction: i.friction.map(|m| m.map(c)),
         body_loads: i.body_loads.map(|l| l.map(c)),
+        faults: i.faults,
     }
 }
 
@@ -173,6 +188,8 @@ pub trait Sim<T: Real>: Clone {
     fn channels(&self) -> Result<[T; N_CHANNELS], SimError>;
     /// State, step count, time and position as bits.
     fn fingerprint(&self) -> Vec<u64>;
+    /// Whether every state is finite (the kernel's step contract).
+    fn state_finite(&self) -> bool;
 }
 
 fn bits<T: Real>(x: &[T]) -> impl Iterator<Item = u64> + '_ {
@@ -197,6 +214,9 @@ impl<T: Real> Sim<T> for Simulation<T, W> {
         ]);
         f
     }
+    fn state_finite(&self) -> bool {
+        self.state().iter().all(|x| x.is_finite())
+    }
 }
 
 impl<T: Real> Sim<T> for LateralSimulation<T, W> {
@@ -217,6 +237,9 @@ impl<T: Real> Sim<T> for LateralSimulation<T, W> {
         ]);
         f
     }
+    fn state_finite(&self) -> bool {
+        self.state().iter().all(|x| x.is_finite())
+    }
 }
 
 fn channel_bits<T: Real>(c: &[T; N_CHANNELS]) -> Vec<u64> {
@@ -235,6 +258,10 @@ pub fn checked_step<T: Real, S: Sim<T>>(
     let fp = sim.fingerprint();
     match sim.step(inp) {
         Ok(()) => {
+            assert!(
+                sim.state_finite(),
+                "non-finite state after an accepted step"
+            );
             let c = match sim.channels() {
                 Ok(c) => c,
                 Err(e) => panic!("outputs() failed after an accepted step: {e}"),

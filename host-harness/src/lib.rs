@@ -21,6 +21,7 @@ mod parquet_out;
 pub mod plot;
 pub mod runner;
 pub mod scenario;
+pub mod soak;
 pub mod stats;
 pub mod studies;
 pub mod trackgen;

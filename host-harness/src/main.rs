@@ -177,6 +177,32 @@ enum Cmd {
         #[arg(long)]
         lib: Option<PathBuf>,
     },
+    /// Soak: a long f32 run of the full vehicle (EMU) on stochastic track: track statistics
+    /// per block, position precision, finite outputs, final state hash (README "Hardening").
+    Soak {
+        #[arg(long, default_value = "100 km")]
+        distance: String,
+        #[arg(long, default_value = "300 km/h")]
+        speed: String,
+        /// Statistics block length.
+        #[arg(long, default_value = "100 km")]
+        block: String,
+        /// fra-1 … fra-6, erri-low, erri-high (all four channels).
+        #[arg(long, default_value = "erri-low")]
+        spectrum: String,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, default_value = "0.5 ms")]
+        dt: String,
+        /// Check all outputs every N steps.
+        #[arg(long, default_value_t = 20)]
+        check_every: u64,
+        /// Run twice (two threads) and require equal final state hashes.
+        #[arg(long)]
+        twice: bool,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Clone, Copy, clap::ValueEnum, PartialEq, Eq)]
@@ -281,6 +307,27 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             rate,
             json,
         } => critical_cmd(&scenario, from.as_deref(), to.as_deref(), rate, json),
+        Cmd::Soak {
+            distance,
+            speed,
+            block,
+            spectrum,
+            seed,
+            dt,
+            check_every,
+            twice,
+            json,
+        } => soak_cmd(
+            &distance,
+            &speed,
+            &block,
+            &spectrum,
+            seed,
+            &dt,
+            check_every,
+            twice,
+            json,
+        ),
         cmd => other(cmd).map(|()| ExitCode::SUCCESS),
     }
 }
@@ -438,6 +485,101 @@ fn critical_cmd(
         _ => say!("non-linear critical speed: not found"),
     }
     Ok(ExitCode::SUCCESS)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn soak_cmd(
+    distance: &str,
+    speed: &str,
+    block: &str,
+    spectrum: &str,
+    seed: u64,
+    dt: &str,
+    check_every: u64,
+    twice: bool,
+    json: bool,
+) -> anyhow::Result<ExitCode> {
+    use railsim_harness::soak::{SoakOptions, soak};
+    use railsim_harness::units::{Dim, parse};
+    let bad = |what: &str, e: String| InputError(format!("--{what}: {e}"));
+    let opts = SoakOptions {
+        distance: parse(distance, Dim::Length).map_err(|e| bad("distance", e))?,
+        speed: parse(speed, Dim::Speed).map_err(|e| bad("speed", e))?,
+        block: parse(block, Dim::Length).map_err(|e| bad("block", e))?,
+        spectrum: Preset::from_name(spectrum)
+            .ok_or_else(|| bad("spectrum", format!("unknown spectrum '{spectrum}'")))?,
+        seed,
+        dt: parse(dt, Dim::Time).map_err(|e| bad("dt", e))?,
+        check_every: check_every.max(1),
+        progress: true,
+    };
+    let reports = if twice {
+        let (a, b) = std::thread::scope(|s| {
+            let a = s.spawn(|| soak(&opts));
+            let b = s.spawn(|| soak(&opts));
+            (a.join(), b.join())
+        });
+        let join = |r: std::thread::Result<anyhow::Result<_>>| {
+            r.map_err(|_| anyhow::anyhow!("soak thread panicked"))?
+        };
+        vec![join(a)?, join(b)?]
+    } else {
+        vec![soak(&opts)?]
+    };
+    let same = reports
+        .iter()
+        .all(|r| r.state_hash == reports[0].state_hash);
+    let pass = same && reports.iter().all(|r| r.pass);
+    if json {
+        say!(
+            "{}",
+            serde_json::json!({"pass": pass, "hashes_equal": same, "runs": reports})
+        );
+    } else {
+        for r in &reports {
+            say!(
+                "soak {:.3} km of {} at {:.2} m/s, dt {} s (f32, EMU): {} steps in {:.0} s, {} output checks all finite",
+                r.distance_km,
+                r.spectrum,
+                r.speed_m_s,
+                r.dt_s,
+                r.steps,
+                r.wall_s,
+                r.output_checks
+            );
+            say!(
+                "  track: {} blocks; worst block {:.2} s, mean {:.2} s/√n, drift {:.2} s·√(12/n) (limits 5; s = {:.2e} … {:.2e})",
+                r.blocks.len(),
+                r.worst_block_z,
+                r.worst_mean_z,
+                r.worst_drift_z,
+                r.block_rel_sd.iter().copied().fold(f64::INFINITY, f64::min),
+                r.block_rel_sd.iter().copied().fold(0.0, f64::max)
+            );
+            say!(
+                "  position: Distance == steps × increment: {}; − steps·V·dt = {:+.3e} m (bound {:.3e} m)",
+                r.position_exact,
+                r.position_error_m,
+                r.position_bound_m
+            );
+            say!("  state hash {}", r.state_hash);
+            for f in &r.failures {
+                say!("  FAIL {f}");
+            }
+        }
+        if twice {
+            say!(
+                "soak: final state hashes {}",
+                if same { "equal" } else { "DIFFER" }
+            );
+        }
+        say!("soak: {}", if pass { "pass" } else { "FAIL" });
+    }
+    Ok(if pass {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 fn golden_cmd(
@@ -600,7 +742,8 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
         | Cmd::Compare { .. }
         | Cmd::Bench { .. }
         | Cmd::Modes { .. }
-        | Cmd::CriticalSpeed { .. } => {
+        | Cmd::CriticalSpeed { .. }
+        | Cmd::Soak { .. } => {
             anyhow::bail!("internal: handled in run")
         }
         Cmd::Campaign {

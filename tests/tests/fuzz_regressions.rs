@@ -1,0 +1,102 @@
+//! Reproducers of what the fuzzers found in the kernel (README "Hardening", findings F1
+//! and F2). Those that fail today are `#[ignore]`d so that CI stays green until the
+//! kernel is fixed (the kernel is not the fuzzing work's to change); run them with
+//! `cargo test -p railsim-tests --test fuzz_regressions -- --ignored`.
+
+use railsim_kernel::Real;
+use railsim_kernel::sim::{N_CHANNELS, SimParams, Simulation};
+use railsim_kernel::track::TrackParams;
+use railsim_kernel::track::spectrum::{Channel, Preset};
+use railsim_kernel::track::stream::StreamParams;
+use railsim_kernel::vehicle::model::Inputs;
+use railsim_kernel::vehicle::params::VehicleParams;
+
+fn params(v: &VehicleParams) -> SimParams<'_> {
+    let mut spectra = [None; 4];
+    for ch in Channel::ALL {
+        spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();
+    }
+    SimParams {
+        vehicle: v,
+        track: TrackParams {
+            sections: &[],
+            rail_centres: 1.5,
+            stream: StreamParams {
+                spectra,
+                dx: 0.25,
+                seed: 7,
+            },
+            defects: &[],
+        },
+        dt: 5e-4,
+        start: 0.0,
+        min_speed: 30.0,
+        body_sensor_height: 1.8,
+        fade_in: 20.0,
+        adhesion_zones: &[],
+    }
+}
+
+fn channels<T: Real>(s: &Simulation<T, 128>) -> [f64; N_CHANNELS] {
+    let mut v = [T::ZERO; N_CHANNELS];
+    s.outputs().expect("outputs").write_channels(&mut v);
+    v.map(|x| x.to_f64())
+}
+
+/// F1 (fuzz target `step`, kernel at b39784b): a carbody roll moment of 4e12 N·m
+/// (finite, so a valid input) for one step was accepted with a finite state, and then
+/// `outputs()` reported w2l_power = ∞ (f32; fuzz/regressions/step-F1.bin). With the
+/// kernel at 09cadaf (new stability limit, min_speed 5 m/s no longer admits dt = 0.5 ms)
+/// this form passes: kept as a regression test. The general case is still open (the
+/// `blob` target's F1b: parameters that make the model diverge give accepted steps whose
+/// f32 outputs overflow before the state does).
+#[test]
+fn f1_extreme_body_load_gives_infinite_outputs_after_an_accepted_step() {
+    let v = VehicleParams::manchester();
+    let mut sim = Simulation::<f32, 128>::new_checked(&params(&v)).unwrap();
+    let cruise = Inputs {
+        speed: 30.0,
+        ..Default::default()
+    };
+    for _ in 0..2000 {
+        sim.step(&cruise).unwrap();
+    }
+    let mut kick = cruise;
+    kick.body_loads[0][2] = 4.0e12;
+    let accepted = sim.step(&kick).is_ok();
+    let finite = channels(&sim).iter().all(|x| x.is_finite());
+    assert!(!accepted || finite, "step accepted, outputs not finite");
+}
+
+/// F2 (fuzz target `blob`): parameters of absurd but finite magnitude pass
+/// `new_checked` and the first step is accepted with NaN outputs (body_ay_front), in f64
+/// too. The blob is the fuzzer's (fuzz/regressions/blob-F2.bin, mode byte first): the
+/// s2-manchester-t11 parameters with two vehicle values raised to 3.5e134 and 9.9e90
+/// and one zero set to 2e-305. Plausibility bounds on masses, inertias and stiffnesses
+/// (or the F1 check) would turn this into an error value.
+#[test]
+#[ignore = "kernel finding F2: absurd parameters accepted, NaN outputs (fix in kernel/src/vehicle/params.rs)"]
+fn f2_absurd_parameters_are_accepted_and_give_nan_outputs() {
+    use railsim_kernel::blob;
+    // Mode byte 1: the fuzz target repairs the header (magic, version, length, checksum).
+    let mut b = include_bytes!("../../fuzz/regressions/blob-F2.bin")[1..].to_vec();
+    b.resize(b.len().next_multiple_of(8), 0);
+    let n = b.len() as u64;
+    b[0..8].copy_from_slice(&blob::MAGIC.to_le_bytes());
+    b[8..16].copy_from_slice(&blob::VERSION.to_le_bytes());
+    b[16..24].copy_from_slice(&n.to_le_bytes());
+    let c = blob::checksum(&b);
+    b[24..32].copy_from_slice(&c.to_le_bytes());
+    let d = blob::decode(&b).expect("the blob decodes");
+    let Ok(mut sim) = Simulation::<f64, 128>::new_checked(&d.params()) else {
+        return; // rejected: fixed
+    };
+    let accepted = sim
+        .step(&Inputs {
+            speed: 27.777_777_777_777_78,
+            ..Default::default()
+        })
+        .is_ok();
+    let finite = channels(&sim).iter().all(|x| x.is_finite());
+    assert!(!accepted || finite, "step accepted, outputs not finite");
+}
