@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# Runs every cargo-fuzz target for a bounded time on the committed corpus and prints the
+# executions (README "Hardening"). Usage: fuzz/run.sh [SECONDS_PER_TARGET] (default 40).
+# Installs the nightly toolchain and cargo-fuzz if they are missing. New inputs go to a
+# scratch corpus under fuzz/target (fuzz/corpus/ is only read); a crash fails the script
+# and leaves its input in fuzz/artifacts/TARGET/.
+set -euo pipefail
+cd "$(dirname "$0")"
+secs="${1:-40}"
+rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
+command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz --locked
+# -s none: the kernel and harness are safe Rust (bounds checks are on anyway), and ASan
+# doubles the build; -a: overflow checks and debug assertions; 16 codegen units: build time.
+flags=(-O -a -s none --codegen-units 16)
+t0=$(date +%s)
+cargo +nightly fuzz build "${flags[@]}"
+echo "fuzz build: $(( $(date +%s) - t0 )) s"
+total=0
+for t in scenario blob step; do
+  scratch="target/corpus-run/$t"
+  rm -rf "$scratch" && mkdir -p "$scratch"
+  log="target/fuzz-$t.log"
+  if ! cargo +nightly fuzz run "${flags[@]}" "$t" "$scratch" "corpus/$t" -- \
+      -max_total_time="$secs" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 >"$log" 2>&1; then
+    tail -n 40 "$log"
+    echo "FAIL: fuzz target $t (input in fuzz/artifacts/$t/)"
+    exit 1
+  fi
+  n=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+  echo "fuzz $t: ${n:-?} executions in ${secs} s, no crash"
+  total=$(( total + ${n:-0} ))
+done
+echo "fuzz: $total executions, $(( $(date +%s) - t0 )) s (build + runs)"
