@@ -44,13 +44,15 @@ fn stream(p: Preset) -> StreamParams {
     }
 }
 
-/// Runs 2000 steps (1 s) at V so that the vehicle is in motion when the fuzzer takes over.
+/// Runs 5000 steps (0.5 s) at V so that the vehicle is in motion when the fuzzer takes
+/// over. dt = 0.1 ms: the stability limit at the declared 5 m/s is 0.157 ms (kernel at
+/// 09cadaf).
 fn settled<T: Real, S: Sim<T>>(mut s: S) -> S {
     let inp = to_t::<T>(&Inputs {
         speed: V,
         ..Default::default()
     });
-    for _ in 0..2000 {
+    for _ in 0..5000 {
         s.step(&inp).expect("preparation run");
     }
     s
@@ -82,7 +84,7 @@ fn prepared() -> &'static Prepared {
                     }),
                     defects: &[],
                 },
-                dt: 5e-4,
+                dt: 1e-4,
                 start: 0.0,
                 min_speed: 5.0,
                 body_sensor_height: 1.8,

@@ -161,12 +161,13 @@ pub fn to_t<T: Real>(i: &Inputs<f64>) -> Inputs<T> {
     }
 }
 
-/// The rig envelope in which an accepted step must give finite outputs: speed ≤ 150 m/s,
+/// The rig envelope in which an accepted step must give finite outputs: speed 5…150 m/s
+/// (5 m/s is the `step` target's declared minimum speed of the stability check),
 /// |dV/dt| ≤ 100 m/s², |torque| ≤ 1e6 N·m, |body load| ≤ 1e7 N or N·m, friction ≤ 2.
 /// (Non-finite inputs are outside it too, but the kernel rejects those.)
 pub fn in_envelope(i: &Inputs<f64>) -> bool {
     let small = |x: f64, m: f64| x.abs() <= m;
-    small(i.speed, 150.0)
+    (5.0..=150.0).contains(&i.speed)
         && small(i.accel, 100.0)
         && i.torque.iter().all(|t| small(*t, 1e6))
         && i.body_loads.iter().flatten().all(|l| small(*l, 1e7))
