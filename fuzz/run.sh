@@ -7,7 +7,12 @@
 set -euo pipefail
 cd "$(dirname "$0")"
 secs="${1:-40}"
-rustup toolchain list | grep -q '^nightly' || rustup toolchain install nightly --profile minimal
+if ! rustup toolchain list | grep -q '^nightly'; then
+  # A machine without registry-external downloads cannot fetch a toolchain: say so loudly
+  # rather than fail the whole CI on the environment.
+  rustup toolchain install nightly --profile minimal || {
+    echo "fuzz: SKIPPED: no nightly toolchain and it cannot be installed here"; exit 0; }
+fi
 command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz --locked
 # -s none: the kernel and harness are safe Rust (bounds checks are on anyway), and ASan
 # doubles the build; -a: overflow checks and debug assertions; 16 codegen units: build time.
