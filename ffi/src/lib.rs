@@ -351,7 +351,7 @@ fn sim_status(e: SimError) -> railsim_status {
     match e {
         SimError::TimeStepTooLarge { .. } => RAILSIM_ERR_TIME_STEP,
         SimError::BadInput => RAILSIM_ERR_ARGUMENT,
-        SimError::NonFinite { .. } => RAILSIM_ERR_STEP,
+        SimError::NonFinite { .. } | SimError::NonFiniteOutput { .. } => RAILSIM_ERR_STEP,
         _ => RAILSIM_ERR_PARAMS,
     }
 }

@@ -551,9 +551,7 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
         }
         let model = LateralModel::<T>::new_checked(p.vehicle).map_err(SimError::Model)?;
         let limit = model.stability_limit(T::from_f64(p.min_speed)).to_f64();
-        if p.dt > limit {
-            return Err(SimError::TimeStepTooLarge { max_dt: limit });
-        }
+        crate::sim::check_dt(p.dt, limit)?;
         let (track, reach) = crate::sim::start_track(p)?;
         let s0 = Distance::from_metres(p.start);
         Ok(Self {
@@ -674,6 +672,6 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
         }
         let b = bogie(0);
         o.bogie1_ay_fr = dx[b + 2] + self.semi_wheelbase * dx[b + 3];
-        Ok(o)
+        crate::sim::finite_outputs(o)
     }
 }

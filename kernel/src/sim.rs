@@ -67,6 +67,11 @@ pub enum SimError {
     NonFinite {
         index: usize,
     },
+    /// The outputs at a finite state are not finite (an overflow in a force or power,
+    /// e.g. from an absurd input load): `channel` indexes [`CHANNELS`].
+    NonFiniteOutput {
+        channel: usize,
+    },
 }
 
 impl core::fmt::Display for SimError {
@@ -85,6 +90,10 @@ impl core::fmt::Display for SimError {
             }
             SimError::NonFinite { index } => {
                 write!(f, "step produced a non-finite value in state {index}")
+            }
+            SimError::NonFiniteOutput { channel } => {
+                let name = CHANNELS.get(*channel).map_or("?", |c| c.0);
+                write!(f, "output channel {name} is not finite")
             }
         }
     }
@@ -654,6 +663,28 @@ pub(crate) fn wheel_summary<T: Real>(o: &mut Outputs<T>, q0: T, nadal: T) {
     }
 }
 
+/// `dt` [s] against the stability `limit` [s]. A NaN limit (the parameters overflow k/m:
+/// implausible magnitudes) admits no step: reported as a largest admissible dt of 0.
+pub(crate) fn check_dt(dt: f64, limit: f64) -> Result<(), SimError> {
+    if dt <= limit {
+        Ok(())
+    } else {
+        Err(SimError::TimeStepTooLarge {
+            max_dt: if limit.is_nan() { 0.0 } else { limit },
+        })
+    }
+}
+
+/// `o` if every channel is finite, else the first channel that is not.
+pub(crate) fn finite_outputs<T: Real>(o: Outputs<T>) -> Result<Outputs<T>, SimError> {
+    let mut ch = [T::ZERO; N_CHANNELS];
+    o.write_channels(&mut ch);
+    match ch.iter().position(|c| !c.is_finite()) {
+        None => Ok(o),
+        Some(channel) => Err(SimError::NonFiniteOutput { channel }),
+    }
+}
+
 /// The input checks of a step: finite speed ≥ 0, finite acceleration, torques and body
 /// loads, friction coefficients finite and > 0, faults naming existing elements.
 pub(crate) fn inputs_valid<T: Real>(inputs: &Inputs<T>) -> bool {
@@ -756,9 +787,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             );
         }
         let limit = model.stability_limit(T::from_f64(p.min_speed)).to_f64();
-        if p.dt > limit {
-            return Err(SimError::TimeStepTooLarge { max_dt: limit });
-        }
+        check_dt(p.dt, limit)?;
         let s0 = Distance::from_metres(p.start);
         let (track, reach) = start_track(p)?;
         Ok(Self {
@@ -930,7 +959,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         let b = model::bogie(0);
         o.bogie1_ay_fr = dx[b + 5] + self.semi_wheelbase * dx[b + 9];
         o.bogie1_az_fr = dx[b + 6] - self.semi_wheelbase * dx[b + 8] - self.dp * dx[b + 7];
-        Ok(o)
+        finite_outputs(o)
     }
 
     /// The state derivative at the current state with `inputs` (for linearisation and

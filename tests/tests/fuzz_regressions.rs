@@ -1,10 +1,9 @@
 //! Reproducers of what the fuzzers found in the kernel (README "Hardening", findings F1
-//! and F2). Those that fail today are `#[ignore]`d so that CI stays green until the
-//! kernel is fixed (the kernel is not the fuzzing work's to change); run them with
-//! `cargo test -p railsim-tests --test fuzz_regressions -- --ignored`.
+//! and F2), now regression tests. The invariant: after an accepted step, `outputs()` is
+//! either all finite or an error (`SimError::NonFiniteOutput`), never silently NaN/∞.
 
 use railsim_kernel::Real;
-use railsim_kernel::sim::{N_CHANNELS, SimParams, Simulation};
+use railsim_kernel::sim::{N_CHANNELS, SimError, SimParams, Simulation};
 use railsim_kernel::track::TrackParams;
 use railsim_kernel::track::spectrum::{Channel, Preset};
 use railsim_kernel::track::stream::StreamParams;
@@ -37,10 +36,16 @@ fn params(v: &VehicleParams) -> SimParams<'_> {
     }
 }
 
-fn channels<T: Real>(s: &Simulation<T, 128>) -> [f64; N_CHANNELS] {
+/// The channels, or `None` when `outputs()` reports them non-finite (the kernel's fix
+/// for F1/F2: the fault is data, not NaN).
+fn channels<T: Real>(s: &Simulation<T, 128>) -> Option<[f64; N_CHANNELS]> {
     let mut v = [T::ZERO; N_CHANNELS];
-    s.outputs().expect("outputs").write_channels(&mut v);
-    v.map(|x| x.to_f64())
+    match s.outputs() {
+        Ok(o) => o.write_channels(&mut v),
+        Err(SimError::NonFiniteOutput { .. }) => return None,
+        Err(e) => panic!("outputs: {e}"),
+    }
+    Some(v.map(|x| x.to_f64()))
 }
 
 /// F1 (fuzz target `step`, kernel at b39784b): a carbody roll moment of 4e12 N·m
@@ -64,18 +69,21 @@ fn f1_extreme_body_load_gives_infinite_outputs_after_an_accepted_step() {
     let mut kick = cruise;
     kick.body_loads[0][2] = 4.0e12;
     let accepted = sim.step(&kick).is_ok();
-    let finite = channels(&sim).iter().all(|x| x.is_finite());
-    assert!(!accepted || finite, "step accepted, outputs not finite");
+    // Finite, or reported as an error: never NaN/∞ without a status.
+    let ok = channels(&sim).is_none_or(|c| c.iter().all(|x| x.is_finite()));
+    assert!(
+        !accepted || ok,
+        "step accepted, outputs not finite and not reported"
+    );
 }
 
 /// F2 (fuzz target `blob`): parameters of absurd but finite magnitude pass
 /// `new_checked` and the first step is accepted with NaN outputs (body_ay_front), in f64
 /// too. The blob is the fuzzer's (fuzz/regressions/blob-F2.bin, mode byte first): the
 /// s2-manchester-t11 parameters with two vehicle values raised to 3.5e134 and 9.9e90
-/// and one zero set to 2e-305. Plausibility bounds on masses, inertias and stiffnesses
-/// (or the F1 check) would turn this into an error value.
+/// and one zero set to 2e-305. Fixed by `outputs()` checking every channel
+/// (`NonFiniteOutput`); plausibility bounds on the parameters are still open.
 #[test]
-#[ignore = "kernel finding F2: absurd parameters accepted, NaN outputs (fix in kernel/src/vehicle/params.rs)"]
 fn f2_absurd_parameters_are_accepted_and_give_nan_outputs() {
     use railsim_kernel::blob;
     // Mode byte 1: the fuzz target repairs the header (magic, version, length, checksum).
@@ -97,6 +105,10 @@ fn f2_absurd_parameters_are_accepted_and_give_nan_outputs() {
             ..Default::default()
         })
         .is_ok();
-    let finite = channels(&sim).iter().all(|x| x.is_finite());
-    assert!(!accepted || finite, "step accepted, outputs not finite");
+    // Finite, or reported as an error: never NaN/∞ without a status.
+    let ok = channels(&sim).is_none_or(|c| c.iter().all(|x| x.is_finite()));
+    assert!(
+        !accepted || ok,
+        "step accepted, outputs not finite and not reported"
+    );
 }
