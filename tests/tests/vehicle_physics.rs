@@ -77,7 +77,8 @@ fn kinematic_wavelength(mut v: VehicleParams, tg: f64) -> f64 {
     v.secondary_yaw = 0.0;
     let b0 = v.contact.b0;
     let speed = 2.0;
-    let dt = 2e-4;
+    // 50 µs: at 2 m/s the creep damping f22/V on the 100 kg rails limits RK4 to 63 µs.
+    let dt = 5e-5;
     let mut sim = build::<f64>(&v, &[], &[], dt, speed);
     let mut x = *sim.state();
     for i in 0..4 {
@@ -877,7 +878,7 @@ fn interaxle_and_yaw_damper_elements_match_their_closed_forms() {
     let a = base.semi_wheelbase;
     let (y1, p1) = (1e-3, 1e-3);
     let deriv = |v: &VehicleParams| {
-        let mut sim = build::<f64>(v, &[], &[], 1e-5, 0.0);
+        let mut sim = build::<f64>(v, &[], &[], 1e-6, 0.0);
         let mut x = *sim.state();
         x[model::wheelset(0)] = y1;
         x[model::wheelset(0) + 3] = p1;
@@ -912,7 +913,7 @@ fn interaxle_and_yaw_damper_elements_match_their_closed_forms() {
     };
     let psi = 1e-3;
     let derb = |v: &VehicleParams| {
-        let mut sim = build::<f64>(v, &[], &[], 1e-5, 0.0);
+        let mut sim = build::<f64>(v, &[], &[], 1e-6, 0.0);
         let mut x = *sim.state();
         x[model::bogie(0) + 4] = psi;
         sim.set_state(x);
@@ -984,7 +985,7 @@ fn bolster_pivot_and_secondary_act_in_parallel_on_the_bolster() {
     // +2·k_sy·1 mm (1e-9 relative: a few roundings).
     let v = VehicleParams::uic_z();
     let b = v.bolster.unwrap();
-    let mut sim = build::<f64>(&v, &[], &[], 1e-5, 0.0);
+    let mut sim = build::<f64>(&v, &[], &[], 1e-6, 0.0);
     let base = sim.derivative(&Inputs::default()).unwrap();
     let mut x = *sim.state();
     x[model::bolster(0)] = 1e-3;
@@ -1449,7 +1450,7 @@ fn restore_brings_back_the_outputs_of_the_snapshot() {
     // A snapshot carries the last step's inputs: outputs() right after restore equals
     // outputs() at the snapshot, bit for bit, even after steps with other inputs.
     let v = VehicleParams::manchester();
-    let mut sim = build::<f64>(&v, &[], &[], 5e-4, 10.0);
+    let mut sim = build::<f64>(&v, &[], &[], 5e-4, 20.0);
     let a = Inputs {
         speed: 30.0,
         torque: [2e3; 4],
