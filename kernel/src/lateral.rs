@@ -192,6 +192,12 @@ impl<T: Real> LateralModel<T> {
         }
         let ve = (v * v + m.v_eps2).sqrt();
         let gab = m.shear * a * b;
+        // The creep damping f22/V also acts on a massive rail (its velocity is in ξy):
+        // at 30 m/s on the 100 kg rails this limits RK4 to ~0.8 ms; at dt = 1 ms the
+        // rail chattered (ΣY RMS 10.4 kN against a converged 4.5 kN on FRA 6).
+        if !m.massless[0] && m.m_r[0] > T::ZERO {
+            lam = lam.max(gab * m.kalker.c22 * m.inv_m_r[0] / ve);
+        }
         lam = lam.max(T::TWO * gab * m.kalker.c22 / (ve / m.inv_m[2]));
         lam = lam.max(T::TWO * gab * m.kalker.c11 * m.b0 * m.b0 * m.inv_i_w[2] / ve);
         crate::solver::rk4_stability_limit(w2.sqrt().max(lam))

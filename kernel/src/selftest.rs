@@ -149,10 +149,10 @@ pub fn vehicle_sim<T: Real>() -> Option<(Simulation<T, 128>, Inputs<T>)> {
     manchester_on_fra(6, 42, 2e-4, &[])
 }
 
-/// The reduced-model self-test simulation (FRA 6, seed 42, dt = 1 ms: one step per
-/// 1 kHz frame) and its inputs.
+/// The reduced-model self-test simulation (FRA 6, seed 42, dt = 0.5 ms: two steps per
+/// 1 kHz frame; 1 ms is beyond the rail creep mode's limit) and its inputs.
 pub fn lateral_sim<T: Real>() -> Option<(LateralSimulation<T, 128>, Inputs<T>)> {
-    lateral_on_fra(6, 42, 1e-3, &[])
+    lateral_on_fra(6, 42, 5e-4, &[])
 }
 
 /// Hash of the reduced model's state after each of 200 steps of [`lateral_sim`].

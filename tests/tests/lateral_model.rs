@@ -61,7 +61,7 @@ fn centred_on_smooth_tangent_stays_exactly_centred_with_static_loads() {
     // quasi-static loads
     // are W/8 per wheel (ΣQ = W to 1e-12).
     let v = VehicleParams::manchester();
-    let mut sim = lat::<f64>(&v, &[], 1e-3, 30.0);
+    let mut sim = lat::<f64>(&v, &[], 5e-4, 30.0);
     let inp = Inputs {
         speed: 30.0,
         ..Default::default()
@@ -100,7 +100,8 @@ fn free_wheelset_kinematic_wavelength() {
     v.primary.k[1] = 1.0;
     v.primary.c = [0.0, 0.0, v.primary.c[2]];
     v.secondary_yaw = 0.0;
-    let (speed, dt) = (2.0, 2e-4);
+    // 50 µs: at 2 m/s the creep damping on the 100 kg rails limits RK4 to 63 µs.
+    let (speed, dt) = (2.0, 5e-5);
     let mut sim = lat::<f64>(&v, &[], dt, speed);
     let mut x = *sim.state();
     for i in 0..4 {
@@ -284,8 +285,10 @@ fn mirrored_curve_gives_the_mirrored_response() {
 
 #[test]
 fn time_step_limit_and_bad_input() {
-    // The reduced model has no vertical contact chain: its admissible step is several
-    // times the full model's (the rail-on-contact mode sets that one).
+    // The reduced model has no vertical contact chain, so its admissible step is never
+    // below the full model's; at 10 m/s both are set by the creep damping f22/V on the
+    // 100 kg lateral rails (at higher speed the full model's rail-on-contact mode is the
+    // tighter one, see the stress runs).
     let v = VehicleParams::manchester();
     let full_limit = match Simulation::<f64, 128>::new_checked(&params(&v, &[], 1.0, 10.0)) {
         Err(SimError::TimeStepTooLarge { max_dt }) => max_dt,
@@ -300,11 +303,13 @@ fn time_step_limit_and_bad_input() {
         limit * 1e3,
         full_limit * 1e3
     );
-    assert!(limit > 2.0 * full_limit);
+    // Measured 0.311 vs 0.314 ms: the reduced model sizes its ellipse at the normal load
+    // Q0/cos γ0, the full model at Q0 (f22 ∝ N^{2/3}: 0.7 % for the cone here).
+    assert!(limit >= 0.98 * full_limit && limit < 2.0 * full_limit);
     assert!(
         LateralSimulation::<f64, 128>::new_checked(&params(&v, &[], 0.999 * limit, 10.0)).is_ok()
     );
-    let mut sim = lat::<f64>(&v, &[], 5e-4, 10.0);
+    let mut sim = lat::<f64>(&v, &[], 2.5e-4, 10.0);
     let before = *sim.state();
     assert_eq!(
         sim.step(&Inputs {
