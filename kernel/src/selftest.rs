@@ -54,15 +54,19 @@ pub fn manchester_on_fra<T: Real>(
     Some((sim, inputs_30()))
 }
 
-/// The reduced lateral model ([`crate::lateral`]) on the same track as
-/// [`manchester_on_fra`].
+/// The reduced lateral model ([`crate::lateral`]) of the Manchester vehicle with
+/// first-order lateral rails, on the same track as [`manchester_on_fra`].
 pub fn lateral_on_fra<T: Real>(
     class: u8,
     seed: u64,
     dt: f64,
     sections: &[crate::track::geometry::SectionParams],
 ) -> Option<(LateralSimulation<T, 128>, Inputs<T>)> {
-    let v = VehicleParams::manchester();
+    // First-order (massless) lateral rails: with the 100 kg rail mass the creep damping
+    // f22/V on it limits RK4 to ~0.8 ms at 30 m/s; first-order, the reduced model is
+    // accurate at 1 ms (FRA 6, 30 m/s: ΣY RMS within 0.02 % of dt = 0.25 ms).
+    let mut v = VehicleParams::manchester();
+    v.track.mass[0] = 0.0;
     let sim = LateralSimulation::<T, 128>::new_checked(&fra_params(&v, class, seed, dt, sections)?)
         .ok()?;
     Some((sim, inputs_30()))
@@ -149,10 +153,10 @@ pub fn vehicle_sim<T: Real>() -> Option<(Simulation<T, 128>, Inputs<T>)> {
     manchester_on_fra(6, 42, 2e-4, &[])
 }
 
-/// The reduced-model self-test simulation (FRA 6, seed 42, dt = 0.5 ms: two steps per
-/// 1 kHz frame; 1 ms is beyond the rail creep mode's limit) and its inputs.
+/// The reduced-model self-test simulation (FRA 6, seed 42, dt = 1 ms: one step per
+/// 1 kHz frame; first-order lateral rails, see [`lateral_on_fra`]) and its inputs.
 pub fn lateral_sim<T: Real>() -> Option<(LateralSimulation<T, 128>, Inputs<T>)> {
-    lateral_on_fra(6, 42, 5e-4, &[])
+    lateral_on_fra(6, 42, 1e-3, &[])
 }
 
 /// Hash of the reduced model's state after each of 200 steps of [`lateral_sim`].

@@ -100,9 +100,9 @@ fn stress_vehicle() -> Option<()> {
 #[inline(never)]
 fn stress_lateral() -> Option<()> {
     let (mut sim, mut inp) =
-        selftest::lateral_on_fra::<f32>(4, 7, 5e-4, &selftest::STRESS_SECTIONS)?;
+        selftest::lateral_on_fra::<f32>(4, 7, 1e-3, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
-    report("stress lateral f32 (dt 0.5 ms)", 600, || {
+    report("stress lateral f32 (dt 1 ms)", 600, || {
         inp.friction = selftest::stress_friction(n);
         n += 1;
         sim.step(&inp).is_ok()
