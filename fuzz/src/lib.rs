@@ -263,9 +263,19 @@ pub fn checked_step<T: Real, S: Sim<T>>(
                 sim.state_finite(),
                 "non-finite state after an accepted step"
             );
+            // Since the F1/F2 fix the kernel reports non-finite outputs as an error
+            // (`NonFiniteOutput`); `before` then holds NaNs (t is never NaN otherwise).
             let c = match sim.channels() {
                 Ok(c) => c,
-                Err(e) => panic!("outputs() failed after an accepted step: {e}"),
+                Err(SimError::NonFiniteOutput { .. }) if !strict => {
+                    *before = [T::from_f64(f64::NAN); N_CHANNELS];
+                    return Outcome::AcceptedNonFinite;
+                }
+                Err(e) => panic!(
+                    "{}: outputs() failed after an accepted step: {e} (inputs {:?})",
+                    T::NAME,
+                    inp
+                ),
             };
             *before = c;
             match c.iter().position(|x| !x.is_finite()) {
@@ -294,6 +304,7 @@ pub fn checked_step<T: Real, S: Sim<T>>(
                     channel_bits(before),
                     "outputs changed by a rejected step ({e})"
                 ),
+                Err(SimError::NonFiniteOutput { .. }) if before[0].is_nan() => {}
                 Err(e2) => panic!("outputs() failed after a rejected step ({e}): {e2}"),
             }
             Outcome::Rejected
