@@ -47,6 +47,12 @@ use crate::vehicle::params::VehicleParams;
 /// Number of states.
 pub const NL: usize = 45;
 /// Carbody block.
+/// Intact elements [1] of a left/right pair whose failure bits are `pair` (0…3): 2, 1, 0.
+#[inline]
+fn intact<T: Real>(pair: u8) -> T {
+    T::from_f64(f64::from(2u8.saturating_sub(pair.count_ones() as u8)))
+}
+
 pub const CARBODY: usize = 0;
 /// Block of bogie frame k (0 front).
 pub const fn bogie(k: usize) -> usize {
@@ -259,28 +265,23 @@ impl<T: Real> LateralModel<T> {
             let xb = m.x_b[k];
             let d = qb[0] + rel.q[0] - (qc[0] + qc[1] * xb);
             let dd = vb[0] + rel.v[0] - (vc[0] + vc[1] * xb);
-            // Failed dampers (fault injection): each side's share is lost.
+            // Failed dampers (fault injection) lose their side's share. Healthy, the
+            // factor is exactly 2: the same bits as without faults.
             let failed = Faults::pair(inp.faults.secondary_damper, k);
-            let n_ok = T::from_f64(f64::from(2u8.saturating_sub(failed.count_ones() as u8)));
-            let damp = match (&m.dampers_s[1], failed) {
-                (Some(c), 0) => T::TWO * c.eval(dd),
-                (None, 0) => T::TWO * m.cs[1] * dd,
-                (Some(c), _) => n_ok * c.eval(dd),
-                (None, _) => n_ok * m.cs[1] * dd,
+            let n_ok = intact::<T>(failed);
+            let damp = match &m.dampers_s[1] {
+                Some(c) => n_ok * c.eval(dd),
+                None => n_ok * m.cs[1] * dd,
             };
             let fy = -(T::TWO * m.ks[1] * d + damp) - m.bump.eval(d);
             let dpsi = qb[1] + rel.q[4] - qc[1];
             let dpsi_v = vb[1] + rel.v[4] - vc[1];
+            // A failed yaw damper loses its c·d², a failed secondary damper (no bolster)
+            // its longitudinal c·d_s² (healthy: c_sec_yaw − 0, exact).
             let yaw_failed = Faults::pair(inp.faults.yaw_damper, k);
-            let c_yaw = if failed == 0 && yaw_failed == 0 {
-                self.c_sec_yaw
-            } else {
-                // Lose a failed yaw damper's c·d² and (no bolster) a failed secondary
-                // damper's longitudinal c·d_s².
-                let lost = T::from_f64(f64::from(yaw_failed.count_ones() as u8)) * self.c_yd_side
-                    + T::from_f64(f64::from(failed.count_ones() as u8)) * self.c_sx_side;
-                self.c_sec_yaw - lost
-            };
+            let lost = (T::TWO - intact::<T>(yaw_failed)) * self.c_yd_side
+                + (T::TWO - intact::<T>(failed)) * self.c_sx_side;
+            let c_yaw = self.c_sec_yaw - lost;
             let mz = -(self.k_sec_yaw * dpsi + c_yaw * dpsi_v);
             lb[k][0] += fy;
             lb[k][1] += mz;
@@ -322,26 +323,13 @@ impl<T: Real> LateralModel<T> {
             let dd = vw[0] + rel.v[0] - (vb[0] + vb[1] * xw);
             let dpsi = qw[1] + rel.q[4] - qb[1];
             let dpsi_v = vw[1] + rel.v[4] - vb[1];
-            let (broken, failed) = (
-                Faults::pair(inp.faults.primary_spring, i),
-                Faults::pair(inp.faults.primary_damper, i),
-            );
-            let (fy, mz) = if broken | failed == 0 {
-                let dp2 = T::TWO * m.dp * m.dp;
-                (
-                    -T::TWO * (m.kp[1] * d + m.cp[1] * dd),
-                    -dp2 * (m.kp[0] * dpsi + m.cp[0] * dpsi_v),
-                )
-            } else {
-                // Fault injection: the intact axleboxes of the pair.
-                let nk = T::from_f64(f64::from(2u8.saturating_sub(broken.count_ones() as u8)));
-                let nc = T::from_f64(f64::from(2u8.saturating_sub(failed.count_ones() as u8)));
-                let dp2 = m.dp * m.dp;
-                (
-                    -(nk * m.kp[1] * d + nc * m.cp[1] * dd),
-                    -dp2 * (nk * m.kp[0] * dpsi + nc * m.cp[0] * dpsi_v),
-                )
-            };
+            // The intact springs and dampers of the axlebox pair (fault injection; healthy
+            // both factors are exactly 2, and scaling by 2 is exact: the same bits).
+            let nk = intact::<T>(Faults::pair(inp.faults.primary_spring, i));
+            let nc = intact::<T>(Faults::pair(inp.faults.primary_damper, i));
+            let dp2 = m.dp * m.dp;
+            let fy = -(nk * m.kp[1] * d + nc * m.cp[1] * dd);
+            let mz = -dp2 * (nk * m.kp[0] * dpsi + nc * m.cp[0] * dpsi_v);
             lw[i][0] += fy;
             lw[i][1] += mz;
             lb[k][0] -= fy;
