@@ -311,6 +311,7 @@ impl<T: Real> LateralModel<T> {
 
         // Primary and contacts.
         let mut power = T::ZERO;
+        let mut power_input = T::ZERO;
         for i in 0..4 {
             let k = i / 2;
             let o = wheelset(i);
@@ -361,8 +362,11 @@ impl<T: Real> LateralModel<T> {
                 };
                 let (q, a, b) = fc.wheels[j];
                 let nf = q / cg;
-                let xi_x = -(r - m.r0) * m.inv_r0 - side * m.b0 * yaw_rate;
-                let xi_y = (vw[0] - vyr - v * lat.slope) * inv_ve - qw[1];
+                // The tread forces act at the arm b₀ − Δy_c (below): the yaw-rate slip too.
+                let lever = m.b0 - pos;
+                let xi_x = -(r - m.r0) * m.inv_r0 - side * lever * yaw_rate;
+                // In the contact plane (see the full model; no vertical slip here).
+                let xi_y = cg * ((vw[0] - vyr - v * lat.slope) * inv_ve - qw[1]);
                 let xi_sp = yaw_rate * cg - side * sg / r;
                 let ci = CreepInputs {
                     xi_x,
@@ -379,16 +383,31 @@ impl<T: Real> LateralModel<T> {
                     speed: ve,
                 };
                 let cf = creep::creep_forces(m.law, ci);
-                let (svx, svy) = ci.folded_slip_velocities();
-                let mut p = creep::dissipated_power(cf, svx, svy);
+                let mut p = cf.power;
                 let mut fx = cf.fx;
                 let mut fyw = -side * nf * sg + cf.fy * cg;
-                let mut mzw = -side * (m.b0 - pos) * cf.fx;
+                // Yaw: the longitudinal force at its arm and the spin moment's vertical
+                // component (see the full model).
+                let mut mzw = -side * lever * cf.fx + cg * cf.mz;
                 let mut flange = false;
+                // The prescribed motion's power (outputs only; see Eval::power_input).
+                let ddy_p = -side * v * lat.slope;
+                let mut p_in = if out.is_some() {
+                    let xi_x = -(r - m.r0) * m.inv_r0 - side * lever * kappa;
+                    let xi_y = -cg * (v * lat.slope * inv_ve + qw[1]);
+                    let xi_sp = kappa * cg - side * sg / r;
+                    nf * sg * ddy_p - ve * (cf.fx * xi_x + cf.fy * xi_y + cf.mz * xi_sp)
+                } else {
+                    T::ZERO
+                };
                 if let Some(fc) =
                     m.flange_contact(dy, ddy, side, yaw_rate, T::ZERO, inv_ve, ve, mu_w[j])
                 {
                     flange = true;
+                    if out.is_some() {
+                        let xi_x = -(fc.radius - m.r0) * m.inv_r0 - side * m.b0 * kappa;
+                        p_in += fc.lateral * ddy_p - ve * fc.fx * xi_x;
+                    }
                     fyw -= side * fc.lateral;
                     mzw -= side * m.b0 * fc.fx;
                     p -= ve * fc.fx * fc.xi_x;
@@ -397,6 +416,7 @@ impl<T: Real> LateralModel<T> {
                 lw[i][0] += fyw;
                 lw[i][1] += mzw;
                 power += p;
+                power_input += p_in;
                 sum_y += fyw;
                 // Rail: the force on it less its static part (the spread force).
                 let fry = -fyw + side * self.rail_y0;
@@ -415,6 +435,7 @@ impl<T: Real> LateralModel<T> {
                         dy,
                         penetration: T::ZERO,
                         power: p,
+                        mz: cf.mz,
                         flange,
                     };
                 }
@@ -455,6 +476,7 @@ impl<T: Real> LateralModel<T> {
         dx[ENERGY] = power;
         if let Some(e) = out {
             e.power = power;
+            e.power_input = power_input;
         }
     }
 }
@@ -648,6 +670,7 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             v: self.last_inputs.speed,
             wheels: e.wheels,
             power_contact: e.power,
+            power_input: e.power_input,
             energy_contact: x[ENERGY],
             sum_y: e.axle_sum_y,
             ..Outputs::default()

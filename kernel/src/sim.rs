@@ -138,6 +138,11 @@ pub struct Outputs<T: Real> {
     /// Total dissipated contact power [W] and accumulated energy [J].
     pub power_contact: T,
     pub energy_contact: T,
+    /// Power fed in at the contacts by the prescribed motion [W] ([`Eval::power_input`]:
+    /// forward speed, nominal spin, curve rotation, moving irregularities). Not one of
+    /// the [`CHANNELS`]: in steady curving it equals `power_contact`, on a smooth
+    /// tangent it closes the mechanical energy balance (tests/tests/energy_balance.rs).
+    pub power_input: T,
     /// Any wheel lifted (penetration ≤ 0), any flange contact, any Y/Q above Nadal's limit.
     pub wheel_lift: bool,
     pub flange_contact: bool,
@@ -934,6 +939,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             wheels: e.wheels,
             power_contact: e.power,
             energy_contact: x[model::ENERGY],
+            power_input: e.power_input,
             sum_y: e.axle_sum_y,
             ..Outputs::default()
         };

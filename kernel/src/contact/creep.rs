@@ -25,11 +25,23 @@
 //!   the older Open Rails form kA·ε/(1 + (kA·ε)²); the current openrails/openrails copy
 //!   writes kA·ε/(1 + kA·ε²), which differs unless kA = 1 (datasheet §0, item 6).
 //!
+//! * **Spin moment** (Kalker's reciprocity, linear theory: Mz = G·(ab)^{3/2}·C23·ξy −
+//!   G·(ab)²·C33·ξsp, the coupling coefficient of Mz to ξy being C23 with the opposite sign
+//!   to Fy's coupling to ξsp): the C23 term only, Mz = G·a·b·√(ab)·C23·ξy, scaled by the same
+//!   saturation factor as Fx, Fy. The C33 term is left out because C33 was not found
+//!   (datasheet §5a, NOT FOUND); it would only add the dissipation G·(ab)²·C33·ξsp²·V.
+//!   With this moment the creep force system is dissipative by construction: the power of
+//!   (Fx, Fy, Mz) on the slip (ξx, ξy, ξsp)·V is
+//!   P = −V·(Fx·ξx + Fy·ξy + Mz·ξsp) = s·G·a·b·V·(C11·ξx² + C22·ξy²) ≥ 0 (s ≥ 0 the
+//!   saturation factor: the C23 terms of Fy·ξy and Mz·ξsp cancel), which is what
+//!   [`CreepForces::power`] returns. Without Mz, P = −V·(Fx·ξx + Fy·ξy) alone can be
+//!   negative (a spin-driven Fy against a small ξy), so the dissipated energy of a run
+//!   would not be the mechanical energy it loses.
+//!
 //! Simplifications (documented because they change results):
 //! * Spin enters Polach's law folded into the lateral creepage,
 //!   ξy_c = ξy + √(ab)·(C23/C22)·ξsp, which reproduces Kalker's linear Fy exactly; Polach's
-//!   separate spin term F_yS is not modelled, nor is the spin moment Mz (C33 was not found,
-//!   datasheet §5a).
+//!   separate spin term F_yS is not modelled (its spin moment is the Kalker one above).
 //! * Both saturation laws keep the **direction** of the linear Kalker force and change only
 //!   its magnitude. This makes the small-creepage limit equal to Kalker component by
 //!   component; Polach distributes F along the creepage vector (ξx, ξy_c)/s instead, which
@@ -80,7 +92,8 @@ pub struct CreepInputs<T: Real> {
     pub speed: T,
 }
 
-/// Creep forces on the wheel in the contact plane [N].
+/// Creep forces and spin moment on the wheel in the contact plane, and the power they
+/// dissipate.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct CreepForces<T: Real> {
@@ -88,6 +101,35 @@ pub struct CreepForces<T: Real> {
     pub fx: T,
     /// Lateral force Fy [N].
     pub fy: T,
+    /// Spin moment Mz about the contact normal [N·m] (the C23 term, see the module notes).
+    pub mz: T,
+    /// Dissipated power P = −V·(Fx·ξx + Fy·ξy + Mz·ξsp) [W], ≥ 0, in the closed form
+    /// s·G·a·b·V·(C11·ξx² + C22·ξy²) (no cancellation; V the `speed` input).
+    pub power: T,
+}
+
+impl<T: Real> CreepForces<T> {
+    const ZERO: Self = Self {
+        fx: T::ZERO,
+        fy: T::ZERO,
+        mz: T::ZERO,
+        power: T::ZERO,
+    };
+
+    /// The linear Kalker system (Fx, Fy, Mz) for G·a·b = `gab`, scaled by the saturation
+    /// factor `scale` ≥ 0, with its power (see the type).
+    #[inline]
+    fn scaled(inputs: &CreepInputs<T>, gab: T, sab: T, scale: T) -> Self {
+        let k = gab * scale;
+        let ex = inputs.c11 * inputs.xi_x;
+        let ey = inputs.c22 * inputs.xi_y;
+        Self {
+            fx: -k * ex,
+            fy: -k * (ey + sab * inputs.c23 * inputs.xi_sp),
+            mz: k * sab * inputs.c23 * inputs.xi_y,
+            power: k * inputs.speed.abs() * (ex * inputs.xi_x + ey * inputs.xi_y),
+        }
+    }
 }
 
 /// Polach's parameters.
@@ -164,37 +206,9 @@ pub enum CreepLaw<T: Real> {
 }
 
 impl<T: Real> CreepInputs<T> {
-    /// Lateral creepage with the spin folded in, ξy_c = ξy + √(ab)·(C23/C22)·ξsp [1]
-    /// (ξy when C22 ≤ 0).
-    pub fn folded_lateral_creepage(&self) -> T {
-        if self.c22 > T::ZERO {
-            self.xi_y + (self.a * self.b).sqrt() * (self.c23 / self.c22) * self.xi_sp
-        } else {
-            self.xi_y
-        }
-    }
-
-    /// [`CreepInputs::folded_slip_velocities`] with √(a·b) [m] and C23/C22 supplied.
-    #[inline]
-    pub fn folded_slip_velocities_with(&self, sab: T, c23_over_c22: T) -> (T, T) {
-        (
-            self.xi_x * self.speed,
-            (self.xi_y + sab * c23_over_c22 * self.xi_sp) * self.speed,
-        )
-    }
-
     /// Slip velocities (ξx·V, ξy·V) [m/s].
     pub fn slip_velocities(&self) -> (T, T) {
         (self.xi_x * self.speed, self.xi_y * self.speed)
-    }
-
-    /// Slip velocities with the spin folded into the lateral one, (ξx·V, ξy_c·V) [m/s]:
-    /// with these, [`dissipated_power`] is ≥ 0 also with spin (see there).
-    pub fn folded_slip_velocities(&self) -> (T, T) {
-        (
-            self.xi_x * self.speed,
-            self.folded_lateral_creepage() * self.speed,
-        )
     }
 
     /// All parameters physical (N, μ, G, a, b, C11, C22 > 0, C23 ≥ 0; NaN fails).
@@ -213,12 +227,8 @@ impl<T: Real> CreepInputs<T> {
 /// The unsaturated linear Kalker forces Fx = −G·a·b·C11·ξx,
 /// Fy = −G·a·b·(C22·ξy + √(ab)·C23·ξsp) [N] (no friction limit, no validity checks).
 pub fn linear_kalker<T: Real>(inputs: &CreepInputs<T>) -> CreepForces<T> {
-    let k = inputs.g_modulus * inputs.a * inputs.b;
     let sab = (inputs.a * inputs.b).sqrt();
-    CreepForces {
-        fx: -k * inputs.c11 * inputs.xi_x,
-        fy: -k * (inputs.c22 * inputs.xi_y + sab * inputs.c23 * inputs.xi_sp),
-    }
+    CreepForces::scaled(inputs, inputs.g_modulus * inputs.a * inputs.b, sab, T::ONE)
 }
 
 /// Creep forces [N] on the wheel with the saturation law `law`.
@@ -235,10 +245,7 @@ pub fn creep_forces_sab<T: Real>(
     inputs: &CreepInputs<T>,
     sab: T,
 ) -> CreepForces<T> {
-    let zero = CreepForces {
-        fx: T::ZERO,
-        fy: T::ZERO,
-    };
+    let zero = CreepForces::ZERO;
     if !inputs.valid() {
         return zero;
     }
@@ -261,10 +268,7 @@ pub fn creep_forces_sab<T: Real>(
             } else {
                 mu_n / f_lin
             };
-            return CreepForces {
-                fx: fx * scale,
-                fy: fy * scale,
-            };
+            return CreepForces::scaled(inputs, k, sab, scale);
         }
     }
     let spin = inputs.xi_sp * sab; // spin creepage scaled to a lateral creepage [1]
@@ -303,9 +307,16 @@ pub fn creep_forces_sab<T: Real>(
             mu_n * (T::TWO / T::PI) * bracket
         }
     };
+    // The saturation factor s = |F|/|F_lin| applied to the linear system (Fx, Fy, Mz):
+    // the same direction as before, written through the scaled creepages so that it
+    // cannot overflow (F_lin = G·a·b·σ·ŵn).
+    let dir = magnitude / wn;
+    let hy = inputs.xi_y * inv;
     CreepForces {
-        fx: -magnitude * (wx / wn),
-        fy: -magnitude * (wy / wn),
+        fx: -dir * wx,
+        fy: -dir * wy,
+        mz: dir * sab * inputs.c23 * hy,
+        power: dir * inputs.speed.abs() * sigma * (wx * hx + inputs.c22 * hy * hy),
     }
 }
 
@@ -336,18 +347,6 @@ pub fn polach_friction<T: Real>(mu0: T, a_ratio: T, b_decay: T, slip_velocity: T
     let bw = b_decay * slip_velocity;
     let decay = if bw > T::ZERO { (-bw).exp() } else { T::ONE };
     mu0 * ((T::ONE - a_ratio) * decay + a_ratio)
-}
-
-/// Power dissipated in the contact, P = −(Fx·vx + Fy·vy) [W], with `forces` the creep
-/// forces on the wheel [N] and (vx, vy) the slip velocity of the wheel relative to the
-/// rail at the contact [m/s] (v = ξ·V, [`CreepInputs::slip_velocities`]).
-///
-/// P ≥ 0 for both saturation laws when ξsp = 0: F = −F_mag·(C11·ξx, C22·ξy)/|…| gives
-/// P = F_mag·V·(C11·ξx² + C22·ξy²)/|…|. With spin, the spin moment is not modelled, so the
-/// translational power alone can be negative; pass [`CreepInputs::folded_slip_velocities`]
-/// (the spin-folded model's own slip) to keep P ≥ 0.
-pub fn dissipated_power<T: Real>(forces: CreepForces<T>, slip_vx: T, slip_vy: T) -> T {
-    -(forces.fx * slip_vx + forces.fy * slip_vy)
 }
 
 #[cfg(test)]
@@ -602,13 +601,18 @@ mod tests {
                             ..base()
                         };
                         let f = creep_forces(law, inp);
-                        let (vx, vy) = inp.folded_slip_velocities();
-                        let p = dissipated_power(f, vx, vy);
-                        assert!(p >= 0.0, "{law:?} {x} {y} {sp}: {p}");
-                        if sp == 0.0 {
-                            let (vx, vy) = inp.slip_velocities();
-                            assert!(dissipated_power(f, vx, vy) >= 0.0);
-                        }
+                        assert!(f.power >= 0.0, "{law:?} {x} {y} {sp}: {}", f.power);
+                        // The closed form is the power of (Fx, Fy, Mz) on the slip
+                        // (ξx, ξy, ξsp)·V, to rounding of the cancelled C23 terms.
+                        let (vx, vy) = inp.slip_velocities();
+                        let mech = -(f.fx * vx + f.fy * vy + f.mz * sp * inp.speed);
+                        let scale =
+                            (f.fx * vx).abs() + (f.fy * vy).abs() + (f.mz * sp * inp.speed).abs();
+                        assert!(
+                            (mech - f.power).abs() <= 1e-12 * scale.max(1e-300),
+                            "{law:?} {x} {y} {sp}: {mech} vs {}",
+                            f.power
+                        );
                         n += 1;
                     }
                 }

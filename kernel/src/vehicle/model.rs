@@ -21,14 +21,20 @@
 //!   δ = δ₀ + cos γ·[(z_rail + η_vert) − (z_w + σ·b₀·φ_w) + (r − r₀)] (normal approach);
 //! * normal force N = C_H·δ^{3/2} + c·δ̇ (unilateral, wheel lift possible);
 //! * creepages (Kalker, small angles, regularised speed V_e = √(V² + V_ε²)):
-//!   ξx = −(r − r₀)/r₀ − σb₀(ψ̇/V_e + κ) − ω·r/V_e,
-//!   ξy = (ẏ_w + r·φ̇_w − ẏ_rail − V·η′_lat)/V_e − ψ_w,
+//!   ξx = −(r − r₀)/r₀ − σ(b₀ − Δy_c)(ψ̇/V_e + κ) − ω·r/V_e (Δy_c the contact position:
+//!   the arm at which the forces act),
+//!   ξy = [cos γ·(ẏ_w + r·φ̇_w − ẏ_rail − V·η′_lat) + σ·sin γ·(ż_w + σ(b₀ − Δy_c)·φ̇_w − ż_rail − V·η′_vert)]/V_e − cos γ·ψ_w
+//!   (the slip along the contact tangent, in which T_y acts),
 //!   ξsp = (ψ̇/V_e + κ)·cos γ − σ·sin γ/r;
 //! * creep forces by Kalker's linear theory saturated by Shen–Hedrick–Elkins or Polach;
 //! * flange: when Δy exceeds the flange clearance, a second contact on the flange face,
 //!   modelled as a lateral spring–damper (studies.md S3) whose normal force at the flange
 //!   angle adds to Q and carries a saturated longitudinal creep force;
-//! * dissipated power P = −V_e·Σ(T·ξ) at every contact, integrated into the energy state.
+//! * spin moment M_z = s·G·(ab)^{3/2}·C23·ξy (Kalker reciprocity; creep.rs), its vertical
+//!   component cos γ·M_z on the wheelset yaw;
+//! * dissipated power P = −V_e·(T_x·ξx + T_y·ξy + M_z·ξsp) ≥ 0 at every contact (flange:
+//!   its T_x·ξx), integrated into the energy state; and the power the prescribed motion
+//!   feeds in ([`Eval::power_input`]), which closes the mechanical energy balance.
 
 use super::characteristic::Characteristic;
 use super::params::PROFILE_ROWS;
@@ -183,6 +189,8 @@ pub struct WheelOut<T: Real> {
     pub penetration: T,
     /// Dissipated power at this wheel's contacts [W].
     pub power: T,
+    /// Spin moment of the rail on the wheel about the tread contact normal [N·m].
+    pub mz: T,
     pub flange: bool,
 }
 
@@ -195,6 +203,13 @@ pub struct Eval<T: Real> {
     pub axle_sum_y: [T; 4],
     /// Total dissipated contact power [W].
     pub power: T,
+    /// Power fed into the vehicle–track system at the contacts by the prescribed motion
+    /// [W]: the forward speed and the nominal wheel spin V/r₀ (a drive that holds them),
+    /// the curve's rotation and the irregularities moving under the wheels. The contact
+    /// forces' power on the state's own velocities is this less the dissipated `power`
+    /// (and the contact damping's c·δ̇²): in steady curving it equals `power`, and on a
+    /// smooth tangent E_mech(t) − E_mech(0) = ∫(power_input − power − dampers) dt.
+    pub power_input: T,
 }
 
 /// The validated vehicle: parameters rounded to `T` and derived constants.
@@ -263,8 +278,6 @@ pub struct Model<T: Real> {
     pub(crate) b_pen: T,
     /// √(a_pen·b_pen) [√m]: √(a·b) = sab_pen·√δ without a square root per contact.
     pub(crate) sab_pen: T,
-    /// C23/C22 [√m … 1] for the spin-folded lateral creepage.
-    pub(crate) c23_over_c22: T,
     pub(crate) kalker: KalkerCoefficients<T>,
     pub(crate) profile: Profile<T, PROFILE_ROWS>,
     pub(crate) law: CreepLaw<T>,
@@ -606,7 +619,6 @@ impl<T: Real> Model<T> {
             a_pen: r(h.a1 * libm::cbrt(h.c_h)),
             b_pen: r(h.b1 * libm::cbrt(h.c_h)),
             sab_pen: r(libm::sqrt(h.a1 * h.b1) * libm::cbrt(h.c_h)),
-            c23_over_c22: r(k.c23 / k.c22),
             kalker: k.cast(),
             profile: c.profile.cast(),
             law,
@@ -1259,6 +1271,9 @@ impl<T: Real> Model<T> {
                     }
                 };
                 let tg = sg / cg;
+                // Lateral arm of the contact point from the wheelset centre [m]: the
+                // tread forces act there (below), so the yaw-rate slip uses it too.
+                let lever = self.b0 - pos;
                 // Normal approach = vertical approach · cos γ (the vertical overlap, including
                 // the cone's rise tan γ·Δy, projected on the contact normal): then N along
                 // the normal is the gradient of the Hertz potential (2/5)·c_h·δ^{5/2}, i.e.
@@ -1278,10 +1293,18 @@ impl<T: Real> Model<T> {
                     delta,
                     ddelta,
                     xi_x: -(r - self.r0) * self.inv_r0
-                        - side * self.b0 * yaw_rate
+                        - side * lever * yaw_rate
                         - spin * r * inv_ve,
-                    xi_y: (vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4],
-                    xi_sp: yaw_rate * cg - side * sg / r,
+                    // Lateral creepage in the contact plane: the slip of the contact point
+                    // (lateral at r below the axle, vertical at the arm) along the tangent
+                    // (0, cos γ, σ·sin γ), in which the force T_y acts (below).
+                    xi_y: (cg * (vw[0] + r * vw[2] - vyr - v * lat.slope)
+                        + side * sg * (vw[1] + side * lever * vw[2] - vzr - v * vert.slope))
+                        * inv_ve
+                        - cg * qw[4],
+                    // n·Ω/V_e with the normal n = (0, −σ sin γ, cos γ): the nominal spin at
+                    // the rolling radius (Kalker's −σ sin γ/r) and the perturbation ω.
+                    xi_sp: yaw_rate * cg - side * sg * (T::ONE / r + spin * inv_ve),
                 };
             }
         }
@@ -1315,20 +1338,19 @@ impl<T: Real> Model<T> {
             };
             let sab = self.sab_pen * sd;
             let cf = creep::creep_forces_sab(self.law, &ci, sab);
-            // Power with the spin folded into the lateral slip (the model's own slip,
-            // ≥ 0 by construction; the spin moment is not modelled, C33 NOT FOUND).
-            let (svx, svy) = ci.folded_slip_velocities_with(sab, self.c23_over_c22);
             cfs[j] = ContactForces {
                 normal: nf,
                 tx: cf.fx,
                 ty: cf.fy,
-                power: creep::dissipated_power(cf, svx, svy),
+                mz: cf.mz,
+                power: cf.power,
             };
         }
 
         // Flange contacts, the contact forces on wheelsets and rails, and the wheelset
         // equations.
         let mut power = T::ZERO;
+        let mut power_input = T::ZERO;
         for i in 0..4 {
             let o = wheelset(i);
             let vw = [x[o + 4], x[o + 5], x[o + 6], T::ZERO, x[o + 7]];
@@ -1348,10 +1370,34 @@ impl<T: Real> Model<T> {
                 let mut fy = -side * nf * c.sg + ty * c.cg;
                 let mut fz = nf * c.cg + side * ty * c.sg;
                 let mut flange = false;
+                // What the prescribed motion feeds in (outputs only): the parts of the
+                // approach rate and of the creepages that do not come from the state's
+                // velocities — forward speed and nominal spin (r ≠ r₀, ψ), the curve's
+                // rotation (κ) and the track's irregularities moving under the wheel.
+                let (lat, vert) = if wi == 0 {
+                    (tp.left_lateral, tp.left_vertical)
+                } else {
+                    (tp.right_lateral, tp.right_vertical)
+                };
+                let ddy_p = -side * v * lat.slope;
+                let mut p_in = if out.is_some() {
+                    let ddelta_p = c.cg * v * vert.slope + c.sg * ddy_p;
+                    let xi_x = -(c.r - self.r0) * self.inv_r0 - side * (self.b0 - c.pos) * kappa;
+                    let xi_y = -(c.cg * lat.slope + side * c.sg * vert.slope) * v * inv_ve
+                        - c.cg * x[o + 3];
+                    let xi_sp = kappa * c.cg - side * c.sg / c.r;
+                    nf * ddelta_p - ve * (tx * xi_x + ty * xi_y + cfs[j].mz * xi_sp)
+                } else {
+                    T::ZERO
+                };
                 if let Some(fc) =
                     self.flange_contact(c.dy, c.ddy, side, yaw_rate, spin, inv_ve, ve, mu_w[j])
                 {
                     flange = true;
+                    if out.is_some() {
+                        let xi_x = -(fc.radius - self.r0) * self.inv_r0 - side * self.b0 * kappa;
+                        p_in += fc.lateral * ddy_p - ve * fc.fx * xi_x;
+                    }
                     fy -= side * fc.lateral;
                     fz += fc.normal * fc.cos;
                     lw[i].add(
@@ -1367,8 +1413,13 @@ impl<T: Real> Model<T> {
                 // contact position on the wheel, = Δy for the cone), r below the axle. The
                 // flange's longitudinal force was added above.
                 lw[i].add(&[T::ZERO, side * (self.b0 - c.pos), -c.r], &[tx, fy, fz]);
-                dx[o + 8] -= c.r * tx * self.inv_i_w[1];
+                // The spin moment about the contact normal (0, −σ sin γ, cos γ): its
+                // vertical component yaws the wheelset, its axle component brakes or
+                // drives the spin (the creepage's ψ̇·cos γ and −σ·sin γ·ω terms).
+                lw[i].m[2] += c.cg * cfs[j].mz;
+                dx[o + 8] -= (c.r * tx + side * c.sg * cfs[j].mz) * self.inv_i_w[1];
                 power += p;
+                power_input += p_in;
                 sum_y += fy;
                 // Rail: the opposite of the force on the wheel, minus its static part (the
                 // preloads Q₀ vertically and the spread force laterally).
@@ -1397,6 +1448,7 @@ impl<T: Real> Model<T> {
                         dy: c.dy,
                         penetration: c.delta,
                         power: p,
+                        mz: cfs[j].mz,
                         flange,
                     };
                 }
@@ -1475,6 +1527,7 @@ impl<T: Real> Model<T> {
         dx[ENERGY] = power;
         if let Some(e) = out {
             e.power = power;
+            e.power_input = power_input;
         }
     }
 }
@@ -1502,12 +1555,15 @@ struct ContactKin<T: Real> {
     xi_sp: T,
 }
 
-/// One wheel's tread forces: normal N [N], creep forces on the wheel [N], power [W].
+/// One wheel's tread forces: normal N [N], creep forces on the wheel [N], spin moment
+/// [N·m], dissipated power [W].
 #[derive(Clone, Copy, Debug, Default)]
 struct ContactForces<T: Real> {
     normal: T,
     tx: T,
     ty: T,
+    /// Spin moment about the contact normal [N·m].
+    mz: T,
     power: T,
 }
 
