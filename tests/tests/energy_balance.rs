@@ -8,14 +8,17 @@
 //! u = q + θ × r at the documented attachments, the anti-roll bar and secondary yaw
 //! stiffness, the rail supports and their constant preloads, and the Hertz potential
 //! (2/5)·N·δ of each contact. Over a run, E_mech(t) − E_mech(0) must equal
-//! ∫(P_in − P_contact − P_dampers + P_preload + P_roll) dt, where P_in is the kernel's
+//! ∫(P_in − P_contact − P_dampers + P_preload + P_roll + P_tan) dt, where P_in is the kernel's
 //! `power_input` (the prescribed forward speed and nominal spin), P_dampers = Σc·v² is
 //! computed here from the state, and two small-angle force terms that have no potential
 //! are integrated as the power of their documented forces:
 //! * P_preload: the vertical spring preloads act at the lower body's displaced support
 //!   (the P–Δ roll moment, kernel `preload_pair`): F₀·(ż + arm_y·φ̇ − arm_x·θ̇) on each body;
 //! * P_roll: the tread normal force's roll moment uses the contact's arm b₀ − Δy and the
-//!   height r, the penetration only b₀: −Σ N·σ·φ̇_w·(r·sin γ + Δy·cos γ).
+//!   height r, the penetration only b₀: −Σ N·σ·φ̇_w·(r·sin γ + Δy·cos γ);
+//! * P_tan: the lateral creep force T_y acts along the contact tangent, whose vertical
+//!   component the lateral creepage leaves out (kernel `evaluate_forced`):
+//!   Σ σ·sin γ·T_y·(ż_w + σ(b₀ − Δy)·φ̇_w − ż_rail).
 //!
 //! Trapezoid rule over steps of 20 µs (the contact modes have ω·dt ≈ 0.06).
 
@@ -103,7 +106,8 @@ fn normal(g: &Geo, o: &Outputs<f64>, j: usize) -> f64 {
     (w.q - side * w.fy * g.sg) / g.cg
 }
 
-/// (E_mech [J], P_dampers [W], P_preload [W], P_roll [W]) of state `x` with outputs `o`.
+/// (E_mech [J], P_dampers [W], P_preload [W], P_roll + P_tan [W]) of state `x` with
+/// outputs `o`.
 fn energy(v: &VehicleParams, g: &Geo, x: &[f64; N], o: &Outputs<f64>) -> [f64; 4] {
     let (c, b, w) = (&v.carbody, &v.bogie, &v.wheelset);
     let (qc, vc) = body(x, model::CARBODY);
@@ -188,6 +192,7 @@ fn energy(v: &VehicleParams, g: &Geo, x: &[f64; N], o: &Outputs<f64>) -> [f64; 4
                 e += 0.4 * n * wo.penetration;
                 let r = v.wheel_radius + g.tg * wo.dy;
                 pr -= n * side * vw[2] * (r * g.sg + wo.dy * g.cg);
+                pr += side * g.sg * wo.fy * (vw[1] + side * (v.contact.b0 - wo.dy) * vw[2] - vzr);
             }
         }
     }

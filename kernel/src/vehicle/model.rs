@@ -23,9 +23,9 @@
 //! * creepages (Kalker, small angles, regularised speed V_e = √(V² + V_ε²)):
 //!   ξx = −(r − r₀)/r₀ − σ(b₀ − Δy_c)(ψ̇/V_e + κ) − ω·r/V_e (Δy_c the contact position:
 //!   the arm at which the forces act),
-//!   ξy = [cos γ·(ẏ_w + r·φ̇_w − ẏ_rail − V·η′_lat) + σ·sin γ·(ż_w + σ(b₀ − Δy_c)·φ̇_w − ż_rail − V·η′_vert)]/V_e − cos γ·ψ_w
-//!   (the slip along the contact tangent, in which T_y acts),
-//!   ξsp = (ψ̇/V_e + κ)·cos γ − σ·sin γ/r;
+//!   ξy = cos γ·[(ẏ_w + r·φ̇_w − ẏ_rail − V·η′_lat)/V_e − ψ_w] (along the contact
+//!   tangent, the lateral slip's share; the vertical slip's is left out),
+//!   ξsp = (ψ̇/V_e + κ)·cos γ − σ·sin γ·(1/r + ω/V_e);
 //! * creep forces by Kalker's linear theory saturated by Shen–Hedrick–Elkins or Polach;
 //! * flange: when Δy exceeds the flange clearance, a second contact on the flange face,
 //!   modelled as a lateral spring–damper (studies.md S3) whose normal force at the flange
@@ -1295,13 +1295,14 @@ impl<T: Real> Model<T> {
                     xi_x: -(r - self.r0) * self.inv_r0
                         - side * lever * yaw_rate
                         - spin * r * inv_ve,
-                    // Lateral creepage in the contact plane: the slip of the contact point
-                    // (lateral at r below the axle, vertical at the arm) along the tangent
-                    // (0, cos γ, σ·sin γ), in which the force T_y acts (below).
-                    xi_y: (cg * (vw[0] + r * vw[2] - vyr - v * lat.slope)
-                        + side * sg * (vw[1] + side * lever * vw[2] - vzr - v * vert.slope))
-                        * inv_ve
-                        - cg * qw[4],
+                    // Lateral creepage along the contact tangent (0, cos γ, σ·sin γ), in
+                    // which T_y acts (below): cos γ × the lateral slip of the contact point.
+                    // Its vertical part σ·sin γ·(ż_w − ż_rail + …) is left out: with it the
+                    // f32 run of S1's 5° curve entry left the f64 one (an excursion of
+                    // w4r_fy from 0.46 s, rms 0.35 of the range against 0.009), and T_y's
+                    // vertical component then does work the creepage does not see
+                    // (tests/tests/energy_balance.rs integrates it: P_tan).
+                    xi_y: cg * ((vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4]),
                     // n·Ω/V_e with the normal n = (0, −σ sin γ, cos γ): the nominal spin at
                     // the rolling radius (Kalker's −σ sin γ/r) and the perturbation ω.
                     xi_sp: yaw_rate * cg - side * sg * (T::ONE / r + spin * inv_ve),
@@ -1383,8 +1384,7 @@ impl<T: Real> Model<T> {
                 let mut p_in = if out.is_some() {
                     let ddelta_p = c.cg * v * vert.slope + c.sg * ddy_p;
                     let xi_x = -(c.r - self.r0) * self.inv_r0 - side * (self.b0 - c.pos) * kappa;
-                    let xi_y = -(c.cg * lat.slope + side * c.sg * vert.slope) * v * inv_ve
-                        - c.cg * x[o + 3];
+                    let xi_y = -c.cg * (v * lat.slope * inv_ve + x[o + 3]);
                     let xi_sp = kappa * c.cg - side * c.sg / c.r;
                     nf * ddelta_p - ve * (tx * xi_x + ty * xi_y + cfs[j].mz * xi_sp)
                 } else {
