@@ -403,6 +403,16 @@ impl<T: Real> Load<T> {
             self.m[i] += m[i];
         }
     }
+    /// [`Load::add`] with a yaw moment `mz` [N·m] added to r × f first.
+    #[inline]
+    fn add_with_yaw(&mut self, r: &[T; 3], f: &[T; 3], mz: T) {
+        let mut m = cross(r, f);
+        m[2] += mz;
+        for i in 0..3 {
+            self.f[i] += f[i];
+            self.m[i] += m[i];
+        }
+    }
 }
 
 /// A vertical spring preload exchanged between the upper body A and the lower body B
@@ -1412,11 +1422,16 @@ impl<T: Real> Model<T> {
                 // head, so it lies at σ·(b₀ − Δy_c) from the wheelset centre (Δy_c the
                 // contact position on the wheel, = Δy for the cone), r below the axle. The
                 // flange's longitudinal force was added above.
-                lw[i].add(&[T::ZERO, side * (self.b0 - c.pos), -c.r], &[tx, fy, fz]);
                 // The spin moment about the contact normal (0, −σ sin γ, cos γ): its
                 // vertical component yaws the wheelset, its axle component brakes or
-                // drives the spin (the creepage's ψ̇·cos γ and −σ·sin γ·ω terms).
-                lw[i].m[2] += c.cg * cfs[j].mz;
+                // drives the spin (the creepage's ψ̇·cos γ and −σ·sin γ·ω terms). Added
+                // to the wheel's own moment before accumulating, so that a symmetric
+                // state's left and right moments still cancel bit for bit.
+                lw[i].add_with_yaw(
+                    &[T::ZERO, side * (self.b0 - c.pos), -c.r],
+                    &[tx, fy, fz],
+                    c.cg * cfs[j].mz,
+                );
                 dx[o + 8] -= (c.r * tx + side * c.sg * cfs[j].mz) * self.inv_i_w[1];
                 power += p;
                 power_input += p_in;
