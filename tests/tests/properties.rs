@@ -542,19 +542,14 @@ proptest! {
         let names: Vec<&str> = CHANNELS.iter().map(|c| c.0).collect();
         let d = compare::diff_channels(&names, &cols(&a), &cols(&b), 1e-3, &[], false);
         let tol = budget();
-        for c in d.iter().filter(|c| !c.flag && !offset_channel(&c.name)) {
+        // Every channel, the contact power and energy included: finding F4 (a steady f32
+        // offset of up to 4.6 × the range in them) was the spin-folded power, gone since
+        // the power is the mechanical one (tests/tests/energy_balance.rs).
+        for c in d.iter().filter(|c| !c.flag) {
             prop_assert!(c.max_rel <= tol.0, "{}: max {:.3e} of the range > {:e}", c.name, c.max_rel, tol.0);
             prop_assert!(c.rms_rel <= tol.1, "{}: rms {:.3e} of the range > {:e}", c.name, c.rms_rel, tol.1);
         }
     }
-}
-
-/// The contact power and energy channels carry a steady f32 offset (README "f32 against
-/// f64": 34 W on the smooth 0° run; here up to 690 W = 4.6 × the range, w2r_power of the
-/// UIC-Z coach at 17 m/s, finding F4, `fuzz_regressions.rs`): a precision loss of the
-/// kernel, not the rounding the budget is for, so they are left out of it.
-fn offset_channel(name: &str) -> bool {
-    name.ends_with("_power") || name.starts_with("power_") || name.starts_with("energy_")
 }
 
 /// (pointwise_max, pointwise_rms) of `[default]` in fixtures/tolerances.toml.
