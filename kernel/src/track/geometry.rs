@@ -168,6 +168,8 @@ enum Kind {
 struct Section<T: Real> {
     start: Distance,
     length: T,
+    /// 1/length [1/m] (the spiral's u = x/L as a product).
+    inv_length: T,
     kind: Kind,
     /// Curvature at start and its change over the section [1/m].
     k0: T,
@@ -296,6 +298,7 @@ impl<T: Real> Layout<T> {
             let sec = Section {
                 start: Distance::from_metres(start),
                 length: T::from_f64(len),
+                inv_length: T::from_f64(1.0 / len),
                 kind,
                 k0: T::from_f64(k0),
                 dk: T::from_f64(k1 - k0),
@@ -356,20 +359,39 @@ impl<T: Real> Layout<T> {
             };
         };
         let x_raw = s.metres_since::<T>(sec.start);
+        let law = match (sec.kind, sec.fixed_cant) {
+            // A constant section (tangent or curve): κ, cant and gradient are its own and
+            // their rates 0; the heading θ₀ + κ₀·x holds before and after it too.
+            (Kind::Constant, Some((cant, cant_sin, cant_cos))) => {
+                return GeometryPoint {
+                    curvature: sec.k0,
+                    curvature_rate: T::ZERO,
+                    cant_height: sec.h0,
+                    cant,
+                    cant_sin,
+                    cant_cos,
+                    cant_rate: T::ZERO,
+                    heading: sec.theta0 + sec.k0 * x_raw,
+                    gradient: sec.gradient,
+                };
+            }
+            (Kind::Spiral(law), _) => Some(law),
+            (Kind::Constant, None) => None,
+        };
         // Before the first and after the last section the end values continue: the
         // curvature stays constant and the heading keeps integrating it.
         let x = x_raw.clamp(T::ZERO, sec.length);
-        let u = x / sec.length;
-        let (f, df, ff) = match sec.kind {
-            Kind::Constant => (T::ZERO, T::ZERO, T::ZERO),
-            Kind::Spiral(law) => law_shape(law, u),
+        let u = x * sec.inv_length;
+        let (f, df, ff) = match law {
+            None => (T::ZERO, T::ZERO, T::ZERO),
+            Some(law) => law_shape(law, u),
         };
         let (df, inside) = if x_raw > sec.length || x_raw < T::ZERO {
             (T::ZERO, false)
         } else {
             (df, true)
         };
-        let inv_len = T::ONE / sec.length;
+        let inv_len = sec.inv_length;
         let curvature = sec.k0 + sec.dk * f;
         let h = sec.h0 + sec.dh * f;
         let dh_ds = sec.dh * df * inv_len;
