@@ -245,10 +245,32 @@ pub fn creep_forces_sab<T: Real>(
     inputs: &CreepInputs<T>,
     sab: T,
 ) -> CreepForces<T> {
-    let zero = CreepForces::ZERO;
     if !inputs.valid() {
-        return zero;
+        return CreepForces::ZERO;
     }
+    saturated(law, inputs, sab)
+}
+
+/// [`creep_forces_sab`] for a contact whose constant parameters (G, C11, C22 > 0,
+/// C23 ≥ 0) were validated when the model was built and whose semi-axes follow from the
+/// penetration (a, b > 0 whenever N > 0): only N > 0 and μ > 0 are checked (NaN fails).
+/// The same result for those inputs, without six comparisons per contact and evaluation.
+#[inline]
+pub(crate) fn creep_forces_validated<T: Real>(
+    law: CreepLaw<T>,
+    inputs: &CreepInputs<T>,
+    sab: T,
+) -> CreepForces<T> {
+    if !(inputs.normal_force > T::ZERO && inputs.mu > T::ZERO) {
+        return CreepForces::ZERO;
+    }
+    saturated(law, inputs, sab)
+}
+
+/// The saturated creep system of valid inputs.
+#[inline]
+fn saturated<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> CreepForces<T> {
+    let zero = CreepForces::ZERO;
     // Fast path for Shen–Hedrick–Elkins (the step path's law): the linear force, one √ and
     // one division; F_sat/|F_lin| = 1 − u/3 + u²/27 needs no division below u = 3. Taken
     // only when |F_lin| is finite and non-zero; absurd creepages fall through to the

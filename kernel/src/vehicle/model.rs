@@ -1348,7 +1348,8 @@ impl<T: Real> Model<T> {
                 speed: ve,
             };
             let sab = self.sab_pen * sd;
-            let cf = creep::creep_forces_sab(self.law, &ci, sab);
+            // G, C11, C22, C23 were validated in new_checked; a, b > 0 whenever N > 0.
+            let cf = creep::creep_forces_validated(self.law, &ci, sab);
             cfs[j] = ContactForces {
                 normal: nf,
                 tx: cf.fx,
