@@ -345,12 +345,7 @@ impl<T: Real> Layout<T> {
                 ..GeometryPoint::default()
             };
         }
-        // Last section with start ≤ s (or the first one if s is before the layout).
-        let idx = match secs.binary_search_by(|x| x.start.cmp(&s)) {
-            Ok(i) => i,
-            Err(0) => 0,
-            Err(i) => i - 1,
-        };
+        let idx = self.index(s);
         let Some(sec) = secs.get(idx) else {
             // Unreachable (idx < len); `get` keeps the step path free of panic branches.
             return GeometryPoint {
@@ -413,6 +408,71 @@ impl<T: Real> Layout<T> {
             cant_rate: dh_ds * self.inv_rail_centres / cos_phi,
             heading,
             gradient: sec.gradient,
+        }
+    }
+}
+
+impl<T: Real> Layout<T> {
+    /// The section [`Layout::at`] evaluates at `s`: the last one with start ≤ s, or the
+    /// first one if s is before the layout (0 for an empty layout).
+    #[inline]
+    fn index(&self, s: Distance) -> usize {
+        match self.sections.binary_search_by(|x| x.start.cmp(&s)) {
+            Ok(i) => i,
+            Err(0) => 0,
+            Err(i) => i - 1,
+        }
+    }
+
+    /// If [`Layout::at`] evaluates every point of [lo, hi] in one constant section
+    /// (tangent or curve body), that section as a [`ConstantSpan`]: a vehicle wholly on
+    /// it reads its geometry without a search per point. `None` otherwise (or for an
+    /// empty layout, whose `at` is cheaper still).
+    #[inline]
+    pub fn constant_span(&self, lo: Distance, hi: Distance) -> Option<ConstantSpan<T>> {
+        let i = self.index(lo);
+        if self.index(hi) != i {
+            return None;
+        }
+        let sec = self.sections.get(i)?;
+        match (sec.kind, sec.fixed_cant) {
+            (Kind::Constant, Some((cant, cant_sin, cant_cos))) => Some(ConstantSpan {
+                start: sec.start,
+                k0: sec.k0,
+                point: GeometryPoint {
+                    curvature: sec.k0,
+                    curvature_rate: T::ZERO,
+                    cant_height: sec.h0,
+                    cant,
+                    cant_sin,
+                    cant_cos,
+                    cant_rate: T::ZERO,
+                    heading: sec.theta0,
+                    gradient: sec.gradient,
+                },
+            }),
+            _ => None,
+        }
+    }
+}
+
+/// One constant section of a layout ([`Layout::constant_span`]): its geometry at any s
+/// is the section's own, with the heading θ₀ + κ₀·(s − start) — bit for bit what
+/// [`Layout::at`] returns there.
+#[derive(Clone, Copy, Debug)]
+pub struct ConstantSpan<T: Real> {
+    start: Distance,
+    k0: T,
+    point: GeometryPoint<T>,
+}
+
+impl<T: Real> ConstantSpan<T> {
+    /// The geometry at `s` [m along the track].
+    #[inline]
+    pub fn at(&self, s: Distance) -> GeometryPoint<T> {
+        GeometryPoint {
+            heading: self.point.heading + self.k0 * s.metres_since::<T>(self.start),
+            ..self.point
         }
     }
 }

@@ -143,6 +143,18 @@ impl<T: Real, const W: usize> Track<T, W> {
     /// [`Track::at`] written in place (the step path: no copies of the result).
     #[inline]
     pub fn at_into(&self, s: Distance, out: &mut TrackPoint<T>) -> Result<(), TrackError> {
+        self.at_into_with(s, self.layout.at(s), out)
+    }
+
+    /// [`Track::at_into`] with the geometry at `s` already known (`geometry` must be
+    /// `self.layout.at(s)`, e.g. from a [`geometry::ConstantSpan`]).
+    #[inline]
+    pub fn at_into_with(
+        &self,
+        s: Distance,
+        geometry: GeometryPoint<T>,
+        out: &mut TrackPoint<T>,
+    ) -> Result<(), TrackError> {
         let mut ch = self.stream.at(s)?;
         let u = (s.metres_since::<T>(self.fade_start) * self.fade_inv_len).clamp(T::ZERO, T::ONE);
         // Past the fade (u = 1: w = 1, w′ = 0) the channels are unchanged, bit for bit.
@@ -171,7 +183,7 @@ impl<T: Real, const W: usize> Track<T, W> {
             slope: a.slope - b.slope,
         };
         let (al, ga, ve, cr) = (ch[0], ch[1], ch[2], ch[3]);
-        out.geometry = self.layout.at(s);
+        out.geometry = geometry;
         out.channels = ch;
         out.left_lateral = plus(al, half(ga));
         out.right_lateral = minus(al, half(ga));

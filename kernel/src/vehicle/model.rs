@@ -903,16 +903,29 @@ impl<T: Real> Model<T> {
             s_c.saturating_add(self.d_b[0]),
             s_c.saturating_add(self.d_b[1]),
         ];
-        f.g_c = track.layout.at(s_c);
+        // Every point read lies between the rear and the front wheelset (validated:
+        // semi-wheelbase < bogie semi-spacing). On one constant section (tangent or
+        // curve body: most of any run) their geometry needs no search per point; the
+        // result is bit for bit that of `layout.at`.
+        let s_w = [
+            s_c.saturating_add(self.d_w[0]),
+            s_c.saturating_add(self.d_w[1]),
+            s_c.saturating_add(self.d_w[2]),
+            s_c.saturating_add(self.d_w[3]),
+        ];
+        let span = track.layout.constant_span(s_w[3], s_w[0]);
+        let geo = |s: Distance| match &span {
+            Some(c) => c.at(s),
+            None => track.layout.at(s),
+        };
+        f.g_c = geo(s_c);
         for k in 0..2 {
-            f.g_b[k] = track.layout.at(s_b[k]);
-            f.g_sec_mid[k] = track.layout.at(s_c.saturating_add(self.d_b_half[k]));
+            f.g_b[k] = geo(s_b[k]);
+            f.g_sec_mid[k] = geo(s_c.saturating_add(self.d_b_half[k]));
         }
         for i in 0..4 {
-            f.g_prim_mid[i] = track
-                .layout
-                .at(s_b[i / 2].saturating_add(self.d_wb_half[i]));
-            track.at_into(s_c.saturating_add(self.d_w[i]), &mut f.tps[i])?;
+            f.g_prim_mid[i] = geo(s_b[i / 2].saturating_add(self.d_wb_half[i]));
+            track.at_into_with(s_w[i], geo(s_w[i]), &mut f.tps[i])?;
         }
         Ok(())
     }
