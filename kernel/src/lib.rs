@@ -17,6 +17,8 @@
 //!
 //! * [`scalar`]: the `Real` bundle; all transcendental math through `libm`.
 //! * [`distance`]: position along the track as Q32.32 fixed point (no float accumulator).
+//! * [`envelope`]: plausibility envelopes of parameters and inputs (what `new_checked` and
+//!   `step` accept).
 //! * [`noise`]: seeded Gaussian streams in lock-step across precisions.
 //! * [`track`]: geometry, spectra, shaping filters, streaming window, defects.
 //!
@@ -50,6 +52,7 @@ mod fmt;
 pub mod blob;
 pub mod contact;
 pub mod distance;
+pub mod envelope;
 pub mod lateral;
 pub(crate) mod linalg;
 pub mod noise;

@@ -60,6 +60,20 @@ impl Characteristic<f64> {
         Ok(c)
     }
 
+    /// The steepest segment slope [F per x unit: N/m for a bump stop, N·s/m for a
+    /// damper], from (0, 0) through every point (beyond the last point the last
+    /// segment continues): what the element adds as a stiffness or damping at most.
+    pub fn max_slope(&self) -> f64 {
+        let n = (self.n as usize).clamp(1, MAX_POINTS);
+        let (mut x0, mut f0, mut s) = (0.0, 0.0, 0.0f64);
+        for (&x1, &f1) in self.x.iter().zip(self.f.iter()).take(n) {
+            // x strictly increasing from x₁ > 0: the width is > 0.
+            s = s.max((f1 - f0) / (x1 - x0));
+            (x0, f0) = (x1, f1);
+        }
+        s
+    }
+
     /// Rounded to the run-time scalar.
     pub fn cast<T: Real>(&self) -> Characteristic<T> {
         let mut c = Characteristic {
@@ -132,6 +146,9 @@ mod tests {
         assert!((d.eval(0.05) - 500.0).abs() < 1e-9);
         assert!((d.eval(0.2) - 1200.0).abs() < 1e-9);
         assert!((d.eval(-0.5) + 1800.0).abs() < 1e-9);
+        assert!((d.max_slope() - 1.0e4).abs() < 1e-9);
+        assert!((c.max_slope() - 232e3).abs() < 1e-6);
+        assert_eq!(Characteristic::EMPTY.max_slope(), 0.0);
         let f: Characteristic<f32> = d.cast();
         assert!((f.eval(0.2f32) - 1200.0).abs() < 1e-3);
     }

@@ -1,5 +1,7 @@
 //! Vehicle parameters as the user gives them (f64, SI), their validation, and the
-//! presets.
+//! presets. [`VehicleParams::validate`] bounds every magnitude by the plausibility
+//! envelopes of [`crate::envelope`] (fuzz finding F2: a 3.5e134 N·s/m damper used to
+//! pass).
 //!
 //! Manchester Benchmark passenger vehicle 1 (Iwnicki 1998; datasheet.md §4, rows M1/M2).
 //! Where the datasheet disagrees or is silent, the choice is marked **[assumed]**:
@@ -15,6 +17,7 @@
 
 use super::characteristic::Characteristic;
 use crate::contact::profile::{Conical, Profile};
+use crate::envelope::{self as env, Envelope, OutOfRange};
 
 /// Rows a tabulated wheel–rail geometry may have in a vehicle.
 pub const PROFILE_ROWS: usize = 64;
@@ -200,6 +203,9 @@ pub enum ParamErrorKind {
     /// Geometrically inconsistent (e.g. wheelbase longer than the bogie spacing, a
     /// secondary spring below the primary, a bump stop not increasing).
     Inconsistent,
+    /// Finite and of the right sign, but outside the field's plausibility envelope
+    /// ([`crate::envelope`]): the value and the allowed range.
+    OutOfRange(OutOfRange),
 }
 
 impl core::fmt::Display for ParamError {
@@ -209,6 +215,9 @@ impl core::fmt::Display for ParamError {
             ParamErrorKind::NotPositive => "must be > 0",
             ParamErrorKind::Negative => "must be >= 0",
             ParamErrorKind::Inconsistent => "is geometrically inconsistent",
+            ParamErrorKind::OutOfRange(r) => {
+                return write!(f, "vehicle parameter `{}` {}", self.field, r);
+            }
         };
         write!(f, "vehicle parameter `{}` {}", self.field, why)
     }
@@ -248,6 +257,34 @@ fn nonneg(field: &'static str, v: f64) -> Result<(), ParamError> {
     }
 }
 
+/// `v` inside the envelope `e` (after its finiteness and sign checks).
+fn within(field: &'static str, v: f64, e: Envelope) -> Result<(), ParamError> {
+    e.check(v).map_err(|r| ParamError {
+        field,
+        kind: ParamErrorKind::OutOfRange(r),
+    })
+}
+
+/// `v` is 0 or inside `e` (a stiffness that may be absent, a massless rail).
+fn zero_or_within(field: &'static str, v: f64, e: Envelope) -> Result<(), ParamError> {
+    e.check_or_zero(v).map_err(|r| ParamError {
+        field,
+        kind: ParamErrorKind::OutOfRange(r),
+    })
+}
+
+/// > 0 and inside `e`.
+fn pos_in(field: &'static str, v: f64, e: Envelope) -> Result<(), ParamError> {
+    pos(field, v)?;
+    within(field, v, e)
+}
+
+/// ≥ 0 and inside `e`.
+fn nonneg_in(field: &'static str, v: f64, e: Envelope) -> Result<(), ParamError> {
+    nonneg(field, v)?;
+    within(field, v, e)
+}
+
 fn incons(field: &'static str) -> ParamError {
     ParamError {
         field,
@@ -256,7 +293,11 @@ fn incons(field: &'static str) -> ParamError {
 }
 
 impl VehicleParams {
-    /// Checks every field; the first failure names its field.
+    /// Checks every field; the first failure names its field. Each value must be
+    /// finite, of the right sign, consistent with the others, and inside its
+    /// plausibility envelope (the table in [`crate::envelope`]: masses 1 kg … 1e6 kg,
+    /// stiffness ≤ 1e11 N/m, …), else [`ParamErrorKind::OutOfRange`] with the value and
+    /// the range.
     pub fn validate(&self) -> Result<(), ParamError> {
         for (name, b) in [
             ("carbody", &self.carbody),
@@ -282,15 +323,15 @@ impl VehicleParams {
                     _ => "wheelset.cg_height",
                 }
             };
-            pos(f("mass"), b.mass)?;
-            pos(f("ixx"), b.ixx)?;
-            pos(f("iyy"), b.iyy)?;
-            pos(f("izz"), b.izz)?;
-            pos(f("cg_height"), b.cg_height)?;
+            pos_in(f("mass"), b.mass, env::MASS)?;
+            pos_in(f("ixx"), b.ixx, env::INERTIA)?;
+            pos_in(f("iyy"), b.iyy, env::INERTIA)?;
+            pos_in(f("izz"), b.izz, env::INERTIA)?;
+            pos_in(f("cg_height"), b.cg_height, env::HEIGHT)?;
         }
-        pos("wheel_radius", self.wheel_radius)?;
-        pos("bogie_semi_spacing", self.bogie_semi_spacing)?;
-        pos("semi_wheelbase", self.semi_wheelbase)?;
+        pos_in("wheel_radius", self.wheel_radius, env::WHEEL_RADIUS)?;
+        pos_in("bogie_semi_spacing", self.bogie_semi_spacing, env::LENGTH)?;
+        pos_in("semi_wheelbase", self.semi_wheelbase, env::LENGTH)?;
         if self.semi_wheelbase >= self.bogie_semi_spacing {
             return Err(incons("semi_wheelbase"));
         }
@@ -316,15 +357,23 @@ impl VehicleParams {
                     "secondary.c.z",
                 ),
             };
-            pos(pk, self.primary.k[i])?;
-            nonneg(pc, self.primary.c[i])?;
-            pos(sk, self.secondary.k[i])?;
-            nonneg(sc, self.secondary.c[i])?;
+            pos_in(pk, self.primary.k[i], env::STIFFNESS)?;
+            nonneg_in(pc, self.primary.c[i], env::DAMPING)?;
+            pos_in(sk, self.secondary.k[i], env::STIFFNESS)?;
+            nonneg_in(sc, self.secondary.c[i], env::DAMPING)?;
         }
-        pos("primary.semi_spacing", self.primary.semi_spacing)?;
-        pos("secondary.semi_spacing", self.secondary.semi_spacing)?;
-        pos("primary.height", self.primary.height)?;
-        pos("secondary.height", self.secondary.height)?;
+        pos_in(
+            "primary.semi_spacing",
+            self.primary.semi_spacing,
+            env::SEMI_SPACING,
+        )?;
+        pos_in(
+            "secondary.semi_spacing",
+            self.secondary.semi_spacing,
+            env::SEMI_SPACING,
+        )?;
+        pos_in("primary.height", self.primary.height, env::HEIGHT)?;
+        pos_in("secondary.height", self.secondary.height, env::HEIGHT)?;
         if self.secondary.height <= self.primary.height {
             return Err(incons("secondary.height"));
         }
@@ -333,33 +382,53 @@ impl VehicleParams {
         {
             return Err(incons("bogie.cg_height"));
         }
-        nonneg("anti_roll", self.anti_roll)?;
-        nonneg("yaw_damper.c", self.yaw_damper.c)?;
-        pos("yaw_damper.semi_spacing", self.yaw_damper.semi_spacing)?;
-        pos("yaw_damper.height", self.yaw_damper.height)?;
+        nonneg_in("anti_roll", self.anti_roll, env::ROTATIONAL_STIFFNESS)?;
+        nonneg_in("yaw_damper.c", self.yaw_damper.c, env::DAMPING)?;
+        pos_in(
+            "yaw_damper.semi_spacing",
+            self.yaw_damper.semi_spacing,
+            env::SEMI_SPACING,
+        )?;
+        pos_in("yaw_damper.height", self.yaw_damper.height, env::HEIGHT)?;
         nonneg(
             "yaw_damper.series_stiffness",
             self.yaw_damper.series_stiffness,
+        )?;
+        zero_or_within(
+            "yaw_damper.series_stiffness",
+            self.yaw_damper.series_stiffness,
+            env::STIFFNESS,
         )?;
         if self.yaw_damper.series_stiffness > 0.0 && self.yaw_damper.c <= 0.0 {
             return Err(incons("yaw_damper.c"));
         }
         if let Some(b) = &self.bolster {
-            pos("bolster.mass", b.mass)?;
-            pos("bolster.izz", b.izz)?;
-            pos("bolster.pivot_k", b.pivot_k)?;
-            nonneg("bolster.pivot_c", b.pivot_c)?;
-            nonneg("bolster.yaw_k", b.yaw_k)?;
-            nonneg("bolster.yaw_c", b.yaw_c)?;
+            pos_in("bolster.mass", b.mass, env::MASS)?;
+            pos_in("bolster.izz", b.izz, env::INERTIA)?;
+            pos_in("bolster.pivot_k", b.pivot_k, env::STIFFNESS)?;
+            nonneg_in("bolster.pivot_c", b.pivot_c, env::DAMPING)?;
+            nonneg_in("bolster.yaw_k", b.yaw_k, env::ROTATIONAL_STIFFNESS)?;
+            nonneg_in("bolster.yaw_c", b.yaw_c, env::ROTATIONAL_DAMPING)?;
             if b.yaw_k == 0.0 && b.yaw_c == 0.0 && self.secondary.k[0] == 0.0 {
                 return Err(incons("bolster.yaw_k"));
             }
         }
         nonneg("interaxle.shear", self.interaxle.shear)?;
-        nonneg("interaxle.bending", self.interaxle.bending)?;
-        nonneg("secondary_yaw", self.secondary_yaw)?;
+        zero_or_within("interaxle.shear", self.interaxle.shear, env::STIFFNESS)?;
+        nonneg_in(
+            "interaxle.bending",
+            self.interaxle.bending,
+            env::ROTATIONAL_STIFFNESS,
+        )?;
+        nonneg_in(
+            "secondary_yaw",
+            self.secondary_yaw,
+            env::ROTATIONAL_STIFFNESS,
+        )?;
         nonneg("track.mass.lateral", self.track.mass[0])?;
         nonneg("track.mass.vertical", self.track.mass[1])?;
+        zero_or_within("track.mass.lateral", self.track.mass[0], env::RAIL_MASS)?;
+        zero_or_within("track.mass.vertical", self.track.mass[1], env::RAIL_MASS)?;
         // A massless (first-order) direction needs its damping.
         if self.track.mass[0] == 0.0 && self.track.c[0] <= 0.0 {
             return Err(ParamError {
@@ -373,24 +442,65 @@ impl VehicleParams {
                 kind: ParamErrorKind::NotPositive,
             });
         }
-        pos("track.k.lateral", self.track.k[0])?;
-        pos("track.k.vertical", self.track.k[1])?;
-        nonneg("track.c.lateral", self.track.c[0])?;
-        nonneg("track.c.vertical", self.track.c[1])?;
+        pos_in("track.k.lateral", self.track.k[0], env::STIFFNESS)?;
+        pos_in("track.k.vertical", self.track.k[1], env::STIFFNESS)?;
+        nonneg_in("track.c.lateral", self.track.c[0], env::DAMPING)?;
+        nonneg_in("track.c.vertical", self.track.c[1], env::DAMPING)?;
         let c = &self.contact;
-        pos("contact.rail_radius", c.rail_radius)?;
+        pos_in("contact.rail_radius", c.rail_radius, env::RAIL_RADIUS)?;
         pos("contact.b0", c.b0)?;
-        pos("contact.young", c.young)?;
-        pos("contact.shear", c.shear)?;
+        pos_in("contact.young", c.young, env::MODULUS)?;
+        pos_in("contact.shear", c.shear, env::MODULUS)?;
         if !(c.poisson.is_finite() && (0.0..0.5).contains(&c.poisson)) {
             return Err(incons("contact.poisson"));
         }
-        nonneg("contact.damping", c.damping)?;
-        pos("contact.flange_stiffness", c.flange_stiffness)?;
-        nonneg("contact.flange_damping", c.flange_damping)?;
-        pos("contact.friction", c.friction)?;
+        nonneg_in("contact.damping", c.damping, env::DAMPING)?;
+        pos_in(
+            "contact.flange_stiffness",
+            c.flange_stiffness,
+            env::STIFFNESS,
+        )?;
+        nonneg_in("contact.flange_damping", c.flange_damping, env::DAMPING)?;
+        pos_in("contact.friction", c.friction, env::FRICTION)?;
         if c.b0 > self.primary.semi_spacing * 1.5 || c.b0 < 0.3 {
             return Err(incons("contact.b0"));
+        }
+        // A conical profile's magnitudes (its own check, at model construction, keeps
+        // the sign and finiteness errors: only finite values of the right sign are
+        // checked here).
+        if let Profile::Conical(k) = &c.profile {
+            if k.r0.is_finite() && k.r0 > 0.0 {
+                within("contact.profile.r0", k.r0, env::WHEEL_RADIUS)?;
+            }
+            if k.flange_clearance.is_finite() && k.flange_clearance > 0.0 {
+                within(
+                    "contact.profile.flange_clearance",
+                    k.flange_clearance,
+                    env::FLANGE_CLEARANCE,
+                )?;
+            }
+            if k.flange_radius_drop.is_finite() && k.flange_radius_drop >= 0.0 {
+                within(
+                    "contact.profile.flange_radius_drop",
+                    k.flange_radius_drop,
+                    env::FLANGE_DROP,
+                )?;
+            }
+        }
+        // Characteristics: their steepest segment acts as a stiffness / damping.
+        within(
+            "bump_stop",
+            self.bump_stop.max_slope(),
+            Envelope::new(0.0, env::STIFFNESS.max, env::STIFFNESS.unit),
+        )?;
+        for (c, field) in self.secondary_dampers.iter().zip([
+            "secondary_dampers.x",
+            "secondary_dampers.y",
+            "secondary_dampers.z",
+        ]) {
+            if let Some(c) = c {
+                within(field, c.max_slope(), env::DAMPING)?;
+            }
         }
         Ok(())
     }
