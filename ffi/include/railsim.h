@@ -40,7 +40,8 @@ typedef enum railsim_status {
   RAILSIM_ERR_PRECISION = 4,
   // Unknown vehicle preset id or FRA class outside 0–6.
   RAILSIM_ERR_PRESET = 5,
-  // An argument is NaN, infinite or out of range (dt ≤ 0, speed < 0, friction ≤ 0, …).
+  // An argument is NaN, infinite or out of range (dt ≤ 0, speed < 0 or > 200 m/s,
+  // friction ≤ 0, …).
   RAILSIM_ERR_ARGUMENT = 6,
   // The blob header is wrong: short, bad magic, version, length or checksum.
   RAILSIM_ERR_BLOB_CORRUPT = 7,
@@ -153,15 +154,16 @@ enum railsim_status railsim_preset_blob(uint8_t *out,
 // `sim` is NULL or memory given to `railsim_create_*` (or other initialised memory).
 enum railsim_status railsim_drop(struct railsim_sim *sim);
 
-// Sets the inputs held over the following steps. Invalid inputs (NaN, speed < 0,
-// friction ≤ 0, `use_friction` not 0/1) are rejected and the previous inputs kept.
+// Sets the inputs held over the following steps. Invalid inputs (NaN, speed < 0 or
+// above 200 m/s, friction ≤ 0, `use_friction` not 0/1) are rejected and the previous
+// inputs kept.
 //
 // # Safety
 // `sim` as in [`railsim_drop`]; `inputs` is NULL or points to a `railsim_inputs`.
 enum railsim_status railsim_set_inputs(struct railsim_sim *sim,
                                        const struct railsim_inputs *inputs);
 
-// Shorthand: sets only the speed [m/s], keeping the other inputs.
+// Shorthand: sets only the speed [m/s] (0 ..= 200), keeping the other inputs.
 //
 // # Safety
 // `sim` as in [`railsim_drop`].

@@ -33,6 +33,7 @@ use core::ffi::{c_char, c_void};
 use core::mem::{align_of, size_of};
 use railsim_kernel::Real;
 use railsim_kernel::blob::{self, BlobError, DecodedParams};
+use railsim_kernel::envelope::MAX_SPEED;
 use railsim_kernel::scalar::canonical_bits;
 use railsim_kernel::sim::{CHANNELS, N_CHANNELS, SimError, SimParams, SimState, Simulation};
 use railsim_kernel::track::TrackParams;
@@ -71,7 +72,8 @@ pub enum railsim_status {
     RAILSIM_ERR_PRECISION = 4,
     /// Unknown vehicle preset id or FRA class outside 0–6.
     RAILSIM_ERR_PRESET = 5,
-    /// An argument is NaN, infinite or out of range (dt ≤ 0, speed < 0, friction ≤ 0, …).
+    /// An argument is NaN, infinite or out of range (dt ≤ 0, speed < 0 or > 200 m/s,
+    /// friction ≤ 0, …).
     RAILSIM_ERR_ARGUMENT = 6,
     /// The blob header is wrong: short, bad magic, version, length or checksum.
     RAILSIM_ERR_BLOB_CORRUPT = 7,
@@ -308,7 +310,7 @@ fn preset_blob(
     if fra_class > 6 {
         return Err(RAILSIM_ERR_PRESET);
     }
-    if !(dt.is_finite() && dt > 0.0 && min_speed.is_finite() && min_speed >= 0.0) {
+    if !(dt.is_finite() && dt > 0.0 && (0.0..=MAX_SPEED).contains(&min_speed)) {
         return Err(RAILSIM_ERR_ARGUMENT);
     }
     let p = SimParams {
@@ -536,6 +538,7 @@ fn convert_inputs<T: Real>(i: &railsim_inputs) -> Result<Inputs<T>, railsim_stat
     // Checked after rounding: a finite double may overflow f32.
     let ok = inp.speed.is_finite()
         && inp.speed >= T::ZERO
+        && inp.speed.to_f64() <= MAX_SPEED
         && inp.accel.is_finite()
         && inp.torque.iter().all(|x| x.is_finite())
         && inp.body_loads.iter().flatten().all(|x| x.is_finite())
@@ -550,8 +553,9 @@ fn convert_inputs<T: Real>(i: &railsim_inputs) -> Result<Inputs<T>, railsim_stat
     }
 }
 
-/// Sets the inputs held over the following steps. Invalid inputs (NaN, speed < 0,
-/// friction ≤ 0, `use_friction` not 0/1) are rejected and the previous inputs kept.
+/// Sets the inputs held over the following steps. Invalid inputs (NaN, speed < 0 or
+/// above 200 m/s, friction ≤ 0, `use_friction` not 0/1) are rejected and the previous
+/// inputs kept.
 ///
 /// # Safety
 /// `sim` as in [`railsim_drop`]; `inputs` is NULL or points to a `railsim_inputs`.
@@ -569,7 +573,7 @@ pub unsafe extern "C" fn railsim_set_inputs(
     with_sim!(sim, |h| status(convert_inputs(&i).map(|x| h.inputs = x)))
 }
 
-/// Shorthand: sets only the speed [m/s], keeping the other inputs.
+/// Shorthand: sets only the speed [m/s] (0 ..= 200), keeping the other inputs.
 ///
 /// # Safety
 /// `sim` as in [`railsim_drop`].
@@ -577,7 +581,7 @@ pub unsafe extern "C" fn railsim_set_inputs(
 pub unsafe extern "C" fn railsim_set_speed(sim: *mut railsim_sim, speed: f64) -> railsim_status {
     with_sim!(sim, |h| {
         let v = Real::from_f64(speed);
-        if speed.is_finite() && speed >= 0.0 && Real::is_finite(v) {
+        if (0.0..=MAX_SPEED).contains(&speed) && Real::is_finite(v) {
             h.inputs.speed = v;
             RAILSIM_OK
         } else {
@@ -590,7 +594,7 @@ fn steps<T: Real>(h: &mut Handle<T>, n: u64) -> Result<(), railsim_status> {
     for _ in 0..n {
         h.cache_valid = false;
         h.sim.step(&h.inputs).map_err(|e| match e {
-            SimError::BadInput => RAILSIM_ERR_ARGUMENT,
+            SimError::BadInput | SimError::OutOfRange { .. } => RAILSIM_ERR_ARGUMENT,
             _ => RAILSIM_ERR_STEP,
         })?;
     }

@@ -383,8 +383,8 @@ impl Instance {
         }
         let i = &mut self.st.inputs;
         match vr {
-            0 if x >= 0.0 => i.speed = x,
-            0 => return Err("speed must be >= 0".into()),
+            0 if (0.0..=railsim_kernel::envelope::MAX_SPEED).contains(&x) => i.speed = x,
+            0 => return Err("speed must be in 0..=200 m/s".into()),
             1 => i.accel = x,
             2..=5 => i.torque[vr as usize - 2] = x,
             6..=13 if x >= 0.0 => {

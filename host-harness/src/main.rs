@@ -334,8 +334,17 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 
 /// A speed argument with its unit ("100 km/h"; a bare number is m/s).
 fn speed_arg(flag: &str, text: &str) -> anyhow::Result<f64> {
-    railsim_harness::units::parse(text, railsim_harness::units::Dim::Speed)
-        .map_err(|e| InputError(format!("{flag}: {e}")).into())
+    let v = railsim_harness::units::parse(text, railsim_harness::units::Dim::Speed)
+        .map_err(|e| InputError(format!("{flag}: {e}")))?;
+    let max = railsim_kernel::envelope::MAX_SPEED;
+    if v > max {
+        return Err(InputError(format!(
+            "{flag}: {text} is above the kernel's speed envelope ({max} m/s = {} km/h)",
+            max * 3.6
+        ))
+        .into());
+    }
+    Ok(v)
 }
 
 fn modes_cmd(scenario: &Path, speed: Option<&str>, json: bool) -> anyhow::Result<ExitCode> {

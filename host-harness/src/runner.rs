@@ -223,6 +223,16 @@ impl Setup {
             }
             railsim_kernel::sim::SimError::Model(_) => err(path, "vehicle", e.to_string()),
             railsim_kernel::sim::SimError::Track(_) => err(path, "track", e.to_string()),
+            railsim_kernel::sim::SimError::OutOfRange { field, .. } => {
+                let at = match field {
+                    "min_speed" => "solver.min_speed",
+                    "adhesion_zones.friction" => "friction_zones",
+                    // The sensor height is the carbody's centre-of-mass height.
+                    "body_sensor_height" => "vehicle",
+                    _ => "",
+                };
+                err(path, at, e.to_string())
+            }
             _ => err(path, "", e.to_string()),
         })
     }
@@ -509,7 +519,9 @@ fn split<T: Real>(
             let snap = sim.snapshot();
             // Disturb everything that evolves: state, counters, window, last inputs.
             let fast = Inputs {
-                speed: inp.speed + inp.speed + T::ONE,
+                // Held inside the kernel's speed envelope (the steps are thrown away).
+                speed: (inp.speed + inp.speed + T::ONE)
+                    .min(T::from_f64(railsim_kernel::envelope::MAX_SPEED)),
                 ..*inp
             };
             for _ in 0..50 {

@@ -794,8 +794,25 @@ pub fn cmu_two_pole(
     RationalPsd::two_pole(a * 0.0254 * 0.0254 / c, o1, o2)
 }
 
+/// The kernel's speed envelope [m/s] ([`railsim_kernel::envelope::SPEED`]).
+const MAX_SPEED: f64 = railsim_kernel::envelope::MAX_SPEED;
+
+/// Why a run speed [m/s] is rejected.
+fn speed_reason(v: f64) -> String {
+    if v.is_finite() && v > 0.0 {
+        format!(
+            "{v} m/s ({:.1} km/h) is above the kernel's speed envelope of {MAX_SPEED} m/s ({:.0} km/h)",
+            v * 3.6,
+            MAX_SPEED * 3.6
+        )
+    } else {
+        format!("must be finite and in (0, {MAX_SPEED}] m/s")
+    }
+}
+
 impl Scenario {
-    /// The speed of a vehicle run: `run.speed` or `run.speed_profile` (exactly one).
+    /// The speed of a vehicle run: `run.speed` or `run.speed_profile` (exactly one), in
+    /// (0, 200] m/s (the kernel's envelope).
     pub fn speed_mode(&self, path: &Path) -> Result<SpeedMode, ScenarioError> {
         match (&self.run.speed, &self.run.speed_profile) {
             (Some(_), Some(_)) => Err(Self::err(
@@ -809,10 +826,10 @@ impl Scenario {
                 "a vehicle run needs a speed (`speed` or `speed_profile`)",
             )),
             (Some(v), None) => {
-                if v.0.is_finite() && v.0 > 0.0 {
+                if v.0.is_finite() && v.0 > 0.0 && v.0 <= MAX_SPEED {
                     Ok(SpeedMode::Constant(v.0))
                 } else {
-                    Err(Self::err(path, "run.speed", "must be finite and > 0"))
+                    Err(Self::err(path, "run.speed", speed_reason(v.0)))
                 }
             }
             (None, Some(pts)) => {
@@ -847,6 +864,9 @@ impl Scenario {
                             f("v"),
                             "must be finite and > 0 (a run ends on distance; it cannot stop)",
                         ));
+                    }
+                    if p.v.0 > MAX_SPEED {
+                        return Err(Self::err(path, f("v"), speed_reason(p.v.0)));
                     }
                     out.push((p.s.0, p.v.0));
                 }
@@ -883,11 +903,12 @@ impl Scenario {
                     format!("must be > start ({} m <= {} m)", z.end.0, z.start.0),
                 ));
             }
-            if !(z.friction.is_finite() && z.friction > 0.0 && z.friction <= 2.0) {
+            let mu = railsim_kernel::envelope::FRICTION;
+            if !(z.friction.is_finite() && mu.contains(z.friction)) {
                 return Err(Self::err(
                     path,
                     f("friction"),
-                    format!("must be in (0, 2], is {}", z.friction),
+                    format!("must be in {} ..= {}, is {}", mu.min, mu.max, z.friction),
                 ));
             }
             out.push(railsim_kernel::sim::AdhesionZone {

@@ -544,6 +544,7 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             return Err(SimError::BadInput);
         }
         let model = LateralModel::<T>::new_checked(p.vehicle).map_err(SimError::Model)?;
+        crate::sim::params_plausible(p)?;
         let limit = model.stability_limit(T::from_f64(p.min_speed)).to_f64();
         crate::sim::check_dt(p.dt, limit)?;
         let (track, reach) = crate::sim::start_track(p)?;
@@ -596,6 +597,7 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
         if !crate::sim::inputs_valid(inputs) {
             return Err(SimError::BadInput);
         }
+        crate::sim::speed_plausible(inputs.speed)?;
         let ds = Distance::from_metres(inputs.speed * self.dt);
         let reach = Distance::from_metres(self.reach);
         self.track

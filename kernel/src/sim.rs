@@ -11,6 +11,7 @@
 //! * State zero is the static equilibrium on level tangent track (see [`crate::vehicle`]).
 
 use crate::distance::Distance;
+use crate::envelope::{self, OutOfRange};
 use crate::scalar::Real;
 use crate::solver::{Rk4, StepError};
 use crate::track::{Track, TrackError, TrackParams};
@@ -39,9 +40,11 @@ pub struct SimParams<'a> {
     pub dt: f64,
     /// Carbody centre position at t = 0 [m].
     pub start: f64,
-    /// Lowest speed the run will use [m/s] (the creep terms stiffen as V falls).
+    /// Lowest speed the run will use [m/s] (the creep terms stiffen as V falls), in
+    /// 0 ..= [`envelope::MAX_SPEED`].
     pub min_speed: f64,
-    /// Height above the rail of the carbody accelerometers above each bogie [m].
+    /// Height above the rail of the carbody accelerometers above each bogie [m], in
+    /// [`envelope::SENSOR_HEIGHT`].
     pub body_sensor_height: f64,
     /// Length over which the stochastic irregularities fade in, from the leading
     /// wheelset's start position [m]; 0 = none. With a fade-in every wheel starts on
@@ -63,6 +66,14 @@ pub enum SimError {
     },
     /// dt, start, speed or sensor height not finite / out of range.
     BadInput,
+    /// A finite parameter or input of the right sign outside its plausibility envelope
+    /// ([`crate::envelope`]): `field` (`"speed"` for the step input, `"min_speed"`,
+    /// `"body_sensor_height"`, `"adhesion_zones.friction"`), the value and the range.
+    /// A step rejected this way changes nothing.
+    OutOfRange {
+        field: &'static str,
+        range: OutOfRange,
+    },
     /// The step produced a non-finite value in state `index` (state left unchanged).
     NonFinite {
         index: usize,
@@ -88,6 +99,7 @@ impl core::fmt::Display for SimError {
             SimError::BadInput => {
                 f.write_str("dt, start, speed or sensor height not finite or out of range")
             }
+            SimError::OutOfRange { field, range } => write!(f, "`{field}` {range}"),
             SimError::NonFinite { index } => {
                 write!(f, "step produced a non-finite value in state {index}")
             }
@@ -685,6 +697,46 @@ pub(crate) fn finite_outputs<T: Real>(o: Outputs<T>) -> Result<Outputs<T>, SimEr
     }
 }
 
+/// The plausibility envelopes of [`SimParams`] (after the finiteness and sign checks,
+/// which report [`SimError::BadInput`]): `min_speed` in [`envelope::SPEED`], the sensor
+/// height in [`envelope::SENSOR_HEIGHT`], each adhesion zone's μ in
+/// [`envelope::FRICTION`]. Shared by both models.
+pub(crate) fn params_plausible(p: &SimParams<'_>) -> Result<(), SimError> {
+    let out = |field, r| SimError::OutOfRange { field, range: r };
+    envelope::SPEED
+        .check(p.min_speed)
+        .map_err(|r| out("min_speed", r))?;
+    envelope::SENSOR_HEIGHT
+        .check(p.body_sensor_height)
+        .map_err(|r| out("body_sensor_height", r))?;
+    for z in p.adhesion_zones {
+        envelope::FRICTION
+            .check(z.friction)
+            .map_err(|r| out("adhesion_zones.friction", r))?;
+    }
+    Ok(())
+}
+
+/// The speed envelope of a step (after [`inputs_valid`]): V ≤ [`envelope::MAX_SPEED`]
+/// [m/s]. With it and the window check of the track advance (V·dt plus the vehicle must
+/// fit the W-sample window), one step generates at most ⌈V·dt/Δx⌉ + 1 ≤ W irregularity
+/// samples: the work per step is bounded whatever the input (see [`crate::envelope`]).
+#[inline]
+pub(crate) fn speed_plausible<T: Real>(v: T) -> Result<(), SimError> {
+    let v = v.to_f64();
+    if v <= envelope::MAX_SPEED {
+        Ok(())
+    } else {
+        Err(SimError::OutOfRange {
+            field: "speed",
+            range: OutOfRange {
+                value: v,
+                envelope: envelope::SPEED,
+            },
+        })
+    }
+}
+
 /// The input checks of a step: finite speed ≥ 0, finite acceleration, torques and body
 /// loads, friction coefficients finite and > 0, faults naming existing elements.
 pub(crate) fn inputs_valid<T: Real>(inputs: &Inputs<T>) -> bool {
@@ -786,6 +838,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
                 T::from_f64(a.friction),
             );
         }
+        params_plausible(p)?;
         let limit = model.stability_limit(T::from_f64(p.min_speed)).to_f64();
         check_dt(p.dt, limit)?;
         let s0 = Distance::from_metres(p.start);
@@ -842,11 +895,15 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         self.dt
     }
 
-    /// One fixed step with `inputs` held over it.
+    /// One fixed step with `inputs` held over it. Rejected, with nothing changed:
+    /// invalid inputs ([`SimError::BadInput`]), a speed above
+    /// [`crate::envelope::MAX_SPEED`] = 200 m/s ([`SimError::OutOfRange`]), a travel V·dt
+    /// that does not fit the irregularity window with the vehicle (`WindowTooShort`).
     pub fn step(&mut self, inputs: &Inputs<T>) -> Result<(), SimError> {
         if !inputs_valid(inputs) {
             return Err(SimError::BadInput);
         }
+        speed_plausible(inputs.speed)?;
         let v = inputs.speed;
         let ds = Distance::from_metres(v * self.dt);
         let rear = self.s.saturating_sub(Distance::from_metres(self.reach));

@@ -3,6 +3,7 @@
 //! step directly through [`crate::vehicle::model::Inputs`].
 
 use crate::distance::Distance;
+use crate::envelope::MAX_SPEED;
 use crate::scalar::Real;
 
 /// Most points in a profile.
@@ -16,7 +17,7 @@ pub enum SpeedError {
     Count,
     /// A position not finite, or positions not strictly increasing.
     Position,
-    /// A speed not finite or negative.
+    /// A speed not finite, negative or above [`crate::envelope::MAX_SPEED`].
     Speed,
 }
 
@@ -27,7 +28,7 @@ impl core::fmt::Display for SpeedError {
             SpeedError::Position => {
                 "speed profile positions must be finite and strictly increasing"
             }
-            SpeedError::Speed => "speed profile speeds must be finite and >= 0",
+            SpeedError::Speed => "speed profile speeds must be finite and in 0..=200 m/s",
         })
     }
 }
@@ -63,7 +64,7 @@ impl<T: Real> SpeedProfile<T> {
             if !Distance::representable(s) || (i > 0 && s <= points[i - 1].0) {
                 return Err(SpeedError::Position);
             }
-            if !(v.is_finite() && v >= 0.0) {
+            if !(v.is_finite() && v >= 0.0 && v <= MAX_SPEED) {
                 return Err(SpeedError::Speed);
             }
             p.s[i] = Distance::from_metres(s);
@@ -82,10 +83,18 @@ impl<T: Real> SpeedProfile<T> {
             if s <= self.s[i] {
                 let len = self.s[i].metres_since::<T>(self.s[i - 1]);
                 let slope = (self.v[i] - self.v[i - 1]) / len;
-                return (
-                    self.v[i - 1] + slope * s.metres_since::<T>(self.s[i - 1]),
-                    slope,
-                );
+                let v = self.v[i - 1] + slope * s.metres_since::<T>(self.s[i - 1]);
+                // Between two points the rounding may step an ulp outside [0, 200 m/s],
+                // which the step would reject: held inside (values inside unchanged).
+                let max = T::from_f64(MAX_SPEED);
+                let v = if v > max {
+                    max
+                } else if v < T::ZERO {
+                    T::ZERO
+                } else {
+                    v
+                };
+                return (v, slope);
             }
         }
         (self.v[n - 1], T::ZERO)
@@ -129,5 +138,10 @@ mod tests {
             SpeedProfile::<f64>::constant(f64::NAN),
             Err(SpeedError::Speed)
         );
+        assert_eq!(
+            SpeedProfile::<f64>::constant(200.000_000_000_1),
+            Err(SpeedError::Speed)
+        );
+        assert!(SpeedProfile::<f64>::constant(200.0).is_ok());
     }
 }
