@@ -581,7 +581,9 @@ pub unsafe extern "C" fn railsim_set_inputs(
 pub unsafe extern "C" fn railsim_set_speed(sim: *mut railsim_sim, speed: f64) -> railsim_status {
     with_sim!(sim, |h| {
         let v = Real::from_f64(speed);
-        if (0.0..=MAX_SPEED).contains(&speed) && Real::is_finite(v) {
+        // As in `convert_inputs`: the speed as the simulation will see it (rounded).
+        let ok = speed.is_finite() && speed >= 0.0 && Real::is_finite(v);
+        if ok && Real::to_f64(v) <= MAX_SPEED {
             h.inputs.speed = v;
             RAILSIM_OK
         } else {

@@ -262,6 +262,9 @@ fn garbage_inputs_and_times_change_nothing() {
             assert_eq!(unsafe { railsim_set_inputs(sim, &i) }, RAILSIM_ERR_ARGUMENT);
             i.speed = -1.0;
             assert_eq!(unsafe { railsim_set_inputs(sim, &i) }, RAILSIM_ERR_ARGUMENT);
+            // Above the kernel's speed envelope (200 m/s): rejected, as the step would be.
+            i.speed = 200.001;
+            assert_eq!(unsafe { railsim_set_inputs(sim, &i) }, RAILSIM_ERR_ARGUMENT);
             i = good;
             i.torque[2] = f64::INFINITY;
             assert_eq!(unsafe { railsim_set_inputs(sim, &i) }, RAILSIM_ERR_ARGUMENT);
@@ -279,6 +282,10 @@ fn garbage_inputs_and_times_change_nothing() {
             );
             assert_eq!(
                 unsafe { railsim_set_speed(sim, f64::NAN) },
+                RAILSIM_ERR_ARGUMENT
+            );
+            assert_eq!(
+                unsafe { railsim_set_speed(sim, 1.0e9) },
                 RAILSIM_ERR_ARGUMENT
             );
             let t = 20.0 * 2e-4;
