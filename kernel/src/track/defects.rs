@@ -103,6 +103,14 @@ pub enum DefectErrorKind {
     BadVariation,
     /// More than [`MAX_DEFECTS`].
     TooMany,
+    /// A finite value outside its plausibility envelope ([`crate::envelope`]:
+    /// [`crate::envelope::DEFECT_AMPLITUDE`], [`crate::envelope::DEFECT_LENGTH`]):
+    /// `field` (`"amplitude"`, `"wavelength"`, `"spacing"`, `"length"`), the value and
+    /// the range.
+    OutOfRange {
+        field: &'static str,
+        range: crate::envelope::OutOfRange,
+    },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -125,6 +133,9 @@ impl core::fmt::Display for DefectError {
                 "coefficient of variation must be in 0..=1, damping in (0, 2]"
             }
             DefectErrorKind::TooMany => "too many defects (max 16)",
+            DefectErrorKind::OutOfRange { field, range } => {
+                return write!(f, "defect {}: `{}` {}", self.index, field, range);
+            }
         };
         write!(f, "defect {}: {}", self.index, why)
     }
@@ -197,6 +208,12 @@ impl<T: Real> Defect<T> {
             kind,
         };
         let fin = |xs: &[f64]| xs.iter().all(|x| x.is_finite() && libm::fabs(*x) < 2.0e9);
+        // The envelopes, after the finiteness and sign checks of each kind.
+        let within = |field: &'static str, v: f64, env: crate::envelope::Envelope| {
+            env.check(v)
+                .map_err(|range| e(DefectErrorKind::OutOfRange { field, range }))
+        };
+        use crate::envelope::{DEFECT_AMPLITUDE as AMP, DEFECT_LENGTH as LEN};
         let two_pi = 2.0 * core::f64::consts::PI;
         let shape = match *p {
             DefectParams::Cosine {
@@ -215,6 +232,8 @@ impl<T: Real> Defect<T> {
                 if cycles == 0 {
                     return Err(e(DefectErrorKind::ZeroCycles));
                 }
+                within("amplitude", amplitude, AMP)?;
+                within("wavelength", wavelength, LEN)?;
                 Shape::Cosine {
                     target,
                     start: Distance::from_metres(start),
@@ -238,6 +257,10 @@ impl<T: Real> Defect<T> {
                 if wavelength <= 0.0 || length <= 0.0 {
                     return Err(e(DefectErrorKind::BadLength));
                 }
+                // The extent (`length`) is only bounded by the track (a sine may run the
+                // whole way).
+                within("amplitude", amplitude, AMP)?;
+                within("wavelength", wavelength, LEN)?;
                 Shape::Sine {
                     target,
                     start: Distance::from_metres(start),
@@ -289,6 +312,9 @@ impl<T: Real> Defect<T> {
                 if support * length * max_rel > 0.5 * spacing {
                     return Err(e(DefectErrorKind::JointsOverlap));
                 }
+                within("amplitude", amplitude, AMP)?;
+                within("spacing", spacing, LEN)?;
+                within("length", length, LEN)?;
                 Shape::Joints {
                     vertical,
                     first: Distance::from_metres(first),
