@@ -179,7 +179,9 @@ impl<T: Real> LateralModel<T> {
 
     /// Largest admissible RK4 step [s] at speed `v` [m/s]: the lateral elements of
     /// [`Model::stability_limit`] (rail on flange and support, primary springs, interaxle
-    /// stiffness, the creep "dampers" f/V), without the vertical contact chain.
+    /// stiffness, the creep "dampers" f/V), without the vertical contact chain; a massive
+    /// rail in flange contact as the damped oscillator it is, and the dampers (the yaw
+    /// dampers are dashpots here) as first-order rates (below).
     pub fn stability_limit(&self, v: T) -> T {
         let m = &self.m;
         let (a, b) = m.hertz.semi_axes(m.q0 / self.cg0);
@@ -202,8 +204,43 @@ impl<T: Real> LateralModel<T> {
         // at 30 m/s on the 100 kg rails this limits RK4 to ~0.8 ms; at dt = 1 ms the
         // rail chattered (ΣY RMS 10.4 kN against a converged 4.5 kN on FRA 6).
         if !m.massless[0] && m.m_r[0] > T::ZERO {
-            lam = lam.max(gab * m.kalker.c22 * m.inv_m_r[0] / ve);
+            let creep = gab * m.kalker.c22 * m.inv_m_r[0] / ve;
+            lam = lam.max(creep);
+            // In flange contact the rail mass sits on k_r + k_flange with the support,
+            // flange and creep dampings acting together: m·s² + c·s + k = 0. Taking the
+            // terms one at a time (as above) missed the sum: the EMU with failed yaw
+            // dampers hunting into the flange at 200 km/h (100 kg rails) has a rail
+            // eigenvalue of −2 525 1/s in flange contact (−1 949 centred; Jacobian of
+            // this model), so RK4 needs h ≤ 1.10 ms, while the terms one at a time
+            // admitted 2.16 ms; at 1.5 ms the rails chattered (peak rail velocity
+            // 0.44 m/s against 0.19 m/s, ΣY RMS +33 %). The faster root, over-damped
+            // −c/2m − √((c/2m)² − k/m), under-damped |s| = √(k/m); for the EMU at
+            // 200 km/h it is −3 143 1/s (h ≤ 0.89 ms): conservative by the coupling to
+            // the wheelset, which the single-mass root leaves out.
+            let half = (m.c_r[0] + m.c_flange) * m.inv_m_r[0] * T::HALF + creep * T::HALF;
+            let k_m = (m.k_r[0] + m.k_flange) * m.inv_m_r[0];
+            let disc = half * half - k_m;
+            let rate = if disc > T::ZERO {
+                half + disc.sqrt()
+            } else {
+                k_m.sqrt()
+            };
+            lam = lam.max(rate);
         }
+        // Dampers as first-order rates c·(1/I_a + 1/I_b). The reduced model's yaw dampers
+        // are pure dashpots (their series stiffness, which bounds the full model's, is
+        // dropped): the EMU's 2 × 2 450 kN·s/m at ±1.3 m on a 2 400 kg·m² bogie frame give
+        // 3 456 1/s, h ≤ 0.81 ms; the healthy EMU at 200 km/h went non-finite at
+        // dt = 0.88 ms (step 1 826) and 1 ms (step 734), both admitted before. The
+        // lateral secondary and the primary dampers alongside (small for the presets).
+        lam = lam.max(self.c_sec_yaw * (m.inv_i_b[2] + T::TWO * self.inv_izc));
+        let c_sec = match &m.dampers_s[1] {
+            Some(c) => c.max_slope(),
+            None => m.cs[1],
+        };
+        lam = lam.max(T::TWO * c_sec * (m.inv_m[1] + T::TWO * self.inv_mc));
+        lam = lam.max(T::TWO * m.cp[1] * (m.inv_m[2] + T::TWO * m.inv_m[1]));
+        lam = lam.max(T::TWO * m.cp[0] * m.dp * m.dp * (m.inv_i_w[2] + T::TWO * m.inv_i_b[2]));
         lam = lam.max(T::TWO * gab * m.kalker.c22 / (ve / m.inv_m[2]));
         lam = lam.max(T::TWO * gab * m.kalker.c11 * m.b0 * m.b0 * m.inv_i_w[2] / ve);
         crate::solver::rk4_stability_limit(w2.sqrt().max(lam))

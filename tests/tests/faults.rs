@@ -189,8 +189,8 @@ fn failed_yaw_dampers_let_the_high_speed_car_hunt() {
     .into_iter()
     .enumerate()
     {
-        // 0.5 ms: at 1 ms (accepted by its stability limit) the failed-damper hunting
-        // into flange contact goes non-finite, which the step reports (NonFinite).
+        // 0.5 ms, admissible at the declared 20 m/s (the limit is 0.505 ms there; 1 ms,
+        // once accepted, is not: see `reduced_model_limit_covers_the_emu_at_200_kmh`).
         let mut s =
             LateralSimulation::<f64, 128>::new_checked(&params(&v, &[], &[], 5e-4)).unwrap();
         let mut x = *s.state();
@@ -218,6 +218,106 @@ fn failed_yaw_dampers_let_the_high_speed_car_hunt() {
         lpeaks[0] < 0.05 * lpeaks[1] && lpeaks[1] > 2e-3,
         "{lpeaks:?}"
     );
+}
+
+/// Peak |ws1 y| [m], RMS of ws1 ΣY [N] and peak |rail lateral velocity| [m/s] over the
+/// last 2 s of 16 s of the reduced EMU at 200 km/h from a 3 mm kick; every step accepted
+/// and every output finite.
+fn reduced_emu_run(dt: f64, faults: Faults) -> (f64, f64, f64) {
+    let v = VehicleParams::emu();
+    let speed = 200.0 / 3.6;
+    let p = SimParams {
+        min_speed: speed,
+        ..params(&v, &[], &[], dt)
+    };
+    let mut s = LateralSimulation::<f64, 128>::new_checked(&p).unwrap();
+    let mut x = *s.state();
+    x[railsim_kernel::lateral::wheelset(0)] = 0.003;
+    s.set_state(x);
+    let inp = inputs(speed, faults);
+    let n = (16.0 / dt).round() as usize;
+    let from = n - (2.0 / dt).round() as usize;
+    let (mut peak, mut sy2, mut rail_v, mut count) = (0.0f64, 0.0, 0.0f64, 0.0);
+    for k in 0..n {
+        s.step(&inp).unwrap();
+        let o = s.outputs().unwrap();
+        assert!(finite(&o), "dt {dt}, step {k}");
+        if k >= from {
+            peak = peak.max(o.ws_y[0].abs());
+            sy2 += o.sum_y[0] * o.sum_y[0];
+            count += 1.0;
+            for j in 0..8 {
+                rail_v = rail_v.max(s.state()[railsim_kernel::lateral::rail(j) + 1].abs());
+            }
+        }
+    }
+    (peak, (sy2 / count).sqrt(), rail_v)
+}
+
+#[test]
+fn reduced_model_limit_covers_the_emu_at_200_kmh() {
+    // The reduced model, EMU at 200 km/h (declared as the lowest speed), 100 kg lateral
+    // rails. Its stability limit used to take the rail's support, flange and creep
+    // damping one at a time and left out the yaw dampers, which this model keeps as
+    // pure dashpots: it admitted 2.16 ms. Measured with that limit: the healthy car went
+    // non-finite at dt = 1 ms (step 734, NonFinite) and 0.88 ms (step 1 826) — the
+    // 2 × 2 450 kN·s/m yaw dampers on a 2 400 kg·m² bogie frame are a 3 456 1/s rate —
+    // and the car with failed yaw dampers, hunting into the flange, kept running but its
+    // rails chattered from 1.1 ms (at 1.5 ms: peak rail velocity 0.44 m/s against
+    // 0.19 m/s, ΣY RMS +33 %; the rail's eigenvalue in flange contact is −2 525 1/s,
+    // h ≤ 1.10 ms). Now 1 ms (and anything up to the old limit) is rejected with the
+    // largest admissible dt, and at that dt both cars run finite and agree with 0.25 ms.
+    let v = VehicleParams::emu();
+    let speed = 200.0 / 3.6;
+    let build = |dt: f64| {
+        let p = SimParams {
+            min_speed: speed,
+            ..params(&v, &[], &[], dt)
+        };
+        LateralSimulation::<f64, 128>::new_checked(&p).map(|_| ())
+    };
+    let max_dt = match build(1e-3) {
+        Err(SimError::TimeStepTooLarge { max_dt }) => max_dt,
+        other => panic!("{other:?}"),
+    };
+    eprintln!(
+        "reduced EMU at 200 km/h: largest admissible dt {:.4} ms",
+        max_dt * 1e3
+    );
+    assert!(max_dt > 0.75e-3 && max_dt < 0.85e-3, "{max_dt}");
+    for dt in [0.88e-3, 1.5e-3, 2.16e-3] {
+        assert_eq!(
+            build(dt),
+            Err(SimError::TimeStepTooLarge { max_dt }),
+            "{dt}"
+        );
+    }
+    assert_eq!(build(max_dt), Ok(()));
+    for (faults, name) in [
+        (Faults::NONE, "healthy"),
+        (
+            Faults {
+                yaw_damper: 0b1111,
+                ..Faults::NONE
+            },
+            "yaw dampers failed",
+        ),
+    ] {
+        let (peak, sy, rail_v) = reduced_emu_run(max_dt, faults);
+        let (peak_r, sy_r, rail_v_r) = reduced_emu_run(2.5e-4, faults);
+        eprintln!(
+            "{name}: ws1 peak {:.3} mm (0.25 ms: {:.3}), ΣY1 RMS {sy:.0} N ({sy_r:.0}), \
+             rail velocity {rail_v:.3} m/s ({rail_v_r:.3})",
+            peak * 1e3,
+            peak_r * 1e3
+        );
+        assert!((peak - peak_r).abs() < 0.02 * peak_r + 1e-5, "{name}");
+        assert!((sy - sy_r).abs() < 0.02 * sy_r + 10.0, "{name}");
+        assert!((rail_v - rail_v_r).abs() < 0.05 * rail_v_r + 1e-3, "{name}");
+        if faults.yaw_damper != 0 {
+            assert!(peak > 8e-3, "hunting into the flange: {peak}");
+        }
+    }
 }
 
 #[test]

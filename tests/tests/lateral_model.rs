@@ -285,10 +285,13 @@ fn mirrored_curve_gives_the_mirrored_response() {
 
 #[test]
 fn time_step_limit_and_bad_input() {
-    // The reduced model has no vertical contact chain, so its admissible step is never
-    // below the full model's; at 10 m/s both are set by the creep damping f22/V on the
-    // 100 kg lateral rails (at higher speed the full model's rail-on-contact mode is the
-    // tighter one, see the stress runs).
+    // The reduced model has no vertical contact chain; at 10 m/s both limits are set by
+    // the damping of the 100 kg lateral rails. The reduced model's limit sums the
+    // support, flange and creep (f22/V) damping of a rail in flange contact (the full
+    // model takes them one at a time, and before the sum so did this one: 0.311 ms), so
+    // it is now the lower of the two. Its own Jacobian at 10 m/s (eigenvalues of the
+    // linearised reduced model, centred and 1.5 mm into the flange) admits 0.336 ms:
+    // the sum is conservative by 24 %.
     let v = VehicleParams::manchester();
     let full_limit = match Simulation::<f64, 128>::new_checked(&params(&v, &[], 1.0, 10.0)) {
         Err(SimError::TimeStepTooLarge { max_dt }) => max_dt,
@@ -303,9 +306,10 @@ fn time_step_limit_and_bad_input() {
         limit * 1e3,
         full_limit * 1e3
     );
-    // Measured 0.311 vs 0.314 ms: the reduced model sizes its ellipse at the normal load
-    // Q0/cos γ0, the full model at Q0 (f22 ∝ N^{2/3}: 0.7 % for the cone here).
-    assert!(limit >= 0.98 * full_limit && limit < 2.0 * full_limit);
+    // Measured 0.255 vs 0.314 ms (before the sum: 0.311 vs 0.314 ms, the reduced model
+    // sizing its ellipse at the normal load Q0/cos γ0, the full model at Q0).
+    assert!(limit > 0.7 * full_limit && limit < full_limit);
+    assert!((limit - 2.546e-4).abs() < 1e-6, "{limit}");
     assert!(
         LateralSimulation::<f64, 128>::new_checked(&params(&v, &[], 0.999 * limit, 10.0)).is_ok()
     );

@@ -60,20 +60,6 @@ impl Characteristic<f64> {
         Ok(c)
     }
 
-    /// The steepest segment slope [F per x unit: N/m for a bump stop, N·s/m for a
-    /// damper], from (0, 0) through every point (beyond the last point the last
-    /// segment continues): what the element adds as a stiffness or damping at most.
-    pub fn max_slope(&self) -> f64 {
-        let n = (self.n as usize).clamp(1, MAX_POINTS);
-        let (mut x0, mut f0, mut s) = (0.0, 0.0, 0.0f64);
-        for (&x1, &f1) in self.x.iter().zip(self.f.iter()).take(n) {
-            // x strictly increasing from x₁ > 0: the width is > 0.
-            s = s.max((f1 - f0) / (x1 - x0));
-            (x0, f0) = (x1, f1);
-        }
-        s
-    }
-
     /// Rounded to the run-time scalar.
     pub fn cast<T: Real>(&self) -> Characteristic<T> {
         let mut c = Characteristic {
@@ -90,6 +76,20 @@ impl Characteristic<f64> {
 }
 
 impl<T: Real> Characteristic<T> {
+    /// The steepest segment slope [F per x unit: N/m for a bump stop, N·s/m for a
+    /// damper], from (0, 0) through every point (beyond the last point the last
+    /// segment continues): what the element adds as a stiffness or damping at most.
+    pub fn max_slope(&self) -> T {
+        let n = (self.n as usize).clamp(1, MAX_POINTS);
+        let (mut x0, mut f0, mut s) = (T::ZERO, T::ZERO, T::ZERO);
+        for (&x1, &f1) in self.x.iter().zip(self.f.iter()).take(n) {
+            // x strictly increasing from x₁ > 0: the width is > 0.
+            s = s.max((f1 - f0) / (x1 - x0));
+            (x0, f0) = (x1, f1);
+        }
+        s
+    }
+
     /// F(x), odd in x. Bounded work: at most [`MAX_POINTS`] comparisons.
     #[inline]
     pub fn eval(&self, x: T) -> T {
