@@ -9,7 +9,11 @@
 //! starting further along generates (and discards) the samples before the start once,
 //! at construction.
 //!
-//! Work per [`IrregularityStream::advance`] is bounded by the window capacity `W`.
+//! Work per [`IrregularityStream::advance`] is bounded by the window capacity `W` as long
+//! as the new rear lies inside the current window; a rear beyond it (a jump) first
+//! generates and discards the samples in between, linear in the jump. The simulations
+//! never jump: a step's rear lies inside the window of the step before, and its front
+//! must fit the window (see [`crate::envelope`], bounded work per step).
 
 use super::defects::ValueSlope;
 use super::filter::{FilterError, ShapingFilter};
@@ -210,7 +214,8 @@ impl<T: Real, const W: usize> IrregularityStream<T, W> {
 
     /// Moves the window so it covers [`rear`, `front`]: drops samples before `rear`'s
     /// interval, generates up to the sample after `front`. At most `W` samples are
-    /// generated per call.
+    /// generated into the window per call, plus, for a `rear` beyond the window's end,
+    /// the samples of the jump (generated and discarded).
     pub fn advance(&mut self, rear: Distance, front: Distance) -> Result<(), StreamError> {
         if front < rear {
             return Err(StreamError::BadSpan);
