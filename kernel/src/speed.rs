@@ -64,7 +64,7 @@ impl<T: Real> SpeedProfile<T> {
             if !Distance::representable(s) || (i > 0 && s <= points[i - 1].0) {
                 return Err(SpeedError::Position);
             }
-            if !(v.is_finite() && v >= 0.0 && v <= MAX_SPEED) {
+            if !(v.is_finite() && (0.0..=MAX_SPEED).contains(&v)) {
                 return Err(SpeedError::Speed);
             }
             p.s[i] = Distance::from_metres(s);
