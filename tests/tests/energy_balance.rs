@@ -101,7 +101,7 @@ impl Geo {
 
 /// Normal force of wheel j from its outputs: Q = N·cos γ + σ·T_y·sin γ (tread only).
 fn normal(g: &Geo, o: &Outputs<f64>, j: usize) -> f64 {
-    let side = if j % 2 == 0 { 1.0 } else { -1.0 };
+    let side = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
     let w = &o.wheels[j];
     (w.q - side * w.fy * g.sg) / g.cg
 }
@@ -177,7 +177,7 @@ fn energy(v: &VehicleParams, g: &Geo, x: &[f64; N], o: &Outputs<f64>) -> [f64; 4
             pd += ppd;
             pp += preload(g.fp0, (&qb, &vb), ra, (&qw, &vw), rb);
             for j in [2 * i, 2 * i + 1] {
-                let side = if j % 2 == 0 { 1.0 } else { -1.0 };
+                let side = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
                 let ro = model::rail(j);
                 let (yr, zr, vyr, vzr) = (x[ro], x[ro + 1], x[ro + 2], x[ro + 3]);
                 let t = &v.track;
@@ -352,8 +352,8 @@ fn steady_curving_dissipates_what_the_prescribed_motion_feeds_in() {
         let w = &o.wheels[j];
         fx += w.fx - w.fy * o.ws_aoa[j / 2];
     }
-    for i in 0..4 {
-        fx -= x_w[i] * kappa * o.sum_y[i];
+    for (x, sy) in x_w.iter().zip(&o.sum_y) {
+        fx -= x * kappa * sy;
     }
     let (pc, pi, pf) = (o.power_contact, o.power_input, -speed * fx);
     eprintln!(
