@@ -8,9 +8,11 @@
 //! vehicles, from 600 mm-gauge light railways to 40 t-axle-load heavy haul. Scale models
 //! are outside the kernel's scope already: the nominal contact half-distance b₀ must be
 //! ≥ 0.3 m (600 mm gauge; a 1:4 model of standard gauge has b₀ ≈ 0.19 m).
-//! A violation is reported with the field, the value and the envelope
-//! ([`OutOfRange`], inside [`crate::vehicle::params::ParamError`],
-//! [`crate::sim::SimError::OutOfRange`] or [`crate::track::defects::DefectError`]).
+//! A violation is reported with the field, the value and the envelope ([`OutOfRange`],
+//! inside [`crate::vehicle::params::ParamError`] and
+//! [`crate::sim::SimError::OutOfRange`]); a defect's error names the defect and the field
+//! ([`crate::track::defects::DefectField`], whose envelope is known) and stays one byte,
+//! since every track read on the step path returns [`crate::track::TrackError`].
 //! Non-finite values and the sign checks keep their own errors (`NotFinite`,
 //! `NotPositive`, `Negative`, `BadInput`): the envelopes come after them.
 //!

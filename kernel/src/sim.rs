@@ -723,14 +723,15 @@ pub(crate) fn params_plausible(p: &SimParams<'_>) -> Result<(), SimError> {
 /// samples: the work per step is bounded whatever the input (see [`crate::envelope`]).
 #[inline]
 pub(crate) fn speed_plausible<T: Real>(v: T) -> Result<(), SimError> {
-    let v = v.to_f64();
-    if v <= envelope::MAX_SPEED {
+    // Compared in T (200 is exact in f32: the same answer as in f64), so that an f32
+    // build on a single-precision FPU does not pay a soft-float conversion per step.
+    if v <= T::from_f64(envelope::MAX_SPEED) {
         Ok(())
     } else {
         Err(SimError::OutOfRange {
             field: "speed",
             range: OutOfRange {
-                value: v,
+                value: v.to_f64(),
                 envelope: envelope::SPEED,
             },
         })

@@ -10,7 +10,7 @@ use railsim_kernel::sim::{AdhesionZone, N_CHANNELS, SimError, SimParams, Simulat
 use railsim_kernel::speed::{SpeedError, SpeedProfile};
 use railsim_kernel::track::TrackParams;
 use railsim_kernel::track::defects::{
-    Defect, DefectError, DefectErrorKind, DefectParams, JointShape, Target,
+    Defect, DefectError, DefectErrorKind, DefectField, DefectParams, JointShape, Target,
 };
 use railsim_kernel::track::spectrum::{Channel, Preset};
 use railsim_kernel::track::stream::StreamParams;
@@ -460,13 +460,10 @@ fn defect_err(p: DefectParams) -> Result<(), DefectError> {
     Defect::<f64>::new_checked(&p, 1, 0).map(|_| ())
 }
 
-fn defect_out(field: &'static str, value: f64, envelope: Envelope) -> Result<(), DefectError> {
+fn defect_out(field: DefectField) -> Result<(), DefectError> {
     Err(DefectError {
         index: 0,
-        kind: DefectErrorKind::OutOfRange {
-            field,
-            range: OutOfRange { value, envelope },
-        },
+        kind: DefectErrorKind::OutOfRange(field),
     })
 }
 
@@ -499,18 +496,22 @@ fn defect_envelopes() {
         amplitude_cv: 0.0,
         length_cv: 0.0,
     };
-    let (amp, len) = (env::DEFECT_AMPLITUDE, env::DEFECT_LENGTH);
+    assert_eq!(DefectField::Amplitude.envelope(), env::DEFECT_AMPLITUDE);
+    assert_eq!(DefectField::Spacing.envelope(), env::DEFECT_LENGTH);
     for a in [-0.2, 0.2] {
         assert_eq!(defect_err(cosine(3.0, a)), Ok(()));
         assert_eq!(defect_err(sine(3.0, a)), Ok(()));
         assert_eq!(defect_err(joints(12.0, 1.0, a)), Ok(()));
     }
     for a in [0.2f64.next_up(), (-0.2f64).next_down(), 1.0e9] {
-        assert_eq!(defect_err(cosine(3.0, a)), defect_out("amplitude", a, amp));
-        assert_eq!(defect_err(sine(3.0, a)), defect_out("amplitude", a, amp));
+        assert_eq!(
+            defect_err(cosine(3.0, a)),
+            defect_out(DefectField::Amplitude)
+        );
+        assert_eq!(defect_err(sine(3.0, a)), defect_out(DefectField::Amplitude));
         assert_eq!(
             defect_err(joints(12.0, 1.0, a)),
-            defect_out("amplitude", a, amp)
+            defect_out(DefectField::Amplitude)
         );
     }
     for l in [0.01, 1.0e4] {
@@ -520,26 +521,29 @@ fn defect_envelopes() {
     for l in [0.01f64.next_down(), 1.0e4f64.next_up()] {
         assert_eq!(
             defect_err(cosine(l, 0.01)),
-            defect_out("wavelength", l, len)
+            defect_out(DefectField::Wavelength)
         );
-        assert_eq!(defect_err(sine(l, 0.01)), defect_out("wavelength", l, len));
+        assert_eq!(
+            defect_err(sine(l, 0.01)),
+            defect_out(DefectField::Wavelength)
+        );
     }
     assert_eq!(defect_err(joints(1.0e4, 1.0, 0.01)), Ok(()));
     let s = 1.0e4f64.next_up();
     assert_eq!(
         defect_err(joints(s, 1.0, 0.01)),
-        defect_out("spacing", s, len)
+        defect_out(DefectField::Spacing)
     );
     assert_eq!(defect_err(joints(12.0, 0.01, 0.01)), Ok(()));
     let l = 0.01f64.next_down();
     assert_eq!(
         defect_err(joints(12.0, l, 0.01)),
-        defect_out("length", l, len)
+        defect_out(DefectField::Length)
     );
     let msg = defect_err(cosine(3.0, 0.5)).unwrap_err().to_string();
     assert_eq!(
         msg,
-        "defect 0: `amplitude` = 0.5 m is outside its plausibility envelope -0.2 ..= 0.2 m"
+        "defect 0: `amplitude` is outside its plausibility envelope -0.2 ..= 0.2 m"
     );
     // The track reports it for the defect it is.
     let d = [cosine(3.0, 0.01), cosine(3.0, 0.3)];
@@ -555,13 +559,7 @@ fn defect_envelopes() {
         e,
         railsim_kernel::track::TrackError::Defect(DefectError {
             index: 1,
-            kind: DefectErrorKind::OutOfRange {
-                field: "amplitude",
-                range: OutOfRange {
-                    value: 0.3,
-                    envelope: amp
-                }
-            }
+            kind: DefectErrorKind::OutOfRange(DefectField::Amplitude)
         })
     );
 }

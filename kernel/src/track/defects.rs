@@ -103,14 +103,44 @@ pub enum DefectErrorKind {
     BadVariation,
     /// More than [`MAX_DEFECTS`].
     TooMany,
-    /// A finite value outside its plausibility envelope ([`crate::envelope`]:
-    /// [`crate::envelope::DEFECT_AMPLITUDE`], [`crate::envelope::DEFECT_LENGTH`]):
-    /// `field` (`"amplitude"`, `"wavelength"`, `"spacing"`, `"length"`), the value and
-    /// the range.
-    OutOfRange {
-        field: &'static str,
-        range: crate::envelope::OutOfRange,
-    },
+    /// A finite value outside its plausibility envelope ([`crate::envelope`]): which
+    /// one ([`DefectField::envelope`] gives the range). Kept to a byte, as the whole
+    /// error: [`crate::track::TrackError`] is what every track read on the step path
+    /// returns, and a larger error costs instructions per step.
+    OutOfRange(DefectField),
+}
+
+/// The defect values that have a plausibility envelope.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum DefectField {
+    /// Amplitude or joint depth [m], [`crate::envelope::DEFECT_AMPLITUDE`].
+    Amplitude,
+    /// Wavelength of a cosine or sine [m], [`crate::envelope::DEFECT_LENGTH`].
+    Wavelength,
+    /// Joint spacing [m], [`crate::envelope::DEFECT_LENGTH`].
+    Spacing,
+    /// Joint shape length ℓ [m], [`crate::envelope::DEFECT_LENGTH`].
+    Length,
+}
+
+impl DefectField {
+    /// The field's name in [`DefectParams`].
+    pub fn name(self) -> &'static str {
+        match self {
+            DefectField::Amplitude => "amplitude",
+            DefectField::Wavelength => "wavelength",
+            DefectField::Spacing => "spacing",
+            DefectField::Length => "length",
+        }
+    }
+    /// Its envelope.
+    pub fn envelope(self) -> crate::envelope::Envelope {
+        match self {
+            DefectField::Amplitude => crate::envelope::DEFECT_AMPLITUDE,
+            _ => crate::envelope::DEFECT_LENGTH,
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -133,8 +163,17 @@ impl core::fmt::Display for DefectError {
                 "coefficient of variation must be in 0..=1, damping in (0, 2]"
             }
             DefectErrorKind::TooMany => "too many defects (max 16)",
-            DefectErrorKind::OutOfRange { field, range } => {
-                return write!(f, "defect {}: `{}` {}", self.index, field, range);
+            DefectErrorKind::OutOfRange(field) => {
+                let e = field.envelope();
+                return write!(
+                    f,
+                    "defect {}: `{}` is outside its plausibility envelope {} ..= {} {}",
+                    self.index,
+                    field.name(),
+                    e.min,
+                    e.max,
+                    e.unit
+                );
             }
         };
         write!(f, "defect {}: {}", self.index, why)
@@ -209,11 +248,14 @@ impl<T: Real> Defect<T> {
         };
         let fin = |xs: &[f64]| xs.iter().all(|x| x.is_finite() && libm::fabs(*x) < 2.0e9);
         // The envelopes, after the finiteness and sign checks of each kind.
-        let within = |field: &'static str, v: f64, env: crate::envelope::Envelope| {
-            env.check(v)
-                .map_err(|range| e(DefectErrorKind::OutOfRange { field, range }))
+        let within = |field: DefectField, v: f64| {
+            if field.envelope().contains(v) {
+                Ok(())
+            } else {
+                Err(e(DefectErrorKind::OutOfRange(field)))
+            }
         };
-        use crate::envelope::{DEFECT_AMPLITUDE as AMP, DEFECT_LENGTH as LEN};
+        use DefectField::{Amplitude, Length, Spacing, Wavelength};
         let two_pi = 2.0 * core::f64::consts::PI;
         let shape = match *p {
             DefectParams::Cosine {
@@ -232,8 +274,8 @@ impl<T: Real> Defect<T> {
                 if cycles == 0 {
                     return Err(e(DefectErrorKind::ZeroCycles));
                 }
-                within("amplitude", amplitude, AMP)?;
-                within("wavelength", wavelength, LEN)?;
+                within(Amplitude, amplitude)?;
+                within(Wavelength, wavelength)?;
                 Shape::Cosine {
                     target,
                     start: Distance::from_metres(start),
@@ -259,8 +301,8 @@ impl<T: Real> Defect<T> {
                 }
                 // The extent (`length`) is only bounded by the track (a sine may run the
                 // whole way).
-                within("amplitude", amplitude, AMP)?;
-                within("wavelength", wavelength, LEN)?;
+                within(Amplitude, amplitude)?;
+                within(Wavelength, wavelength)?;
                 Shape::Sine {
                     target,
                     start: Distance::from_metres(start),
@@ -312,9 +354,9 @@ impl<T: Real> Defect<T> {
                 if support * length * max_rel > 0.5 * spacing {
                     return Err(e(DefectErrorKind::JointsOverlap));
                 }
-                within("amplitude", amplitude, AMP)?;
-                within("spacing", spacing, LEN)?;
-                within("length", length, LEN)?;
+                within(Amplitude, amplitude)?;
+                within(Spacing, spacing)?;
+                within(Length, length)?;
                 Shape::Joints {
                     vertical,
                     first: Distance::from_metres(first),
