@@ -199,21 +199,24 @@ fn energy(v: &VehicleParams, g: &Geo, x: &[f64; N], o: &Outputs<f64>) -> [f64; 4
     [e, pd, pp, pr]
 }
 
-/// Runs the Manchester vehicle from a laterally displaced start on smooth tangent at
-/// `speed` for `steps` of `dt`; returns (E(0), ∫P_contact, residual of the balance) [J].
-fn balance(v: &VehicleParams, speed: f64, dt: f64, steps: usize) -> (f64, f64, f64, f64) {
-    let stream = StreamParams {
-        spectra: [None; 4],
-        dx: 0.25,
-        seed: 1,
-    };
-    let sections = [SectionParams::tangent(speed * dt * steps as f64 + 100.0)];
+/// The vehicle `v` on `sections` of smooth track (no irregularities, no defects), checked
+/// for `speed` [m/s], at step `dt` [s].
+fn smooth_sim(
+    v: &VehicleParams,
+    sections: &[SectionParams],
+    speed: f64,
+    dt: f64,
+) -> Simulation<f64, 128> {
     let p = SimParams {
         vehicle: v,
         track: TrackParams {
-            sections: &sections,
+            sections,
             rail_centres: 1.5,
-            stream,
+            stream: StreamParams {
+                spectra: [None; 4],
+                dx: 0.25,
+                seed: 1,
+            },
             defects: &[],
         },
         dt,
@@ -223,7 +226,14 @@ fn balance(v: &VehicleParams, speed: f64, dt: f64, steps: usize) -> (f64, f64, f
         fade_in: 0.0,
         adhesion_zones: &[],
     };
-    let mut sim = Simulation::<f64, 128>::new_checked(&p).unwrap();
+    Simulation::new_checked(&p).unwrap()
+}
+
+/// Runs the Manchester vehicle from a laterally displaced start on smooth tangent at
+/// `speed` for `steps` of `dt`; returns (E(0), ∫P_contact, residual of the balance) [J].
+fn balance(v: &VehicleParams, speed: f64, dt: f64, steps: usize) -> (f64, f64, f64, f64) {
+    let sections = [SectionParams::tangent(speed * dt * steps as f64 + 100.0)];
+    let mut sim = smooth_sim(v, &sections, speed, dt);
     let inp = Inputs {
         speed,
         ..Default::default()
@@ -305,11 +315,6 @@ fn steady_curving_dissipates_what_the_prescribed_motion_feeds_in() {
     // the curve's rotation acting on the vehicle's net yaw moment (zero when steady,
     // up to the unrotated inter-body forces of the track-following frame).
     let v = VehicleParams::manchester();
-    let stream = StreamParams {
-        spectra: [None; 4],
-        dx: 0.25,
-        seed: 1,
-    };
     let sections = [
         SectionParams::tangent(10.0),
         SectionParams::spiral(60.0, railsim_kernel::track::geometry::SpiralLaw::Clothoid),
@@ -317,22 +322,7 @@ fn steady_curving_dissipates_what_the_prescribed_motion_feeds_in() {
     ];
     let speed = 25.0;
     let dt = 2e-4;
-    let p = SimParams {
-        vehicle: &v,
-        track: TrackParams {
-            sections: &sections,
-            rail_centres: 1.5,
-            stream,
-            defects: &[],
-        },
-        dt,
-        start: 0.0,
-        min_speed: speed,
-        body_sensor_height: 1.8,
-        fade_in: 0.0,
-        adhesion_zones: &[],
-    };
-    let mut sim = Simulation::<f64, 128>::new_checked(&p).unwrap();
+    let mut sim = smooth_sim(&v, &sections, speed, dt);
     let inp = Inputs {
         speed,
         ..Default::default()

@@ -353,25 +353,15 @@ impl<T: Real> Layout<T> {
                 ..GeometryPoint::default()
             };
         };
+        // A constant section (tangent or curve): κ, cant and gradient are its own and their
+        // rates 0; the heading θ₀ + κ₀·x holds before and after it too.
+        if let Some(c) = sec.constant_span() {
+            return c.at(s);
+        }
         let x_raw = s.metres_since::<T>(sec.start);
-        let law = match (sec.kind, sec.fixed_cant) {
-            // A constant section (tangent or curve): κ, cant and gradient are its own and
-            // their rates 0; the heading θ₀ + κ₀·x holds before and after it too.
-            (Kind::Constant, Some((cant, cant_sin, cant_cos))) => {
-                return GeometryPoint {
-                    curvature: sec.k0,
-                    curvature_rate: T::ZERO,
-                    cant_height: sec.h0,
-                    cant,
-                    cant_sin,
-                    cant_cos,
-                    cant_rate: T::ZERO,
-                    heading: sec.theta0 + sec.k0 * x_raw,
-                    gradient: sec.gradient,
-                };
-            }
-            (Kind::Spiral(law), _) => Some(law),
-            (Kind::Constant, None) => None,
+        let law = match sec.kind {
+            Kind::Spiral(law) => Some(law),
+            Kind::Constant => None,
         };
         // Before the first and after the last section the end values continue: the
         // curvature stays constant and the heading keeps integrating it.
@@ -434,21 +424,29 @@ impl<T: Real> Layout<T> {
         if self.index(hi) != i {
             return None;
         }
-        let sec = self.sections.get(i)?;
-        match (sec.kind, sec.fixed_cant) {
+        self.sections.get(i)?.constant_span()
+    }
+}
+
+impl<T: Real> Section<T> {
+    /// This section as a [`ConstantSpan`] if it is constant (its cant fixed at
+    /// construction), else `None`.
+    #[inline]
+    fn constant_span(&self) -> Option<ConstantSpan<T>> {
+        match (self.kind, self.fixed_cant) {
             (Kind::Constant, Some((cant, cant_sin, cant_cos))) => Some(ConstantSpan {
-                start: sec.start,
-                k0: sec.k0,
+                start: self.start,
+                k0: self.k0,
                 point: GeometryPoint {
-                    curvature: sec.k0,
+                    curvature: self.k0,
                     curvature_rate: T::ZERO,
-                    cant_height: sec.h0,
+                    cant_height: self.h0,
                     cant,
                     cant_sin,
                     cant_cos,
                     cant_rate: T::ZERO,
-                    heading: sec.theta0,
-                    gradient: sec.gradient,
+                    heading: self.theta0,
+                    gradient: self.gradient,
                 },
             }),
             _ => None,
