@@ -106,6 +106,11 @@ pub struct VehicleSpec {
     /// mass is scaled so that the vehicle's weight is 4 × axle load × g, with its roll,
     /// pitch and yaw inertias in proportion (bogies, wheelsets, bolsters unchanged).
     pub axle_load: Option<AxleLoad>,
+    /// Track under the wheels: `co-running` (default: the preset's equivalent rail masses,
+    /// studies.md S2) or `quasi-static` (massless rails: lateral first order, vertical in
+    /// equilibrium on the pad; the stiffest mode goes, so the step may be 2 ms instead of
+    /// 0.5 ms — README, "Speed").
+    pub track_model: Option<String>,
 }
 
 /// A mass [kg] from `"17 t"`, `"16500 kg"` or a bare number (kg).
@@ -952,6 +957,17 @@ impl Scenario {
                     path,
                     "vehicle.creep_law",
                     format!("unknown law '{o}' (allowed: she, polach)"),
+                ));
+            }
+        }
+        match spec.track_model.as_deref() {
+            None | Some("co-running") => {}
+            Some("quasi-static") => v.track.mass = [0.0, 0.0],
+            Some(o) => {
+                return Err(Self::err(
+                    path,
+                    "vehicle.track_model",
+                    format!("unknown track model '{o}' (allowed: co-running, quasi-static)"),
                 ));
             }
         }

@@ -115,7 +115,7 @@ fn cases() -> Vec<(fn() -> VehicleParams, Case)> {
         c!(m, "contact.flange_damping", [contact.flange_damping], DAMPING, [0.0, 1e8]),
         c!(u, "bolster.pivot_c", [bolster.as_mut().unwrap().pivot_c], DAMPING, [0.0, 1e8]),
         c!(u, "bolster.yaw_c", [bolster.as_mut().unwrap().yaw_c], ROTATIONAL_DAMPING, [0.0, 1e8]),
-        // Rail masses: 0 (massless, first order) or inside the envelope.
+        // Rail masses: 0 (massless) or inside the envelope.
         c0!(m, "track.mass.lateral", [track.mass[0]], RAIL_MASS, [0.0, 1.0, 1e4]),
         c0!(m, "track.mass.vertical", [track.mass[1]], RAIL_MASS, [0.0, 1.0, 1e4]),
         // Contact, material and friction.

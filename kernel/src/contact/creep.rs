@@ -106,6 +106,10 @@ pub struct CreepForces<T: Real> {
     /// Dissipated power P = −V·(Fx·ξx + Fy·ξy + Mz·ξsp) [W], ≥ 0, in the closed form
     /// s·G·a·b·V·(C11·ξx² + C22·ξy²) (no cancellation; V the `speed` input).
     pub power: T,
+    /// The saturation factor s = |F|/|F_lin| ∈ [0, 1] (SHE; Polach's may exceed 1
+    /// slightly): the secant of the saturated law, e.g. s·G·a·b·C22 is the secant
+    /// lateral creep coefficient [N].
+    pub scale: T,
 }
 
 impl<T: Real> CreepForces<T> {
@@ -114,6 +118,7 @@ impl<T: Real> CreepForces<T> {
         fy: T::ZERO,
         mz: T::ZERO,
         power: T::ZERO,
+        scale: T::ZERO,
     };
 
     /// The linear Kalker system (Fx, Fy, Mz) for G·a·b = `gab`, scaled by the saturation
@@ -128,6 +133,7 @@ impl<T: Real> CreepForces<T> {
             fy: -k * (ey + sab * inputs.c23 * inputs.xi_sp),
             mz: k * sab * inputs.c23 * inputs.xi_y,
             power: k * inputs.speed.abs() * (ex * inputs.xi_x + ey * inputs.xi_y),
+            scale,
         }
     }
 }
@@ -339,6 +345,8 @@ fn saturated<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> Cree
         fy: -dir * wy,
         mz: dir * sab * inputs.c23 * hy,
         power: dir * inputs.speed.abs() * sigma * (wx * hx + inputs.c22 * hy * hy),
+        // |F|/|F_lin|; 0 when |F_lin| overflowed to ∞ (fully saturated).
+        scale: magnitude / f_lin,
     }
 }
 

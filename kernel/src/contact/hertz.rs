@@ -46,6 +46,10 @@ pub const BISECTION_STEPS: usize = 100;
 /// Kalker table asymptotes) are outside their use.
 pub const MAX_CURVATURE_RATIO: f64 = 1e8;
 
+/// Newton steps of [`HertzConstants::series_root`] (fixed, not data-dependent; 5 leave
+/// 3.4e-8 of δ in f64 at 1 % of the static load, 6 reach 9e-16: the unit test).
+pub const SERIES_NEWTON_STEPS: usize = 6;
+
 /// Hertz constants of one contact, valid for any normal force P ≥ 0.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -218,6 +222,35 @@ impl<T: Real> HertzConstants<T> {
         self.c_h * penetration * root
     }
 
+    /// The Hertz contact in series with a linear spring of compliance β [m/N] (a massless
+    /// rail on its pad, [`crate::vehicle::params::TrackSupport`]): √δ [m^½] of the
+    /// contact's penetration when the pair is compressed by `approach` A [m] in total,
+    /// i.e. the positive root u of β·c_h·u³ + u² = A (δ + β·P = A with P = c_h·δ^{3/2});
+    /// 0 for A ≤ 0 (no contact). `start` [m^½] is √ of an estimate of δ (the caller's
+    /// secant linearisation, exact at the static load).
+    ///
+    /// g(u) = β·c_h·u³ + u² − A is increasing and convex for u > 0, so Newton's method
+    /// from any start above 0 lands on or above the root after its first step and then
+    /// descends monotonically onto it, quadratically. [`SERIES_NEWTON_STEPS`] fixed steps
+    /// (the same work and bits for every call): measured in the tests, from 0.01 to 3× the
+    /// static load of a Manchester wheel on its pad the residual is at the rounding of
+    /// A.
+    #[inline]
+    pub fn series_root(&self, approach: T, compliance: T, start: T) -> T {
+        if !positive(approach) {
+            return T::ZERO;
+        }
+        let bc = compliance * self.c_h;
+        let mut u = start;
+        for _ in 0..SERIES_NEWTON_STEPS {
+            let g = (bc * u + T::ONE) * u * u - approach;
+            let dg = (T::from_f64(3.0) * bc * u + T::TWO) * u;
+            u -= g / dg;
+        }
+        // A NaN start or approach propagates (the step rejects it); a root is never < 0.
+        u.max(T::ZERO)
+    }
+
     /// Penetration δ = (P/c_h)^{2/3} [m] at normal force P [N]; 0 for P ≤ 0.
     pub fn penetration(&self, normal_force: T) -> T {
         if !positive(normal_force) {
@@ -289,6 +322,42 @@ mod tests {
         println!("cube root: worst f64 {w64:.2e}, f32 {w32:.2e}");
         assert!(w64 < 4.5e-16, "{w64}");
         assert!(w32 < 2.4e-7, "{w32}");
+    }
+
+    /// The series solve (Hertz + a massless rail on its 97.7 MN/m pad, Manchester wheel,
+    /// static load 80 kN) from the secant start the vehicle uses: over loads 0.01 … 3×
+    /// the static one, and with the compliance off by ±30 % from the start's (a tabulated
+    /// profile's cos²γ), the root reproduces the penetration of the load to 2e-15 (f64)
+    /// and 1e-6 (f32) relative. Fewer Newton steps fail it (see the printout).
+    #[test]
+    fn series_root_inverts_hertz_plus_spring() {
+        let e = combined_modulus(STEEL_E, STEEL_NU, STEEL_E, STEEL_NU).unwrap();
+        let (ac, bc) = wheel_rail_curvatures(0.46, 0.0, 0.0, 1.0 / 0.3).unwrap();
+        let h = hertz(ac, bc, e).unwrap();
+        let beta0 = 1.0 / 97.7e6;
+        let n0 = 80e3;
+        let d0 = h.penetration(n0);
+        let lin = 1.0 / libm::sqrt(1.0 + beta0 * h.c_h * libm::sqrt(d0));
+        let h32: HertzConstants<f32> = h.cast();
+        let (mut w64, mut w32) = (0.0f64, 0.0f64);
+        for scale in [0.7, 1.0, 1.3] {
+            let beta = beta0 * scale;
+            for k in 1..=300 {
+                let p = n0 * 0.01 * k as f64;
+                let d = h.penetration(p);
+                let a = d + beta * p;
+                let u = h.series_root(a, beta, libm::sqrt(a) * lin);
+                w64 = w64.max(rel(u * u, d));
+                let u32 = h32.series_root(a as f32, beta as f32, (libm::sqrt(a) * lin) as f32);
+                w32 = w32.max(rel(f64::from(u32) * f64::from(u32), d));
+            }
+        }
+        println!("series root ({SERIES_NEWTON_STEPS} steps): worst f64 {w64:.2e}, f32 {w32:.2e}");
+        assert!(w64 < 2e-15, "{w64}");
+        assert!(w32 < 1e-6, "{w32}");
+        assert_eq!(h.series_root(0.0, beta0, 1.0), 0.0);
+        assert_eq!(h.series_root(-1e-4, beta0, 1.0), 0.0);
+        assert!(h.series_root(f64::NAN, beta0, 1.0) == 0.0);
     }
 
     #[test]

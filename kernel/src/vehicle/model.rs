@@ -4,7 +4,9 @@
 //! (lateral y, vertical z, roll φ, pitch θ, yaw ψ); four wheelsets (y, z, φ, ψ and the
 //! spin perturbation ω about the nominal V/r₀); under each of the eight wheels an
 //! equivalent rail mass with lateral and vertical spring–damper support (the co-running
-//! track of studies.md S2/S3); and the accumulated contact energy.
+//! track of studies.md S2/S3) — or a massless rail: first order laterally, quasi-static
+//! vertically (Hertz and pad in series, solved per contact; no state) — and the
+//! accumulated contact energy.
 //!
 //! Suspension: primary per axlebox and secondary per side as linear spring–dampers in
 //! x, y, z at their lateral spacing and height; anti-roll bar and secondary yaw stiffness
@@ -301,9 +303,20 @@ pub struct Model<T: Real> {
     pub(crate) inv_i_w: [T; 3],
     pub(crate) inv_r0: T,
     pub(crate) inv_m_r: [T; 2],
-    /// Massless (first-order) rail directions (lateral, vertical) and 1/c of the supports.
+    /// Massless rail directions (lateral, vertical) and 1/c of the supports. A massless
+    /// lateral rail is first order (c·ẏ + k·y = F); a massless vertical rail is
+    /// quasi-static (below).
     pub(crate) massless: [bool; 2],
     pub(crate) inv_c_r: [T; 2],
+    /// Quasi-static vertical rail: 1/k of its support [m/N], the static normal force's
+    /// vertical component N₀·cos γ₀ [N] (the pad's preload), and the secant start
+    /// 1/√(1 + cos²γ₀·k_sec/k) of the series solve (k_sec = N₀/δ₀, the Hertz secant
+    /// stiffness at the static load), which makes the start exact at the static load.
+    pub(crate) inv_k_rv: T,
+    pub(crate) n0_cg0: T,
+    pub(crate) qs_start: T,
+    /// cos²γ₀/k of the vertical support [m/N] (the series compliance at γ₀).
+    pub(crate) beta0: T,
 }
 
 /// Why a vehicle could not be built.
@@ -686,6 +699,10 @@ impl<T: Real> Model<T> {
                 }),
             ],
             massless: [p.track.mass[0] == 0.0, p.track.mass[1] == 0.0],
+            inv_k_rv: r(1.0 / p.track.k[1]),
+            n0_cg0: r(n0 * cg0),
+            qs_start: r(1.0 / libm::sqrt(1.0 + cg0 * cg0 * (n0 / delta0) / p.track.k[1])),
+            beta0: r(cg0 * cg0 / p.track.k[1]),
             inv_c_r: [
                 r(if p.track.c[0] > 0.0 {
                     1.0 / p.track.c[0]
@@ -730,12 +747,20 @@ impl<T: Real> Model<T> {
         let (a, b) = self.hertz.semi_axes(self.q0);
         let kh = T::from_f64(1.5) * self.hertz.normal_force(self.delta0) / self.delta0;
         let mut w2 = T::ZERO;
-        let inv_mr = if self.m_r[1] > T::ZERO && !self.massless[1] {
-            T::ONE / self.m_r[1]
+        if self.massless[1] {
+            // Quasi-static rail: the wheelset bounces and rolls on two series springs
+            // k_s = k_H/(1 + β₀·k_H) (β₀ = cos²γ₀/k).
+            let ks = kh / (T::ONE + self.beta0 * kh);
+            w2 = w2.max(T::TWO * ks / self.m_w);
+            w2 = w2.max(T::TWO * ks * self.b0 * self.b0 / self.i_w[0]);
         } else {
-            T::ZERO
-        };
-        w2 = w2.max((kh + self.k_r[1]) * inv_mr + kh / self.m_w);
+            let inv_mr = if self.m_r[1] > T::ZERO {
+                T::ONE / self.m_r[1]
+            } else {
+                T::ZERO
+            };
+            w2 = w2.max((kh + self.k_r[1]) * inv_mr + kh / self.m_w);
+        }
         if self.m_r[0] > T::ZERO {
             w2 = w2.max((self.k_flange + self.k_r[0]) / self.m_r[0]);
         }
@@ -766,10 +791,7 @@ impl<T: Real> Model<T> {
             let overload = T::from_f64(libm::cbrt(DYNAMIC_LOAD * DYNAMIC_LOAD));
             lam = lam.max(overload * f22 / (ve * self.m_r[0]));
         }
-        // Massless rails: first-order rates (k_support + k_contact)/c.
-        if self.massless[1] {
-            lam = lam.max((self.k_r[1] + kh) * self.inv_c_r[1]);
-        }
+        // A massless lateral rail: first-order rate (k_support + k_flange)/c.
         if self.massless[0] {
             lam = lam.max((self.k_r[0] + self.k_flange) * self.inv_c_r[0]);
         }
@@ -1301,10 +1323,36 @@ impl<T: Real> Model<T> {
                 // the cone's rise tan γ·Δy, projected on the contact normal): then N along
                 // the normal is the gradient of the Hertz potential (2/5)·c_h·δ^{5/2}, i.e.
                 // the contact force is conservative.
-                let delta = self.delta0
-                    + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0));
                 let ddelta =
                     cg * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy);
+                let (delta, root, c_n) = if self.massless[1] {
+                    // Quasi-static rail: massless on its pad (k ∥ c) under the Hertz
+                    // spring. The rail deflects by z_r = (N₀·cos γ₀ − N·cos γ)/k (its
+                    // preload carries the static load), so δ = A − β·N with the rigid-rail
+                    // approach A and β = cos²γ/k: solved exactly for √δ (series_root).
+                    // Damping to first order in the rail's relaxation time c/(k + k_H)
+                    // (≈ 70 µs, below any step): the approach rate Ȧ splits into the
+                    // contact's share q = 1/(1 + β·k_H) and the rail's ρ = 1 − q, so the
+                    // contact damper sees q·Ȧ and the pad damper ż_r = (ρ/cos γ)·Ȧ, and
+                    // both dissipate as one damper c_n = q²·(c_c + c·(cos γ·k_H/k)²) on Ȧ.
+                    // The creep force's vertical component (σ·T_y·sin γ) is not in the
+                    // rail's load: it goes to ground as if the rail were rigid for it.
+                    let beta = cg * cg * self.inv_k_rv;
+                    let approach = self.delta0
+                        + cg * (vert.value - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0))
+                        + cg * self.n0_cg0 * self.inv_k_rv;
+                    let start = approach.max(T::ZERO).sqrt() * self.qs_start;
+                    let u = self.hertz.series_root(approach, beta, start);
+                    let kh = T::from_f64(1.5) * self.hertz.c_h * u;
+                    let q = T::ONE / (T::ONE + beta * kh);
+                    let rk = cg * kh * self.inv_k_rv;
+                    (u * u, u, q * q * (self.c_contact + self.c_r[1] * rk * rk))
+                } else {
+                    let delta = self.delta0
+                        + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2])
+                            + (r - self.r0));
+                    (delta, delta.max(T::ZERO).sqrt(), self.c_contact)
+                };
                 ck[j] = ContactKin {
                     side,
                     dy,
@@ -1315,6 +1363,8 @@ impl<T: Real> Model<T> {
                     pos,
                     delta,
                     ddelta,
+                    root,
+                    c_n,
                     xi_x: -(r - self.r0) * self.inv_r0
                         - side * lever * yaw_rate
                         - spin * r * inv_ve,
@@ -1336,12 +1386,11 @@ impl<T: Real> Model<T> {
         // Normal and tread creep forces of the eight wheels. No wheel depends on another
         // here, so their √ and ÷ latency chains overlap instead of queueing behind each
         // other's accumulation; the sums below keep their order (bit-identical).
-        for j in 0..8 {
-            let c = &ck[j];
+        let tread = |c: &ContactKin<T>, mu: T| -> (ContactForces<T>, T) {
             // One √δ for both the Hertz force and the ellipse (N_e^{1/3} = c_h^{1/3}·√δ).
-            let sd = c.delta.max(T::ZERO).sqrt();
+            let sd = c.root;
             let nf = if c.delta > T::ZERO {
-                let n = self.hertz.normal_force_with_root(c.delta, sd) + self.c_contact * c.ddelta;
+                let n = self.hertz.normal_force_with_root(c.delta, sd) + c.c_n * c.ddelta;
                 n.max(T::ZERO)
             } else {
                 T::ZERO
@@ -1351,7 +1400,7 @@ impl<T: Real> Model<T> {
                 xi_y: c.xi_y,
                 xi_sp: c.xi_sp,
                 normal_force: nf,
-                mu: mu_w[j],
+                mu,
                 a: self.a_pen * sd,
                 b: self.b_pen * sd,
                 g_modulus: self.shear,
@@ -1363,13 +1412,75 @@ impl<T: Real> Model<T> {
             let sab = self.sab_pen * sd;
             // G, C11, C22, C23 were validated in new_checked; a, b > 0 whenever N > 0.
             let cf = creep::creep_forces_validated(self.law, &ci, sab);
-            cfs[j] = ContactForces {
+            let forces = ContactForces {
                 normal: nf,
                 tx: cf.fx,
                 ty: cf.fy,
                 mz: cf.mz,
                 power: cf.power,
             };
+            // The secant lateral creep coefficient s·G·a·b·C22 [N].
+            (forces, cf.scale * self.shear * sab * sab * self.kalker.c22)
+        };
+        let mut f22s = [T::ZERO; 8];
+        for j in 0..8 {
+            (cfs[j], f22s[j]) = tread(&ck[j], mu_w[j]);
+        }
+        // Massless lateral rail: in equilibrium at every instant, R(v) = c·v + k·y_r −
+        // F_r(v) = 0, where the rail's load F_r depends on its own velocity v through the
+        // lateral creepage (ξy ∋ −cos γ·v/V) and the flange damper; R increases with v
+        // (slope ≥ c). The wheels above were evaluated at v = 0. A first estimate from the
+        // secant creep coefficient, dF_r/dv ≈ −(cos²γ·s·f22/V + c_flange), then one secant
+        // step through the two evaluated residuals (the slope kept ≥ c), and the contact
+        // re-evaluated there: the wheel, the rail's position (ẏ_r = v) and the dissipated
+        // power all see that velocity. Measured on S2's T43 against the 100 kg rail
+        // (dt 0.1 ms): max Y/Q 0.441 against 0.441, contact energy +0.02 %; with the
+        // first estimate alone 0.435 (its secant coefficient overstates the saturated
+        // slope); with v left out of the creepage (a first-order rail c·ẏ + k·y = F(0))
+        // 0.475. The rail's mass itself does not matter there: 5 kg gives 0.442.
+        let mut v_rail = [T::ZERO; 8];
+        if self.massless[0] {
+            // The rail's load [N] and the flange damping engaged [N·s/m] of a contact.
+            let load = |c: &ContactKin<T>, f: &ContactForces<T>| -> (T, T) {
+                let (f_fl, c_fl) = match self.profile.flange(c.dy) {
+                    Some((_, pen)) => {
+                        let l = (self.k_flange * pen + self.c_flange * c.ddy).max(T::ZERO);
+                        (l, if l > T::ZERO { self.c_flange } else { T::ZERO })
+                    }
+                    None => (T::ZERO, T::ZERO),
+                };
+                let fy = -c.side * f.normal * c.sg + f.ty * c.cg - c.side * f_fl;
+                (-fy + c.side * self.rail_y0, c_fl)
+            };
+            for j in 0..8 {
+                let base = ck[j];
+                let side = base.side;
+                let ky = self.k_r[0] * x[rail(j & 7)];
+                // The contact kinematics at rail velocity v.
+                let at = |v: T| {
+                    let mut c = base;
+                    c.ddy -= side * v;
+                    c.ddelta -= side * c.sg * v;
+                    c.xi_y -= c.cg * v * inv_ve;
+                    c
+                };
+                let (f0, c_fl) = load(&base, &cfs[j]);
+                let r0 = ky - f0;
+                let ct = base.cg * base.cg * f22s[j] * inv_ve + c_fl;
+                let v1 = -r0 / (self.c_r[0] + ct);
+                let c1 = at(v1);
+                let (cf1, _) = tread(&c1, mu_w[j]);
+                let r1 = self.c_r[0] * v1 + ky - load(&c1, &cf1).0;
+                let v2 = if v1 != T::ZERO {
+                    let slope = ((r1 - r0) / v1).max(self.c_r[0]);
+                    v1 - r1 / slope
+                } else {
+                    v1
+                };
+                v_rail[j] = v2;
+                ck[j] = at(v2);
+                (cfs[j], _) = tread(&ck[j], mu_w[j]);
+            }
         }
 
         // Flange contacts, the contact forces on wheelsets and rails, and the wheelset
@@ -1457,14 +1568,15 @@ impl<T: Real> Model<T> {
                 let vzr = if self.massless[1] { T::ZERO } else { x[ro + 3] };
                 let (fry, frz) = (-fy + side * self.rail_y0, -fz + self.q0);
                 if self.massless[0] {
-                    dx[ro] = (fry - self.k_r[0] * yr) * self.inv_c_r[0];
+                    // Its velocity from the balance above (the one the contact saw).
+                    dx[ro] = v_rail[j];
                 } else {
                     dx[ro] = vyr;
                     dx[ro + 2] = (fry - self.k_r[0] * yr - self.c_r[0] * vyr) * self.inv_m_r[0];
                 }
-                if self.massless[1] {
-                    dx[ro + 1] = (frz - self.k_r[1] * zr) * self.inv_c_r[1];
-                } else {
+                // A quasi-static vertical rail has no state: its deflection is in the
+                // contact solve.
+                if !self.massless[1] {
                     dx[ro + 1] = vzr;
                     dx[ro + 3] = (frz - self.k_r[1] * zr - self.c_r[1] * vzr) * self.inv_m_r[1];
                 }
@@ -1575,9 +1687,13 @@ struct ContactKin<T: Real> {
     sg: T,
     cg: T,
     pos: T,
-    /// Normal approach [m] and its rate [m/s].
+    /// Normal approach [m] and its rate [m/s] (a quasi-static rail: the penetration and
+    /// the rigid-rail approach rate).
     delta: T,
     ddelta: T,
+    /// √δ [m^½] (0 without contact) and the normal damping on `ddelta` [N·s/m].
+    root: T,
+    c_n: T,
     /// Longitudinal, lateral [1] and spin [1/m] creepages.
     xi_x: T,
     xi_y: T,

@@ -108,13 +108,20 @@ impl Interaxle {
 }
 
 /// Co-running track under each wheel: an equivalent rail mass on a spring–damper, per
-/// direction, or massless (first order, studies.md S1: c·ẏ + k·y = F) when the mass is 0.
-/// For a massless direction the rail's velocity is left out of the creepages and of the
-/// contact damping (it is only known once the force is): an approximation that is good
-/// while the rail moves slowly against the wheel.
+/// direction, or massless when the mass is 0:
+/// * lateral: first order (studies.md S1: c·ẏ + k·y = F); the rail's velocity is left out
+///   of the creepages (it is only known once the force is), an approximation that is good
+///   while the rail moves slowly against the wheel;
+/// * vertical: quasi-static, the rail in equilibrium on its pad at every instant (its
+///   relaxation time c/(k + k_Hertz), ≈ 70 µs for the Manchester track, is far below any
+///   step): Hertz and pad in series, solved exactly per contact, with the pad damping to
+///   first order (vehicle/model.rs). It keeps the wheelset-on-track (P2) resonance and
+///   drops the rail mass's own ≈ 550 Hz mode, the stiffest of the vehicle: the step can
+///   grow from 0.5 ms to 2 ms (README, "Speed").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackSupport {
-    /// Equivalent rail mass [kg] (lateral, vertical); 0 = massless (first order).
+    /// Equivalent rail mass [kg] (lateral, vertical); 0 = massless (lateral first order,
+    /// vertical quasi-static).
     pub mass: [f64; 2],
     /// Support stiffness [N/m] (lateral, vertical).
     pub k: [f64; 2],
@@ -429,16 +436,11 @@ impl VehicleParams {
         nonneg("track.mass.vertical", self.track.mass[1])?;
         zero_or_within("track.mass.lateral", self.track.mass[0], env::RAIL_MASS)?;
         zero_or_within("track.mass.vertical", self.track.mass[1], env::RAIL_MASS)?;
-        // A massless (first-order) direction needs its damping.
+        // A massless lateral rail is first order: it needs its damping. (A massless
+        // vertical rail is quasi-static and may be undamped.)
         if self.track.mass[0] == 0.0 && self.track.c[0] <= 0.0 {
             return Err(ParamError {
                 field: "track.c.lateral",
-                kind: ParamErrorKind::NotPositive,
-            });
-        }
-        if self.track.mass[1] == 0.0 && self.track.c[1] <= 0.0 {
-            return Err(ParamError {
-                field: "track.c.vertical",
                 kind: ParamErrorKind::NotPositive,
             });
         }
