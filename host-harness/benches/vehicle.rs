@@ -1,6 +1,9 @@
 //! Full-vehicle step benchmarks: Manchester vehicle, FRA class 6 irregularities on all
-//! four channels, 30 m/s on tangent and in a 1500 m curve, f64 and f32, at dt = 0.5 ms
-//! (the accuracy check in `tests/tests/vehicle_accuracy.rs` shows this step is accurate).
+//! four channels, 30 m/s on tangent and in a 1500 m curve, f64 and f32: on the co-running
+//! track (100 kg rails) at dt = 0.5 ms (the accuracy check in
+//! `tests/tests/vehicle_accuracy.rs` shows this step is accurate), and on the quasi-static
+//! track (massless rails) at dt = 2 ms (`tests/tests/quasi_static.rs`: accurate there, and
+//! within a stated budget of the co-running track).
 //! Run: `cargo bench -p railsim-harness --bench vehicle`. Real-time factor = dt / time per step.
 
 use criterion::{Criterion, Throughput, black_box, criterion_group, criterion_main};
@@ -9,10 +12,16 @@ use railsim_kernel::sim::Simulation;
 use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
 
 pub const DT: f64 = 5e-4;
+/// The quasi-static track's step [s].
+pub const DT_QS: f64 = 2e-3;
 
 fn bench_one<T: Real>(c: &mut Criterion, name: &str, sections: &[SectionParams]) {
-    let (mut sim, inp) =
-        railsim_kernel::selftest::manchester_on_fra::<T>(6, 3, DT, sections).unwrap();
+    let (mut sim, inp) = if name.starts_with("qs_") {
+        railsim_kernel::selftest::manchester_quasi_static_on_fra::<T>(6, 3, DT_QS, sections)
+    } else {
+        railsim_kernel::selftest::manchester_on_fra::<T>(6, 3, DT, sections)
+    }
+    .unwrap();
     // Settle into the scenario first.
     for _ in 0..2000 {
         sim.step(&inp).unwrap();
@@ -40,6 +49,10 @@ fn benches(c: &mut Criterion) {
     bench_one::<f64>(c, "curve_fra6", &curve);
     bench_one::<f32>(c, "tangent_fra6", &[]);
     bench_one::<f32>(c, "curve_fra6", &curve);
+    bench_one::<f64>(c, "qs_tangent_fra6", &[]);
+    bench_one::<f64>(c, "qs_curve_fra6", &curve);
+    bench_one::<f32>(c, "qs_tangent_fra6", &[]);
+    bench_one::<f32>(c, "qs_curve_fra6", &curve);
     eprintln!(
         "memory: Simulation<f32, 128> = {} B, Simulation<f64, 128> = {} B",
         size_of::<Simulation<f32, 128>>(),

@@ -54,6 +54,23 @@ pub fn manchester_on_fra<T: Real>(
     Some((sim, inputs_30()))
 }
 
+/// [`manchester_on_fra`] on the quasi-static track: massless rails (lateral in
+/// equilibrium with its velocity in the creepage, vertical in series with the Hertz
+/// spring; [`crate::vehicle::params::TrackSupport`]), the same supports. The speed
+/// benchmarks run it at dt = 2 ms.
+pub fn manchester_quasi_static_on_fra<T: Real>(
+    class: u8,
+    seed: u64,
+    dt: f64,
+    sections: &[crate::track::geometry::SectionParams],
+) -> Option<(Simulation<T, 128>, Inputs<T>)> {
+    let mut v = VehicleParams::manchester();
+    v.track.mass = [0.0, 0.0];
+    let sim =
+        Simulation::<T, 128>::new_checked(&fra_params(&v, class, seed, dt, sections)?).ok()?;
+    Some((sim, inputs_30()))
+}
+
 /// The reduced lateral model ([`crate::lateral`]) of the Manchester vehicle with
 /// first-order lateral rails, on the same track as [`manchester_on_fra`].
 pub fn lateral_on_fra<T: Real>(

@@ -106,10 +106,12 @@ pub struct CreepForces<T: Real> {
     /// Dissipated power P = −V·(Fx·ξx + Fy·ξy + Mz·ξsp) [W], ≥ 0, in the closed form
     /// s·G·a·b·V·(C11·ξx² + C22·ξy²) (no cancellation; V the `speed` input).
     pub power: T,
-    /// The saturation factor s = |F|/|F_lin| ∈ [0, 1] (SHE; Polach's may exceed 1
-    /// slightly): the secant of the saturated law, e.g. s·G·a·b·C22 is the secant
-    /// lateral creep coefficient [N].
-    pub scale: T,
+    /// The lateral tangent factor τ [1]: ∂Fy/∂ξy = −τ·G·a·b·C22 at fixed N, μ and the
+    /// other creepages (1 in the linear range, → 0 when saturated). With F = m(|F_lin|)
+    /// along F_lin, τ = s·(1 − c²) + m′·c², s = m/|F_lin| the secant, c = F_lin,y/|F_lin|.
+    /// For Polach m′ holds μ fixed (the falling friction's slip-speed dependence is left
+    /// out): τ is for linearisations (the massless rail's balance), not a force.
+    pub slope_y: T,
 }
 
 impl<T: Real> CreepForces<T> {
@@ -118,13 +120,13 @@ impl<T: Real> CreepForces<T> {
         fy: T::ZERO,
         mz: T::ZERO,
         power: T::ZERO,
-        scale: T::ZERO,
+        slope_y: T::ZERO,
     };
 
     /// The linear Kalker system (Fx, Fy, Mz) for G·a·b = `gab`, scaled by the saturation
-    /// factor `scale` ≥ 0, with its power (see the type).
+    /// factor `scale` ≥ 0, with its power and the lateral tangent factor `slope_y`.
     #[inline]
-    fn scaled(inputs: &CreepInputs<T>, gab: T, sab: T, scale: T) -> Self {
+    fn scaled(inputs: &CreepInputs<T>, gab: T, sab: T, scale: T, slope_y: T) -> Self {
         let k = gab * scale;
         let ex = inputs.c11 * inputs.xi_x;
         let ey = inputs.c22 * inputs.xi_y;
@@ -133,7 +135,7 @@ impl<T: Real> CreepForces<T> {
             fy: -k * (ey + sab * inputs.c23 * inputs.xi_sp),
             mz: k * sab * inputs.c23 * inputs.xi_y,
             power: k * inputs.speed.abs() * (ex * inputs.xi_x + ey * inputs.xi_y),
-            scale,
+            slope_y,
         }
     }
 }
@@ -234,7 +236,13 @@ impl<T: Real> CreepInputs<T> {
 /// Fy = −G·a·b·(C22·ξy + √(ab)·C23·ξsp) [N] (no friction limit, no validity checks).
 pub fn linear_kalker<T: Real>(inputs: &CreepInputs<T>) -> CreepForces<T> {
     let sab = (inputs.a * inputs.b).sqrt();
-    CreepForces::scaled(inputs, inputs.g_modulus * inputs.a * inputs.b, sab, T::ONE)
+    CreepForces::scaled(
+        inputs,
+        inputs.g_modulus * inputs.a * inputs.b,
+        sab,
+        T::ONE,
+        T::ONE,
+    )
 }
 
 /// Creep forces [N] on the wheel with the saturation law `law`.
@@ -291,12 +299,19 @@ fn saturated<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> Cree
             let mu_n = inputs.mu * inputs.normal_force;
             let u = f_lin / mu_n;
             let three = T::from_f64(3.0);
-            let scale = if u < three {
-                T::ONE - u * T::from_f64(1.0 / 3.0) + u * u * T::from_f64(1.0 / 27.0)
+            // Secant s and tangent m′ = (1 − u/3)² of F = μN·(u − u²/3 + u³/27).
+            let (scale, tangent) = if u < three {
+                let t = T::ONE - u * T::from_f64(1.0 / 3.0);
+                (
+                    T::ONE - u * T::from_f64(1.0 / 3.0) + u * u * T::from_f64(1.0 / 27.0),
+                    t * t,
+                )
             } else {
-                mu_n / f_lin
+                (mu_n / f_lin, T::ZERO)
             };
-            return CreepForces::scaled(inputs, k, sab, scale);
+            let c2 = fy * fy / f2;
+            let slope_y = scale + (tangent - scale) * c2;
+            return CreepForces::scaled(inputs, k, sab, scale, slope_y);
         }
     }
     let spin = inputs.xi_sp * sab; // spin creepage scaled to a lateral creepage [1]
@@ -316,10 +331,13 @@ fn saturated<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> Cree
     }
     // |F_lin| [N]; may overflow to +∞ for absurd creepages, which then saturates.
     let f_lin = inputs.g_modulus * inputs.a * inputs.b * sigma * wn;
-    let magnitude = match law {
+    // |F| and its derivative in |F_lin| (μ held fixed).
+    let (magnitude, tangent) = match law {
         CreepLaw::ShenHedrickElkins => {
             let mu_n = inputs.mu * inputs.normal_force;
-            mu_n * she_ratio(f_lin / mu_n)
+            let u = f_lin / mu_n;
+            let t = (T::ONE - u / T::from_f64(3.0)).max(T::ZERO);
+            (mu_n * she_ratio(u), t * t)
         }
         CreepLaw::Polach(p) => {
             // s = σ·|(ξ̂x, ŵy/C22)|, ŵy/C22 being the scaled folded lateral creepage.
@@ -332,7 +350,22 @@ fn saturated<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> Cree
             }
             let eps = T::PI / T::from_f64(4.0) * (f_lin / mu_n);
             let bracket = adhesion_term(p.k_a * eps) + (p.k_s * eps).atan();
-            mu_n * (T::TWO / T::PI) * bracket
+            // d/dε of the bracket, times (2μN/π)·dε/d|F_lin| = 1/2.
+            let (ta, ts) = (p.k_a * eps, p.k_s * eps);
+            let da = if ta <= T::ONE {
+                p.k_a * (T::ONE - ta * ta) / ((T::ONE + ta * ta) * (T::ONE + ta * ta))
+            } else {
+                // The same, divided through by t⁴ (t → ∞ gives −0, not ∞/∞).
+                let r = T::ONE / ta;
+                p.k_a * (r * r) * (r * r - T::ONE) / ((r * r + T::ONE) * (r * r + T::ONE))
+            };
+            let ds = if ts <= T::ONE {
+                p.k_s / (T::ONE + ts * ts)
+            } else {
+                let r = T::ONE / ts;
+                p.k_s * r * r / (r * r + T::ONE)
+            };
+            (mu_n * (T::TWO / T::PI) * bracket, T::HALF * (da + ds))
         }
     };
     // The saturation factor s = |F|/|F_lin| applied to the linear system (Fx, Fy, Mz):
@@ -345,8 +378,11 @@ fn saturated<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> Cree
         fy: -dir * wy,
         mz: dir * sab * inputs.c23 * hy,
         power: dir * inputs.speed.abs() * sigma * (wx * hx + inputs.c22 * hy * hy),
-        // |F|/|F_lin|; 0 when |F_lin| overflowed to ∞ (fully saturated).
-        scale: magnitude / f_lin,
+        // s·(1 − c²) + m′·c² with s = |F|/|F_lin| (0 when |F_lin| overflowed to ∞).
+        slope_y: {
+            let c2 = wy * wy / (wn * wn);
+            magnitude / f_lin * (T::ONE - c2) + tangent * c2
+        },
     }
 }
 

@@ -1011,10 +1011,73 @@ impl<T: Real> Model<T> {
         })
     }
 
+    /// One wheel's tread contact from its kinematics: the normal force, the creep forces
+    /// and their power at friction `mu` and regularised speed `ve` [m/s], and the tangent
+    /// lateral creep coefficient −∂T_y/∂ξy = τ·G·a·b·C22 [N]. Inlined: it runs eight
+    /// times per evaluation (24 with massless lateral rails).
+    #[inline(always)]
+    fn tread(&self, c: &ContactKin<T>, mu: T, ve: T) -> (ContactForces<T>, T) {
+        // One √δ for both the Hertz force and the ellipse (N_e^{1/3} = c_h^{1/3}·√δ).
+        let sd = c.root;
+        let nf = if c.delta > T::ZERO {
+            let n = self.hertz.normal_force_with_root(c.delta, sd) + c.c_n * c.ddelta;
+            n.max(T::ZERO)
+        } else {
+            T::ZERO
+        };
+        let ci = CreepInputs {
+            xi_x: c.xi_x,
+            xi_y: c.xi_y,
+            xi_sp: c.xi_sp,
+            normal_force: nf,
+            mu,
+            a: self.a_pen * sd,
+            b: self.b_pen * sd,
+            g_modulus: self.shear,
+            c11: self.kalker.c11,
+            c22: self.kalker.c22,
+            c23: self.kalker.c23,
+            speed: ve,
+        };
+        let sab = self.sab_pen * sd;
+        // G, C11, C22, C23 were validated in new_checked; a, b > 0 whenever N > 0.
+        let cf = creep::creep_forces_validated(self.law, &ci, sab);
+        let forces = ContactForces {
+            normal: nf,
+            tx: cf.fx,
+            ty: cf.fy,
+            mz: cf.mz,
+            power: cf.power,
+        };
+        // The tangent lateral creep coefficient −∂T_y/∂ξy = τ·G·a·b·C22 [N].
+        (
+            forces,
+            cf.slope_y * self.shear * sab * sab * self.kalker.c22,
+        )
+    }
+
     /// [`Model::evaluate`] with the track already read: the state-dependent dynamics.
     /// `dx` must be all zeros on entry. Cannot fail (non-finite results are the caller's
     /// check, see [`crate::solver`]).
     pub fn evaluate_forced(
+        &self,
+        fc: &Forcing<T>,
+        inp: &Inputs<T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+        out: Option<&mut Eval<T>>,
+    ) {
+        // Two compiled versions, so that the co-running one carries nothing of the
+        // massless lateral rail's solve (600 instructions per step less, callgrind).
+        if self.massless[0] {
+            self.evaluate_impl::<true>(fc, inp, x, dx, out);
+        } else {
+            self.evaluate_impl::<false>(fc, inp, x, dx, out);
+        }
+    }
+
+    #[inline(always)]
+    fn evaluate_impl<const MASSLESS_LATERAL: bool>(
         &self,
         fc: &Forcing<T>,
         inp: &Inputs<T>,
@@ -1326,27 +1389,12 @@ impl<T: Real> Model<T> {
                 let ddelta =
                     cg * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy);
                 let (delta, root, c_n) = if self.massless[1] {
-                    // Quasi-static rail: massless on its pad (k ∥ c) under the Hertz
-                    // spring. The rail deflects by z_r = (N₀·cos γ₀ − N·cos γ)/k (its
-                    // preload carries the static load), so δ = A − β·N with the rigid-rail
-                    // approach A and β = cos²γ/k: solved exactly for √δ (series_root).
-                    // Damping to first order in the rail's relaxation time c/(k + k_H)
-                    // (≈ 70 µs, below any step): the approach rate Ȧ splits into the
-                    // contact's share q = 1/(1 + β·k_H) and the rail's ρ = 1 − q, so the
-                    // contact damper sees q·Ȧ and the pad damper ż_r = (ρ/cos γ)·Ȧ, and
-                    // both dissipate as one damper c_n = q²·(c_c + c·(cos γ·k_H/k)²) on Ȧ.
-                    // The creep force's vertical component (σ·T_y·sin γ) is not in the
-                    // rail's load: it goes to ground as if the rail were rigid for it.
-                    let beta = cg * cg * self.inv_k_rv;
+                    // Quasi-static rail: the total approach A for now; solved for all
+                    // eight wheels below.
                     let approach = self.delta0
                         + cg * (vert.value - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0))
                         + cg * self.n0_cg0 * self.inv_k_rv;
-                    let start = approach.max(T::ZERO).sqrt() * self.qs_start;
-                    let u = self.hertz.series_root(approach, beta, start);
-                    let kh = T::from_f64(1.5) * self.hertz.c_h * u;
-                    let q = T::ONE / (T::ONE + beta * kh);
-                    let rk = cg * kh * self.inv_k_rv;
-                    (u * u, u, q * q * (self.c_contact + self.c_r[1] * rk * rk))
+                    (approach, T::ZERO, T::ZERO)
                 } else {
                     let delta = self.delta0
                         + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2])
@@ -1383,64 +1431,60 @@ impl<T: Real> Model<T> {
             }
         }
 
+        if self.massless[1] {
+            // Quasi-static rail: massless on its pad (k ∥ c) under the Hertz spring. The
+            // rail deflects by z_r = (N₀·cos γ₀ − N·cos γ)/k (its preload carries the
+            // static load), so δ = A − β·N with the rigid-rail approach A and
+            // β = cos²γ/k: solved for √δ, the eight wheels together (series_roots).
+            // Damping to first order in the rail's relaxation time c/(k + k_H) (≈ 70 µs,
+            // below any step): the approach rate Ȧ splits into the contact's share
+            // q = 1/(1 + β·k_H) and the rail's 1 − q, so the contact damper sees q·Ȧ and
+            // the pad damper ż_r = ((1 − q)/cos γ)·Ȧ, and both dissipate as one damper
+            // c_n = q²·(c_c + c·(cos γ·k_H/k)²) on Ȧ. The creep force's vertical component
+            // (σ·T_y·sin γ) is not in the rail's load: it goes to ground as if the rail
+            // were rigid for it.
+            let mut approach = [T::ZERO; 8];
+            let mut beta = [T::ZERO; 8];
+            let mut start = [T::ZERO; 8];
+            for j in 0..8 {
+                approach[j] = ck[j].delta;
+                beta[j] = ck[j].cg * ck[j].cg * self.inv_k_rv;
+                start[j] = approach[j].max(T::ZERO).sqrt() * self.qs_start;
+            }
+            let u = self.hertz.series_roots(&approach, &beta, &start);
+            for j in 0..8 {
+                let c = &mut ck[j];
+                let kh = T::from_f64(1.5) * self.hertz.c_h * u[j];
+                let q = T::ONE / (T::ONE + beta[j] * kh);
+                let rk = c.cg * kh * self.inv_k_rv;
+                c.delta = u[j] * u[j];
+                c.root = u[j];
+                c.c_n = q * q * (self.c_contact + self.c_r[1] * rk * rk);
+            }
+        }
+
         // Normal and tread creep forces of the eight wheels. No wheel depends on another
         // here, so their √ and ÷ latency chains overlap instead of queueing behind each
         // other's accumulation; the sums below keep their order (bit-identical).
-        let tread = |c: &ContactKin<T>, mu: T| -> (ContactForces<T>, T) {
-            // One √δ for both the Hertz force and the ellipse (N_e^{1/3} = c_h^{1/3}·√δ).
-            let sd = c.root;
-            let nf = if c.delta > T::ZERO {
-                let n = self.hertz.normal_force_with_root(c.delta, sd) + c.c_n * c.ddelta;
-                n.max(T::ZERO)
-            } else {
-                T::ZERO
-            };
-            let ci = CreepInputs {
-                xi_x: c.xi_x,
-                xi_y: c.xi_y,
-                xi_sp: c.xi_sp,
-                normal_force: nf,
-                mu,
-                a: self.a_pen * sd,
-                b: self.b_pen * sd,
-                g_modulus: self.shear,
-                c11: self.kalker.c11,
-                c22: self.kalker.c22,
-                c23: self.kalker.c23,
-                speed: ve,
-            };
-            let sab = self.sab_pen * sd;
-            // G, C11, C22, C23 were validated in new_checked; a, b > 0 whenever N > 0.
-            let cf = creep::creep_forces_validated(self.law, &ci, sab);
-            let forces = ContactForces {
-                normal: nf,
-                tx: cf.fx,
-                ty: cf.fy,
-                mz: cf.mz,
-                power: cf.power,
-            };
-            // The secant lateral creep coefficient s·G·a·b·C22 [N].
-            (forces, cf.scale * self.shear * sab * sab * self.kalker.c22)
-        };
-        let mut f22s = [T::ZERO; 8];
+        let mut f22t = [T::ZERO; 8];
         for j in 0..8 {
-            (cfs[j], f22s[j]) = tread(&ck[j], mu_w[j]);
+            (cfs[j], f22t[j]) = self.tread(&ck[j], mu_w[j], ve);
         }
         // Massless lateral rail: in equilibrium at every instant, R(v) = c·v + k·y_r −
         // F_r(v) = 0, where the rail's load F_r depends on its own velocity v through the
-        // lateral creepage (ξy ∋ −cos γ·v/V) and the flange damper; R increases with v
-        // (slope ≥ c). The wheels above were evaluated at v = 0. A first estimate from the
-        // secant creep coefficient, dF_r/dv ≈ −(cos²γ·s·f22/V + c_flange), then one secant
-        // step through the two evaluated residuals (the slope kept ≥ c), and the contact
-        // re-evaluated there: the wheel, the rail's position (ẏ_r = v) and the dissipated
-        // power all see that velocity. Measured on S2's T43 against the 100 kg rail
-        // (dt 0.1 ms): max Y/Q 0.441 against 0.441, contact energy +0.02 %; with the
-        // first estimate alone 0.435 (its secant coefficient overstates the saturated
-        // slope); with v left out of the creepage (a first-order rail c·ẏ + k·y = F(0))
-        // 0.475. The rail's mass itself does not matter there: 5 kg gives 0.442.
+        // lateral creepage (ξy ∋ −cos γ·v/V) and the flange damper; R increases with v.
+        // The wheels above were evaluated at v = 0; one Newton step with the creep law's
+        // tangent, R′ = c + cos²γ·τ·f22/V + c_flange (creep.rs, `slope_y`), gives v, and
+        // the contact is re-evaluated there: the wheel, the rail's position (ẏ_r = v) and
+        // the dissipated power all see that velocity. Measured on S2's T43 against the
+        // 100 kg rail, both at dt 0.1 ms (tests/tests/quasi_static.rs has the budget):
+        // max Y/Q 0.435 against 0.441; a second (secant) step gave 0.439 for 25 % more
+        // work per step; with v left out of the creepage (a first-order rail
+        // c·ẏ + k·y = F(0)) 0.475. The rail's mass itself hardly matters there: 5 kg and
+        // 100 kg give 0.442 and 0.441.
         let mut v_rail = [T::ZERO; 8];
-        if self.massless[0] {
-            // The rail's load [N] and the flange damping engaged [N·s/m] of a contact.
+        if MASSLESS_LATERAL {
+            // The rail's load F_r [N] and the flange damping engaged [N·s/m] of a contact.
             let load = |c: &ContactKin<T>, f: &ContactForces<T>| -> (T, T) {
                 let (f_fl, c_fl) = match self.profile.flange(c.dy) {
                     Some((_, pen)) => {
@@ -1452,34 +1496,25 @@ impl<T: Real> Model<T> {
                 let fy = -c.side * f.normal * c.sg + f.ty * c.cg - c.side * f_fl;
                 (-fy + c.side * self.rail_y0, c_fl)
             };
+            // The contact kinematics at rail velocity v.
+            let at = |c: &ContactKin<T>, v: T| {
+                let mut c = *c;
+                c.ddy -= c.side * v;
+                c.ddelta -= c.side * c.sg * v;
+                c.xi_y -= c.cg * v * inv_ve;
+                c
+            };
+            // Wheel by wheel in two phases, so that the eight chains of divisions and
+            // square roots overlap (the same operations per wheel).
             for j in 0..8 {
-                let base = ck[j];
-                let side = base.side;
-                let ky = self.k_r[0] * x[rail(j & 7)];
-                // The contact kinematics at rail velocity v.
-                let at = |v: T| {
-                    let mut c = base;
-                    c.ddy -= side * v;
-                    c.ddelta -= side * c.sg * v;
-                    c.xi_y -= c.cg * v * inv_ve;
-                    c
-                };
-                let (f0, c_fl) = load(&base, &cfs[j]);
-                let r0 = ky - f0;
-                let ct = base.cg * base.cg * f22s[j] * inv_ve + c_fl;
-                let v1 = -r0 / (self.c_r[0] + ct);
-                let c1 = at(v1);
-                let (cf1, _) = tread(&c1, mu_w[j]);
-                let r1 = self.c_r[0] * v1 + ky - load(&c1, &cf1).0;
-                let v2 = if v1 != T::ZERO {
-                    let slope = ((r1 - r0) / v1).max(self.c_r[0]);
-                    v1 - r1 / slope
-                } else {
-                    v1
-                };
-                v_rail[j] = v2;
-                ck[j] = at(v2);
-                (cfs[j], _) = tread(&ck[j], mu_w[j]);
+                let (f0, c_fl) = load(&ck[j], &cfs[j]);
+                let cg = ck[j].cg;
+                let slope = self.c_r[0] + cg * cg * f22t[j] * inv_ve + c_fl;
+                v_rail[j] = (f0 - self.k_r[0] * x[rail(j & 7)]) / slope;
+                ck[j] = at(&ck[j], v_rail[j]);
+            }
+            for j in 0..8 {
+                (cfs[j], _) = self.tread(&ck[j], mu_w[j], ve);
             }
         }
 
