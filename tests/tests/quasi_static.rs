@@ -1,0 +1,294 @@
+//! The quasi-static track (massless rails: lateral in equilibrium with its own velocity in
+//! the creepage, vertical in series with the Hertz spring; `TrackSupport`) against
+//! physics and against the co-running track it simplifies:
+//! * its limit: the co-running track with a 5 kg rail (a stiff system, dt 25 µs) on S2's
+//!   T43 twist dip and T32 alignment, channel by channel;
+//! * the model difference to the 100 kg co-running rail of the Manchester preset;
+//! * the step it admits: dt = 2 ms against 0.1 ms on FRA class 6 at 30 m/s (the speed
+//!   benchmark's case), with the same acceptance as `vehicle_accuracy.rs`;
+//! * static equilibrium, and stability at the step the stability estimate admits.
+#![allow(clippy::needless_range_loop)]
+
+use railsim_kernel::sim::{SimParams, Simulation};
+use railsim_kernel::track::TrackParams;
+use railsim_kernel::track::defects::DefectParams;
+use railsim_kernel::track::spectrum::{Channel, Preset};
+use railsim_kernel::track::stream::StreamParams;
+use railsim_kernel::vehicle::model::{self, Inputs};
+use railsim_kernel::vehicle::params::VehicleParams;
+
+fn vehicle(rail_mass: f64) -> VehicleParams {
+    let mut v = VehicleParams::manchester();
+    v.track.mass = [rail_mass, rail_mass];
+    v
+}
+
+fn sim(
+    v: &VehicleParams,
+    defects: &[DefectParams],
+    fra: Option<u8>,
+    dt: f64,
+    vmin: f64,
+) -> Simulation<f64, 128> {
+    let mut spectra = [None; 4];
+    if let Some(class) = fra {
+        for ch in Channel::ALL {
+            spectra[ch as usize] = Some(Preset::Fra(class).psd(ch, 304.8).unwrap());
+        }
+    }
+    let p = SimParams {
+        vehicle: v,
+        track: TrackParams {
+            sections: &[],
+            rail_centres: 1.5,
+            stream: StreamParams {
+                spectra,
+                dx: 0.25,
+                seed: 3,
+            },
+            defects,
+        },
+        dt,
+        start: 0.0,
+        min_speed: vmin,
+        body_sensor_height: 1.8,
+        fade_in: if fra.is_some() { 20.0 } else { 0.0 },
+        adhesion_zones: &[],
+    };
+    Simulation::new_checked(&p).unwrap()
+}
+
+/// Channels of the S2 signals, sampled every 2 ms over `duration` [s] at `speed` [m/s]:
+/// Q, Y, Y/Q and ΔQ/Q of the leading right wheel, ΣY of the leading wheelset, front
+/// carbody ay and az.
+const NAMES: [&str; 7] = [
+    "w1r Q", "w1r Y", "w1r Y/Q", "w1r dQ/Q", "ws1 ΣY", "body ay", "body az",
+];
+
+fn history(mut s: Simulation<f64, 128>, dt: f64, speed: f64, duration: f64) -> Vec<[f64; 7]> {
+    let inp = Inputs {
+        speed,
+        ..Default::default()
+    };
+    let every = (2e-3 / dt).round() as usize;
+    let mut out = Vec::new();
+    for k in 1..=(duration / dt).round() as usize {
+        s.step(&inp).unwrap();
+        if k % every == 0 {
+            let o = s.outputs().unwrap();
+            out.push([
+                o.wheels[1].q,
+                o.wheels[1].y,
+                o.yq[1],
+                o.dqq[1],
+                o.sum_y[0],
+                o.body_ay[0],
+                o.body_az[0],
+            ]);
+        }
+    }
+    out
+}
+
+/// Per channel: RMS of the difference over the reference's range, and the relative
+/// difference of the maxima of |x|.
+fn compare(a: &[[f64; 7]], reference: &[[f64; 7]]) -> [(f64, f64); 7] {
+    assert_eq!(a.len(), reference.len());
+    let mut r = [(0.0, 0.0); 7];
+    for c in 0..7 {
+        let (mut lo, mut hi, mut ss, mut ma, mut mr) = (f64::MAX, f64::MIN, 0.0, 0.0f64, 0.0f64);
+        for (x, y) in a.iter().zip(reference) {
+            lo = lo.min(y[c]);
+            hi = hi.max(y[c]);
+            ss += (x[c] - y[c]) * (x[c] - y[c]);
+            ma = ma.max(x[c].abs());
+            mr = mr.max(y[c].abs());
+        }
+        r[c] = ((ss / a.len() as f64).sqrt() / (hi - lo), ma / mr - 1.0);
+    }
+    r
+}
+
+fn report(label: &str, r: &[(f64, f64); 7]) {
+    for c in 0..7 {
+        eprintln!(
+            "{label}: {:9} rms diff {:6.3} % of range, max {:+6.2} %",
+            NAMES[c],
+            100.0 * r[c].0,
+            100.0 * r[c].1
+        );
+    }
+}
+
+/// S2 at 100 km/h over 120 m with case `code`'s defects: the quasi-static track at 2 ms
+/// against the co-running track with a 5 kg rail at 25 µs (its quasi-static limit: the
+/// rail's own modes are then at 2.5 kHz and faster), and against the preset's 100 kg rail
+/// at 0.1 ms.
+fn s2_case(code: &str) -> ([(f64, f64); 7], [(f64, f64); 7]) {
+    let defects = railsim_harness::studies::s2_case(code).unwrap();
+    let (v, t) = (100.0 / 3.6, 120.0 / (100.0 / 3.6));
+    let qs = history(sim(&vehicle(0.0), &defects, None, 2e-3, v), 2e-3, v, t);
+    let light = history(sim(&vehicle(5.0), &defects, None, 2.5e-5, v), 2.5e-5, v, t);
+    let preset = history(sim(&vehicle(100.0), &defects, None, 1e-4, v), 1e-4, v, t);
+    let limit = compare(&qs, &light);
+    let model = compare(&qs, &preset);
+    report(&format!("{code} quasi-static 2 ms vs 5 kg rail"), &limit);
+    report(&format!("{code} quasi-static 2 ms vs 100 kg rail"), &model);
+    (limit, model)
+}
+
+/// T43 (28 mm twist dip, flange contact on the leading wheelset): the quasi-static track
+/// at 2 ms follows the co-running track's limit to 1 % of each channel's range (RMS;
+/// measured worst 0.86 %, Q) and its maxima to 2 % (worst −0.69 %, Y/Q: the single
+/// tangent step of the lateral rail's balance with the creep saturated in flange contact).
+/// Against the 100 kg rail the same bounds hold except, in principle, for ΣY's maximum:
+/// sampled at 0.1 ms, the flange striking the 100 kg rail mass gives a one-sample peak
+/// of 10.6 kN that neither the 5 kg rail (9.85 kN) nor the quasi-static rail has; at the
+/// 2 ms sampling here it is +0.05 %, allowed 10 %.
+#[test]
+fn t43_twist_dip_matches_the_co_running_limit() {
+    let (limit, model) = s2_case("T43");
+    for c in 0..7 {
+        assert!(limit[c].0 < 0.01, "{}: rms {}", NAMES[c], limit[c].0);
+        assert!(limit[c].1.abs() < 0.02, "{}: max {}", NAMES[c], limit[c].1);
+        assert!(model[c].0 < 0.01, "{}: rms {}", NAMES[c], model[c].0);
+        let bound = if c == 4 { 0.10 } else { 0.02 };
+        assert!(model[c].1.abs() < bound, "{}: max {}", NAMES[c], model[c].1);
+    }
+}
+
+/// T32 (13 mm alignment over 10 m): a lateral excitation through the rails' lateral
+/// compliance; the same bounds against the co-running limit on the lateral channels (Y,
+/// Y/Q, ΣY, ay). The vertical ones barely move here (their range is the roll coupling
+/// of a lateral defect) and are compared in T43.
+#[test]
+fn t32_alignment_matches_the_co_running_limit() {
+    let (limit, _) = s2_case("T32");
+    for c in [1, 2, 4, 5] {
+        assert!(limit[c].0 < 0.01, "{}: rms {}", NAMES[c], limit[c].0);
+        assert!(limit[c].1.abs() < 0.02, "{}: max {}", NAMES[c], limit[c].1);
+    }
+}
+
+/// (rms Q, max Q, rms ΣY, max |ΣY|, max |Y/Q|) of wheelset 1 sampled every 2 ms after
+/// 1 s, FRA class 6 at 30 m/s for 3 s.
+fn fra_stats(rail_mass: f64, dt: f64) -> [f64; 5] {
+    let h = history(
+        sim(&vehicle(rail_mass), &[], Some(6), dt, 30.0),
+        dt,
+        30.0,
+        3.0,
+    );
+    let (mut sq, mut mq, mut sy, mut my, mut myq, mut n) = (0.0, 0.0f64, 0.0, 0.0f64, 0.0f64, 0.0);
+    for r in h.iter().skip(500) {
+        sq += r[0] * r[0];
+        mq = mq.max(r[0]);
+        myq = myq.max(r[2].abs());
+        sy += r[4] * r[4];
+        my = my.max(r[4].abs());
+        n += 1.0;
+    }
+    [(sq / n).sqrt(), mq, (sy / n).sqrt(), my, myq]
+}
+
+/// The speed benchmark's case (`benches/vehicle.rs`, `qs_*`): on the quasi-static track,
+/// dt = 2 ms gives the statistics of dt = 0.1 ms within the acceptance of
+/// `vehicle_accuracy.rs` (RMS of Q and ΣY within 0.5 %, maxima within 2 %), and those of
+/// its limit, the co-running track with a 5 kg rail (dt 25 µs), within the same bounds.
+/// The 100 kg rail of the preset differs by more in the maxima (max Q +4.3 %: the rail
+/// mass's own ≈ 550 Hz mode, excited by the short wavelengths of FRA 6): reported, and
+/// bounded at 2 % (RMS; rms ΣY +1.4 %) and 6 % (maxima).
+#[test]
+fn two_millisecond_step_is_accurate_on_the_quasi_static_track() {
+    let reference = fra_stats(0.0, 1e-4);
+    let coarse = fra_stats(0.0, 2e-3);
+    let light = fra_stats(5.0, 2.5e-5);
+    let co_running = fra_stats(100.0, 1e-4);
+    let names = ["rms Q", "max Q", "rms ΣY", "max |ΣY|", "max |Y/Q|"];
+    for k in 0..5 {
+        let step = coarse[k] / reference[k] - 1.0;
+        let limit = coarse[k] / light[k] - 1.0;
+        let model = coarse[k] / co_running[k] - 1.0;
+        eprintln!(
+            "FRA 6, 30 m/s: {:9} 2 ms vs 0.1 ms {:+.3} %, vs 5 kg rail {:+.3} %, vs 100 kg rail {:+.3} %",
+            names[k],
+            100.0 * step,
+            100.0 * limit,
+            100.0 * model
+        );
+        let (b_step, b_model) = if k == 0 || k == 2 {
+            (0.005, 0.02)
+        } else {
+            (0.02, 0.06)
+        };
+        assert!(step.abs() < b_step, "{}: {step}", names[k]);
+        assert!(limit.abs() < b_step, "{}: {limit}", names[k]);
+        assert!(model.abs() < b_model, "{}: {model}", names[k]);
+    }
+}
+
+/// At rest on smooth tangent the quasi-static state zero is the equilibrium: two seconds
+/// at 30 m/s and 2 ms steps leave every wheel load at Q₀ and every rail in place to
+/// rounding (the series solve starts exactly at the static root). (At 20 m/s the same
+/// run grew a spin oscillation from rounding until the stability estimate counted both
+/// wheels' longitudinal creep; it now rejects 2 ms below 25 m/s.)
+#[test]
+fn static_equilibrium_is_exact() {
+    let v = vehicle(0.0);
+    let mut s = sim(&v, &[], None, 2e-3, 30.0);
+    let q0 = s.outputs().unwrap().wheels[0].q;
+    let inp = Inputs {
+        speed: 30.0,
+        ..Default::default()
+    };
+    let (mut dq, mut yr) = (0.0f64, 0.0f64);
+    for _ in 0..1000 {
+        s.step(&inp).unwrap();
+        let o = s.outputs().unwrap();
+        for w in &o.wheels {
+            dq = dq.max((w.q / q0 - 1.0).abs());
+        }
+        for j in 0..8 {
+            yr = yr.max(s.state()[model::rail(j)].abs());
+        }
+    }
+    eprintln!("at rest: max |Q/Q0 - 1| {dq:.2e}, max |y_rail| {yr:.2e} m");
+    assert!(dq < 1e-9 && yr < 1e-12, "{dq} {yr}");
+}
+
+/// The stability estimate holds: at 5 … 83 m/s on FRA class 6 the quasi-static track runs
+/// at 0.95 of its admitted step (capped at 4 ms) for 3 s with every wheel load finite and
+/// below 4·Q₀ (measured up to 2.9·Q₀ at 83 m/s; an unstable run leaves that range by
+/// orders of magnitude); the admitted step at 30 m/s is at least 2 ms (the benchmark's).
+#[test]
+fn stability_limit_is_safe() {
+    let v = vehicle(0.0);
+    let m = model::Model::<f64>::new_checked(&v).unwrap();
+    assert!(
+        m.stability_limit(30.0) >= 2e-3,
+        "{}",
+        m.stability_limit(30.0)
+    );
+    let q0 = m.static_wheel_load();
+    for speed in [5.0, 15.0, 30.0, 60.0, 83.0] {
+        let dt = (0.95 * m.stability_limit(speed)).min(4e-3);
+        let mut s = sim(&v, &[], Some(6), dt, speed);
+        let inp = Inputs {
+            speed,
+            ..Default::default()
+        };
+        let mut qmax = 0.0f64;
+        for _ in 0..(3.0 / dt) as usize {
+            s.step(&inp).unwrap();
+            for w in &s.outputs().unwrap().wheels {
+                qmax = qmax.max(w.q);
+            }
+        }
+        eprintln!(
+            "{speed} m/s: dt {:.3} ms, max Q {:.3} Q0",
+            1e3 * dt,
+            qmax / q0
+        );
+        assert!(qmax.is_finite() && qmax < 4.0 * q0, "{speed}: {qmax}");
+    }
+}
