@@ -87,4 +87,27 @@ fn run_errors_name_the_field() {
         run("[vehicle]\npreset = \"manchester\"\nfriction = -0.3\n[run]\nspeed = \"100 km/h\"\n")
             .unwrap_err();
     assert!(e.contains("vehicle.contact.friction"), "{e}");
+    let e = run(
+        "[vehicle]\npreset = \"manchester\"\ntrack_model = \"rigid\"\n[run]\nspeed = \"100 km/h\"\n",
+    )
+    .unwrap_err();
+    assert!(
+        e.contains("vehicle.track_model") && e.contains("quasi-static"),
+        "{e}"
+    );
+    // The quasi-static track admits 2 ms at 100 km/h but not at 10 m/s (the spin mode's
+    // creep damping grows as 1/V), and says so.
+    let qs = "[vehicle]\npreset = \"manchester\"\ntrack_model = \"quasi-static\"\n[solver]\ndt = \"2 ms\"\n";
+    run(&format!(
+        "{qs}[run]\nspeed = \"100 km/h\"\ndistance = \"5 m\"\n"
+    ))
+    .unwrap();
+    let e = run(&format!(
+        "{qs}[run]\nspeed = \"10 m/s\"\ndistance = \"5 m\"\n"
+    ))
+    .unwrap_err();
+    assert!(
+        e.contains("solver.dt") && e.contains("largest admissible"),
+        "{e}"
+    );
 }
