@@ -124,7 +124,9 @@ fn report(label: &str, r: &[(f64, f64); 7]) {
 /// against the co-running track with a 5 kg rail at 25 µs (its quasi-static limit: the
 /// rail's own modes are then at 2.5 kHz and faster), and against the preset's 100 kg rail
 /// at 0.1 ms.
-fn s2_case(code: &str) -> ([(f64, f64); 7], [(f64, f64); 7]) {
+type Comparison = [(f64, f64); 7];
+
+fn s2_case(code: &str) -> (Comparison, Comparison) {
     let defects = railsim_harness::studies::s2_case(code).unwrap();
     let (v, t) = (100.0 / 3.6, 120.0 / (100.0 / 3.6));
     let qs = history(sim(&vehicle(0.0), &defects, None, 2e-3, v), 2e-3, v, t);

@@ -1063,6 +1063,7 @@ impl<T: Real> Model<T> {
     /// [`Model::evaluate`] with the track already read: the state-dependent dynamics.
     /// `dx` must be all zeros on entry. Cannot fail (non-finite results are the caller's
     /// check, see [`crate::solver`]).
+    #[inline(never)]
     pub fn evaluate_forced(
         &self,
         fc: &Forcing<T>,
@@ -1081,7 +1082,7 @@ impl<T: Real> Model<T> {
     }
 
     #[inline(always)]
-    fn evaluate_impl<const MASSLESS_LATERAL: bool>(
+    pub(crate) fn evaluate_impl<const MASSLESS_LATERAL: bool>(
         &self,
         fc: &Forcing<T>,
         inp: &Inputs<T>,
@@ -1803,7 +1804,14 @@ impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
         self.model.forcing_into(self.track, s, f)
     }
     fn derivative(&self, f: &Forcing<T>, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
-        self.model.evaluate_forced(f, &self.inputs, x, dx, None);
+        // The step path: both versions specialised to "no outputs" (see evaluate_forced).
+        if self.model.massless[0] {
+            self.model
+                .evaluate_impl::<true>(f, &self.inputs, x, dx, None);
+        } else {
+            self.model
+                .evaluate_impl::<false>(f, &self.inputs, x, dx, None);
+        }
         Ok(())
     }
 }
