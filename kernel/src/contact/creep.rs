@@ -269,7 +269,9 @@ pub fn creep_forces_sab<T: Real>(
 /// C23 ≥ 0) were validated when the model was built and whose semi-axes follow from the
 /// penetration (a, b > 0 whenever N > 0): only N > 0 and μ > 0 are checked (NaN fails).
 /// The same result for those inputs, without six comparisons per contact and evaluation.
-#[inline]
+/// Inlined (its SHE fast path) at every contact of the step path; the general path is a
+/// call.
+#[inline(always)]
 pub(crate) fn creep_forces_validated<T: Real>(
     law: CreepLaw<T>,
     inputs: &CreepInputs<T>,
@@ -278,17 +280,27 @@ pub(crate) fn creep_forces_validated<T: Real>(
     if !(inputs.normal_force > T::ZERO && inputs.mu > T::ZERO) {
         return CreepForces::ZERO;
     }
-    saturated(law, inputs, sab)
+    if let Some(f) = she_fast(law, inputs, sab) {
+        return f;
+    }
+    general(law, inputs, sab)
 }
 
 /// The saturated creep system of valid inputs.
 #[inline]
 fn saturated<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> CreepForces<T> {
-    let zero = CreepForces::ZERO;
-    // Fast path for Shen–Hedrick–Elkins (the step path's law): the linear force, one √ and
-    // one division; F_sat/|F_lin| = 1 − u/3 + u²/27 needs no division below u = 3. Taken
-    // only when |F_lin| is finite and non-zero; absurd creepages fall through to the
-    // scaled form below, which cannot overflow.
+    if let Some(f) = she_fast(law, inputs, sab) {
+        return f;
+    }
+    general(law, inputs, sab)
+}
+
+/// Fast path for Shen–Hedrick–Elkins (the step path's law): the linear force, one √ and
+/// one division; F_sat/|F_lin| = 1 − u/3 + u²/27 needs no division below u = 3. Taken only
+/// when |F_lin| is finite and non-zero (None otherwise, and for Polach): absurd creepages
+/// fall through to the scaled form of [`general`], which cannot overflow.
+#[inline(always)]
+fn she_fast<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> Option<CreepForces<T>> {
     if let CreepLaw::ShenHedrickElkins = law {
         let k = inputs.g_modulus * inputs.a * inputs.b;
         let fx = -k * inputs.c11 * inputs.xi_x;
@@ -311,9 +323,17 @@ fn saturated<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> Cree
             };
             let c2 = fy * fy / f2;
             let slope_y = scale + (tangent - scale) * c2;
-            return CreepForces::scaled(inputs, k, sab, scale, slope_y);
+            return Some(CreepForces::scaled(inputs, k, sab, scale, slope_y));
         }
     }
+    None
+}
+
+/// Both laws in the overflow-safe scaled form (Polach always; SHE when its fast path
+/// declines).
+#[inline(never)]
+fn general<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> CreepForces<T> {
+    let zero = CreepForces::ZERO;
     let spin = inputs.xi_sp * sab; // spin creepage scaled to a lateral creepage [1]
     let sigma = inputs.xi_x.abs().max(inputs.xi_y.abs()).max(spin.abs());
     if !(sigma > T::ZERO && sigma.is_finite()) {
