@@ -47,6 +47,7 @@ fn run() -> Option<i32> {
     measured("lateral f64", lateral_f64)?;
     measured("stress vehicle f32", stress_vehicle)?;
     measured("stress lateral f32", stress_lateral)?;
+    measured("stress quasi-static f32", stress_quasi_static)?;
     hprintln!(
         "size Simulation<f32,128> {} B, Simulation<f64,128> {} B, LateralSimulation<f32,128> {} B, LateralSimulation<f64,128> {} B",
         size_of::<railsim_kernel::sim::Simulation<f32, 128>>(),
@@ -91,6 +92,20 @@ fn stress_vehicle() -> Option<()> {
         selftest::manchester_on_fra::<f32>(4, 7, 5e-4, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
     report("stress vehicle f32 (dt 0.5 ms)", 600, || {
+        inp.friction = selftest::stress_friction(n);
+        n += 1;
+        sim.step(&inp).is_ok()
+    })
+}
+
+/// The full model on the quasi-static track (massless rails) at dt = 1 ms, one step per
+/// 1 kHz frame: the same stress.
+#[inline(never)]
+fn stress_quasi_static() -> Option<()> {
+    let (mut sim, mut inp) =
+        selftest::manchester_quasi_static_on_fra::<f32>(4, 7, 1e-3, &selftest::STRESS_SECTIONS)?;
+    let mut n = 0u32;
+    report("stress vehicle quasi-static f32 (dt 1 ms)", 600, || {
         inp.friction = selftest::stress_friction(n);
         n += 1;
         sim.step(&inp).is_ok()
