@@ -28,6 +28,9 @@ const V: f64 = 30.0;
 struct Prepared {
     full32: [Simulation<f32, W>; 2],
     full64: [Simulation<f64, W>; 2],
+    /// The full model on the quasi-static track (massless rails).
+    qs32: [Simulation<f32, W>; 2],
+    qs64: [Simulation<f64, W>; 2],
     lat32: [LateralSimulation<f32, W>; 2],
     lat64: [LateralSimulation<f64, W>; 2],
 }
@@ -62,6 +65,9 @@ fn prepared() -> &'static Prepared {
     static P: OnceLock<Prepared> = OnceLock::new();
     P.get_or_init(|| {
         let v = Box::leak(Box::new(VehicleParams::manchester()));
+        let vqs = Box::leak(Box::new(VehicleParams::manchester()));
+        vqs.track.mass = [0.0, 0.0];
+        let vqs: &'static VehicleParams = vqs;
         let curve: &'static [SectionParams] = Box::leak(Box::new([
             SectionParams::tangent(10.0),
             SectionParams::spiral(40.0, SpiralLaw::Clothoid),
@@ -99,9 +105,12 @@ fn prepared() -> &'static Prepared {
             settled(LateralSimulation::new_checked(p).expect("lateral"))
         }
         let p = [0, 1].map(|k| params(v, curve, k));
+        let q = [0, 1].map(|k| params(vqs, curve, k));
         Prepared {
             full32: p.map(|p| full(&p)),
             full64: p.map(|p| full(&p)),
+            qs32: q.map(|p| full(&p)),
+            qs64: q.map(|p| full(&p)),
             lat32: p.map(|p| lat(&p)),
             lat64: p.map(|p| lat(&p)),
         }
@@ -137,10 +146,12 @@ fuzz_target!(|data: &[u8]| {
     let mut b = Bytes::new(data);
     let pick = b.u8();
     let k = usize::from(pick & 1);
-    match (pick >> 1) % 4 {
+    match (pick >> 1) % 6 {
         0 => drive(&p.full32[k], &mut b),
         1 => drive(&p.full64[k], &mut b),
         2 => drive(&p.lat32[k], &mut b),
-        _ => drive(&p.lat64[k], &mut b),
+        3 => drive(&p.lat64[k], &mut b),
+        4 => drive(&p.qs32[k], &mut b),
+        _ => drive(&p.qs64[k], &mut b),
     }
 });
