@@ -1089,8 +1089,32 @@ pub fn en14363_metrics(s: &[f64], cols: &[Vec<f64>], dt: f64) -> Vec<f64> {
     m
 }
 
-/// Metrics after `skip`: S3's f = W/(S·Q) over the section after the skip distance.
-pub const SKIP_METRICS: [&str; 2] = ["mean_power_skip_w", "specific_resistance_skip_n_per_kn"];
+/// Metrics after `skip`: S3's f = W/(S·Q) over the section after the skip distance, and
+/// the safety maxima over the output samples after it (a run that starts inside a curve
+/// from the tangent equilibrium has its start transient before the skip: S3's curves A
+/// and B gave max Y/Q 2.75 and ΔQ/Q = 1 over the whole run, 0.474 and 0.248 after 30 m).
+pub const SKIP_METRICS: [&str; 6] = [
+    "mean_power_skip_w",
+    "specific_resistance_skip_n_per_kn",
+    "max_abs_yq_skip",
+    "max_dqq_skip",
+    "max_abs_sum_y_skip_n",
+    "max_q_skip_n",
+];
+
+/// The channels behind the safety maxima of [`SKIP_METRICS`] besides the Y/Q and ΣY of
+/// [`en14363_channels`]: 8 ΔQ/Q, 8 Q.
+fn skip_channels() -> Vec<String> {
+    let mut v = Vec::new();
+    for kind in ["dqq", "q"] {
+        for a in 1..=4 {
+            for side in ["l", "r"] {
+                v.push(format!("w{a}{side}_{kind}"));
+            }
+        }
+    }
+    v
+}
 
 fn fmt_f(x: f64) -> String {
     format!("{x:?}")
@@ -1138,6 +1162,12 @@ fn measure(c: &Campaign, p: &RunPlan, setup: &Setup, out: &Path) -> anyhow::Resu
     if let Some(inf) = &c.influence {
         for s in &inf.signals {
             keep.push(runner::channel_index(s)?);
+        }
+    }
+    let n_sk = keep.len();
+    if c.skip.is_some() {
+        for ch in skip_channels() {
+            keep.push(runner::channel_index(&ch)?);
         }
     }
     let traced = c.traces.binary_search(&p.index).is_ok();
@@ -1210,6 +1240,22 @@ fn measure(c: &Campaign, p: &RunPlan, setup: &Setup, out: &Path) -> anyhow::Resu
         };
         m.push(p);
         m.push(f);
+        // Largest |x| (or x) of a group of columns over the rows from k; NaN without rows.
+        let peak = |cols: &[Vec<f64>], abs: bool| -> f64 {
+            match k {
+                Some(k) => cols
+                    .iter()
+                    .flat_map(|c| &c[k..])
+                    .fold(f64::NAN, |a, &v| a.max(if abs { v.abs() } else { v })),
+                None => f64::NAN,
+            }
+        };
+        let en = &o.columns[n_en..n_inf];
+        let sk = &o.columns[n_sk..n_tr];
+        m.push(peak(&en[0..8], true));
+        m.push(peak(&sk[0..8], false));
+        m.push(peak(&en[8..12], true));
+        m.push(peak(&sk[8..16], false));
     }
     if let Some(inf) = &c.influence {
         let tau = std::f64::consts::TAU;

@@ -393,3 +393,60 @@ fn committed_campaign_fixtures_resolve_and_validate() {
         }
     }
 }
+
+/// S3's curve A (R 300 m, 80 mm, 60 km/h) on ideal track, one run of 75 m from the
+/// tangent equilibrium: the whole-run maxima carry the start transient (the vehicle
+/// released inside the curve: Y/Q 2.75, a lifted wheel), the maxima after the 30 m skip
+/// are the curving ones (Y/Q 0.474, ΔQ/Q 0.248 measured). Checked: every post-skip
+/// maximum ≤ its whole-run one, and Y/Q and ΔQ/Q after the skip within 0.3…0.7 and
+/// 0.1…0.5 (the measured values ±~40 %: the quasi-static curving of a coach at
+/// 0.4 m/s² unbalanced), the whole-run ones above 1 and at 1.
+#[test]
+fn safety_maxima_after_the_skip_leave_out_the_start_transient() {
+    let dir = tmp("skip");
+    let base = root().join("fixtures/scenarios/s3-uicz-r600-cat2.toml");
+    let text = format!(
+        r#"name = "skip"
+base = "{}"
+seed = 3
+skip = "30 m"
+[set]
+"solver.dt" = "0.4 ms"
+"track.sections[0].radius" = "300 m"
+"track.sections[0].cant" = "80 mm"
+"run.speed" = "60 km/h"
+"irregularities.scale" = 0.0
+"#,
+        base.display()
+    );
+    let file = dir.join("skip.toml");
+    std::fs::write(&file, text).unwrap();
+    let out = dir.join("out");
+    let r = campaign::run(&file, &out, (0, 1), false).unwrap();
+    assert_eq!((r.runs, r.failed), (1, 0));
+    let mut rd = csv::Reader::from_path(out.join("runs.csv")).unwrap();
+    let h: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+    let row: Vec<String> = rd
+        .records()
+        .next()
+        .unwrap()
+        .unwrap()
+        .iter()
+        .map(String::from)
+        .collect();
+    let get = |n: &str| -> f64 { row[h.iter().position(|x| x == n).unwrap()].parse().unwrap() };
+    for (all, skip) in [
+        ("max_abs_yq", "max_abs_yq_skip"),
+        ("max_dqq", "max_dqq_skip"),
+        ("max_abs_sum_y_n", "max_abs_sum_y_skip_n"),
+        ("max_q_n", "max_q_skip_n"),
+    ] {
+        eprintln!("{all} {:.4} after the skip {:.4}", get(all), get(skip));
+        assert!(get(skip) <= get(all), "{skip} > {all}");
+    }
+    assert!(get("max_abs_yq") > 1.0 && get("max_dqq") >= 0.999);
+    let (yq, dqq) = (get("max_abs_yq_skip"), get("max_dqq_skip"));
+    assert!((0.3..0.7).contains(&yq), "{yq}");
+    assert!((0.1..0.5).contains(&dqq), "{dqq}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
