@@ -48,10 +48,7 @@ pub fn manchester_on_fra<T: Real>(
     dt: f64,
     sections: &[crate::track::geometry::SectionParams],
 ) -> Option<(Simulation<T, 128>, Inputs<T>)> {
-    let v = VehicleParams::manchester();
-    let sim =
-        Simulation::<T, 128>::new_checked(&fra_params(&v, class, seed, dt, sections)?).ok()?;
-    Some((sim, inputs_30()))
+    full_on_fra(&VehicleParams::manchester(), class, seed, dt, sections)
 }
 
 /// [`manchester_on_fra`] on the quasi-static track: massless rails (lateral in
@@ -66,8 +63,18 @@ pub fn manchester_quasi_static_on_fra<T: Real>(
 ) -> Option<(Simulation<T, 128>, Inputs<T>)> {
     let mut v = VehicleParams::manchester();
     v.track.mass = [0.0, 0.0];
-    let sim =
-        Simulation::<T, 128>::new_checked(&fra_params(&v, class, seed, dt, sections)?).ok()?;
+    full_on_fra(&v, class, seed, dt, sections)
+}
+
+/// The full model of vehicle `v` on the track of [`manchester_on_fra`], inputs at 30 m/s.
+fn full_on_fra<T: Real>(
+    v: &VehicleParams,
+    class: u8,
+    seed: u64,
+    dt: f64,
+    sections: &[crate::track::geometry::SectionParams],
+) -> Option<(Simulation<T, 128>, Inputs<T>)> {
+    let sim = Simulation::<T, 128>::new_checked(&fra_params(v, class, seed, dt, sections)?).ok()?;
     Some((sim, inputs_30()))
 }
 
