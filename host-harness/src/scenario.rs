@@ -107,9 +107,9 @@ pub struct VehicleSpec {
     /// pitch and yaw inertias in proportion (bogies, wheelsets, bolsters unchanged).
     pub axle_load: Option<AxleLoad>,
     /// Track under the wheels: `co-running` (default: the preset's equivalent rail masses,
-    /// studies.md S2) or `quasi-static` (massless rails: lateral first order, vertical in
-    /// equilibrium on the pad; the stiffest mode goes, so the step may be 2 ms instead of
-    /// 0.5 ms — README, "Speed").
+    /// studies.md S2) or `quasi-static` (massless rails in equilibrium at every instant;
+    /// the stiffest modes go, so the step may be 2 ms instead of 0.5 ms — README,
+    /// "Quasi-static track").
     pub track_model: Option<String>,
 }
 

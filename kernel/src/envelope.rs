@@ -29,7 +29,7 @@
 //! | [`ROTATIONAL_STIFFNESS`] | 0 … 1e10 N·m/rad | anti-roll bar, secondary yaw, bolster yaw, interaxle bending | anti-roll bars 1–5 MN·m/rad, self-steering bending 1e6–1e7 N·m/rad |
 //! | [`DAMPING`] | 0 … 1e8 N·s/m | primary, secondary, yaw damper, track, contact, flange, pivot damping; non-linear damper slopes | hydraulic dampers 1e3–1e6 N·s/m; the stiffest yaw dampers ≈ 2.5e6 N·s/m (S4 EMU: 2.45e6) |
 //! | [`ROTATIONAL_DAMPING`] | 0 … 1e8 N·m·s/rad | bolster yaw damping | side-bearer friction as a viscous equivalent ≈ 1e4–1e5 N·m·s/rad |
-//! | [`RAIL_MASS`] | 0 (massless: lateral first order, vertical quasi-static) or 1 … 1e4 kg | equivalent co-running rail mass, lateral and vertical | rail (60 kg/m) over a sleeper bay plus a sleeper (≈ 300 kg): tens to hundreds of kg |
+//! | [`RAIL_MASS`] | 0 (massless, quasi-static) or 1 … 1e4 kg | equivalent co-running rail mass, lateral and vertical | rail (60 kg/m) over a sleeper bay plus a sleeper (≈ 300 kg): tens to hundreds of kg |
 //! | [`MODULUS`] | 1e9 … 1e12 Pa | Young's and shear modulus of wheel and rail | steel E = 2.1e11, G = 8.2e10 Pa; cast iron and aluminium lie above 1e10 Pa, nothing that carries a wheel below 1e9 Pa |
 //! | [`RAIL_RADIUS`] | 0.01 … 10 m | rail head transverse radius | crowns 0.2–0.5 m (UIC60 0.3 m), worn rails flatter, up to ≈ 1 m |
 //! | [`FRICTION`] | 0.01 … 2 | vehicle μ, adhesion zones | leaf film or oil ≈ 0.02–0.05, dry clean steel ≤ 0.8; 2 is the scenario files' zone limit |

@@ -9,10 +9,12 @@
 //! * static equilibrium, and stability at the step the stability estimate admits.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use railsim_kernel::sim::{SimParams, Simulation};
 use railsim_kernel::track::TrackParams;
 use railsim_kernel::track::defects::DefectParams;
-use railsim_kernel::track::spectrum::{Channel, Preset};
+use railsim_kernel::track::spectrum::Preset;
 use railsim_kernel::track::stream::StreamParams;
 use railsim_kernel::vehicle::model::{self, Inputs};
 use railsim_kernel::vehicle::params::VehicleParams;
@@ -30,22 +32,20 @@ fn sim(
     dt: f64,
     vmin: f64,
 ) -> Simulation<f64, 128> {
-    let mut spectra = [None; 4];
-    if let Some(class) = fra {
-        for ch in Channel::ALL {
-            spectra[ch as usize] = Some(Preset::Fra(class).psd(ch, 304.8).unwrap());
-        }
-    }
+    let stream = match fra {
+        Some(class) => common::preset_params(Preset::Fra(class), 0.25, 3),
+        None => StreamParams {
+            spectra: [None; 4],
+            dx: 0.25,
+            seed: 3,
+        },
+    };
     let p = SimParams {
         vehicle: v,
         track: TrackParams {
             sections: &[],
             rail_centres: 1.5,
-            stream: StreamParams {
-                spectra,
-                dx: 0.25,
-                seed: 3,
-            },
+            stream,
             defects,
         },
         dt,

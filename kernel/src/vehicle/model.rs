@@ -4,9 +4,9 @@
 //! (lateral y, vertical z, roll φ, pitch θ, yaw ψ); four wheelsets (y, z, φ, ψ and the
 //! spin perturbation ω about the nominal V/r₀); under each of the eight wheels an
 //! equivalent rail mass with lateral and vertical spring–damper support (the co-running
-//! track of studies.md S2/S3) — or a massless rail: first order laterally, quasi-static
-//! vertically (Hertz and pad in series, solved per contact; no state) — and the
-//! accumulated contact energy.
+//! track of studies.md S2/S3) — or a massless rail in equilibrium at every instant
+//! (laterally with its velocity solved into the creepage; vertically Hertz and pad in
+//! series, solved per contact, no state) — and the accumulated contact energy.
 //!
 //! Suspension: primary per axlebox and secondary per side as linear spring–dampers in
 //! x, y, z at their lateral spacing and height; anti-roll bar and secondary yaw stiffness
@@ -304,8 +304,8 @@ pub struct Model<T: Real> {
     pub(crate) inv_r0: T,
     pub(crate) inv_m_r: [T; 2],
     /// Massless rail directions (lateral, vertical) and 1/c of the supports. A massless
-    /// lateral rail is first order (c·ẏ + k·y = F); a massless vertical rail is
-    /// quasi-static (below).
+    /// lateral rail is in equilibrium with its own velocity in the creepage (solved in the
+    /// contact passes); a massless vertical rail is quasi-static (below).
     pub(crate) massless: [bool; 2],
     pub(crate) inv_c_r: [T; 2],
     /// Quasi-static vertical rail: 1/k of its support [m/N], the static normal force's
@@ -795,7 +795,8 @@ impl<T: Real> Model<T> {
             let overload = T::from_f64(libm::cbrt(DYNAMIC_LOAD * DYNAMIC_LOAD));
             lam = lam.max(overload * f22 / (ve * self.m_r[0]));
         }
-        // A massless lateral rail: first-order rate (k_support + k_flange)/c.
+        // A massless lateral rail's position relaxes at most at (k_support + k_flange)/c
+        // (the creep and flange damping in its balance only slow it).
         if self.massless[0] {
             lam = lam.max((self.k_r[0] + self.k_flange) * self.inv_c_r[0]);
         }
@@ -956,6 +957,19 @@ impl<T: Real> Model<T> {
         Ok(())
     }
 
+    /// The flange's contact point and its lateral spring–damper force [N] (> 0) at the
+    /// wheel's displacement `dy` [m] towards the flange and rate `ddy` [m/s]; `None`
+    /// without flange contact or when the damper lifts it off.
+    #[inline]
+    fn flange_force(&self, dy: T, ddy: T) -> Option<(crate::contact::profile::ContactPoint<T>, T)> {
+        let (fp, fpen) = self.profile.flange(dy)?;
+        let lateral = (self.k_flange * fpen + self.c_flange * ddy).max(T::ZERO);
+        if lateral <= T::ZERO {
+            return None;
+        }
+        Some((fp, lateral))
+    }
+
     /// Flange contact of one wheel (`side` +1 left, −1 right) at its lateral displacement
     /// `dy` [m] towards the flange and rate `ddy` [m/s]: the lateral spring–damper force
     /// on the rail, the normal force it implies, and the longitudinal creep force with its
@@ -975,11 +989,7 @@ impl<T: Real> Model<T> {
         ve: T,
         mu: T,
     ) -> Option<FlangeContact<T>> {
-        let (fp, fpen) = self.profile.flange(dy)?;
-        let lateral = (self.k_flange * fpen + self.c_flange * ddy).max(T::ZERO);
-        if lateral <= T::ZERO {
-            return None;
-        }
+        let (fp, lateral) = self.flange_force(dy, ddy)?;
         let (sf, cos) = self
             .flange_trig
             .unwrap_or_else(|| (fp.angle.sin(), fp.angle.cos()));
@@ -1072,8 +1082,22 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
     ) {
-        // Two compiled versions, so that the co-running one carries nothing of the
-        // massless lateral rail's solve (600 instructions per step less, callgrind).
+        self.evaluate_dispatch(fc, inp, x, dx, out);
+    }
+
+    /// The two compiled versions of the evaluation, so that the co-running one carries
+    /// nothing of the massless lateral rail's solve (600 instructions per step less,
+    /// callgrind). Inlined: the step path ([`Stepping`]) gets both specialised to "no
+    /// outputs", the outputs path ([`Model::evaluate_forced`]) its own.
+    #[inline(always)]
+    fn evaluate_dispatch(
+        &self,
+        fc: &Forcing<T>,
+        inp: &Inputs<T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+        out: Option<&mut Eval<T>>,
+    ) {
         if self.massless[0] {
             self.evaluate_impl::<true>(fc, inp, x, dx, out);
         } else {
@@ -1082,7 +1106,7 @@ impl<T: Real> Model<T> {
     }
 
     #[inline(always)]
-    pub(crate) fn evaluate_impl<const MASSLESS_LATERAL: bool>(
+    fn evaluate_impl<const MASSLESS_LATERAL: bool>(
         &self,
         fc: &Forcing<T>,
         inp: &Inputs<T>,
@@ -1369,8 +1393,11 @@ impl<T: Real> Model<T> {
                 } else {
                     (tp.right_lateral, tp.right_vertical)
                 };
-                let (yr, zr) = (x[ro], x[ro + 1]);
-                // A massless rail's velocity is not a state: left out (see TrackSupport).
+                // A massless rail's velocity is not a state: left out here (the lateral
+                // one is solved below); a quasi-static vertical rail has no position state
+                // either (its deflection is in the contact solve).
+                let yr = x[ro];
+                let zr = if self.massless[1] { T::ZERO } else { x[ro + 1] };
                 let vyr = if self.massless[0] { T::ZERO } else { x[ro + 2] };
                 let vzr = if self.massless[1] { T::ZERO } else { x[ro + 3] };
                 let dy = side * (qw[0] - yr - lat.value);
@@ -1393,17 +1420,14 @@ impl<T: Real> Model<T> {
                 // the contact force is conservative.
                 let ddelta =
                     cg * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + tg * ddy);
+                let delta = self.delta0
+                    + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0));
                 let (delta, root, c_n) = if self.massless[1] {
-                    // Quasi-static rail: the total approach A for now; solved for all
-                    // eight wheels below.
-                    let approach = self.delta0
-                        + cg * (vert.value - (qw[1] + side * self.b0 * qw[2]) + (r - self.r0))
-                        + cg * self.n0_cg0 * self.inv_k_rv;
-                    (approach, T::ZERO, T::ZERO)
+                    // Quasi-static rail: the total approach A (the rigid-rail approach and
+                    // the pad's static deflection) for now; solved for all eight wheels
+                    // below.
+                    (delta + cg * self.n0_cg0 * self.inv_k_rv, T::ZERO, T::ZERO)
                 } else {
-                    let delta = self.delta0
-                        + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2])
-                            + (r - self.r0));
                     (delta, delta.max(T::ZERO).sqrt(), self.c_contact)
                 };
                 ck[j] = ContactKin {
@@ -1491,11 +1515,8 @@ impl<T: Real> Model<T> {
         if MASSLESS_LATERAL {
             // The rail's load F_r [N] and the flange damping engaged [N·s/m] of a contact.
             let load = |c: &ContactKin<T>, f: &ContactForces<T>| -> (T, T) {
-                let (f_fl, c_fl) = match self.profile.flange(c.dy) {
-                    Some((_, pen)) => {
-                        let l = (self.k_flange * pen + self.c_flange * c.ddy).max(T::ZERO);
-                        (l, if l > T::ZERO { self.c_flange } else { T::ZERO })
-                    }
+                let (f_fl, c_fl) = match self.flange_force(c.dy, c.ddy) {
+                    Some((_, l)) => (l, self.c_flange),
                     None => (T::ZERO, T::ZERO),
                 };
                 let fy = -c.side * f.normal * c.sg + f.ty * c.cg - c.side * f_fl;
@@ -1804,14 +1825,8 @@ impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
         self.model.forcing_into(self.track, s, f)
     }
     fn derivative(&self, f: &Forcing<T>, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
-        // The step path: both versions specialised to "no outputs" (see evaluate_forced).
-        if self.model.massless[0] {
-            self.model
-                .evaluate_impl::<true>(f, &self.inputs, x, dx, None);
-        } else {
-            self.model
-                .evaluate_impl::<false>(f, &self.inputs, x, dx, None);
-        }
+        // The step path: specialised to "no outputs" (see evaluate_dispatch).
+        self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
         Ok(())
     }
 }

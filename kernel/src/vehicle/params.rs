@@ -109,9 +109,10 @@ impl Interaxle {
 
 /// Co-running track under each wheel: an equivalent rail mass on a spring–damper, per
 /// direction, or massless when the mass is 0:
-/// * lateral: first order (studies.md S1: c·ẏ + k·y = F); the rail's velocity is left out
-///   of the creepages (it is only known once the force is), an approximation that is good
-///   while the rail moves slowly against the wheel;
+/// * lateral: in equilibrium, c·ẏ + k·y = F (studies.md S1: spring + viscous damper),
+///   with the rail's own velocity ẏ in the lateral creepage and the flange damper, solved
+///   by one Newton step on that balance (vehicle/model.rs; the reduced model, lateral.rs,
+///   leaves ẏ out of the creepage: a first-order rail);
 /// * vertical: quasi-static, the rail in equilibrium on its pad at every instant (its
 ///   relaxation time c/(k + k_Hertz), ≈ 70 µs for the Manchester track, is far below any
 ///   step): Hertz and pad in series, solved exactly per contact, with the pad damping to
@@ -120,8 +121,7 @@ impl Interaxle {
 ///   grow from 0.5 ms to 2 ms (README, "Speed").
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackSupport {
-    /// Equivalent rail mass [kg] (lateral, vertical); 0 = massless (lateral first order,
-    /// vertical quasi-static).
+    /// Equivalent rail mass [kg] (lateral, vertical); 0 = massless (quasi-static).
     pub mass: [f64; 2],
     /// Support stiffness [N/m] (lateral, vertical).
     pub k: [f64; 2],
@@ -436,7 +436,7 @@ impl VehicleParams {
         nonneg("track.mass.vertical", self.track.mass[1])?;
         zero_or_within("track.mass.lateral", self.track.mass[0], env::RAIL_MASS)?;
         zero_or_within("track.mass.vertical", self.track.mass[1], env::RAIL_MASS)?;
-        // A massless lateral rail is first order: it needs its damping. (A massless
+        // A massless lateral rail balances its load with its damper: it needs c > 0. (A massless
         // vertical rail is quasi-static and may be undamped.)
         if self.track.mass[0] == 0.0 && self.track.c[0] <= 0.0 {
             return Err(ParamError {
