@@ -53,6 +53,7 @@ pub mod blob;
 pub mod contact;
 pub mod distance;
 pub mod envelope;
+pub mod equilibrium;
 pub mod lateral;
 pub(crate) mod linalg;
 pub mod noise;

@@ -93,6 +93,8 @@ pub enum SimError {
         field: &'static str,
         index: usize,
     },
+    /// [`Simulation::settle`] found no quasi-static equilibrium (nothing changed).
+    Equilibrium(crate::equilibrium::EquilibriumError),
 }
 
 impl core::fmt::Display for SimError {
@@ -128,6 +130,7 @@ impl core::fmt::Display for SimError {
                 }
                 _ => write!(f, "state to restore: `{field}` is invalid"),
             },
+            SimError::Equilibrium(e) => write!(f, "{e}"),
         }
     }
 }
@@ -1005,6 +1008,37 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         self.forcing_at = Some(self.s);
         self.last_inputs = inputs;
         Ok(())
+    }
+
+    /// Places the vehicle in its quasi-static equilibrium on the track at the current
+    /// position under `inputs` (speed, friction, torques, loads): every body at rest in
+    /// its track-following frame, every acceleration zero, each wheelset at its steady
+    /// spin ([`crate::equilibrium`]). In a constant curve this is the steady state, so a
+    /// run started from it has no start-up transient; on tangent it leaves state zero
+    /// bit for bit. Bounded work, no allocation; `work` holds the Jacobian. On error
+    /// nothing changes.
+    pub fn settle(
+        &mut self,
+        inputs: &Inputs<T>,
+        settings: &crate::equilibrium::Settings,
+        work: &mut crate::equilibrium::Workspace<T>,
+    ) -> Result<crate::equilibrium::Report, SimError> {
+        check_inputs(inputs)?;
+        let mut inputs = *inputs;
+        if inputs.friction.is_none() && self.n_zones > 0 {
+            inputs.friction = Some(self.zone_friction());
+        }
+        let f = self
+            .model
+            .forcing(&self.track, self.s)
+            .map_err(SimError::Track)?;
+        let mut x = self.state;
+        let report = crate::equilibrium::solve(&self.model, &f, &inputs, &mut x, settings, work)
+            .map_err(SimError::Equilibrium)?;
+        self.state = x;
+        self.last_inputs = inputs;
+        self.forcing_at = None;
+        Ok(report)
     }
 
     /// Friction per wheel from the adhesion zones at the current position (a wheel
