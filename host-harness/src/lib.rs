@@ -13,6 +13,7 @@ pub mod campaign_slurm;
 pub mod compare;
 pub mod critical;
 pub mod curves;
+pub mod curving;
 pub mod dsp;
 pub mod fmu_export;
 pub mod golden;

@@ -128,6 +128,39 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// Quasi-static curving: the steady state of a vehicle in constant curves over radius ×
+    /// speed (or cant deficiency): per wheelset y, angle of attack, Y, Q, Y/Q, ΣY, Tγ,
+    /// flange contact; the contact-energy curve resistance. CSV (stdout or --out), --json,
+    /// --plots.
+    Curving {
+        /// A vehicle preset (manchester, uic-z, emu, us-transit) or a vehicle file.
+        #[arg(long, default_value = "manchester")]
+        vehicle: String,
+        /// Radii, comma-separated ("inf" for tangent track).
+        #[arg(long, default_value = "300 m,500 m,800 m,1200 m,2000 m,5000 m")]
+        radius: String,
+        /// Cant height on the outer rail.
+        #[arg(long, default_value = "100 mm")]
+        cant: String,
+        /// Speeds, comma-separated (instead of --deficiency).
+        #[arg(long, conflicts_with = "deficiency")]
+        speed: Option<String>,
+        /// Cant deficiencies, comma-separated, negative for excess (the default grid when
+        /// --speed is not given: 0, 50, 100, 150 mm).
+        #[arg(long)]
+        deficiency: Option<String>,
+        /// Distance between the rail centres (the cant's base).
+        #[arg(long, default_value = "1500 mm")]
+        rail_centres: String,
+        /// Write the CSV here instead of stdout.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Figures over the radius, one line per speed (aoa, y, Y/Q, ΣY, Tγ, resistance).
+        #[arg(long)]
+        plots: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Golden fixtures: check (what tests and CI run) or update (then exits 3: review, commit).
     Golden {
         #[arg(value_enum)]
@@ -378,6 +411,42 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             plot,
             json,
         } => conicity_cmd(&p, delta_r.as_deref(), &e0, plot.as_deref(), json),
+        Cmd::Curving {
+            vehicle,
+            radius,
+            cant,
+            speed,
+            deficiency,
+            rail_centres,
+            out,
+            plots,
+            json,
+        } => {
+            use railsim_harness::curving;
+            let grid = curving::Grid::parse(
+                &radius,
+                &cant,
+                speed.as_deref(),
+                deficiency.as_deref(),
+                &rail_centres,
+            )
+            .map_err(InputError)?;
+            let v = curving::vehicle(&vehicle)?;
+            let rows = curving::table(&v, &grid.cases(), grid.rail_centres)?;
+            let csv = curving::csv(&rows);
+            match &out {
+                Some(p) => railsim_harness::output::write_atomic(p, csv.as_bytes())?,
+                None if !json => print!("{csv}"),
+                None => {}
+            }
+            if let Some(dir) = &plots {
+                curving::plots(&rows, dir, &vehicle)?;
+            }
+            if json {
+                say!("{}", serde_json::to_string(&rows)?);
+            }
+            Ok(ExitCode::SUCCESS)
+        }
         Cmd::Golden {
             action,
             scenarios,
@@ -1037,6 +1106,7 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
         | Cmd::Vehicle { .. }
         | Cmd::ContactGeometry { .. }
         | Cmd::Conicity { .. }
+        | Cmd::Curving { .. }
         | Cmd::Compare { .. }
         | Cmd::Bench { .. }
         | Cmd::Modes { .. }

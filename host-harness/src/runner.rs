@@ -105,6 +105,8 @@ pub struct Setup {
     pub start: f64,
     /// Irregularity fade-in length [m].
     pub fade_in: f64,
+    /// The start state.
+    pub initial: crate::scenario::Initial,
     /// Lowest speed for the stability check [m/s].
     pub min_speed: f64,
     /// Distance to travel [m].
@@ -147,14 +149,7 @@ impl Setup {
             Some(0) => return Err(err(path, "run.output_every", "must be >= 1".into())),
             e => u64::from(e.unwrap_or(2)),
         };
-        let weight = {
-            let m_bl = vehicle.bolster.map(|b| b.mass).unwrap_or(0.0);
-            (vehicle.carbody.mass
-                + 2.0 * m_bl
-                + 2.0 * vehicle.bogie.mass
-                + 4.0 * vehicle.wheelset.mass)
-                * 9.80665
-        };
+        let weight = crate::vehicle::check::total_mass(&vehicle) * crate::curves::G;
         let duration = sc.run.duration.map(|d| d.0);
         let (field, distance, max_steps) = match (duration, &speed) {
             (Some(t), _) if !(t.is_finite() && t > 0.0) => {
@@ -193,6 +188,7 @@ impl Setup {
             every,
             start: sc.run.start.0,
             fade_in: sc.run.fade_in.map(|l| l.0).unwrap_or(20.0),
+            initial: sc.run.initial,
             distance,
             timed: duration.is_some(),
             max_steps: max_steps as u64,
@@ -276,6 +272,8 @@ pub struct RunOptions<'a> {
 #[derive(Clone, Debug, Default)]
 pub struct RunOutput {
     pub summary: Summary,
+    /// How the start equilibrium was solved (`None`: the run started centred).
+    pub equilibrium: Option<railsim_kernel::equilibrium::Report>,
     /// `columns[k][row]` is channel `keep[k]` (exact widening of f32 values).
     pub columns: Vec<Vec<f64>>,
 }
@@ -417,6 +415,9 @@ fn drive<T: Real>(
         }),
         ..Default::default()
     };
+    if setup.initial == crate::scenario::Initial::Equilibrium {
+        out.equilibrium = Some(settle(sim, profile.as_ref(), &inp, path)?);
+    }
     let start = railsim_kernel::Distance::from_metres(setup.start);
     let travelled = |sim: &Simulation<T, WINDOW>| sim.position().metres_since::<f64>(start);
     let split_at = setup.max_steps / 2;
@@ -507,6 +508,40 @@ fn drive<T: Real>(
     };
     s.hash = format!("{:016x}", h.finish());
     Ok(out)
+}
+
+/// Places `sim` in its quasi-static equilibrium at its position under the inputs of the
+/// first step (the speed profile's speed there, if any).
+pub fn settle<T: Real>(
+    sim: &mut Simulation<T, WINDOW>,
+    profile: Option<&SpeedProfile<T>>,
+    inp: &Inputs<T>,
+    path: &Path,
+) -> anyhow::Result<railsim_kernel::equilibrium::Report> {
+    let first = match profile {
+        None => *inp,
+        Some(p) => {
+            let (v, dvds) = p.at(sim.position());
+            Inputs {
+                speed: v,
+                accel: v * dvds,
+                ..*inp
+            }
+        }
+    };
+    let mut work = Box::new(railsim_kernel::equilibrium::Workspace::<T>::new());
+    sim.settle(&first, &Default::default(), &mut work)
+        .map_err(|e| {
+            err(
+                path,
+                "run.start",
+                format!(
+                    "{e} at the start ({:.3} m); set run.initial = \"centred\" to start from the \
+                     static equilibrium of level tangent track instead",
+                    sim.position().to_metres::<f64>()
+                ),
+            )
+        })
 }
 
 /// The mid-run interruption of [`Split`].

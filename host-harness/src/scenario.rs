@@ -59,6 +59,20 @@ pub struct FrictionZoneSpec {
     pub friction: f64,
 }
 
+/// The state a vehicle run starts from.
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Initial {
+    /// The quasi-static equilibrium on the track at the start position and speed
+    /// (curvature, cant, friction; `Simulation::settle`): a run that starts in a curve
+    /// starts in its steady state. On tangent: the static equilibrium.
+    #[default]
+    Equilibrium,
+    /// The static equilibrium of level tangent track, wherever the run starts (the
+    /// vehicle centred on the rails; a curve start then has a start-up transient).
+    Centred,
+}
+
 /// Floating-point precision of the kernel in a run.
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
@@ -327,6 +341,9 @@ pub struct RunSpec {
     pub fade_in: Option<Length>,
     /// Output every N-th step, N ≥ 1 (default 2: 1 kHz at dt = 0.5 ms).
     pub output_every: Option<u32>,
+    /// The start state (default: the equilibrium on the track at the start).
+    #[serde(default)]
+    pub initial: Initial,
 }
 
 impl Default for RunSpec {
@@ -340,6 +357,7 @@ impl Default for RunSpec {
             precision: None,
             fade_in: None,
             output_every: None,
+            initial: Initial::default(),
         }
     }
 }

@@ -184,6 +184,8 @@ impl core::error::Error for EquilibriumError {}
 #[derive(Clone, Debug)]
 pub struct Workspace<T: Real> {
     lu: [[T; M]; M],
+    /// 1 / the largest magnitude of each Jacobian row (row equilibration).
+    row_scale: [T; M],
     pivot: [u8; M],
 }
 
@@ -197,6 +199,7 @@ impl<T: Real> Workspace<T> {
     pub const fn new() -> Self {
         Self {
             lu: [[T::ZERO; M]; M],
+            row_scale: [T::ONE; M],
             pivot: [0; M],
         }
     }
@@ -229,7 +232,11 @@ impl<T: Real> Problem<'_, T> {
         for (k, &(i, j)) in UNKNOWNS.iter().enumerate() {
             // A massless lateral rail is first order: its residual is its own rate.
             let lateral_rail = (RAILS..RAILS + 16).contains(&k) && (k - RAILS) % 2 == 0;
-            let j = if lateral_rail && self.model.massless[0] { i } else { j };
+            let j = if lateral_rail && self.model.massless[0] {
+                i
+            } else {
+                j
+            };
             let v = dx[j as usize];
             if !v.is_finite() {
                 return Err(EquilibriumError::NonFinite);
@@ -372,7 +379,10 @@ fn jacobian<T: Real>(
     let mut up = *u;
     let mut rp = [T::ZERO; M];
     for c in 0..M {
-        let h = sq * u[c].abs().max(scale::<T>(c));
+        // √ε of a typical magnitude (10 mm, 10 mrad, 1 rad/s: ten times the norm's
+        // scales): in f32 a smaller step drowns the slope of saturated creep forces in
+        // the rounding of 60 kN loads (measured: a singular spin column on S3).
+        let h = sq * u[c].abs().max(T::from_f64(10.0) * scale::<T>(c));
         up[c] = u[c] + h;
         // The step actually taken (h is rounded in u + h).
         let h = up[c] - u[c];
@@ -394,8 +404,20 @@ fn jacobian<T: Real>(
     Ok(inactive)
 }
 
-/// In-place LU with partial pivoting (Doolittle, row swaps recorded in `pivot`).
+/// In-place LU with partial pivoting (Doolittle, row swaps recorded in `pivot`) of the
+/// row-equilibrated Jacobian: each row divided by its largest magnitude first, since the
+/// rows are accelerations of bodies from 100 kg rails on 1e9 N/m contacts to a 30 t
+/// carbody on soft air springs (without it f32 loses the solution; the step is the same
+/// in exact arithmetic).
 fn factor<T: Real>(work: &mut Workspace<T>) -> Result<(), EquilibriumError> {
+    for row in 0..M {
+        let big = work.lu[row].iter().fold(T::ZERO, |m, v| m.max(v.abs()));
+        let inv = if big > T::ZERO { T::ONE / big } else { T::ONE };
+        work.row_scale[row] = inv;
+        for v in work.lu[row].iter_mut() {
+            *v = *v * inv;
+        }
+    }
     let a = &mut work.lu;
     for c in 0..M {
         let mut best = c;
@@ -428,9 +450,12 @@ fn factor<T: Real>(work: &mut Workspace<T>) -> Result<(), EquilibriumError> {
     Ok(())
 }
 
-/// Solves LU·x = P·b in place.
+/// Solves J·x = b in place (J = D⁻¹·P⁻¹·L·U, D the row scaling).
 fn substitute<T: Real>(work: &Workspace<T>, b: &mut [T; M]) {
     let a = &work.lu;
+    for row in 0..M {
+        b[row] = b[row] * work.row_scale[row];
+    }
     for c in 0..M {
         b.swap(c, (work.pivot[c] as usize).min(M - 1));
     }
@@ -509,7 +534,11 @@ mod tests {
     use crate::vehicle::params::VehicleParams;
 
     /// The Manchester vehicle on smooth track over `sections`, carbody at `start`.
-    fn sim_on<T: Real>(v: &VehicleParams, sections: &[SectionParams], start: f64) -> Simulation<T, 128> {
+    fn sim_on<T: Real>(
+        v: &VehicleParams,
+        sections: &[SectionParams],
+        start: f64,
+    ) -> Simulation<T, 128> {
         let p = SimParams {
             vehicle: v,
             track: TrackParams {
@@ -582,9 +611,17 @@ mod tests {
         // Curving: the leading wheelset is 7.5 mm outwards (to the right in this left
         // curve), against its flange, with 5.2 kN of ΣY.
         assert!((y0 + 7.507e-3).abs() < 2e-6, "{y0:e}");
-        assert!((o0.sum_y[0].to_f64() + 5170.0).abs() < 5.0, "{}", o0.sum_y[0].to_f64());
+        assert!(
+            (o0.sum_y[0].to_f64() + 5170.0).abs() < 5.0,
+            "{}",
+            o0.sum_y[0].to_f64()
+        );
         for k in 0..3 {
-            assert!(worst[k] < tol[k], "{} massless {massless}: {worst:?} {rep:?}", T::NAME);
+            assert!(
+                worst[k] < tol[k],
+                "{} massless {massless}: {worst:?} {rep:?}",
+                T::NAME
+            );
         }
     }
 

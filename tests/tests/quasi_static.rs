@@ -9,7 +9,7 @@
 //! * static equilibrium, and stability at the step the stability estimate admits.
 #![allow(clippy::needless_range_loop)]
 
-mod common;
+use crate::common;
 
 use railsim_kernel::sim::{SimParams, Simulation};
 use railsim_kernel::track::TrackParams;

@@ -40,7 +40,7 @@ pub struct Derived {
 pub fn derive(v: &VehicleParams, speed: f64) -> Result<Derived, String> {
     let m = Model::<f64>::new_checked(v).map_err(|e| e.to_string())?;
     let bolsters = 2.0 * v.bolster.map_or(0.0, |b| b.mass);
-    let total = v.carbody.mass + bolsters + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass;
+    let total = total_mass(v);
     let (k1, k2) = (v.primary.k[2], v.secondary.k[2]);
     let k_eq = 1.0 / (1.0 / (4.0 * k2) + 1.0 / (8.0 * k1));
     let klingel = match &v.contact.profile {
@@ -60,6 +60,12 @@ pub fn derive(v: &VehicleParams, speed: f64) -> Result<Derived, String> {
         speed,
         max_dt: m.stability_limit(speed),
     })
+}
+
+/// The vehicle's total mass [kg]: carbody, bolsters, bogie frames, wheelsets.
+pub fn total_mass(v: &VehicleParams) -> f64 {
+    let bolsters = 2.0 * v.bolster.map_or(0.0, |b| b.mass);
+    v.carbody.mass + bolsters + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass
 }
 
 /// The report `railsim vehicle check` prints.

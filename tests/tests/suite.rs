@@ -1,0 +1,40 @@
+//! The integration tests, as one test binary: each file here is a module (`cargo test -p
+//! railsim-tests --test suite NAME::` runs one). One binary links the harness once instead
+//! of 32 times, which took most of the test command's build time (measured in CI: the
+//! test step went from 788 s to the figure in docs/performance.md). `golden_ci.rs` stays
+//! its own binary: it sets the CI environment variable for its whole process.
+
+mod common;
+
+mod bad_input;
+mod bad_scenarios;
+mod campaign;
+mod campaign_outputs;
+mod campaign_slurm;
+mod compare;
+mod contact_geometry;
+mod determinism;
+mod energy_balance;
+mod faults;
+mod fuzz_regressions;
+mod golden;
+mod golden_tamper;
+mod harness_run;
+mod lateral_model;
+mod memory;
+mod modes;
+mod output_atomic;
+mod output_files;
+mod plausibility;
+mod properties;
+mod quasi_static;
+mod restore_validation;
+mod scalar_canary;
+mod scenario_features;
+mod track_defects;
+mod track_determinism;
+mod track_geometry;
+mod track_statistics;
+mod vehicle_accuracy;
+mod vehicle_files;
+mod vehicle_physics;
