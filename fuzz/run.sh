@@ -6,6 +6,9 @@
 # and leaves its input in fuzz/artifacts/TARGET/.
 set -euo pipefail
 cd "$(dirname "$0")"
+# Its own target directory (the sanitizer/nightly builds share nothing with the host build;
+# .cargo/config.toml would otherwise put them in ../target).
+export CARGO_TARGET_DIR="$PWD/target"
 secs="${1:-40}"
 if ! rustup toolchain list | grep -q '^nightly'; then
   # A machine without registry-external downloads cannot fetch a toolchain: say so loudly

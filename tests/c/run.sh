@@ -22,7 +22,9 @@ else
 fi
 
 # Host: the debug profile is optimised (workspace Cargo.toml); std needs these system libs.
-cargo build -q -p railsim-ffi
+# Built with the harness (and its reference example) in one resolution, so the kernel is
+# the one every other step and `cargo test --workspace` build, not a second copy.
+cargo build -q -p railsim-ffi -p railsim-harness --examples --lib --bins
 gcc -std=c99 -Wall -Wextra -pedantic -Werror -O2 -Iffi/include tests/c/example.c \
   target/debug/librailsim_ffi.a -lpthread -ldl -lm -o "$out/example-host"
 host=$("$out/example-host")
@@ -31,7 +33,6 @@ host=$("$out/example-host")
 # through its scenario's blob: the C ABI run of the blob hashes like `railsim run`.
 gcc -std=c99 -Wall -Wextra -pedantic -Werror -O2 -Iffi/include tests/c/blob_run.c \
   target/debug/librailsim_ffi.a -lpthread -ldl -lm -o "$out/blob_run"
-cargo build -q -p railsim-harness
 coach=fixtures/scenarios/regional-coach-curve-fra6.toml
 ./target/debug/railsim blob "$coach" -o "$out/coach.blob" >/dev/null
 read -r want speed steps every < <(./target/debug/railsim run "$coach" --precision f64 --json |
@@ -49,7 +50,7 @@ arm-none-eabi-gcc -std=c99 -Wall -Wextra -Werror -O2 -mcpu=cortex-m4 -mthumb -mf
 mcu=$(timeout 300 qemu-system-arm -M mps2-an386 -cpu cortex-m4 -nographic \
   -semihosting-config enable=on,target=native -kernel "$out/example-m4f.elf" | tr -d '\r')
 
-rust=$(cargo run -q -p railsim-ffi --example reference)
+rust=$(./target/debug/examples/reference)
 
 echo "--- C on the host ($(uname -m), gcc)"; echo "$host"
 echo "--- C on the Cortex-M4F (QEMU mps2-an386, arm-none-eabi-gcc)"; echo "$mcu"

@@ -18,7 +18,7 @@ for cfg in "thumbv7em-none-eabihf mps2-an386 cortex-m4 Cortex-M4F" \
            "thumbv7m-none-eabi mps2-an385 cortex-m3 Cortex-M3"; do
   set -- $cfg
   target=$1 machine=$2 cpu=$3 name=$4
-  cargo build -q -p railsim-firmware-smoke --target "$target" --release
+  cargo build -q --manifest-path firmware/smoke/Cargo.toml --target "$target" --release
   elf=target/$target/release/railsim-smoke
   out=$(timeout 600 qemu-system-arm -M "$machine" -cpu "$cpu" -nographic -icount shift=0 \
     -semihosting-config enable=on,target=native -kernel "$elf" | tr -d '\r')

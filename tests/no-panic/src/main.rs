@@ -9,7 +9,7 @@
 //! not by review. It needs cross-crate inlining, hence its own profile with fat LTO:
 //!
 //! ```text
-//! cargo build --profile no-panic -p railsim-no-panic && target/no-panic/railsim-no-panic
+//! cargo build --manifest-path tests/no-panic/Cargo.toml --profile no-panic && target/no-panic/railsim-no-panic
 //! ```
 //!
 //! Covered: `step`, `outputs`, `snapshot`, `restore` of the full model (f32, f64) and

@@ -4,7 +4,7 @@
 //! `tests/tests/vehicle_accuracy.rs` shows this step is accurate), and on the quasi-static
 //! track (massless rails) at dt = 2 ms (`tests/tests/quasi_static.rs`: accurate there, and
 //! within a stated budget of the co-running track).
-//! Run: `cargo bench -p railsim-harness --bench vehicle`. Real-time factor = dt / time per step.
+//! Run: `cargo bench --manifest-path benches/Cargo.toml --bench vehicle`. Real-time factor = dt / time per step.
 
 use criterion::{Criterion, Throughput, black_box, criterion_group, criterion_main};
 use railsim_kernel::Real;

@@ -2,7 +2,7 @@
 //! the kernel alone (build the simulation, step, evaluate the outputs at the decimation
 //! rate) against the full `railsim run` path (read and validate the scenario, run, hash
 //! every output sample, summarise, write the CSV or Parquet file atomically).
-//! Target: full − kernel ≤ 10 % of kernel. Run: `cargo bench -p railsim-harness --bench overhead`.
+//! Target: full − kernel ≤ 10 % of kernel. Run: `cargo bench --manifest-path benches/Cargo.toml --bench overhead`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use railsim_harness::runner::{self, RunOptions, Setup};

@@ -5,7 +5,7 @@
 //! robin: every group contributes 5–6 runs) through `campaign::run_with` — validation, the
 //! runs, EN 14363 metrics, runs.csv, campaign.json and runs.parquet; a shard writes no
 //! figures — on a rayon pool of 1 and of 2 threads. Time per run = time per iteration / 100.
-//! Run: `cargo bench -p railsim-harness --bench campaign` (2 min 24 s on this shared
+//! Run: `cargo bench --manifest-path benches/Cargo.toml --bench campaign` (2 min 24 s on this shared
 //! 2-core machine at load 2.4–3.8).
 //! The whole study, timed once per thread count: README "Campaigns".
 

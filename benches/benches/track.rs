@@ -1,6 +1,6 @@
 //! Track generation benchmarks: samples per second for all four channels (f32, f64),
 //! and the cost of one per-wheel read (`Track::at`, Hermite + geometry + defects).
-//! Run: `cargo bench -p railsim-harness --bench track`.
+//! Run: `cargo bench --manifest-path benches/Cargo.toml --bench track`.
 
 use criterion::{Criterion, Throughput, black_box, criterion_group, criterion_main};
 use railsim_kernel::track::defects::{DefectParams, Target};

@@ -3,7 +3,7 @@
 //! rails, FRA class 6 irregularities on all four channels, 30 m/s, dt = 1 ms (its one step
 //! per 1 kHz frame, see README "Bit-exact on the microcontroller") — on tangent and in the
 //! 1500 m curve of `vehicle.rs`, f64 and f32.
-//! Run: `cargo bench -p railsim-harness --bench lateral`. Real-time factor = dt / time per step.
+//! Run: `cargo bench --manifest-path benches/Cargo.toml --bench lateral`. Real-time factor = dt / time per step.
 
 use criterion::{Criterion, Throughput, black_box, criterion_group, criterion_main};
 use railsim_kernel::Real;
