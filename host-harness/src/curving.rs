@@ -367,6 +367,9 @@ pub fn vehicle(name_or_file: &str) -> Result<VehicleParams> {
     }
 }
 
+/// A figure's value per case.
+type Column = fn(&CaseResult) -> f64;
+
 /// Figures over the radius, one line per speed of the grid, into `dir`: the leading
 /// wheelset's angle of attack, lateral position and outer Y/Q, ΣY, outer Tγ, and the
 /// resistance.
@@ -393,7 +396,7 @@ pub fn plots(rows: &[CaseResult], dir: &std::path::Path, vehicle: &str) -> Resul
                 .step_by(n_v)
                 .all(|c| (c.deficiency_mm - rows[j].deficiency_mm).abs() < 0.5)
         });
-    let figures: [(&str, &str, fn(&CaseResult) -> f64); 6] = [
+    let figures: [(&str, &str, Column); 6] = [
         ("aoa", "leading wheelset angle of attack [mrad]", |c| {
             c.wheelsets[0].aoa_mrad
         }),
@@ -467,6 +470,15 @@ pub fn table(v: &VehicleParams, cases: &[Case], e: f64) -> Result<Vec<CaseResult
     Ok(out)
 }
 
+/// `x` with `decimals` decimals, without a sign on a value that rounds to zero.
+fn fixed(x: f64, decimals: usize) -> String {
+    let t = format!("{x:.decimals$}");
+    match t.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => t,
+    }
+}
+
 /// The table as CSV: one row per case and wheelset.
 pub fn csv(rows: &[CaseResult]) -> String {
     let mut s = String::from(
@@ -475,35 +487,36 @@ pub fn csv(rows: &[CaseResult]) -> String {
          tgamma_outer_n,tgamma_inner_n,flange_outer,flange_inner\n",
     );
     for r in rows {
+        let radius = if r.radius_m.is_infinite() {
+            "inf".to_string()
+        } else {
+            format!("{}", r.radius_m)
+        };
         for w in &r.wheelsets {
-            s.push_str(&format!(
-                "{},{:.1},{:.2},{:.1},{:.4},{:.4},{},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{:.4},{:.4},\
-                 {:.3},{:.1},{:.1},{},{}\n",
-                if r.radius_m.is_infinite() {
-                    "inf".to_string()
-                } else {
-                    format!("{}", r.radius_m)
-                },
-                r.cant_mm,
-                r.speed_kmh,
-                r.deficiency_mm,
-                r.unbalanced_m_s2,
-                r.resistance_n_per_kn,
-                w.wheelset,
-                w.y_mm,
-                w.aoa_mrad,
-                w.y_outer_kn,
-                w.y_inner_kn,
-                w.q_outer_kn,
-                w.q_inner_kn,
-                w.yq_outer,
-                w.yq_inner,
-                w.sum_y_kn,
-                w.tgamma_outer_n,
-                w.tgamma_inner_n,
-                u8::from(w.flange_outer),
-                u8::from(w.flange_inner),
-            ));
+            let cells = [
+                radius.clone(),
+                fixed(r.cant_mm, 1),
+                fixed(r.speed_kmh, 2),
+                fixed(r.deficiency_mm, 1),
+                fixed(r.unbalanced_m_s2, 4),
+                fixed(r.resistance_n_per_kn, 4),
+                w.wheelset.to_string(),
+                fixed(w.y_mm, 3),
+                fixed(w.aoa_mrad, 3),
+                fixed(w.y_outer_kn, 3),
+                fixed(w.y_inner_kn, 3),
+                fixed(w.q_outer_kn, 3),
+                fixed(w.q_inner_kn, 3),
+                fixed(w.yq_outer, 4),
+                fixed(w.yq_inner, 4),
+                fixed(w.sum_y_kn, 3),
+                fixed(w.tgamma_outer_n, 1),
+                fixed(w.tgamma_inner_n, 1),
+                u8::from(w.flange_outer).to_string(),
+                u8::from(w.flange_inner).to_string(),
+            ];
+            s.push_str(&cells.join(","));
+            s.push('\n');
         }
     }
     s

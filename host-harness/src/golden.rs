@@ -463,13 +463,20 @@ pub fn check(
     dir: Option<&Path>,
     only: Option<Precision>,
 ) -> anyhow::Result<Vec<Outcome>> {
-    let mut out = Vec::new();
-    for path in scenarios {
-        for p in precisions(only) {
+    use rayon::prelude::*;
+    // Every (scenario, precision) pair is independent: run them on all cores, report in
+    // the given order (the aarch64 check runs this under qemu-user, where it is the
+    // longest part).
+    let jobs: Vec<(&PathBuf, Precision)> = scenarios
+        .iter()
+        .flat_map(|path| precisions(only).into_iter().map(move |p| (path, p)))
+        .collect();
+    jobs.par_iter()
+        .map(|&(path, p)| -> anyhow::Result<Outcome> {
             let d = dir.map(Path::to_path_buf).unwrap_or_else(|| dir_for(path));
             let (gt, _) = files(&d, &stem_of(path), p);
             let m = mint_in(path, p)?;
-            out.push(match std::fs::read_to_string(&gt) {
+            Ok(match std::fs::read_to_string(&gt) {
                 Ok(text) => compare(&m, &text, &gt),
                 Err(e) => Outcome {
                     scenario: m.scenario.clone(),
@@ -487,10 +494,9 @@ pub fn check(
                         path.display()
                     ),
                 },
-            });
-        }
-    }
-    Ok(out)
+            })
+        })
+        .collect()
 }
 
 fn precisions(only: Option<Precision>) -> Vec<Precision> {

@@ -231,7 +231,7 @@ impl<T: Real> Problem<'_, T> {
         self.evaluations += 1;
         for (k, &(i, j)) in UNKNOWNS.iter().enumerate() {
             // A massless lateral rail is first order: its residual is its own rate.
-            let lateral_rail = (RAILS..RAILS + 16).contains(&k) && (k - RAILS) % 2 == 0;
+            let lateral_rail = (RAILS..RAILS + 16).contains(&k) && (k - RAILS).is_multiple_of(2);
             let j = if lateral_rail && self.model.massless[0] {
                 i
             } else {
@@ -263,7 +263,112 @@ fn norm<T: Real>(d: &[T; M]) -> T {
 ///
 /// If the Newton correction at the start is already below the tolerance, `x` is only
 /// cleared of its rates (the static equilibrium on tangent stays bit for bit state zero).
+///
+/// If Newton's method fails from `x` (tight curves: the flange contact and saturated
+/// creep make the problem strongly non-linear), the track is approached by continuation:
+/// the curvature, cant and irregularities at the position scaled by λ from 0 (level
+/// tangent, whose equilibrium is state zero) to 1, in steps that grow by half after a
+/// success and halve after a failure (at most [`MAX_CONTINUATION`] solves, steps ≥ 1/64).
+/// The report then counts every iteration of every solve.
 pub fn solve<T: Real>(
+    model: &Model<T>,
+    forcing: &Forcing<T>,
+    inputs: &Inputs<T>,
+    x: &mut [T; N],
+    settings: &Settings,
+    work: &mut Workspace<T>,
+) -> Result<Report, EquilibriumError> {
+    let first = match newton(model, forcing, inputs, x, settings, work) {
+        Ok(r) => return Ok(r),
+        Err(e) => e,
+    };
+    let mut total = Report::default();
+    let mut at = *x;
+    for i in (0..N).filter(|&i| is_unknown(i)) {
+        at[i] = T::ZERO;
+    }
+    let (mut lam, mut step) = (0.0f64, 0.25f64);
+    for _ in 0..MAX_CONTINUATION {
+        let next = (lam + step).min(1.0);
+        let f = scaled(forcing, T::from_f64(next));
+        let mut trial = at;
+        match newton(model, &f, inputs, &mut trial, settings, work) {
+            Ok(r) => {
+                total.iterations += r.iterations;
+                total.evaluations += r.evaluations;
+                total.correction = r.correction;
+                total.residual = r.residual;
+                total.inactive = r.inactive;
+                at = trial;
+                lam = next;
+                if lam >= 1.0 {
+                    *x = at;
+                    return Ok(total);
+                }
+                step *= 1.5;
+            }
+            Err(_) => {
+                step *= 0.5;
+                if step < 1.0 / 64.0 {
+                    break;
+                }
+            }
+        }
+    }
+    Err(first)
+}
+
+/// Most Newton solves of the continuation in [`solve`].
+pub const MAX_CONTINUATION: u32 = 32;
+
+fn is_unknown(i: usize) -> bool {
+    UNKNOWNS.iter().any(|&(u, _)| u as usize == i)
+}
+
+/// The forcing with the track's curvature, cant and irregularities scaled by `lam` (the
+/// heading with them: its differences between bodies are the curvature's integral).
+fn scaled<T: Real>(f: &Forcing<T>, lam: T) -> Forcing<T> {
+    let geo = |g: &crate::track::geometry::GeometryPoint<T>| {
+        let cant = g.cant * lam;
+        crate::track::geometry::GeometryPoint {
+            curvature: g.curvature * lam,
+            curvature_rate: g.curvature_rate * lam,
+            cant_height: g.cant_height * lam,
+            cant,
+            cant_sin: cant.sin(),
+            cant_cos: cant.cos(),
+            cant_rate: g.cant_rate * lam,
+            heading: g.heading * lam,
+            gradient: g.gradient,
+        }
+    };
+    let vs = |v: &crate::track::defects::ValueSlope<T>| crate::track::defects::ValueSlope {
+        value: v.value * lam,
+        slope: v.slope * lam,
+    };
+    let mut out = *f;
+    out.g_c = geo(&f.g_c);
+    for k in 0..2 {
+        out.g_b[k] = geo(&f.g_b[k]);
+        out.g_sec_mid[k] = geo(&f.g_sec_mid[k]);
+    }
+    for i in 0..4 {
+        out.g_prim_mid[i] = geo(&f.g_prim_mid[i]);
+        let (t, o) = (&f.tps[i], &mut out.tps[i]);
+        o.geometry = geo(&t.geometry);
+        for c in 0..4 {
+            o.channels[c] = vs(&t.channels[c]);
+        }
+        o.left_lateral = vs(&t.left_lateral);
+        o.right_lateral = vs(&t.right_lateral);
+        o.left_vertical = vs(&t.left_vertical);
+        o.right_vertical = vs(&t.right_vertical);
+    }
+    out
+}
+
+/// Damped Newton from `x` under one forcing (see [`solve`]).
+fn newton<T: Real>(
     model: &Model<T>,
     forcing: &Forcing<T>,
     inputs: &Inputs<T>,
@@ -305,7 +410,7 @@ pub fn solve<T: Real>(
         if size <= tol {
             if it > 0 {
                 for k in 0..M {
-                    u[k] = u[k] + du[k];
+                    u[k] += du[k];
                 }
                 p.residual(&u, &mut r)?;
             }
@@ -331,7 +436,7 @@ pub fn solve<T: Real>(
                     break;
                 }
             }
-            lambda = lambda * T::HALF;
+            lambda *= T::HALF;
         }
         if !accepted {
             return Err(EquilibriumError::NotConverged {
@@ -415,7 +520,7 @@ fn factor<T: Real>(work: &mut Workspace<T>) -> Result<(), EquilibriumError> {
         let inv = if big > T::ZERO { T::ONE / big } else { T::ONE };
         work.row_scale[row] = inv;
         for v in work.lu[row].iter_mut() {
-            *v = *v * inv;
+            *v *= inv;
         }
     }
     let a = &mut work.lu;
@@ -442,7 +547,7 @@ fn factor<T: Real>(work: &mut Workspace<T>) -> Result<(), EquilibriumError> {
             a[row][c] = f;
             if f != T::ZERO {
                 for k in (c + 1)..M {
-                    a[row][k] = a[row][k] - f * a[c][k];
+                    a[row][k] -= f * a[c][k];
                 }
             }
         }
@@ -454,7 +559,7 @@ fn factor<T: Real>(work: &mut Workspace<T>) -> Result<(), EquilibriumError> {
 fn substitute<T: Real>(work: &Workspace<T>, b: &mut [T; M]) {
     let a = &work.lu;
     for row in 0..M {
-        b[row] = b[row] * work.row_scale[row];
+        b[row] *= work.row_scale[row];
     }
     for c in 0..M {
         b.swap(c, (work.pivot[c] as usize).min(M - 1));
@@ -462,14 +567,14 @@ fn substitute<T: Real>(work: &Workspace<T>, b: &mut [T; M]) {
     for row in 0..M {
         let mut s = b[row];
         for k in 0..row {
-            s = s - a[row][k] * b[k];
+            s -= a[row][k] * b[k];
         }
         b[row] = s;
     }
     for row in (0..M).rev() {
         let mut s = b[row];
         for k in (row + 1)..M {
-            s = s - a[row][k] * b[k];
+            s -= a[row][k] * b[k];
         }
         b[row] = s / a[row][row];
     }

@@ -394,59 +394,86 @@ fn committed_campaign_fixtures_resolve_and_validate() {
     }
 }
 
-/// S3's curve A (R 300 m, 80 mm, 60 km/h) on ideal track, one run of 75 m from the
-/// tangent equilibrium: the whole-run maxima carry the start transient (the vehicle
-/// released inside the curve: Y/Q 2.75, a lifted wheel), the maxima after the 30 m skip
-/// are the curving ones (Y/Q 0.474, ΔQ/Q 0.248 measured). Checked: every post-skip
-/// maximum ≤ its whole-run one, and Y/Q and ΔQ/Q after the skip within 0.3…0.7 and
-/// 0.1…0.5 (the measured values ±~40 %: the quasi-static curving of a coach at
-/// 0.4 m/s² unbalanced), the whole-run ones above 1 and at 1.
+/// S3's curve A (R 300 m, 80 mm, 60 km/h) on ideal track, one run of 75 m. Started from
+/// its curving equilibrium (the default `run.initial`), the whole-run maxima are the
+/// curving ones and the 30 m skip changes nothing (measured equal to 1e-13). Started
+/// centred (`run.initial = "centred"`, the start before issue 16), the whole-run maxima
+/// carry the start transient of a vehicle released inside the curve (Y/Q 2.75, a lifted
+/// wheel: ΔQ/Q 1, ΣY 370 kN), and the skip leaves out the worst of it but not all. The
+/// curving's Y/Q and ΔQ/Q lie within 0.3…0.7 and 0.1…0.5 (measured 0.441 and 0.144:
+/// the quasi-static curving of a coach at 0.4 m/s² unbalanced, ±~50 %).
 #[test]
 fn safety_maxima_after_the_skip_leave_out_the_start_transient() {
     let dir = tmp("skip");
     let base = root().join("fixtures/scenarios/s3-uicz-r600-cat2.toml");
-    let text = format!(
-        r#"name = "skip"
+    let maxima = |initial: &str| {
+        let text = format!(
+            r#"name = "skip"
 base = "{}"
 seed = 3
 skip = "30 m"
 [set]
-"solver.dt" = "0.4 ms"
+"solver.dt" = "0.35 ms"
 "track.sections[0].radius" = "300 m"
 "track.sections[0].cant" = "80 mm"
 "run.speed" = "60 km/h"
+"run.initial" = "{initial}"
 "irregularities.scale" = 0.0
 "#,
-        base.display()
-    );
-    let file = dir.join("skip.toml");
-    std::fs::write(&file, text).unwrap();
-    let out = dir.join("out");
-    let r = campaign::run(&file, &out, (0, 1), false).unwrap();
-    assert_eq!((r.runs, r.failed), (1, 0));
-    let mut rd = csv::Reader::from_path(out.join("runs.csv")).unwrap();
-    let h: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
-    let row: Vec<String> = rd
-        .records()
-        .next()
-        .unwrap()
-        .unwrap()
-        .iter()
-        .map(String::from)
-        .collect();
-    let get = |n: &str| -> f64 { row[h.iter().position(|x| x == n).unwrap()].parse().unwrap() };
-    for (all, skip) in [
+            base.display()
+        );
+        let file = dir.join(format!("skip-{initial}.toml"));
+        std::fs::write(&file, text).unwrap();
+        let out = dir.join(format!("out-{initial}"));
+        let r = campaign::run(&file, &out, (0, 1), false).unwrap();
+        assert_eq!((r.runs, r.failed), (1, 0));
+        let mut rd = csv::Reader::from_path(out.join("runs.csv")).unwrap();
+        let h: Vec<String> = rd.headers().unwrap().iter().map(String::from).collect();
+        let row: Vec<String> = rd
+            .records()
+            .next()
+            .unwrap()
+            .unwrap()
+            .iter()
+            .map(String::from)
+            .collect();
+        move |n: &str| -> f64 { row[h.iter().position(|x| x == n).unwrap()].parse().unwrap() }
+    };
+    let pairs = [
         ("max_abs_yq", "max_abs_yq_skip"),
         ("max_dqq", "max_dqq_skip"),
         ("max_abs_sum_y_n", "max_abs_sum_y_skip_n"),
         ("max_q_n", "max_q_skip_n"),
-    ] {
-        eprintln!("{all} {:.4} after the skip {:.4}", get(all), get(skip));
-        assert!(get(skip) <= get(all), "{skip} > {all}");
+    ];
+    let eq = maxima("equilibrium");
+    for (all, skip) in pairs {
+        eprintln!(
+            "equilibrium: {all} {:.6} after the skip {:.6}",
+            eq(all),
+            eq(skip)
+        );
+        assert!(
+            (eq(all) - eq(skip)).abs() <= 1e-9 * eq(all).abs().max(1.0),
+            "{all} {} vs {skip} {}",
+            eq(all),
+            eq(skip)
+        );
     }
-    assert!(get("max_abs_yq") > 1.0 && get("max_dqq") >= 0.999);
-    let (yq, dqq) = (get("max_abs_yq_skip"), get("max_dqq_skip"));
+    let (yq, dqq) = (eq("max_abs_yq_skip"), eq("max_dqq_skip"));
     assert!((0.3..0.7).contains(&yq), "{yq}");
     assert!((0.1..0.5).contains(&dqq), "{dqq}");
+    let c = maxima("centred");
+    for (all, skip) in pairs {
+        eprintln!("centred: {all} {:.6} after the skip {:.6}", c(all), c(skip));
+        assert!(c(skip) <= c(all), "{skip} > {all}");
+    }
+    assert!(c("max_abs_yq") > 1.0 && c("max_dqq") >= 0.999);
+    // 30 m (1.8 s) is not enough for the centred start to settle: after the skip its
+    // maxima are still above the equilibrium's (measured Y/Q +7.5 %, ΔQ/Q +72 %); the run
+    // reaches the same state within 0.1 % after about 280 m.
+    for (n, above) in [("max_abs_yq_skip", 1.03..1.2), ("max_dqq_skip", 1.4..2.0)] {
+        let r = c(n) / eq(n);
+        assert!(above.contains(&r), "{n}: {} vs {} ({r})", c(n), eq(n));
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -43,12 +43,21 @@ fn params<'a>(
     }
 }
 
+/// The time step of the full-model runs [s]: within the stability limit at the declared
+/// 20 m/s for every preset (0.47 ms for the Manchester vehicle's rails there).
+const DT: f64 = 4e-4;
+
+/// Steps in `seconds` of simulated time at [`DT`].
+fn steps_in(seconds: f64) -> usize {
+    (seconds / DT).round() as usize
+}
+
 fn sim<T: Real>(
     v: &VehicleParams,
     sections: &[SectionParams],
     defects: &[DefectParams],
 ) -> Simulation<T, 128> {
-    Simulation::new_checked(&params(v, sections, defects, 5e-4)).unwrap()
+    Simulation::new_checked(&params(v, sections, defects, DT)).unwrap()
 }
 
 fn inputs(speed: f64, faults: Faults) -> Inputs<f64> {
@@ -70,7 +79,7 @@ fn lateral_peak(sim: &mut Simulation<f64, 128>, inp: &Inputs<f64>, steps: usize)
     let mut peak = 0.0f64;
     for k in 0..steps {
         sim.step(inp).unwrap();
-        if k >= steps - 2000 {
+        if k >= steps - steps_in(1.0) {
             peak = peak.max(sim.state()[model::wheelset(0)].abs());
         }
     }
@@ -101,11 +110,11 @@ fn broken_primary_spring_lifts_its_wheel_and_keeps_the_static_sums() {
     };
     let inp = inputs(25.0, broken);
     let (mut sum, mut front, mut n, mut lift) = (0.0, 0.0, 0.0, 0usize);
-    for k in 0..20_000 {
+    for k in 0..steps_in(10.0) {
         s.step(&inp).unwrap();
         let o = s.outputs().unwrap();
         assert!(finite(&o));
-        if k >= 16_000 {
+        if k >= steps_in(8.0) {
             // Settled (the slowest mode, carbody bounce at 1 Hz, ζ 0.13): average 2 s.
             sum += o.wheels.iter().map(|w| w.q).sum::<f64>();
             front += o.wheels[..4].iter().map(|w| w.q).sum::<f64>();
@@ -128,7 +137,7 @@ fn broken_primary_spring_lifts_its_wheel_and_keeps_the_static_sums() {
     assert!(lift as f64 == n && o.wheels[0].q == 0.0 && o.dqq[0] == 1.0);
     // Repaired: back to the static loads (ΔQ/Q below 1e-3 everywhere).
     let healthy = inputs(25.0, Faults::NONE);
-    for _ in 0..20_000 {
+    for _ in 0..steps_in(10.0) {
         s.step(&healthy).unwrap();
     }
     let o = s.outputs().unwrap();
@@ -162,7 +171,7 @@ fn failed_yaw_dampers_let_the_high_speed_car_hunt() {
         let mut x = *s.state();
         x[model::wheelset(0)] = 0.003;
         s.set_state(x);
-        peaks[n] = lateral_peak(&mut s, &inputs(speed, faults), 16_000);
+        peaks[n] = lateral_peak(&mut s, &inputs(speed, faults), steps_in(8.0));
         assert!(finite(&s.outputs().unwrap()));
     }
     eprintln!(
@@ -345,7 +354,7 @@ fn failed_secondary_dampers_leave_the_carbody_bounce_undamped() {
         let inp = inputs(25.0, faults);
         // Successive maxima of z_c.
         let (mut prev, mut prev2, mut maxima) = (0.0, 0.0, Vec::new());
-        for _ in 0..12_000 {
+        for _ in 0..steps_in(6.0) {
             s.step(&inp).unwrap();
             let z = s.state()[model::CARBODY + 1];
             if prev > prev2 && prev > z && prev > 0.0 {
@@ -381,7 +390,7 @@ fn sudden_loss_of_adhesion_under_traction_spins_the_wheelset() {
     let torque = 8e3;
     let mut inp = inputs(20.0, Faults::NONE);
     inp.torque[0] = torque;
-    for _ in 0..2000 {
+    for _ in 0..steps_in(1.0) {
         s.step(&inp).unwrap();
     }
     let spin_grip = s.state()[model::wheelset(0) + 8];
@@ -398,7 +407,7 @@ fn sudden_loss_of_adhesion_under_traction_spins_the_wheelset() {
     mu[0] = 0.02;
     mu[1] = 0.02;
     inp.friction = Some(mu);
-    let n_steps = 2000;
+    let n_steps = steps_in(1.0);
     let mut max_ratio = 0.0f64;
     for _ in 0..n_steps {
         s.step(&inp).unwrap();
@@ -413,7 +422,7 @@ fn sudden_loss_of_adhesion_under_traction_spins_the_wheelset() {
     let o = s.outputs().unwrap();
     let fx = o.wheels[0].fx + o.wheels[1].fx;
     let expected_rate = (torque - v.wheel_radius * fx) / v.wheelset.iyy;
-    let rate = (spin - spin_grip) / (n_steps as f64 * 5e-4);
+    let rate = (spin - spin_grip) / (n_steps as f64 * DT);
     eprintln!(
         "grip: r·ΣFx/T = {:.4}; low μ: |Fx|/(μQ) ≤ {max_ratio:.4}, spin-up {rate:.2} rad/s² (expected {expected_rate:.2})",
         fx_grip * v.wheel_radius / torque
@@ -444,7 +453,7 @@ fn a_deep_dip_lifts_the_wheel_and_the_run_continues() {
     let mut s = sim::<f64>(&v, &[], &dip);
     let inp = inputs(40.0, Faults::NONE);
     let (mut lifted_steps, mut max_dqq) = (0usize, 0.0f64);
-    for _ in 0..6000 {
+    for _ in 0..steps_in(3.0) {
         s.step(&inp).unwrap();
         let o = s.outputs().unwrap();
         assert!(finite(&o));
@@ -482,7 +491,7 @@ fn flange_climb_conditions_raise_the_nadal_flag() {
     let mut s = sim::<f64>(&v, &sections, &[]);
     let inp = inputs(80.0 / 3.6, Faults::NONE);
     let (mut nadal, mut flange, mut max_yq) = (0usize, 0usize, 0.0f64);
-    for _ in 0..12_000 {
+    for _ in 0..steps_in(6.0) {
         s.step(&inp).unwrap();
         let o = s.outputs().unwrap();
         assert!(finite(&o));

@@ -383,3 +383,46 @@ fn modes_json_shape_and_step_halving() {
         .collect();
     assert!(fs.windows(2).all(|w| w[0] <= w[1]));
 }
+
+/// The kernel's stability limit bounds the linearised full model: at h =
+/// `Model::stability_limit(V)` every eigenvalue λ of every preset on smooth tangent lies in
+/// RK4's stability region, |1 + z + z²/2 + z³/6 + z⁴/24| ≤ 1 with z = λh, at 50 ft/s,
+/// 20 and 30 m/s. It failed for the US transit car at 50 ft/s before the rail's own
+/// damping entered the limit: its lateral rail mode −6 071 1/s at the admitted 0.495 ms
+/// is z = −3.01, |R| = 1.39. Measured after, the largest |R| of a mode with |z| > 1:
+/// 0.847 (that mode at the now admitted 0.441 ms).
+#[test]
+fn the_stability_limit_bounds_every_eigenvalue() {
+    let (base, path) = manchester();
+    let mut worst: (f64, String) = (0.0, String::new());
+    for p in railsim_harness::vehicle::PRESETS {
+        for v in [50.0 * 0.3048, 20.0, 30.0] {
+            let mut setup = base.clone();
+            setup.vehicle = (p.make)();
+            let m =
+                railsim_kernel::vehicle::model::Model::<f64>::new_checked(&setup.vehicle).unwrap();
+            let h = m.stability_limit(v);
+            for mode in modes_at(&setup, &path, v) {
+                let z = Complex::new(mode.eigenvalue_re, mode.eigenvalue_im) * h;
+                let r = (Complex::new(1.0, 0.0)
+                    + z
+                    + z * z / 2.0
+                    + z * z * z / 6.0
+                    + z * z * z * z / 24.0)
+                    .norm();
+                assert!(
+                    r <= 1.0 + 1e-9,
+                    "{} at {v} m/s, h = {h:e} s: {} (λ = {} {:+}i) has |R(λh)| = {r}",
+                    p.name,
+                    mode.label,
+                    mode.eigenvalue_re,
+                    mode.eigenvalue_im
+                );
+                if r > worst.0 && z.norm() > 1.0 {
+                    worst = (r, format!("{} {v} m/s {} h {h:e}", p.name, mode.label));
+                }
+            }
+        }
+    }
+    eprintln!("worst |R| {worst:?}");
+}

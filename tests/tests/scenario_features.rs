@@ -22,7 +22,7 @@ cant = "100 mm"
 [vehicle]
 preset = "manchester"
 [solver]
-dt = "0.5 ms"
+dt = "0.4 ms"
 "#;
 
 fn run(text: &str, channels: &[&str]) -> (runner::Summary, Vec<Vec<f64>>) {
@@ -53,14 +53,14 @@ fn speed_profile_is_followed_over_distance() {
     );
     let (s, c) = run(&text, &["s", "v"]);
     let (pos, v) = (&c[0], &c[1]);
-    // The run ends on distance: within one step (≤ 27.8 m/s · 0.5 ms = 14 mm) past 150 m.
+    // The run ends on distance: within one step (≤ 27.8 m/s · 0.4 ms = 11 mm) past 150 m.
     assert!(
-        s.distance_m >= 150.0 && s.distance_m < 150.014,
+        s.distance_m >= 150.0 && s.distance_m < 150.012,
         "{}",
         s.distance_m
     );
     // Speed is the profile at the position where the step started (the sample's s is
-    // one step later): |error| ≤ slope · step ≈ (5.56 m/s / 100 m) · 14 mm = 8e-4 m/s.
+    // one step later): |error| ≤ slope · step ≈ (5.56 m/s / 100 m) · 11 mm = 6e-4 m/s.
     let expect = |x: f64| {
         if x >= 100.0 {
             80.0 / 3.6
@@ -77,7 +77,7 @@ fn speed_profile_is_followed_over_distance() {
     assert!((v[v.len() - 1] - 80.0 / 3.6).abs() < 1e-12);
     // Decelerating takes longer than holding 100 km/h: t = ∫ ds / V.
     let t_expect = 100.0 * 3.6 / 20.0 * (100.0f64 / 80.0).ln() + 50.0 / (80.0 / 3.6);
-    let t = s.steps as f64 * 5e-4;
+    let t = s.steps as f64 * 4e-4;
     assert!(
         (t - t_expect).abs() < 2e-3,
         "t = {t} s, expected {t_expect} s"
@@ -129,16 +129,16 @@ fn precision_in_the_file_is_read() {
 #[test]
 fn duration_sets_the_run_length_in_time() {
     // `run.duration` instead of `distance`: a constant-speed run covers V·t in exactly
-    // t/dt steps (4 s at 72 km/h = 80 m, 8000 steps); a profile run ends on time.
+    // t/dt steps (4 s at 72 km/h = 80 m, 10 000 steps of 0.4 ms); a profile run ends on time.
     let text = format!("{CURVE}[run]\nspeed = \"72 km/h\"\nduration = \"4 s\"\n");
     let (s, _) = run(&text, &["s"]);
-    assert_eq!(s.steps, 8000);
+    assert_eq!(s.steps, 10_000);
     assert!((s.distance_m - 80.0).abs() < 1e-6, "{}", s.distance_m);
     let text = format!(
         "{CURVE}[run]\nspeed_profile = [{{ s = \"0 m\", v = \"100 km/h\" }}, {{ s = \"100 m\", v = \"80 km/h\" }}]\nduration = \"2 s\"\n"
     );
     let (s, _) = run(&text, &["s"]);
-    assert_eq!(s.steps, 4000);
+    assert_eq!(s.steps, 5000);
     // 2 s from 100 km/h decelerating at ≈ 0.05 m/s² per metre: between 2 s at 80 km/h
     // (44.4 m) and 2 s at 100 km/h (55.6 m).
     assert!(

@@ -13,6 +13,7 @@ mod campaign_outputs;
 mod campaign_slurm;
 mod compare;
 mod contact_geometry;
+mod curving;
 mod determinism;
 mod energy_balance;
 mod faults;

@@ -1,7 +1,6 @@
 //! Determinism and precision of the streamed track: same seed → same bits; the
 //! realisation does not depend on where or how the stream is read; f32 follows f64.
 
-use crate::common;
 use crate::common::*;
 use railsim_harness::trackgen::{self, TrackInput};
 use railsim_kernel::Distance;

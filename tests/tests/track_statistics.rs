@@ -6,7 +6,6 @@
 //! stretches and a relative standard error of the variance of ≈ √(2/1000) = 4.5 %; over
 //! 20 records ≈ 1 %, and 3 % is three standard errors.
 
-use crate::common;
 use crate::common::*;
 use railsim_harness::welch;
 use railsim_kernel::track::filter::FilterDesign;

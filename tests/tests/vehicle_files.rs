@@ -64,7 +64,7 @@ fn every_preset_round_trips_through_vehicle_show_bit_for_bit() {
             }
         }
         // The same simulation: a preset scenario and the file scenario hash alike.
-        let dt = if p.name == "emu" { "0.2 ms" } else { "0.5 ms" };
+        let dt = if p.name == "emu" { "0.2 ms" } else { "0.4 ms" };
         let a = hash_of(
             &scenario(&format!("preset = \"{}\"", p.name), dt),
             &format!("{}-a.toml", p.name),
@@ -87,7 +87,7 @@ fn every_preset_round_trips_through_vehicle_show_bit_for_bit() {
 #[test]
 fn overrides_change_exactly_the_field_they_name() {
     let base = params_of(
-        &scenario("preset = \"manchester\"", "0.5 ms"),
+        &scenario("preset = \"manchester\"", "0.4 ms"),
         "ov-base.toml",
     )
     .unwrap();
@@ -138,10 +138,10 @@ fn overrides_change_exactly_the_field_they_name() {
     ];
     for (i, (set, path, want)) in cases.iter().enumerate() {
         let text = if set.starts_with('[') {
-            scenario("preset = \"manchester\"", "0.5 ms")
+            scenario("preset = \"manchester\"", "0.4 ms")
                 .replace("[solver]", &format!("{set}\n[solver]"))
         } else {
-            scenario(&format!("preset = \"manchester\"\n{set}"), "0.5 ms")
+            scenario(&format!("preset = \"manchester\"\n{set}"), "0.4 ms")
         };
         let v = params_of(&text, &format!("ov-{i}.toml")).unwrap_or_else(|e| panic!("{set}: {e}"));
         for f in fields::FIELDS {
@@ -162,7 +162,7 @@ fn overrides_change_exactly_the_field_they_name() {
     let v = params_of(
         &scenario(
             "preset = \"manchester\"\nwheel.radius = \"450 mm\"",
-            "0.5 ms",
+            "0.4 ms",
         ),
         "ov-r.toml",
     )
@@ -173,7 +173,7 @@ fn overrides_change_exactly_the_field_they_name() {
     }
     // The axle load scales the carbody (shorthand kept from earlier versions).
     let v = params_of(
-        &scenario("preset = \"manchester\"\naxle_load = \"15 t\"", "0.5 ms"),
+        &scenario("preset = \"manchester\"\naxle_load = \"15 t\"", "0.4 ms"),
         "ov-al.toml",
     )
     .unwrap();
@@ -224,7 +224,7 @@ fn broken_vehicle_files_give_their_documented_errors() {
 fn a_scenario_names_the_vehicle_file_that_broke() {
     // The error is in the vehicle file, at its line, although the scenario was loaded.
     let msg = params_of(
-        &scenario("file = \"../../../bad-in-file-vehicle.toml\"", "0.5 ms"),
+        &scenario("file = \"../../../bad-in-file-vehicle.toml\"", "0.4 ms"),
         "names-file.toml",
     )
     .unwrap_err();
@@ -236,7 +236,7 @@ fn a_scenario_names_the_vehicle_file_that_broke() {
     )
     .unwrap();
     let msg = params_of(
-        &scenario("file = \"broken-coach.toml\"", "0.5 ms"),
+        &scenario("file = \"broken-coach.toml\"", "0.4 ms"),
         "names-file2.toml",
     )
     .unwrap_err();
@@ -249,7 +249,7 @@ fn a_scenario_names_the_vehicle_file_that_broke() {
     let msg = params_of(
         &scenario(
             "file = \"broken-coach.toml\"\nprimary.stiffness.z = \"1 MN\"",
-            "0.5 ms",
+            "0.4 ms",
         ),
         "names-file3.toml",
     )
@@ -259,7 +259,7 @@ fn a_scenario_names_the_vehicle_file_that_broke() {
     assert!(msg.contains("unknown stiffness unit 'MN'"), "{msg}");
     // A preset in both places is ambiguous.
     let msg = params_of(
-        &scenario("file = \"broken-coach.toml\"\npreset = \"emu\"", "0.5 ms"),
+        &scenario("file = \"broken-coach.toml\"\npreset = \"emu\"", "0.4 ms"),
         "names-file4.toml",
     )
     .unwrap_err();

@@ -1477,7 +1477,7 @@ fn restore_brings_back_the_outputs_of_the_snapshot() {
     // A snapshot carries the last step's inputs: outputs() right after restore equals
     // outputs() at the snapshot, bit for bit, even after steps with other inputs.
     let v = VehicleParams::manchester();
-    let mut sim = build::<f64>(&v, &[], &[], 5e-4, 20.0);
+    let mut sim = build::<f64>(&v, &[], &[], 4e-4, 20.0);
     let a = Inputs {
         speed: 30.0,
         torque: [2e3; 4],

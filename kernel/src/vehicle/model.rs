@@ -824,9 +824,23 @@ impl<T: Real> Model<T> {
         // low speed). At the dynamic load DYNAMIC_LOAD·Q₀ (f22 ∝ (ab) ∝ N^{2/3}): a wheel
         // loaded to 1.9·Q₀ (a broken corner spring, fault injection) at 10 m/s went
         // unstable at a dt the static-load limit accepted.
+        //
+        // The creep damper d = f22/V acts between rail and wheel, and the rail has its
+        // own damper c_r to the ground: the wheelset's two rails moving together against
+        // it are a two-body system with damping rates whose larger root is
+        // T/2 + √(T²/4 − D), T = (c_r + d)/m_r + 2d/m_w, D = (c_r/m_r)·(2d/m_w) (the
+        // wheelset's own suspension only slows it; the rails moving against each other
+        // give (c_r + d)/m_r, less). Taking d/m_r alone missed the rest: the US transit
+        // car at 50 ft/s has a rail eigenvalue of −6 071 1/s (`railsim modes`; the root
+        // here 6 320, h ≤ 0.441 ms), and at the 0.495 ms that d/m_r alone admitted, RK4
+        // left the symmetric steady state for a spurious one with Y/Q ±0.07 on every
+        // wheel (the S1 fixtures at 0.5 ms in a 1000 km curve).
         if self.m_r[0] > T::ZERO && !self.massless[0] {
             let overload = T::from_f64(libm::cbrt(DYNAMIC_LOAD * DYNAMIC_LOAD));
-            lam = lam.max(overload * f22 / (ve * self.m_r[0]));
+            let d = overload * f22 / ve;
+            let (rail, wheel) = (self.c_r[0] / self.m_r[0], T::TWO * d / self.m_w);
+            let half = (rail + d / self.m_r[0] + wheel) * T::HALF;
+            lam = lam.max(half + (half * half - rail * wheel).sqrt());
         }
         // A massless lateral rail's position relaxes at most at (k_support + k_flange)/c
         // (the creep and flange damping in its balance only slow it).
