@@ -72,6 +72,10 @@ typedef enum railsim_status {
   RAILSIM_ERR_SNAPSHOT = 16,
   // A valid snapshot of a different simulation (other parameters or precision).
   RAILSIM_ERR_FOREIGN_SNAPSHOT = 17,
+  // `railsim_settle` found no quasi-static equilibrium (no convergence within its
+  // bounded iterations, a singular Jacobian, or a non-finite residual); the state is
+  // unchanged.
+  RAILSIM_ERR_EQUILIBRIUM = 18,
 } railsim_status;
 
 // The caller's simulation memory, as C sees it (opaque: C only holds pointers to it).
@@ -203,6 +207,34 @@ enum railsim_status railsim_steps(struct railsim_sim *sim, uint64_t *out);
 // # Safety
 // `sim` as in [`railsim_drop`]; `out` NULL or writable.
 enum railsim_status railsim_time(struct railsim_sim *sim, double *out);
+
+// Bytes of the work area `railsim_settle` needs (28 KB; the same for both precisions).
+size_t railsim_settle_work_size(void);
+
+// Alignment [bytes] of the work area `railsim_settle` needs.
+size_t railsim_settle_work_align(void);
+
+// Places the vehicle in its quasi-static equilibrium on the track at its current
+// position under the held inputs (speed, friction, torques, loads): every body at rest
+// in its track-following frame, each wheelset at its steady spin. In a curve with cant
+// this is the steady curving state, so a run started from it has no start transient;
+// on tangent at step 0 it leaves the state as created, bit for bit. `railsim run` does
+// this before its first step (scenario `run.initial = "equilibrium"`, the default): a
+// rig that wants the same results calls it after `railsim_set_inputs` and before the
+// first `railsim_step`. Bounded work (at most 40 Newton iterations of 60 evaluations,
+// times 33 continuation stages), no allocation: `work` is the caller's scratch memory of
+// `work_size` ≥ [`railsim_settle_work_size`] bytes aligned to
+// [`railsim_settle_work_align`]; its contents do not matter before or after.
+// `*iterations` (if not NULL) receives the Newton iterations taken (0: already there).
+// On `RAILSIM_ERR_EQUILIBRIUM` nothing changes.
+//
+// # Safety
+// `sim` as in [`railsim_drop`]; `work` NULL or writable memory of `work_size` bytes
+// that nothing else uses during the call; `iterations` NULL or writable.
+enum railsim_status railsim_settle(struct railsim_sim *sim,
+                                   void *work,
+                                   size_t work_size,
+                                   uint32_t *iterations);
 
 // Output channel `index` (CHANNELS order) at the current step, SI (`*out`).
 //

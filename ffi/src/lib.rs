@@ -40,6 +40,7 @@ use core::mem::{align_of, size_of};
 use railsim_kernel::Real;
 use railsim_kernel::blob::{self, BlobError, DecodedParams};
 use railsim_kernel::envelope::MAX_SPEED;
+use railsim_kernel::equilibrium::{Settings, Workspace};
 use railsim_kernel::scalar::canonical_bits;
 use railsim_kernel::sim::{
     CHANNELS, N_CHANNELS, SimError, SimParams, SimState, Simulation, check_inputs,
@@ -108,6 +109,10 @@ pub enum railsim_status {
     RAILSIM_ERR_SNAPSHOT = 16,
     /// A valid snapshot of a different simulation (other parameters or precision).
     RAILSIM_ERR_FOREIGN_SNAPSHOT = 17,
+    /// `railsim_settle` found no quasi-static equilibrium (no convergence within its
+    /// bounded iterations, a singular Jacobian, or a non-finite residual); the state is
+    /// unchanged.
+    RAILSIM_ERR_EQUILIBRIUM = 18,
 }
 
 use railsim_status::*;
@@ -725,6 +730,109 @@ pub unsafe extern "C" fn railsim_time(sim: *mut railsim_sim, out: *mut f64) -> r
 }
 
 // ---------------------------------------------------------------------------------------
+// Start equilibrium
+
+/// Bytes of the work area of [`railsim_settle`] (the kernel's equilibrium workspace: the
+/// Jacobian and its LU factors; the larger of the two precisions').
+pub const SETTLE_WORK_SIZE: usize = max(size_of::<Workspace<f32>>(), size_of::<Workspace<f64>>());
+/// Alignment of that work area [bytes].
+pub const SETTLE_WORK_ALIGN: usize =
+    max(align_of::<Workspace<f32>>(), align_of::<Workspace<f64>>());
+
+const fn max(a: usize, b: usize) -> usize {
+    if a > b { a } else { b }
+}
+
+/// Bytes of the work area `railsim_settle` needs (28 KB; the same for both precisions).
+#[unsafe(no_mangle)]
+pub extern "C" fn railsim_settle_work_size() -> usize {
+    SETTLE_WORK_SIZE
+}
+
+/// Alignment [bytes] of the work area `railsim_settle` needs.
+#[unsafe(no_mangle)]
+pub extern "C" fn railsim_settle_work_align() -> usize {
+    SETTLE_WORK_ALIGN
+}
+
+fn settle<T: Real>(h: &mut Handle<T>, work: *mut u8) -> Result<u32, railsim_status> {
+    let work = work as *mut Workspace<T>;
+    // SAFETY: `work` is non-null, aligned to SETTLE_WORK_ALIGN ≥ align_of::<Workspace<T>>()
+    // and spans SETTLE_WORK_SIZE ≥ size_of::<Workspace<T>>() bytes (checked by the
+    // caller), writable and not aliased during the call (the function's contract). It is
+    // zeroed before a reference is formed, and all-zero bytes are a valid Workspace
+    // (arrays of f32/f64 and u8 only): nothing uninitialised is read.
+    let work = unsafe {
+        core::ptr::write_bytes(work as *mut u8, 0, size_of::<Workspace<T>>());
+        &mut *work
+    };
+    let report = h
+        .sim
+        .settle(&h.inputs, &Settings::default(), work)
+        .map_err(|e| match e {
+            SimError::BadInput | SimError::OutOfRange { .. } => RAILSIM_ERR_ARGUMENT,
+            SimError::Equilibrium(_) => RAILSIM_ERR_EQUILIBRIUM,
+            _ => RAILSIM_ERR_STEP,
+        })?;
+    h.cache_valid = false;
+    Ok(report.iterations)
+}
+
+/// Places the vehicle in its quasi-static equilibrium on the track at its current
+/// position under the held inputs (speed, friction, torques, loads): every body at rest
+/// in its track-following frame, each wheelset at its steady spin. In a curve with cant
+/// this is the steady curving state, so a run started from it has no start transient;
+/// on tangent at step 0 it leaves the state as created, bit for bit. `railsim run` does
+/// this before its first step (scenario `run.initial = "equilibrium"`, the default): a
+/// rig that wants the same results calls it after `railsim_set_inputs` and before the
+/// first `railsim_step`. Bounded work (at most 40 Newton iterations of 60 evaluations,
+/// times 33 continuation stages), no allocation: `work` is the caller's scratch memory of
+/// `work_size` ≥ [`railsim_settle_work_size`] bytes aligned to
+/// [`railsim_settle_work_align`]; its contents do not matter before or after.
+/// `*iterations` (if not NULL) receives the Newton iterations taken (0: already there).
+/// On `RAILSIM_ERR_EQUILIBRIUM` nothing changes.
+///
+/// # Safety
+/// `sim` as in [`railsim_drop`]; `work` NULL or writable memory of `work_size` bytes
+/// that nothing else uses during the call; `iterations` NULL or writable.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn railsim_settle(
+    sim: *mut railsim_sim,
+    work: *mut c_void,
+    work_size: usize,
+    iterations: *mut u32,
+) -> railsim_status {
+    let work = work as *mut u8;
+    if work.is_null() {
+        return RAILSIM_ERR_NULL;
+    }
+    if !(work as usize).is_multiple_of(SETTLE_WORK_ALIGN) {
+        return RAILSIM_ERR_ALIGNMENT;
+    }
+    if work_size < SETTLE_WORK_SIZE {
+        return RAILSIM_ERR_BUFFER_SIZE;
+    }
+    if let Err(e) = byte_span(work, work_size) {
+        return e;
+    }
+    if !iterations.is_null()
+        && let Err(e) = typed(iterations)
+    {
+        return e;
+    }
+    with_sim!(sim, |h| match settle(h, work) {
+        Ok(n) => {
+            if !iterations.is_null() {
+                // SAFETY: non-null and aligned (checked), writable by contract.
+                unsafe { *iterations = n };
+            }
+            RAILSIM_OK
+        }
+        Err(e) => e,
+    })
+}
+
+// ---------------------------------------------------------------------------------------
 // Outputs
 
 fn channels<T: Real>(h: &mut Handle<T>) -> Result<&[T; N_CHANNELS], railsim_status> {
@@ -902,6 +1010,7 @@ pub extern "C" fn railsim_error_name(code: i32) -> *const c_char {
         15 => b"RAILSIM_ERR_STEP\0",
         16 => b"RAILSIM_ERR_SNAPSHOT\0",
         17 => b"RAILSIM_ERR_FOREIGN_SNAPSHOT\0",
+        18 => b"RAILSIM_ERR_EQUILIBRIUM\0",
         _ => b"RAILSIM_ERR_UNKNOWN\0",
     };
     s.as_ptr() as *const c_char

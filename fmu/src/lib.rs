@@ -15,6 +15,10 @@
 //! * Inputs are checked one by one when set (finite, speed 0–200 m/s, friction ≥ 0) and
 //!   as a set at `fmi2DoStep` (the eight friction inputs all 0 — the vehicle's — or all
 //!   > 0; then the kernel's `check_inputs`), so a tool may set them in any order.
+//! * `fmi2ExitInitializationMode` places the vehicle in its quasi-static equilibrium at
+//!   the start under the inputs set by then (`Simulation::settle`), as `railsim run` does
+//!   before its first step: a co-simulation that starts in a curve starts steady; one
+//!   whose equilibrium is not found fails there with the reason.
 //! * `fmi2DoStep` advances an integer number of fixed steps and rejects a communication
 //!   step that is not a multiple of dt (within 1e-6·dt + 1e-12·t), or a communication
 //!   point that is not the FMU's current time.
@@ -37,6 +41,7 @@
 
 use railsim_kernel::Distance;
 use railsim_kernel::blob::{self, DecodedParams};
+use railsim_kernel::equilibrium::{Settings, Workspace};
 use railsim_kernel::sim::{CHANNELS, N_CHANNELS, SimState, Simulation, check_inputs};
 use railsim_kernel::vehicle::model::{Faults, Inputs, N};
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
@@ -422,6 +427,21 @@ impl Instance {
         self.dirty = false;
         Ok(())
     }
+    /// Places the vehicle in its quasi-static equilibrium at the start position under
+    /// the inputs set during initialisation, as `railsim run` does before its first step
+    /// (`run.initial = "equilibrium"`): on tangent at step 0 nothing moves, in a curve the
+    /// co-simulation starts at its steady curving state. An equilibrium that is not found
+    /// is an error of `fmi2ExitInitializationMode`, never a silent centred start.
+    fn settle(&mut self) -> Result<(), String> {
+        self.st.inputs_ok()?;
+        let mut work = Box::new(Workspace::<f64>::new());
+        self.st
+            .sim
+            .settle(&self.st.inputs, &Settings::default(), &mut work)
+            .map_err(|e| e.to_string())?;
+        self.cache = None;
+        Ok(())
+    }
     fn time(&self) -> f64 {
         self.t0 + self.st.sim.steps() as f64 * self.params.dt
     }
@@ -722,6 +742,9 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Sta
         && let Err(e) = i.build()
     {
         return i.error(&format!("parameters rejected: {e}"));
+    }
+    if let Err(e) = i.settle() {
+        return i.error(&format!("start equilibrium: {e}"));
     }
     i.initialized = true;
     fmi2OK

@@ -1,5 +1,6 @@
 /* A scenario's parameter blob (`railsim blob SCENARIO -o FILE`) run through the C ABI
- * exactly as `railsim run` runs it: the same constant speed, `steps` fixed steps, the
+ * exactly as `railsim run` runs it: the same constant speed, the start equilibrium
+ * (railsim_settle, as `run.initial = "equilibrium"`), `steps` fixed steps, the
  * output hash fed every `every` steps and after the last. tests/c/run.sh compares the
  * printed hash with `railsim run --json` of the same scenario: a custom vehicle (a
  * vehicle file) reaches a rig with the same bits.
@@ -16,6 +17,10 @@ static union {
     void *p;
 } mem[MEM_WORDS];
 static uint8_t blob[65536];
+static union {
+    uint64_t u;
+    double d;
+} work[4096];
 
 int main(int argc, char **argv) {
     if (argc != 5) {
@@ -46,6 +51,16 @@ int main(int argc, char **argv) {
         printf("set_speed: %s\n", railsim_error_name((int32_t)s));
         return 1;
     }
+    uint32_t iterations = 0;
+    if (railsim_settle_work_size() > sizeof work || railsim_settle_work_align() > sizeof work[0]) {
+        fprintf(stderr, "settle work area too small\n");
+        return 1;
+    }
+    if ((s = railsim_settle(sim, work, sizeof work, &iterations)) != RAILSIM_OK) {
+        printf("settle: %s\n", railsim_error_name((int32_t)s));
+        return 1;
+    }
+    fprintf(stderr, "settle: %u Newton iterations\n", (unsigned)iterations);
     uint64_t h = RAILSIM_FNV_OFFSET;
     for (unsigned long long k = 1; k <= steps; k++) {
         if ((s = railsim_step(sim, 1)) != RAILSIM_OK) {

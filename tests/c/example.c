@@ -20,6 +20,9 @@ static word mem_a[MEM_WORDS];
 static word mem_b[MEM_WORDS];
 static word snap[512];
 static uint8_t blob[2048];
+/* railsim_settle's scratch memory (railsim_settle_work_size(), 28 KB). */
+#define SETTLE_WORDS 3600
+static word settle_work[SETTLE_WORDS];
 
 static int failures;
 
@@ -262,6 +265,22 @@ static void robustness(void) {
     ((uint8_t *)snap)[300] ^= 1;
     EXPECT(railsim_restore(sim, snap, railsim_snapshot_size()), RAILSIM_ERR_SNAPSHOT);
 
+    /* railsim_settle's arguments: nothing changes on an error. */
+    {
+        uint32_t it = 7;
+        size_t ws = railsim_settle_work_size();
+        EXPECT(railsim_settle(sim, NULL, ws, &it), RAILSIM_ERR_NULL);
+        EXPECT(railsim_settle(sim, (char *)settle_work + 4, ws, &it), RAILSIM_ERR_ALIGNMENT);
+        EXPECT(railsim_settle(sim, settle_work, ws - 1, &it), RAILSIM_ERR_BUFFER_SIZE);
+        EXPECT(railsim_settle(sim, settle_work, ws, (uint32_t *)((char *)outw + 2)),
+               RAILSIM_ERR_ALIGNMENT);
+        EXPECT(railsim_settle(NULL, settle_work, ws, &it), RAILSIM_ERR_NULL);
+        if (it != 7) {
+            printf("FAIL: a refused settle wrote its iterations\n");
+            failures++;
+        }
+    }
+
     if (hash_now(sim) != before) {
         printf("FAIL: garbage changed the simulation\n");
         failures++;
@@ -275,10 +294,44 @@ static void robustness(void) {
     EXPECT(railsim_step(sim, 1), RAILSIM_ERR_NOT_A_SIMULATION);
 }
 
+/* railsim_settle on the preset's tangent at step 0 (irregularities faded in from zero)
+ * at a constant speed: already in equilibrium, 0 iterations, and the run after it is the
+ * run without it, bit for bit. Under the reference inputs' torques and body loads the
+ * equilibrium is elsewhere: it takes Newton iterations. */
+static void settle_on_tangent(void) {
+    railsim_sim *a = create(mem_a, RAILSIM_F64, 42), *b = create(mem_b, RAILSIM_F64, 42);
+    railsim_inputs in = reference_inputs();
+    uint32_t it = 99;
+    memset(&in, 0, sizeof in);
+    in.speed = 30.0;
+    OK(railsim_set_inputs(a, &in));
+    OK(railsim_set_inputs(b, &in));
+    OK(railsim_settle(a, settle_work, sizeof settle_work, &it));
+    OK(railsim_step(a, 50));
+    OK(railsim_step(b, 50));
+    if (it != 0 || hash_now(a) != hash_now(b)) {
+        printf("FAIL: settle on tangent: %u iterations, hashes %s\n", (unsigned)it,
+               hash_now(a) == hash_now(b) ? "equal" : "differ");
+        failures++;
+    }
+    OK(railsim_drop(a));
+    OK(railsim_drop(b));
+    a = create(mem_a, RAILSIM_F64, 42);
+    in = reference_inputs();
+    OK(railsim_set_inputs(a, &in));
+    OK(railsim_settle(a, settle_work, sizeof settle_work, &it));
+    if (it == 0) {
+        printf("FAIL: settle under torques and body loads took no iteration\n");
+        failures++;
+    }
+    OK(railsim_drop(a));
+}
+
 int main(void) {
     uint64_t h64, h32;
     if (railsim_sim_size(RAILSIM_F64) > sizeof mem_a || railsim_sim_align() > sizeof(word) ||
-        railsim_snapshot_size() > sizeof snap) {
+        railsim_snapshot_size() > sizeof snap || railsim_settle_work_size() > sizeof settle_work ||
+        railsim_settle_work_align() > sizeof(word)) {
         printf("FAIL: static buffers too small\n");
         return 1;
     }
@@ -290,6 +343,7 @@ int main(void) {
     h64 = run(RAILSIM_F64);
     h32 = run(RAILSIM_F32);
     robustness();
+    settle_on_tangent();
     printf("robustness %s\n", failures ? "FAILED" : "ok");
     printf("hash f64 %016llx\n", (unsigned long long)h64);
     printf("hash f32 %016llx\n", (unsigned long long)h32);

@@ -33,13 +33,16 @@ host=$("$out/example-host")
 # through its scenario's blob: the C ABI run of the blob hashes like `railsim run`.
 gcc -std=c99 -Wall -Wextra -pedantic -Werror -O2 -Iffi/include tests/c/blob_run.c \
   target/debug/librailsim_ffi.a -lpthread -ldl -lm -o "$out/blob_run"
-coach=fixtures/scenarios/regional-coach-curve-fra6.toml
-./target/debug/railsim blob "$coach" -o "$out/coach.blob" >/dev/null
-read -r want speed steps every < <(./target/debug/railsim run "$coach" --precision f64 --json |
-  python3 -c 'import json,sys; d=json.load(sys.stdin); s=d["summary"]; print(s["hash"], repr(d["speed_m_s"]), s["steps"], d["output_every"])')
-got=$("$out/blob_run" "$out/coach.blob" "$speed" "$steps" "$every")
-echo "custom vehicle blob: C ABI $got, railsim run hash $want"
-[ "$got" == "hash $want" ] || { echo "MISMATCH: custom vehicle through the blob and the C ABI vs railsim run"; exit 1; }
+# S3 starts inside a 600 m curve: the C program's railsim_settle reproduces `railsim run`'s
+# start equilibrium (a run without it would start with a transient and another hash).
+for sc in fixtures/scenarios/regional-coach-curve-fra6.toml fixtures/scenarios/s3-uicz-r600-cat2.toml; do
+  ./target/debug/railsim blob "$sc" -o "$out/sc.blob" >/dev/null
+  read -r want speed steps every < <(./target/debug/railsim run "$sc" --precision f64 --json |
+    python3 -c 'import json,sys; d=json.load(sys.stdin); s=d["summary"]; print(s["hash"], repr(d["speed_m_s"]), s["steps"], d["output_every"])')
+  got=$("$out/blob_run" "$out/sc.blob" "$speed" "$steps" "$every")
+  echo "$(basename "$sc" .toml) through its blob: C ABI $got, railsim run hash $want"
+  [ "$got" == "hash $want" ] || { echo "MISMATCH: $sc through the blob and the C ABI vs railsim run"; exit 1; }
+done
 
 # Cortex-M4F: hard-float ABI for the FPU (a mismatch with the Rust library is a link error).
 cargo rustc -q -p railsim-ffi --target thumbv7em-none-eabihf --release --crate-type staticlib

@@ -8,8 +8,10 @@ cd "$(dirname "$0")/../.."
 # Default: a preset scenario and one whose vehicle is a vehicle file written from scratch
 # (the FMU carries a custom vehicle).
 scenarios=("$@")
+# S3 starts inside a curve: the FMU settles at fmi2ExitInitializationMode as `railsim run`
+# does before its first step.
 [ ${#scenarios[@]} -gt 0 ] || scenarios=(fixtures/scenarios/s2-manchester-t43.toml
-  fixtures/scenarios/regional-coach-curve-fra6.toml)
+  fixtures/scenarios/regional-coach-curve-fra6.toml fixtures/scenarios/s3-uicz-r600-cat2.toml)
 out=target/fmu-test
 mkdir -p "$out"
 cargo build -q -p railsim-harness -p railsim-fmu
