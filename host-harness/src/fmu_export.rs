@@ -8,20 +8,81 @@ use crate::param_blob;
 use crate::runner::Speed;
 use std::path::{Path, PathBuf};
 
-/// The `railsim-fmu` shared library next to the running executable (both are built into
-/// the same cargo target directory), unless `lib` is given.
+/// The `railsim-fmu` shared library to pack: `lib` if given; else, from a source
+/// checkout, the library built (or found up to date) by `cargo build --profile fmu -p
+/// railsim-fmu` — release code, stripped (the workspace's `fmu` profile); else the
+/// library beside the running executable (an installed `railsim` without its sources).
 fn library(lib: Option<&Path>) -> anyhow::Result<PathBuf> {
     if let Some(l) = lib {
         return Ok(l.into());
     }
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("../Cargo.toml");
+    if manifest.is_file() {
+        return build_library(&manifest);
+    }
+    beside_executable()
+}
+
+/// Runs cargo on the workspace `manifest` for the FMU library in the `fmu` profile and
+/// returns the shared library it reports (cargo's JSON messages: the target directory
+/// may be anywhere, e.g. `CARGO_TARGET_DIR`). Cargo's progress goes to stderr.
+fn build_library(manifest: &Path) -> anyhow::Result<PathBuf> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let args = [
+        "build",
+        "--profile",
+        "fmu",
+        "-p",
+        "railsim-fmu",
+        "--lib",
+        "--message-format=json-render-diagnostics",
+    ];
+    let hint = "`cargo build --profile fmu -p railsim-fmu` (or pass --lib PATH)";
+    let out = std::process::Command::new(&cargo)
+        .args(args)
+        .arg("--manifest-path")
+        .arg(manifest)
+        .stderr(std::process::Stdio::inherit())
+        .output()
+        .map_err(|e| anyhow::anyhow!("cannot run cargo to build the FMU library: {e}; {hint}"))?;
+    if !out.status.success() {
+        anyhow::bail!("building the FMU library failed: {hint}");
+    }
+    let suffix = std::env::consts::DLL_SUFFIX;
+    for line in String::from_utf8_lossy(&out.stdout).lines() {
+        let Ok(m) = serde_json::from_str::<serde_json::Value>(line) else {
+            continue;
+        };
+        if m["reason"] != "compiler-artifact" || m["target"]["name"] != "railsim_fmu" {
+            continue;
+        }
+        let files = m["filenames"].as_array().into_iter().flatten();
+        if let Some(f) = files
+            .filter_map(|f| f.as_str())
+            .find(|f| f.ends_with(suffix))
+        {
+            return Ok(f.into());
+        }
+    }
+    anyhow::bail!("cargo built the FMU library but did not report it: {hint}")
+}
+
+/// `librailsim_fmu.so` beside the running executable (both built into one target
+/// directory).
+fn beside_executable() -> anyhow::Result<PathBuf> {
     let exe = std::env::current_exe()?;
     let dir = exe
         .parent()
         .ok_or_else(|| anyhow::anyhow!("no executable directory"))?;
-    let so = dir.join(format!("lib{}.so", railsim_fmu::MODEL_IDENTIFIER));
+    let so = dir.join(format!(
+        "{}{}{}",
+        std::env::consts::DLL_PREFIX,
+        railsim_fmu::MODEL_IDENTIFIER,
+        std::env::consts::DLL_SUFFIX
+    ));
     if !so.exists() {
         anyhow::bail!(
-            "{} not found: build it with `cargo build -p railsim-fmu` (same profile) or pass --lib",
+            "{} not found and no railsim source checkout to build it from: pass --lib PATH",
             so.display()
         );
     }

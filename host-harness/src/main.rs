@@ -240,7 +240,9 @@ enum Cmd {
         /// Output file NAME.fmu.
         #[arg(short, long)]
         out: PathBuf,
-        /// The railsim-fmu shared library (default: librailsim_fmu.so beside this executable).
+        /// The railsim-fmu shared library (default: built stripped in release by
+        /// `cargo build --profile fmu -p railsim-fmu` from this source checkout, or, for an
+        /// installed railsim without its sources, librailsim_fmu.so beside it).
         #[arg(long)]
         lib: Option<PathBuf>,
     },

@@ -14,7 +14,9 @@ scenarios=("$@")
   fixtures/scenarios/regional-coach-curve-fra6.toml fixtures/scenarios/s3-uicz-r600-cat2.toml)
 out=target/fmu-test
 mkdir -p "$out"
-cargo build -q -p railsim-harness -p railsim-fmu
+# `railsim fmu` builds the stripped release FMU library itself (profile fmu): the FMU
+# checked is what a user gets in one command, against `railsim run` in the dev profile.
+cargo build -q -p railsim-harness
 for scenario in "${scenarios[@]}"; do
   echo "--- $scenario"
   ./target/debug/railsim fmu "$scenario" -o "$out/railsim.fmu"
