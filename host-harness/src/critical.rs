@@ -6,7 +6,8 @@
 //!   first sign change (stable → unstable) refined by bisection to 0.1 km/h. It is a
 //!   maximum over modes, so it is continuous in V even where modes cross: the bisection
 //!   needs no mode tracking.
-//! * **Non-linear.** A time-domain run of the full kernel (the scenario's dt) from above
+//! * **Non-linear.** A time-domain run of the full kernel (the scenario's dt, or less
+//!   where the stability limit at the ramp's lowest speed needs it: [`ramp_dt`]) from above
 //!   the linear critical speed, with the leading wheelset displaced laterally towards the
 //!   flange, held for [`HOLD_S`] so that the limit cycle establishes, then a prescribed
 //!   speed ramp-down (`Inputs::speed`, `Inputs::accel` = −rate). The limit-cycle amplitude
@@ -150,6 +151,8 @@ pub fn linear(setup: &Setup, path: &Path, from: f64, to: f64) -> anyhow::Result<
 pub struct Ramp {
     /// Ramp rate [km/h per s].
     pub rate_km_per_h_per_s: f64,
+    /// Time step [s] ([`ramp_dt`]).
+    pub dt_s: f64,
     pub start_km_per_h: f64,
     /// Limit-cycle amplitude of wheelset 1 at the end of the hold [m] (0 if it died).
     pub amplitude_at_start_m: f64,
@@ -160,9 +163,21 @@ pub struct Ramp {
     pub trace: Vec<(f64, f64)>,
 }
 
-/// Runs one ramp from `v0` down to at most `v_end` [m/s] at `rate` [m/s²].
+/// The time step of a ramp down to `v_low` [m/s]: the scenario's, or 90 % of the kernel's
+/// stability limit at `v_low` (rounded down to 1 µs) where that is smaller. The creep
+/// damping grows as 1/V, so a ramp's lowest speed sets its step, not the scenario's
+/// speed: the Manchester vehicle's 0.2 ms at 100 km/h needs 0.134 ms at 20 km/h.
+pub fn ramp_dt(setup: &Setup, v_low: f64) -> anyhow::Result<f64> {
+    let m = model::Model::<f64>::new_checked(&setup.vehicle).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let safe = (0.9 * m.stability_limit(v_low) * 1e6).floor() * 1e-6;
+    Ok(setup.dt.min(safe))
+}
+
+/// Runs one ramp from `v0` down to at most `v_end` [m/s] at `rate` [m/s²], with the time
+/// step [`ramp_dt`] of `v_end`.
 pub fn ramp(setup: &Setup, path: &Path, v0: f64, v_end: f64, rate: f64) -> anyhow::Result<Ramp> {
-    let smooth = modes::smooth_setup(setup, v_end.min(setup.min_speed));
+    let mut smooth = modes::smooth_setup(setup, v_end.min(setup.min_speed));
+    smooth.dt = ramp_dt(setup, smooth.min_speed)?;
     let mut sim = smooth.build::<f64>(path)?;
     let (_, lb) = modes::kinematic_wavelengths(&setup.vehicle);
     let b0 = setup.vehicle.contact.b0;
@@ -193,6 +208,7 @@ pub fn ramp(setup: &Setup, path: &Path, v0: f64, v_end: f64, rate: f64) -> anyho
     };
     let mut out = Ramp {
         rate_km_per_h_per_s: rate * 3.6,
+        dt_s: dt,
         start_km_per_h: v0 * 3.6,
         amplitude_at_start_m: 0.0,
         speed_km_per_h: None,
@@ -223,7 +239,10 @@ pub fn ramp(setup: &Setup, path: &Path, v0: f64, v_end: f64, rate: f64) -> anyho
             win.pop_front();
         }
         let a = amp(&win);
-        if k + 1 == hold_steps {
+        // The first sample at or after the end of the hold (hold_steps need not be a
+        // multiple of `every`: with an exact match only, the amplitude stayed 0 in the
+        // text output while the trace showed the limit cycle).
+        if k + 1 >= hold_steps && k + 1 - hold_steps < every {
             out.amplitude_at_start_m = a;
             if a < DEAD_AMPLITUDE_M {
                 return Ok(out);

@@ -666,6 +666,14 @@ fn critical_cmd(
         ),
         _ => say!("linear: stable over {:.1}…{:.1} km/h", from * 3.6, to * 3.6),
     }
+    if let Some(rp) = r.ramps.first().filter(|rp| rp.dt_s < setup.dt) {
+        say!(
+            "ramp time step {:.3} ms instead of the scenario's {:.3} ms: 90 % of the stability limit at {:.1} km/h, the ramps' lowest speed",
+            rp.dt_s * 1e3,
+            setup.dt * 1e3,
+            from * 3.6
+        );
+    }
     for rp in &r.ramps {
         match rp.speed_km_per_h {
             Some(v) => say!(

@@ -331,6 +331,50 @@ fn manchester_critical_speeds() {
     assert!(r1.amplitude_at_start_m > 0.005);
     assert!(v2 < vl && v1 < vl);
     assert!((v2 - v1).abs() < 5.0);
+    // The amplitude reported for the end of the hold is the limit cycle the trace starts
+    // with (it read 0 when the hold's step count was not a multiple of the sampling).
+    let (v_first, a_first) = r1.trace[0];
+    eprintln!(
+        "trace starts at {v_first} km/h with {:.3} mm",
+        a_first * 1e3
+    );
+    assert!((a_first / r1.amplitude_at_start_m - 1.0).abs() < 0.05);
+}
+
+/// `railsim critical-speed` works on every preset's fixture from the default 20 km/h: the
+/// ramp's time step comes from the stability limit at its lowest speed (the scenarios'
+/// own steps, 0.2–0.5 ms, are beyond it at 20 km/h: the error of issue 18). Checked: the
+/// step is ≤ 90 % of the limit there and a simulation builds with it; a short ramp
+/// (25 → 20 km/h) runs. Measured steps at 20 km/h: Manchester 0.134 ms, UIC-Z 0.124,
+/// EMU 0.165, US transit 0.159.
+#[test]
+fn critical_speed_ramps_choose_their_step_from_the_lowest_speed() {
+    let v_low = 20.0 / 3.6;
+    for name in [
+        "s2-manchester-t11.toml",
+        "s3-uicz-r600-cat2.toml",
+        "s4-emu-ll3m-300kmh.toml",
+        "s1-tangent-class6-50fts.toml",
+    ] {
+        let path = fixture(name);
+        let sc = Scenario::load(&path).unwrap();
+        let setup = Setup::new(&sc, &path).unwrap();
+        let dt = critical::ramp_dt(&setup, v_low).unwrap();
+        let limit = railsim_kernel::vehicle::model::Model::<f64>::new_checked(&setup.vehicle)
+            .unwrap()
+            .stability_limit(v_low);
+        eprintln!(
+            "{name}: ramp dt {:.3} ms (limit {:.3} ms)",
+            dt * 1e3,
+            limit * 1e3
+        );
+        assert!(
+            dt <= 0.9 * limit && dt > 0.8 * limit && dt < setup.dt,
+            "{name}"
+        );
+        let r = critical::ramp(&setup, &path, 25.0 / 3.6, v_low, 1.0 / 3.6).unwrap();
+        assert_eq!(r.dt_s, dt);
+    }
 }
 
 #[test]
