@@ -299,7 +299,8 @@ pub struct Campaign {
     seed_field: String,
     seed_mc: bool,
     lhs_names: Vec<String>,
-    lhs_fields: Vec<String>,
+    /// Field path and the SI unit its samples are written in.
+    lhs_fields: Vec<(String, &'static str)>,
     lhs: Option<stats::Lhs>,
     samples: u32,
     influence: Option<InfluenceSpec>,
@@ -340,6 +341,28 @@ fn label_of(v: &toml::Value) -> String {
         toml::Value::Float(f) => format!("{f:?}"),
         o => o.to_string(),
     }
+}
+
+/// The SI unit of a value written with a unit (`"280 km/h"` → `"m/s"`); `""` for a bare
+/// number or a ratio. Sampled values are written back in it, so that a field that needs
+/// a unit gets one, bit for bit (`"77.7 m/s"`).
+fn si_unit_of(v: &toml::Value) -> &'static str {
+    let toml::Value::String(s) = v else {
+        return "";
+    };
+    let t = s.trim();
+    let unit = t
+        .trim_start_matches(|c: char| c.is_ascii_digit() || matches!(c, '.' | '-' | '+'))
+        .trim_start_matches(['e', 'E'])
+        .trim_start_matches(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+'))
+        .trim();
+    if unit.is_empty() {
+        return "";
+    }
+    units::ALL_DIMS
+        .iter()
+        .find(|d| d.factor(unit).is_some())
+        .map_or("", |d| d.si())
 }
 
 /// Parses a value with a unit of any dimension, or a bare number (SI).
@@ -620,7 +643,10 @@ impl Campaign {
                         .iter()
                         .map(|v| v.name.clone().unwrap_or_else(|| v.field.clone()))
                         .collect(),
-                    l.variables.iter().map(|v| v.field.clone()).collect(),
+                    l.variables
+                        .iter()
+                        .map(|v| (v.field.clone(), si_unit_of(&v.mean)))
+                        .collect(),
                 )
             }
             None => (1, None, Vec::new(), Vec::new()),
@@ -973,8 +999,13 @@ impl Campaign {
         if self.seed_mc {
             sets.push((&self.seed_field, toml::Value::Integer(p.seed as i64)));
         }
-        for (f, x) in self.lhs_fields.iter().zip(&p.lhs) {
-            sets.push((f, toml::Value::Float(*x)));
+        for ((f, unit), x) in self.lhs_fields.iter().zip(&p.lhs) {
+            let v = if unit.is_empty() {
+                toml::Value::Float(*x)
+            } else {
+                toml::Value::String(format!("{x:?} {unit}"))
+            };
+            sets.push((f, v));
         }
         for (path, v) in sets {
             set_path(&mut doc, path, v).map_err(|m| {

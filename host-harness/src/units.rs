@@ -1,7 +1,8 @@
-//! Engineering units at the boundary. A scenario value is either a bare number (SI) or a
-//! string "number unit" ("100 km/h", "0.32 in", "50 ft/s", "2.5 deg", "16 mm",
-//! "1.22 MN/m", "1.97e6 kg m^2"); it is converted to SI once, here, and the kernel only
-//! ever sees SI.
+//! Engineering units at the boundary. A dimensional value is a string "number unit"
+//! ("100 km/h", "0.32 in", "50 ft/s", "2.5 deg", "16 mm", "1.22 MN/m", "1.97e6 kg m^2");
+//! it is converted to SI once, here, and the kernel only ever sees SI. A bare number is
+//! accepted for a ratio only: for anything else it is an error that shows how to write
+//! it (`speed = 160` used to run at 160 m/s, 576 km/h, without a word).
 //!
 //! Compound units are compared after normalisation: spaces, `·` and `*` between factors
 //! are dropped and `²` reads as `^2`, so `"kN s/m"`, `"kN·s/m"` and `"kNs/m"` are one
@@ -179,8 +180,11 @@ pub fn parse(text: &str, dim: Dim) -> Result<f64, String> {
     let value: f64 = num
         .parse()
         .map_err(|_| format!("'{text}' is not a number with a {} unit", dim.name()))?;
-    // A bare number is SI in every dimension.
-    let factor = if unit.is_empty() { Some(1.0) } else { None };
+    // A bare number is a ratio as it is; any other quantity needs its unit.
+    if unit.is_empty() {
+        return bare(value, dim);
+    }
+    let factor = None;
     let factor = factor.or_else(|| dim.factor(unit)).ok_or_else(|| {
         format!(
             "unknown {} unit '{unit}' in '{text}' (allowed: {})",
@@ -193,6 +197,29 @@ pub fn parse(text: &str, dim: Dim) -> Result<f64, String> {
         return Err(format!("'{text}' is not finite"));
     }
     Ok(v)
+}
+
+/// A bare TOML number for a quantity of `dim`: a ratio as it is; a dimensional quantity
+/// is an error that shows how to write it (`speed = 160` ran at 160 m/s, 576 km/h).
+fn bare(v: f64, dim: Dim) -> Result<f64, String> {
+    if !v.is_finite() {
+        return Err("value is not finite".into());
+    }
+    if dim == Dim::Ratio {
+        return Ok(v);
+    }
+    let hint = match dim {
+        Dim::Speed => format!("\"{v} km/h\" or \"{v} m/s\""),
+        Dim::Length => format!("\"{v} m\" or \"{v} mm\""),
+        Dim::Time => format!("\"{v} s\" or \"{v} ms\""),
+        Dim::Angle => format!("\"{v} deg\" or \"{v} rad\""),
+        _ => format!("\"{v} {}\"", dim.si()),
+    };
+    Err(format!(
+        "a {} needs a unit: write {hint} (a bare number would be read as SI; allowed: {})",
+        dim.name(),
+        dim.allowed()
+    ))
 }
 
 /// A unit as compared: without spaces, `·` and `*`, with `²` as `^2`.
@@ -229,23 +256,19 @@ macro_rules! quantity {
                     fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
                         write!(
                             f,
-                            "a {} as a number (SI) or a string with a unit ({})",
+                            "a {} as a string with a unit ({})",
                             $dim.name(),
                             $dim.allowed()
                         )
                     }
                     fn visit_f64<E: de::Error>(self, v: f64) -> Result<$name, E> {
-                        if v.is_finite() {
-                            Ok($name(v))
-                        } else {
-                            Err(E::custom("value is not finite"))
-                        }
+                        bare(v, $dim).map($name).map_err(E::custom)
                     }
                     fn visit_i64<E: de::Error>(self, v: i64) -> Result<$name, E> {
-                        Ok($name(v as f64))
+                        bare(v as f64, $dim).map($name).map_err(E::custom)
                     }
                     fn visit_u64<E: de::Error>(self, v: u64) -> Result<$name, E> {
-                        Ok($name(v as f64))
+                        bare(v as f64, $dim).map($name).map_err(E::custom)
                     }
                     fn visit_str<E: de::Error>(self, v: &str) -> Result<$name, E> {
                         parse(v, $dim).map($name).map_err(E::custom)
@@ -284,7 +307,15 @@ mod tests {
         assert_eq!(parse("16mm", Dim::Length).unwrap(), 0.016);
         assert_eq!(parse("-11 mm", Dim::Length).unwrap(), -0.011);
         assert_eq!(parse("1e3 m", Dim::Length).unwrap(), 1000.0);
-        assert_eq!(parse("2", Dim::Length).unwrap(), 2.0);
+        assert_eq!(parse("2", Dim::Ratio).unwrap(), 2.0);
+        // A bare number for a dimensional quantity is an error with the way to write it.
+        let e = parse("160", Dim::Speed).unwrap_err();
+        assert!(
+            e.contains("needs a unit") && e.contains("\"160 km/h\""),
+            "{e}"
+        );
+        let e = parse("2", Dim::Length).unwrap_err();
+        assert!(e.contains("\"2 m\""), "{e}");
         assert!((parse("2.5 deg", Dim::Angle).unwrap() - 0.043633231).abs() < 1e-9);
         assert_eq!(parse("4 permil", Dim::Ratio).unwrap(), 0.004);
     }

@@ -773,7 +773,7 @@ fn scenario_errors_name_file_position_field_and_reason() {
     // A valid scenario converts without error (control).
     let good = "name = \"ok\"\nseed = 3\n[track]\nrail_centres = \"1500 mm\"\n\
                 [[track.sections]]\nkind = \"tangent\"\nlength = \"100 m\"\n\
-                [[track.sections]]\nkind = \"spiral\"\nlength = 50\nlaw = \"quadratic\"\n\
+                [[track.sections]]\nkind = \"spiral\"\nlength = \"50 m\"\nlaw = \"quadratic\"\n\
                 [[track.sections]]\nkind = \"curve\"\nlength = \"200 m\"\nradius = \"500 m\"\ndirection = \"right\"\ncant = \"100 mm\"\n\
                 [irregularities]\nspectrum = \"fra-4\"\n\
                 [[defects]]\nkind = \"s2-case\"\ncode = \"T41\"\n";
@@ -797,18 +797,18 @@ fn scenario_errors_name_file_position_field_and_reason() {
     assert_eq!(position(&m), Some((2, 1)), "{m}");
     assert_has(&m, &["bad.toml:2:1", "speeed", "unknown field"]);
     // Unknown field in a table.
-    let m = scenario_error("[run]\ndistance = 100\nstrat = 3\n");
+    let m = scenario_error("[run]\ndistance = \"100 m\"\nstrat = 3\n");
     assert_eq!(position(&m), Some((3, 1)), "{m}");
     assert_has(&m, &["run.strat", "unknown field `strat`"]);
     // Unknown field in a section (an internally tagged table): a position and the name.
     let m = scenario_error(
-        "[track]\n[[track.sections]]\nkind = \"tangent\"\nlength = 100\nlenght = 5\n",
+        "[track]\n[[track.sections]]\nkind = \"tangent\"\nlength = \"100 m\"\nlenght = 5\n",
     );
     assert!(position(&m).is_some(), "{m}");
     assert_has(&m, &["track.sections[0]", "unknown field `lenght`"]);
     // … and in a defect.
     let m = scenario_error(
-        "[[defects]]\nkind = \"cosine\"\ntarget = \"vertical\"\nstart = 1\nwavelength = 3\namplitude = 0.01\ncycle = 2\n",
+        "[[defects]]\nkind = \"cosine\"\ntarget = \"vertical\"\nstart = \"1 m\"\nwavelength = \"3 m\"\namplitude = \"0.01 m\"\ncycle = 2\n",
     );
     assert!(position(&m).is_some(), "{m}");
     assert_has(&m, &["defects[0]", "unknown field `cycle`"]);
@@ -821,12 +821,12 @@ fn scenario_errors_name_file_position_field_and_reason() {
     assert_eq!(position(&m), Some((2, 12)), "{m}");
     assert_has(&m, &["run.distance", "unknown length unit 'furlong'"]);
     let m = scenario_error(
-        "[[track.sections]]\nkind = \"curve\"\nlength = 100\nradius = 500\ncant = \"3 kg\"\n",
+        "[[track.sections]]\nkind = \"curve\"\nlength = \"100 m\"\nradius = \"500 m\"\ncant = \"3 kg\"\n",
     );
     assert_has(&m, &["unknown length unit 'kg'"]);
 
     // Missing required field: a curve without a length.
-    let m = scenario_error("[[track.sections]]\nkind = \"curve\"\nradius = 500\n");
+    let m = scenario_error("[[track.sections]]\nkind = \"curve\"\nradius = \"500 m\"\n");
     assert!(position(&m).is_some(), "{m}");
     assert_has(&m, &["missing field `length`", "track.sections[0]"]);
 
@@ -838,7 +838,7 @@ fn scenario_errors_name_file_position_field_and_reason() {
 
     // A curve with both radius and degree (and with neither).
     let m = scenario_error(
-        "[[track.sections]]\nkind = \"curve\"\nlength = 100\nradius = 500\ndegree = 2.5\n",
+        "[[track.sections]]\nkind = \"curve\"\nlength = \"100 m\"\nradius = \"500 m\"\ndegree = 2.5\n",
     );
     assert_has(
         &m,
@@ -849,12 +849,12 @@ fn scenario_errors_name_file_position_field_and_reason() {
         ],
     );
     let m = scenario_error(
-        "[[track.sections]]\nkind = \"tangent\"\nlength = 1\n[[track.sections]]\nkind = \"curve\"\nlength = 100\n",
+        "[[track.sections]]\nkind = \"tangent\"\nlength = \"1 m\"\n[[track.sections]]\nkind = \"curve\"\nlength = \"100 m\"\n",
     );
     assert_has(&m, &["track.sections[1].radius", "exactly one of"]);
     // cant = "balanced" without speed.
     let m = scenario_error(
-        "[[track.sections]]\nkind = \"curve\"\nlength = 100\nradius = 500\ncant = \"balanced\"\n",
+        "[[track.sections]]\nkind = \"curve\"\nlength = \"100 m\"\nradius = \"500 m\"\ncant = \"balanced\"\n",
     );
     assert_has(&m, &["track.sections[0].speed", "needs `speed`"]);
 
@@ -862,11 +862,11 @@ fn scenario_errors_name_file_position_field_and_reason() {
     let m = scenario_error("[[defects]]\nkind = \"s2-case\"\ncode = \"T99\"\n");
     assert_has(&m, &["defects[0].code", "unknown S2 case 'T99'"]);
     let m = scenario_error(
-        "[[defects]]\nkind = \"joints\"\nspacing = 12\namplitude = 0.005\nlength = 1\nshape = \"zigzag\"\n",
+        "[[defects]]\nkind = \"joints\"\nspacing = \"12 m\"\namplitude = \"5 mm\"\nlength = \"1 m\"\nshape = \"zigzag\"\n",
     );
     assert_has(&m, &["defects[0].shape", "'zigzag'"]);
     let m = scenario_error(
-        "[[defects]]\nkind = \"joints\"\nspacing = 12\namplitude = 0.005\nlength = 1\ndirection = \"up\"\n",
+        "[[defects]]\nkind = \"joints\"\nspacing = \"12 m\"\namplitude = \"5 mm\"\nlength = \"1 m\"\ndirection = \"up\"\n",
     );
     assert_has(&m, &["defects[0].direction", "'up'"]);
 }
@@ -879,7 +879,7 @@ fn scenario_section_errors_point_at_the_key() {
     assert_eq!(position(&m).map(|p| p.0), Some(3), "{m}");
     assert_has(&m, &["track.sections[0].length"]);
     let m = scenario_error(
-        "[track]\n[[track.sections]]\nkind = \"tangent\"\nlength = 100\nlenght = 5\n",
+        "[track]\n[[track.sections]]\nkind = \"tangent\"\nlength = \"100 m\"\nlenght = 5\n",
     );
     assert_eq!(position(&m).map(|p| p.0), Some(5), "{m}");
 }
