@@ -454,7 +454,12 @@ fn drive<T: Real>(
             None => sim.step(&inp),
             Some(p) => sim.step_profile(p, &inp),
         };
-        r.map_err(|e| anyhow::anyhow!("step {k} (t = {:.6} s): {e}", sim.time().to_f64()))?;
+        r.map_err(|e| {
+            let at = sim
+                .position()
+                .metres_since::<f64>(railsim_kernel::Distance::ZERO);
+            step_error(setup, &e, k, sim.time().to_f64(), at, inp.speed.to_f64())
+        })?;
         let done = on_distance && travelled(sim) >= setup.distance;
         if k.is_multiple_of(4096) {
             prog.tick(match profile {
@@ -508,6 +513,81 @@ fn drive<T: Real>(
     };
     s.hash = format!("{:016x}", h.finish());
     Ok(out)
+}
+
+/// The error of failed step `k` at time `t` [s], carbody position `at` [m from the track
+/// origin] and speed `v` [m/s]. A state that became non-finite is named by body and
+/// motion; in a curve whose unbalanced lateral acceleration is beyond what vehicles run
+/// at (> 2.5 m/s²: cant deficiency ≈ 380 mm; tilting trains stop near 2 m/s²), that is
+/// given as the likely cause (R 50 m at 200 km/h without cant: 61.7 m/s²).
+pub fn step_error(
+    setup: &Setup,
+    e: &railsim_kernel::sim::SimError,
+    k: u64,
+    t: f64,
+    at: f64,
+    v: f64,
+) -> anyhow::Error {
+    let railsim_kernel::sim::SimError::NonFinite { index } = e else {
+        return anyhow::anyhow!("step {k} (t = {t:.6} s, s = {at:.1} m): {e}");
+    };
+    let what = crate::modes::layout()
+        .get(*index)
+        .map(|i| {
+            let kind = match i.kind {
+                crate::modes::Kind::Position => "displacement",
+                crate::modes::Kind::Rate => "velocity",
+                crate::modes::Kind::Energy => "energy",
+            };
+            format!("{} ({} {kind})", i.name, i.motion)
+        })
+        .unwrap_or_else(|| format!("state {index}"));
+    let mut m = format!(
+        "step {k} (t = {t:.6} s, s = {at:.1} m, {:.1} km/h): the simulation diverged: {what}, state {index}, became non-finite",
+        v * 3.6
+    );
+    if let Some((r, h, a)) = curve_at(&setup.input, at, v)
+        && a.abs() > 2.5
+    {
+        m.push_str(&format!(
+            "; likely cause: the curve here (R {:.0} m, cant {:.0} mm) at {:.0} km/h has an unbalanced lateral acceleration of {a:.1} m/s², beyond what any vehicle runs at (about 2 m/s² at most)",
+            r.abs(),
+            h * 1e3,
+            v * 3.6
+        ));
+    }
+    anyhow::anyhow!(m)
+}
+
+/// The circular curve at track position `s` [m], if any: radius [m], cant height [m] and
+/// the unbalanced lateral acceleration V²/R − g·h/e at speed `v` [m/s² ; small angles].
+fn curve_at(track: &TrackInput, s: f64, v: f64) -> Option<(f64, f64, f64)> {
+    use railsim_kernel::track::geometry::SectionParams;
+    let mut x = 0.0;
+    for sec in &track.sections {
+        let (len, curve) = match *sec {
+            SectionParams::Tangent { length, .. } | SectionParams::Spiral { length, .. } => {
+                (length, None)
+            }
+            SectionParams::Curve {
+                length,
+                radius,
+                cant,
+                ..
+            } => (length, Some((radius, cant))),
+        };
+        if s < x + len {
+            return curve.map(|(r, h)| {
+                (
+                    r,
+                    h,
+                    v * v / r.abs() - crate::curves::G * h / track.rail_centres,
+                )
+            });
+        }
+        x += len;
+    }
+    None
 }
 
 /// Places `sim` in its quasi-static equilibrium at its position under the inputs of the
