@@ -897,9 +897,9 @@ fn a_diverged_run_names_the_state_the_place_and_the_likely_cause() {
                 [run]\nspeed = \"200 km/h\"\ndistance = \"600 m\"\n";
     let path = Path::new("r50.toml");
     let sc = Scenario::parse(text, path).unwrap();
-    let e = railsim_harness::runner::run_with_traces::<f64>(&sc, path, None, &[])
-        .err()
-        .expect("the run diverges");
+    let Err(e) = railsim_harness::runner::run_with_traces::<f64>(&sc, path, None, &[]) else {
+        panic!("the run should diverge");
+    };
     let m = format!("{e:#}");
     assert_has(
         &m,
@@ -911,8 +911,12 @@ fn a_diverged_run_names_the_state_the_place_and_the_likely_cause() {
             "unbalanced lateral acceleration of 61.7 m/s²",
         ],
     );
-    assert!(
-        m.contains("s = 3") || m.contains("s = 2") || m.contains("s = 4"),
-        "{m}"
-    );
+    // The position is past the spiral's end at 150 m: inside the curve.
+    let s_at: f64 = m
+        .split(", s = ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .expect("a position");
+    assert!(s_at > 150.0 && s_at < 650.0, "{m}");
 }
