@@ -94,6 +94,22 @@ pub fn locate(text: &str, path: &str) -> Option<(usize, usize)> {
     best.map(|o| line_col(text, o))
 }
 
+/// The value at `path` as written in TOML (`"-5 m"`, `4`), `None` when the file does not
+/// have it or it is a table or an array.
+pub fn value_text(text: &str, path: &str) -> Option<String> {
+    let mut v: toml::Value = toml::from_str(text).ok()?;
+    for seg in segments(path) {
+        v = match seg {
+            Ok(k) => v.get(k)?.clone(),
+            Err(i) => v.get(i)?.clone(),
+        };
+    }
+    match v {
+        toml::Value::Table(_) | toml::Value::Array(_) => None,
+        other => Some(other.to_string()),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -120,13 +120,47 @@ pub struct Setup {
     pub weight: f64,
 }
 
+/// `e` with the position of its field in the scenario file and the value written there,
+/// when it is a [`ScenarioError`] without a position and `sc` is the text of `path` (a
+/// campaign's generated scenario is not: its lines would point at nothing the user
+/// wrote).
+fn located(sc: &Scenario, path: &Path, e: anyhow::Error) -> anyhow::Error {
+    let mut se = match e.downcast::<ScenarioError>() {
+        Ok(se) => se,
+        Err(e) => return e,
+    };
+    let Some(src) = sc.source.as_deref() else {
+        return se.into();
+    };
+    if se.line.is_some() || se.field.is_empty() || se.file != path {
+        return se.into();
+    }
+    if std::fs::read_to_string(path).ok().as_deref() != Some(src) {
+        return se.into();
+    }
+    if let Some((l, c)) = crate::locate::locate(src, &se.field) {
+        se.line = Some(l);
+        se.column = Some(c);
+    }
+    if let Some(v) = crate::locate::value_text(src, &se.field) {
+        se.reason = format!("{} (it is {v})", se.reason);
+    }
+    se.into()
+}
+
 /// Most steps one run may take (≈ 11.6 days simulated at 0.5 ms).
 pub const MAX_STEPS: u64 = 2_000_000_000;
 
 impl Setup {
     /// Validates `sc` (read from `path`) for a vehicle run. Errors are [`ScenarioError`]s
-    /// naming the field.
+    /// naming the field; one found after parsing (a value out of its range, a track that
+    /// does not fit together) gets the line and column of that field in the file and the
+    /// value written there, like a parse error.
     pub fn new(sc: &Scenario, path: &Path) -> anyhow::Result<Setup> {
+        Self::validate(sc, path).map_err(|e| located(sc, path, e))
+    }
+
+    fn validate(sc: &Scenario, path: &Path) -> anyhow::Result<Setup> {
         let vehicle = sc.vehicle_params(path)?;
         let input = TrackInput::from_scenario(sc, path)?;
         // Track errors name their section, defect or the irregularities.

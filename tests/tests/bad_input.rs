@@ -920,3 +920,31 @@ fn a_diverged_run_names_the_state_the_place_and_the_likely_cause() {
         .expect("a position");
     assert!(s_at > 150.0 && s_at < 650.0, "{m}");
 }
+
+/// Errors found after parsing (validation) point at the field like parse errors do and
+/// echo what was written (issue 18): `distance = "-5 m"` gives
+/// `FILE:6:12: field `run.distance`: must be finite and > 0 (it is "-5 m")`.
+#[test]
+fn validation_errors_point_at_the_field_and_echo_the_value() {
+    let dir = std::env::temp_dir().join(format!("railsim-validate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("d.toml");
+    std::fs::write(
+        &file,
+        "name = \"d\"\n[vehicle]\npreset = \"manchester\"\n[run]\nspeed = \"100 km/h\"\ndistance = \"-5 m\"\n",
+    )
+    .unwrap();
+    let sc = Scenario::load(&file).unwrap();
+    let e = railsim_harness::runner::Setup::new(&sc, &file).unwrap_err();
+    let m = format!("{e:#}");
+    assert_has(
+        &m,
+        &[
+            "d.toml:6:12",
+            "field `run.distance`",
+            "must be finite and > 0",
+            "(it is \"-5 m\")",
+        ],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
