@@ -190,7 +190,7 @@ enum Cmd {
     },
     /// Harness overhead: kernel alone vs the full run path (parse, hash, CSV/Parquet), min of N.
     Bench {
-        /// Default: host-harness/benches/overhead-60s.toml (60 s simulated, 100 Hz output).
+        /// Default: benches/benches/overhead-60s.toml (60 s simulated, 100 Hz output).
         scenario: Option<PathBuf>,
         #[arg(long, default_value_t = 5)]
         repeat: u32,
@@ -468,7 +468,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             json,
         } => {
             let p =
-                scenario.unwrap_or_else(|| PathBuf::from("host-harness/benches/overhead-60s.toml"));
+                scenario.unwrap_or_else(|| PathBuf::from("benches/benches/overhead-60s.toml"));
             let rs = [
                 railsim_harness::bench::bench::<f64>(&p, repeat)?,
                 railsim_harness::bench::bench::<f32>(&p, repeat)?,
