@@ -467,8 +467,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             repeat,
             json,
         } => {
-            let p =
-                scenario.unwrap_or_else(|| PathBuf::from("benches/benches/overhead-60s.toml"));
+            let p = scenario.unwrap_or_else(|| PathBuf::from("benches/benches/overhead-60s.toml"));
             let rs = [
                 railsim_harness::bench::bench::<f64>(&p, repeat)?,
                 railsim_harness::bench::bench::<f32>(&p, repeat)?,

@@ -147,3 +147,21 @@ fn duration_sets_the_run_length_in_time() {
         s.distance_m
     );
 }
+
+/// `railsim bench`'s default scenario (it moved with the benchmarks to `benches/`) is
+/// where the command looks for it, and it validates.
+#[test]
+fn the_bench_default_scenario_exists_and_validates() {
+    let rel = "benches/benches/overhead-60s.toml";
+    let main = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../host-harness/src/main.rs"),
+    )
+    .unwrap();
+    assert!(
+        main.contains(rel),
+        "railsim bench no longer defaults to {rel}"
+    );
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(rel);
+    let sc = Scenario::load(&path).unwrap();
+    Setup::new(&sc, &path).unwrap();
+}
