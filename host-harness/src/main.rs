@@ -377,6 +377,7 @@ macro_rules! say {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    railsim_harness::output::remove_temps_on_interrupt();
     match run(cli) {
         Ok(code) => code,
         Err(e) => {

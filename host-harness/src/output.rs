@@ -4,8 +4,9 @@
 //! Written atomically: rows go to a temporary file of its own beside `FILE`
 //! (`FILE.<pid>.<n>.partial`, created exclusively: two processes writing the same `FILE`
 //! never share it), which is renamed to `FILE` only when the run has completed, and
-//! removed when it fails. An interrupted or failed run never leaves a file that looks
-//! complete, and of two concurrent writers the last rename wins with a complete file,
+//! removed when it fails or is interrupted (SIGINT, SIGTERM, SIGHUP:
+//! [`remove_temps_on_interrupt`]). An interrupted or failed run never leaves a file that
+//! looks complete, and of two concurrent writers the last rename wins with a complete file,
 //! never a mixture. Every other file the harness writes (campaign outputs, goldens,
 //! blobs, FMUs, track records) goes the same way through [`write_atomic`].
 //!
@@ -31,6 +32,37 @@ enum Sink {
         line: String,
     },
     Parquet(crate::parquet_out::ParquetSink),
+}
+
+/// The temporary files of this process that exist now: what an interrupt removes.
+static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    // A panic while holding the lock leaves a list that is still a list.
+    LIVE.lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// `tmp` was renamed or removed: no longer this process's to clean up.
+fn settled(tmp: &Path) {
+    live().retain(|p| p != tmp);
+}
+
+/// Installs (once) a handler of SIGINT, SIGTERM and SIGHUP that removes every temporary
+/// file this process is writing and exits with status 130, so that an interrupted run
+/// leaves nothing behind (before, Ctrl-C left `FILE.<pid>.<n>.partial`; a SIGKILL still
+/// does, and the next writer of `FILE` steps past it).
+pub fn remove_temps_on_interrupt() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = ctrlc::set_handler(|| {
+            for p in live().drain(..) {
+                let _ = std::fs::remove_file(&p);
+            }
+            eprintln!("railsim: interrupted; temporary files removed");
+            std::process::exit(130);
+        });
+    });
 }
 
 /// The suffix of every temporary file (`FILE.<pid>.<n>.partial`).
@@ -106,7 +138,10 @@ pub fn create_temp(dest: &Path) -> anyhow::Result<(PathBuf, std::fs::File)> {
             .create_new(true)
             .open(&tmp)
         {
-            Ok(f) => return Ok((tmp, f)),
+            Ok(f) => {
+                live().push(tmp.clone());
+                return Ok((tmp, f));
+            }
             // A stale file of an earlier process with the same pid (killed): next name.
             Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
             Err(e) => return Err(anyhow::anyhow!("{}: {e}", tmp.display())),
@@ -124,6 +159,7 @@ pub fn commit_temp(tmp: &Path, dest: &Path) -> anyhow::Result<()> {
     if r.is_err() {
         let _ = std::fs::remove_file(tmp);
     }
+    settled(tmp);
     r
 }
 
@@ -136,6 +172,7 @@ pub fn write_atomic(dest: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     drop(f);
     if let Err(e) = r {
         let _ = std::fs::remove_file(&tmp);
+        settled(&tmp);
         return Err(anyhow::anyhow!("{}: {e}", tmp.display()));
     }
     commit_temp(&tmp, dest)
@@ -216,6 +253,7 @@ impl RowWriter {
             Ok(()) => commit_temp(&tmp, &dest),
             Err(e) => {
                 let _ = std::fs::remove_file(&tmp);
+                settled(&tmp);
                 Err(anyhow::anyhow!("{}: {e}", dest.display()))
             }
         }
@@ -230,5 +268,6 @@ impl RowWriter {
     pub fn abandon(self) {
         drop(self.sink);
         let _ = std::fs::remove_file(&self.tmp);
+        settled(&self.tmp);
     }
 }
