@@ -350,12 +350,7 @@ fn si_unit_of(v: &toml::Value) -> &'static str {
     let toml::Value::String(s) = v else {
         return "";
     };
-    let t = s.trim();
-    let unit = t
-        .trim_start_matches(|c: char| c.is_ascii_digit() || matches!(c, '.' | '-' | '+'))
-        .trim_start_matches(['e', 'E'])
-        .trim_start_matches(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+'))
-        .trim();
+    let (_, unit) = units::split(s);
     if unit.is_empty() {
         return "";
     }

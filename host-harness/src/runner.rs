@@ -594,7 +594,7 @@ pub fn step_error(
 }
 
 /// The circular curve at track position `s` [m], if any: radius [m], cant height [m] and
-/// the unbalanced lateral acceleration V²/R − g·h/e at speed `v` [m/s² ; small angles].
+/// the unbalanced lateral acceleration at speed `v` [m/s², track plane].
 fn curve_at(track: &TrackInput, s: f64, v: f64) -> Option<(f64, f64, f64)> {
     use railsim_kernel::track::geometry::SectionParams;
     let mut x = 0.0;
@@ -612,11 +612,8 @@ fn curve_at(track: &TrackInput, s: f64, v: f64) -> Option<(f64, f64, f64)> {
         };
         if s < x + len {
             return curve.map(|(r, h)| {
-                (
-                    r,
-                    h,
-                    v * v / r.abs() - crate::curves::G * h / track.rail_centres,
-                )
+                let a = crate::curves::unbalanced_acceleration(v, r, h, track.rail_centres);
+                (r, h, a)
             });
         }
         x += len;

@@ -163,20 +163,26 @@ impl Dim {
     }
 }
 
-/// Parses "12.5 mm" (or "12.5mm", or "12.5") as `dim`, to SI.
-pub fn parse(text: &str, dim: Dim) -> Result<f64, String> {
+/// "12.5 mm" → ("12.5", "mm"); "1e3 m" → ("1e3", "m"); "5 em" would be ("5", "em"): an
+/// 'e' followed by a non-digit belongs to the unit, not the number.
+pub fn split(text: &str) -> (&str, &str) {
     let t = text.trim();
-    let split = t
+    let at = t
         .char_indices()
         .find(|(_, c)| !(c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')))
         .map(|(i, _)| i)
         .unwrap_or(t.len());
-    // "1e3 m" vs "5 m": an 'e' followed by a non-digit belongs to the unit, not the number.
-    let (mut num, mut unit) = (t[..split].trim(), t[split..].trim());
+    let (num, unit) = (t[..at].trim(), t[at..].trim());
     if num.ends_with(['e', 'E']) {
-        unit = t[split - 1..].trim();
-        num = t[..split - 1].trim();
+        (t[..at - 1].trim(), t[at - 1..].trim())
+    } else {
+        (num, unit)
     }
+}
+
+/// Parses "12.5 mm" (or "12.5mm", or "12.5") as `dim`, to SI.
+pub fn parse(text: &str, dim: Dim) -> Result<f64, String> {
+    let (num, unit) = split(text);
     let value: f64 = num
         .parse()
         .map_err(|_| format!("'{text}' is not a number with a {} unit", dim.name()))?;

@@ -228,10 +228,11 @@ impl<T: Real> LateralModel<T> {
             lam = lam.max(rate);
             // Off the flange, the rails with their own damping against the wheelset
             // (see `Model::stability_limit`: the US transit car's −6 071 1/s at 50 ft/s).
-            let rail = m.c_r[0] * m.inv_m_r[0];
-            let wheel = T::TWO * creep * m.m_r[0] * m.inv_m[2];
-            let half = (rail + creep + wheel) * T::HALF;
-            lam = lam.max(half + (half * half - rail * wheel).sqrt());
+            lam = lam.max(crate::vehicle::model::rails_on_creep_rate(
+                m.c_r[0] * m.inv_m_r[0],
+                creep,
+                T::TWO * creep * m.m_r[0] * m.inv_m[2],
+            ));
         }
         // Dampers as first-order rates c·(1/I_a + 1/I_b). The reduced model's yaw dampers
         // are pure dashpots (their series stiffness, which bounds the full model's, is

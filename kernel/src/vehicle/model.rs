@@ -838,9 +838,11 @@ impl<T: Real> Model<T> {
         if self.m_r[0] > T::ZERO && !self.massless[0] {
             let overload = T::from_f64(libm::cbrt(DYNAMIC_LOAD * DYNAMIC_LOAD));
             let d = overload * f22 / ve;
-            let (rail, wheel) = (self.c_r[0] / self.m_r[0], T::TWO * d / self.m_w);
-            let half = (rail + d / self.m_r[0] + wheel) * T::HALF;
-            lam = lam.max(half + (half * half - rail * wheel).sqrt());
+            lam = lam.max(rails_on_creep_rate(
+                self.c_r[0] / self.m_r[0],
+                d / self.m_r[0],
+                T::TWO * d / self.m_w,
+            ));
         }
         // A massless lateral rail's position relaxes at most at (k_support + k_flange)/c
         // (the creep and flange damping in its balance only slow it).
@@ -1895,4 +1897,13 @@ impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
         self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
         Ok(())
     }
+}
+
+/// The faster damping rate [1/s] of a wheelset's two rails moving together against it
+/// through the creep damper (see [`Model::stability_limit`]): the larger root of
+/// s² − T·s + D = 0 with T = `rail` + `creep` + `wheel` and D = `rail`·`wheel`, where
+/// `rail` = c_r/m_r, `creep` = d/m_r and `wheel` = 2d/m_w [1/s], d = f22/V.
+pub(crate) fn rails_on_creep_rate<T: Real>(rail: T, creep: T, wheel: T) -> T {
+    let half = (rail + creep + wheel) * T::HALF;
+    half + (half * half - rail * wheel).sqrt()
 }
