@@ -41,8 +41,9 @@
 //!    1 + characteristic), bolster (`t` 0 none / 1 + mass, izz, pivot_k, pivot_c, yaw_k,
 //!    yaw_c), track support (mass, k, c; lateral then vertical), contact: profile (`t` 0
 //!    conical + r0, tan_gamma, flange_clearance, flange_angle, flange_radius_drop; `t` 1
-//!    table + `u` rows ≤ [`PROFILE_ROWS`], `t` columns (bit 0 semi-axes, bit 1 rise),
-//!    rows of dy, radius, angle, position [, a, b] [, rise]), rail_radius, b0, young,
+//!    table + `u` rows ≤ [`PROFILE_ROWS`], `t` columns (bit 0 semi-axes, bit 1 rise,
+//!    bit 2 second point), rows of dy, radius, angle, position [, a, b] [, rise]
+//!    [, r2, gamma2, pos2, rise2]), rail_radius, b0, young,
 //!    poisson, shear, damping,
 //!    flange_stiffness, flange_damping, friction, `t` polach.
 //!    A characteristic is `t` 0 = [`Characteristic::EMPTY`] or 1 + `u` n ≤
@@ -70,7 +71,7 @@
 //! instead of writing something different. Accessors in those types would make this
 //! unnecessary.
 
-use crate::contact::profile::{Conical, Profile, Table, TableRow};
+use crate::contact::profile::{Conical, Profile, SecondPoint, Table, TableRow};
 use crate::scalar::Fnv1a;
 use crate::sim::{AdhesionZone, MAX_ZONES, SimParams};
 use crate::track::TrackParams;
@@ -104,7 +105,7 @@ const MAX_WORDS: usize = HEADER_WORDS
     + 15 + 3 + 8 + 8 + 2 + 4 + 2          // bodies … interaxle
     + CHAR_WORDS + 3 * (1 + CHAR_WORDS)   // bump stop, secondary dampers
     + 7 + 6                               // bolster, track support
-    + 3 + 6 * PROFILE_ROWS + 10; // profile table, contact scalars
+    + 3 + 11 * PROFILE_ROWS + 10; // profile table (up to 11 columns), contact scalars
 /// Largest blob any [`SimParams`] within the capacities encodes to [bytes].
 pub const MAX_LEN: usize = 8 * MAX_WORDS;
 
@@ -690,34 +691,23 @@ fn write_characteristic(
 
 fn write_table(w: &mut Writer<'_>, t: &Table<f64, PROFILE_ROWS>) -> Result<(), BlobError> {
     const F: &str = "vehicle.contact.profile";
-    // Debug: `Table { rows: [Row { dy, radius, angle, position, a, b, h }, …], … }`.
-    let mut nums = Numbers::<{ 7 * PROFILE_ROWS }>::new();
-    let _ = core::fmt::write(&mut nums, format_args!("{t:?}"));
-    let vals = nums.finish().ok_or(BlobError::Unencodable { field: F })?;
     let n = t.len();
-    if vals.len() != 7 * n || n > PROFILE_ROWS {
+    if n > PROFILE_ROWS {
         return Err(BlobError::Unencodable { field: F });
     }
-    let (semi, rise) = (t.has_semi_axes(), t.has_rise());
+    let (semi, rise, second) = (t.has_semi_axes(), t.has_rise(), t.has_second());
     let mut rows = [TableRow::default(); PROFILE_ROWS];
-    for (r, v) in rows.iter_mut().zip(vals.chunks_exact(7)) {
-        *r = TableRow {
-            dy: v[0],
-            radius: v[1],
-            angle: v[2],
-            position: v[3],
-            semi_axes: semi.then_some((v[4], v[5])),
-            rise: rise.then_some(v[6]),
-        };
+    for (i, r) in rows.iter_mut().enumerate().take(n) {
+        *r = t.row(i).ok_or(BlobError::Unencodable { field: F })?;
     }
     match Table::<f64, PROFILE_ROWS>::new_checked(&rows[..n]) {
         Ok(r) if r == *t => {}
         _ => return Err(BlobError::Unencodable { field: F }),
     }
     w.u(n as u64);
-    // The columns tag: bit 0 semi-axes, bit 1 rise (a table without a rise encodes as
-    // before the rise existed).
-    w.u(u64::from(semi) | (u64::from(rise) << 1));
+    // The columns tag: bit 0 semi-axes, bit 1 rise, bit 2 second point (a table without
+    // them encodes as before they existed).
+    w.u(u64::from(semi) | (u64::from(rise) << 1) | (u64::from(second) << 2));
     for r in &rows[..n] {
         w.fs(F, &[r.dy, r.radius, r.angle, r.position])?;
         if let Some((a, b)) = r.semi_axes {
@@ -725,6 +715,9 @@ fn write_table(w: &mut Writer<'_>, t: &Table<f64, PROFILE_ROWS>) -> Result<(), B
         }
         if let Some(h) = r.rise {
             w.fs(F, &[h])?;
+        }
+        if let Some(p) = r.second {
+            w.fs(F, &[p.radius, p.angle, p.position, p.rise])?;
         }
     }
     Ok(())
@@ -1050,8 +1043,8 @@ fn read_vehicle(r: &mut Reader<'_>) -> Result<VehicleParams, BlobError> {
     const P: &str = "vehicle.contact.profile";
     let profile = if r.b(P)? {
         let n = r.count(P, PROFILE_ROWS)?;
-        let columns = r.tag(P, 3)?;
-        let (semi, rise) = (columns & 1 == 1, columns & 2 == 2);
+        let columns = r.tag(P, 7)?;
+        let (semi, rise, second) = (columns & 1 == 1, columns & 2 == 2, columns & 4 == 4);
         let mut rows = [TableRow::default(); PROFILE_ROWS];
         for row in rows.iter_mut().take(n) {
             let [dy, radius, angle, position] = r.fa(P)?;
@@ -1067,6 +1060,17 @@ fn read_vehicle(r: &mut Reader<'_>) -> Result<VehicleParams, BlobError> {
             } else {
                 None
             };
+            let second = if second {
+                let [radius, angle, position, rise] = r.fa(P)?;
+                Some(SecondPoint {
+                    radius,
+                    angle,
+                    position,
+                    rise,
+                })
+            } else {
+                None
+            };
             *row = TableRow {
                 dy,
                 radius,
@@ -1074,6 +1078,7 @@ fn read_vehicle(r: &mut Reader<'_>) -> Result<VehicleParams, BlobError> {
                 position,
                 semi_axes,
                 rise,
+                second,
             };
         }
         Profile::Table(Table::new_checked(&rows[..n]).map_err(|_| BlobError::Invalid { field: P })?)
@@ -1256,6 +1261,13 @@ mod tests {
                     position: dy,
                     semi_axes: Some((0.006 + 1e-4 * i as f64, 0.004)),
                     rise: Some(1e-4 * i as f64),
+                    // A 60° flange 8 mm out, clear of the rail until then.
+                    second: Some(SecondPoint {
+                        radius: 0.475,
+                        angle: 1.047,
+                        position: 0.04,
+                        rise: 1e-4 * i as f64 - (0.008 - dy) * 1.732,
+                    }),
                 }
             })
             .collect();
@@ -1366,7 +1378,14 @@ mod tests {
                 angle: 0.05,
                 position: 0.0,
                 semi_axes: Some((0.006, 0.004)),
-                rise: None,
+                // Every column: the longest table.
+                rise: Some(0.0),
+                second: Some(SecondPoint {
+                    radius: 0.47,
+                    angle: 1.0,
+                    position: 0.04,
+                    rise: -0.01,
+                }),
             })
             .collect();
         v.contact.profile = Profile::Table(Table::new_checked(&rows).unwrap());

@@ -318,6 +318,11 @@ pub fn solve<T: Real>(
     Err(first)
 }
 
+/// A Newton correction no damped step can reduce is accepted as converged when it is at
+/// most this many times the tolerance (see [`newton`]): 1e-2 scaled in f32 (10 µm),
+/// 4.5e-7 in f64.
+pub const STALL: f64 = 30.0;
+
 /// Most Newton solves of the continuation in [`solve`].
 pub const MAX_CONTINUATION: u32 = 32;
 
@@ -439,6 +444,20 @@ fn newton<T: Real>(
             lambda *= T::HALF;
         }
         if !accepted {
+            // Stalled at the precision's noise floor: f32's LU of the 59-unknown
+            // Jacobian (stiff contacts against soft suspensions) resolves a correction
+            // only to a few 1e-3 scaled, and no damped step then reduces it (measured:
+            // the Manchester vehicle on S1002/60E1 stalls at 2.5e-3, 2.5 µm and
+            // 2.5e-4 rad/s of wheel spin, a residual no larger than the f64
+            // equilibrium's evaluated in f32 would show). Within STALL·tol that is the
+            // equilibrium at this precision.
+            if size <= T::from_f64(STALL) * tol {
+                report.iterations = it + 1;
+                report.evaluations = p.evaluations;
+                report.residual = r.iter().fold(0.0f64, |m, v| m.max(v.to_f64().abs()));
+                *x = p.state(&u);
+                return Ok(report);
+            }
             return Err(EquilibriumError::NotConverged {
                 iterations: it + 1,
                 correction: size.to_f64(),

@@ -98,6 +98,13 @@ impl<T: Real> LateralModel<T> {
     /// Validates `p` exactly as the full model does.
     pub fn new_checked(p: &VehicleParams) -> Result<Self, crate::vehicle::model::ModelError> {
         let m = Model::<T>::new_checked(p)?;
+        if m.two_point {
+            return Err(crate::vehicle::params::ParamError {
+                field: "contact.profile",
+                kind: crate::vehicle::params::ParamErrorKind::NotInReducedModel,
+            }
+            .into());
+        }
         let r = T::from_f64;
         let bolster_mass = p.bolster.map_or(0.0, |b| 2.0 * b.mass);
         let mc = p.carbody.mass + bolster_mass;

@@ -36,6 +36,7 @@ mod track_defects;
 mod track_determinism;
 mod track_geometry;
 mod track_statistics;
+mod two_point_contact;
 mod vehicle_accuracy;
 mod vehicle_files;
 mod vehicle_physics;

@@ -99,6 +99,23 @@ pub struct Row {
     pub right: Point,
     pub left_second: Option<Point>,
     pub right_second: Option<Point>,
+    /// Left and right: the lowest point of the wheel's tread part and of its flange
+    /// part ([`Branches`]); `None` for a wheel whose contact point never jumps across
+    /// it (a single branch, e.g. a cone).
+    pub branches: [Option<Branches>; 2],
+}
+
+/// The two parts of a wheel: tread (positions below `split`) and flange (from `split`
+/// towards the flange tip). Each part's lowest point, with its gap (0 for the part that
+/// carries the rigid contact).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Branches {
+    /// The dividing position on the wheel from the tape circle [m]: the middle of the
+    /// largest jump of the rigid contact point as the wheel moves towards its flange, so
+    /// no rigid contact point ever lies on it.
+    pub split: f64,
+    pub tread: Point,
+    pub flange: Point,
 }
 
 impl Row {
@@ -362,7 +379,84 @@ pub fn compute(
             right: r.point(ir, gr, phi, y, m),
             left_second: ls,
             right_second: rs,
+            branches: [None, None],
         });
     }
+    // The tread and flange parts of each wheel, from where its contact point jumps.
+    for (k, side) in [&l, &r].into_iter().enumerate() {
+        let Some(split) = split_position(&out, k) else {
+            continue;
+        };
+        let mut buf = Vec::new();
+        for row in &mut out {
+            let zc = m.r0 + row.z;
+            side.gaps(row.y, row.roll, zc, &mut buf);
+            // Samples run from the flange tip (local y = −pos, rising): the flange part
+            // is the samples before local y = −split.
+            let i_split = side.wheel.partition_point(|w| w.0 <= -split);
+            let (fg, fa) = region_min(&buf, 0, i_split);
+            let (tg, ta) = region_min(&buf, i_split, buf.len());
+            row.branches[k] = Some(Branches {
+                split,
+                tread: side.point(ta, tg.clamp(0.0, CLEAR_GAP), row.roll, row.y, m),
+                flange: side.point(fa, fg.clamp(0.0, CLEAR_GAP), row.roll, row.y, m),
+            });
+        }
+    }
     Ok(out)
+}
+
+/// The wheel position (from the tape circle, + towards the flange) in the middle of
+/// the largest jump of side `k`'s rigid contact point as the wheelset moves towards
+/// that wheel's flange (y rising for the left wheel, falling for the right), if a jump
+/// is larger than [`MIN_BRANCH_JUMP`].
+fn split_position(rows: &[Row], k: usize) -> Option<f64> {
+    let pos = |r: &Row| {
+        if k == 0 {
+            r.left.pos_wheel
+        } else {
+            r.right.pos_wheel
+        }
+    };
+    let mut best: Option<(f64, f64)> = None;
+    for w in rows.windows(2) {
+        let (a, b) = if k == 0 {
+            (&w[0], &w[1])
+        } else {
+            (&w[1], &w[0])
+        };
+        let jump = pos(b) - pos(a);
+        if jump > MIN_BRANCH_JUMP && best.is_none_or(|(j, _)| jump > j) {
+            best = Some((jump, 0.5 * (pos(a) + pos(b))));
+        }
+    }
+    best.map(|(_, s)| s)
+}
+
+/// The gap [m] given to a wheel part no point of which is over the rail (its flange
+/// far from the gauge face): clear by far more than any elastic approach.
+pub const CLEAR_GAP: f64 = 0.05;
+
+/// Smallest jump of the contact point across the wheel [m] that divides it into a tread
+/// and a flange part (the S1002/60E1 jump onto the flange root is 10.8 mm; the small
+/// jumps of the contact point near the centre are below 1 mm).
+pub const MIN_BRANCH_JUMP: f64 = 2e-3;
+
+/// The smallest gap of samples `lo..hi` and its fractional index (parabola-refined
+/// inside the range, the sample itself at its ends).
+fn region_min(g: &[f64], lo: usize, hi: usize) -> (f64, f64) {
+    let hi = hi.min(g.len());
+    let Some((i, &gi)) = g[lo.min(hi)..hi]
+        .iter()
+        .enumerate()
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map(|(i, v)| (i + lo, v))
+    else {
+        return (f64::INFINITY, lo as f64);
+    };
+    if i > lo && i + 1 < hi {
+        refine(g, i, gi)
+    } else {
+        (gi, i as f64)
+    }
 }

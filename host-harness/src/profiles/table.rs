@@ -23,7 +23,7 @@
 //! table (`dy,r,gamma,pos`) is needed to simulate.
 
 use super::geometry::{Point, Row};
-use railsim_kernel::contact::profile::TableRow;
+use railsim_kernel::contact::profile::{SecondPoint, TableRow};
 use railsim_kernel::vehicle::params::PROFILE_ROWS;
 use std::fmt::Write;
 
@@ -69,6 +69,11 @@ pub fn geometry_csv(rows: &[Row], comment: &[String]) -> String {
 /// r, γ, position and the rise z + lever·φ (the height the wheelset's nominal contact
 /// point, `lever` [m] from its centre, has in the contact position: continuous where
 /// the contact point jumps), sampled from `rows` (equally spaced indices, both ends kept).
+///
+/// Where the wheel has a tread and a flange part ([`super::geometry::Branches`]) the
+/// table has two points: the tread part's lowest point and the flange part's, each with
+/// the rise less its own gap, so the kernel presses both into the rail elastically
+/// (two-point contact) instead of one point jumping between them.
 pub fn kernel_rows(rows: &[Row], n: usize, lever: f64) -> Vec<TableRow> {
     // An odd count keeps the middle row (the centred wheelset, on a symmetric grid) as a
     // node: no interpolation across the small contact jump near the centre.
@@ -84,6 +89,7 @@ pub fn kernel_rows(rows: &[Row], n: usize, lever: f64) -> Vec<TableRow> {
         .iter()
         .min_by(|a, b| a.y.abs().total_cmp(&b.y.abs()))
         .map_or(0.0, |r| r.z);
+    let two_point = rows.iter().all(|r| r.branches[0].is_some());
     (0..n)
         .map(|k| {
             let i = if n == 1 {
@@ -91,28 +97,54 @@ pub fn kernel_rows(rows: &[Row], n: usize, lever: f64) -> Vec<TableRow> {
             } else {
                 k * (rows.len() - 1) / (n - 1)
             };
-            let p: &Point = &rows[i].left;
-            TableRow {
-                dy: rows[i].y,
-                radius: p.radius,
-                angle: p.angle,
-                position: p.pos_wheel,
-                semi_axes: None,
-                rise: Some(rows[i].z - centred + lever * rows[i].roll),
+            let rise = rows[i].z - centred + lever * rows[i].roll;
+            match rows[i].branches[0].filter(|_| two_point) {
+                Some(b) => TableRow {
+                    dy: rows[i].y,
+                    radius: b.tread.radius,
+                    angle: b.tread.angle,
+                    position: b.tread.pos_wheel,
+                    semi_axes: None,
+                    rise: Some(rise - b.tread.gap),
+                    second: Some(SecondPoint {
+                        radius: b.flange.radius,
+                        angle: b.flange.angle,
+                        position: b.flange.pos_wheel,
+                        rise: rise - b.flange.gap,
+                    }),
+                },
+                None => {
+                    let p: &Point = &rows[i].left;
+                    TableRow {
+                        dy: rows[i].y,
+                        radius: p.radius,
+                        angle: p.angle,
+                        position: p.pos_wheel,
+                        semi_axes: None,
+                        rise: Some(rise),
+                        second: None,
+                    }
+                }
             }
         })
         .collect()
 }
 
-/// Kernel table rows as the CSV `Table::parse_csv` reads.
+/// Kernel table rows as the CSV `Table::parse_csv` reads (with the second point's
+/// columns when the rows have one).
 pub fn kernel_csv(rows: &[TableRow], comment: &[String]) -> String {
     let mut s = String::new();
     for c in comment {
         let _ = writeln!(s, "# {c}");
     }
-    s.push_str("dy,r,gamma,pos,rise\n");
+    let two_point = rows.first().is_some_and(|r| r.second.is_some());
+    s.push_str(if two_point {
+        "dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2\n"
+    } else {
+        "dy,r,gamma,pos,rise\n"
+    });
     for r in rows {
-        let _ = writeln!(
+        let _ = write!(
             s,
             "{},{},{},{},{}",
             r.dy,
@@ -121,6 +153,10 @@ pub fn kernel_csv(rows: &[TableRow], comment: &[String]) -> String {
             r.position,
             r.rise.unwrap_or(r.radius)
         );
+        if let Some(p) = r.second {
+            let _ = write!(s, ",{},{},{},{}", p.radius, p.angle, p.position, p.rise);
+        }
+        s.push('\n');
     }
     s
 }

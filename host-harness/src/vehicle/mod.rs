@@ -573,6 +573,8 @@ impl Builder {
                 ParamErrorKind::Negative => format!("must be >= 0, is {shown}"),
                 ParamErrorKind::OutOfRange(r) => format!("value {r}"),
                 ParamErrorKind::Inconsistent => inconsistency(path, &self.v),
+                // validate() does not raise it (only the reduced model's constructor).
+                ParamErrorKind::NotInReducedModel => e.to_string(),
             };
             self.err_at_field(path, why)
         })?;

@@ -68,7 +68,7 @@ pub enum ProfileParam {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub enum TableErrorKind {
-    /// Header missing or not `dy,r,gamma,pos[,a,b]`.
+    /// Header missing or not `dy,r,gamma,pos[,a,b][,rise[,r2,gamma2,pos2,rise2]]`.
     BadHeader,
     /// A row has a different number of columns from the header.
     WrongColumnCount,
@@ -89,6 +89,10 @@ pub enum TableErrorKind {
     MixedSemiAxes,
     /// Some rows have a rise, others not.
     MixedRise,
+    /// Some rows have a second contact point, others not.
+    MixedSecond,
+    /// A second contact point without the rise column it is measured against.
+    SecondWithoutRise,
     /// More rows than the table's capacity.
     TooManyRows,
     /// Fewer than 2 rows (`row` holds the count).
@@ -161,7 +165,9 @@ impl core::fmt::Display for ContactError {
             }),
             ContactError::Table(e) => {
                 let why = match e.kind {
-                    TableErrorKind::BadHeader => "header must be dy,r,gamma,pos[,a,b]",
+                    TableErrorKind::BadHeader => {
+                        "header must be dy,r,gamma,pos[,a,b][,rise[,r2,gamma2,pos2,rise2]]"
+                    }
                     TableErrorKind::WrongColumnCount => "wrong number of columns",
                     TableErrorKind::BadNumber => "field is not a number",
                     TableErrorKind::NonFinite => "value is not finite",
@@ -171,6 +177,12 @@ impl core::fmt::Display for ContactError {
                     TableErrorKind::BadSemiAxes => "semi-axes must be > 0 m",
                     TableErrorKind::MixedSemiAxes => "either every row has semi-axes or none",
                     TableErrorKind::MixedRise => "either every row has a rise or none",
+                    TableErrorKind::MixedSecond => {
+                        "either every row has a second contact point or none"
+                    }
+                    TableErrorKind::SecondWithoutRise => {
+                        "a second contact point needs the rise column"
+                    }
                     TableErrorKind::TooManyRows => "more rows than the table capacity",
                     TableErrorKind::TooFewRows => "at least 2 rows are needed",
                 };

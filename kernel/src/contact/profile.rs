@@ -25,9 +25,12 @@
 //!   the semi-axes a, b, precomputed by a profile-contact program (e.g. CONTACT, or the
 //!   DYTSI `RSGEO` tables, datasheet §7) for a measured wheel/rail pair. Linear
 //!   interpolation between rows, clamped outside the range. A table describes one
-//!   (possibly jumping) contact point: the flange is then part of the tread curve and
-//!   [`WheelRailGeometry::flange`] returns `None`. Two-point contact is modelled only
-//!   by the [`Conical`] form.
+//!   (possibly jumping) contact point, or — with the second-point columns — two: the
+//!   lowest point of the wheel's tread part and of its flange part, each with its own
+//!   rise ([`TableRow::rise`]), so that both carry load wherever both are pressed into
+//!   the rail (two-point contact, elastic: the load shares itself by the two
+//!   penetrations instead of jumping from tread to flange). A table's flange is thus
+//!   in its rows and [`WheelRailGeometry::flange`] returns `None`.
 //!
 //! Presets (datasheet §7): the AAR 1:20 tread has tan γ = 0.05 [derived from the taper];
 //! the "S1002-like" tan γ = 0.15 is **assumed** (no published S1002/UIC60 1:40 equivalent
@@ -228,6 +231,26 @@ pub struct TableRow {
     /// semi-spacing). Continuous where the contact point jumps, unlike `radius − r₀`,
     /// which the model uses when a table has no rise; either every row has it or none.
     pub rise: Option<f64>,
+    /// The second contact point (the flange part of the wheel) with its own rise; the
+    /// first point is then the lowest point of the tread part. Needs the rise column;
+    /// either every row has it or none.
+    pub second: Option<SecondPoint>,
+}
+
+/// The second (flange-part) contact point of a [`TableRow`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct SecondPoint {
+    /// Rolling radius [m], > 0.
+    pub radius: f64,
+    /// Contact angle [rad], |γ| < π/2.
+    pub angle: f64,
+    /// Contact position on the wheel [m].
+    pub position: f64,
+    /// Its rise [m]: the table's rise less the point's vertical gap in the rigid contact
+    /// position (so the point touches when the wheel has come down that gap further;
+    /// negative while it is clear of the rail).
+    pub rise: f64,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -239,6 +262,7 @@ struct Row<T: Real> {
     a: T,
     b: T,
     h: T,
+    second: [T; 4],
 }
 
 /// A validated contact table: ≥ 2 rows, strictly increasing Δy, finite values; at most
@@ -248,6 +272,7 @@ pub struct Table<T: Real = f64, const N: usize = TABLE_CAPACITY> {
     rows: Vec<Row<T>, N>,
     has_semi_axes: bool,
     has_rise: bool,
+    has_second: bool,
 }
 
 /// Parses a contact table from CSV text into a default [`Table`] (`f64`, 256 rows); see
@@ -263,6 +288,7 @@ impl<T: Real, const N: usize> Table<T, N> {
             rows: Vec::new(),
             has_semi_axes: rows.first().is_some_and(|r| r.semi_axes.is_some()),
             has_rise: rows.first().is_some_and(|r| r.rise.is_some()),
+            has_second: rows.first().is_some_and(|r| r.second.is_some()),
         };
         for (i, r) in rows.iter().enumerate() {
             t.push(r).map_err(|kind| table_error(i, 0, kind))?;
@@ -275,10 +301,13 @@ impl<T: Real, const N: usize> Table<T, N> {
     ///
     /// * `#` starts a comment (to the end of the line); blank lines are ignored;
     /// * the first other line is the header `dy,r,gamma,pos`, optionally followed by
-    ///   `,a,b` and then by `,rise` (ASCII case-insensitive, spaces around names allowed);
+    ///   `,a,b`, then by `,rise` and then (after a rise) by `,r2,gamma2,pos2,rise2`
+    ///   (ASCII case-insensitive, spaces around names allowed);
     /// * then one row per line, the same number of comma-separated numbers, in SI units:
     ///   Δy [m], rolling radius [m], contact angle [rad], contact position [m], and
-    ///   optionally the semi-axes a, b [m] and the rise [m] ([`TableRow::rise`]).
+    ///   optionally the semi-axes a, b [m], the rise [m] ([`TableRow::rise`]) and the
+    ///   second point's radius [m], angle [rad], position [m] and rise [m]
+    ///   ([`SecondPoint`]).
     ///
     /// ```
     /// use railsim_kernel::contact::profile::{parse_table_csv, WheelRailGeometry};
@@ -292,6 +321,7 @@ impl<T: Real, const N: usize> Table<T, N> {
             rows: Vec::new(),
             has_semi_axes: false,
             has_rise: false,
+            has_second: false,
         };
         let mut columns = 0usize; // 0 until the header is read
         let mut row = 0usize;
@@ -305,14 +335,15 @@ impl<T: Real, const N: usize> Table<T, N> {
                 continue;
             }
             if columns == 0 {
-                let (n, semi, rise) = parse_header(content)
+                let (n, semi, rise, second) = parse_header(content)
                     .ok_or_else(|| table_error(0, line, TableErrorKind::BadHeader))?;
                 columns = n;
                 t.has_semi_axes = semi;
                 t.has_rise = rise;
+                t.has_second = second;
                 continue;
             }
-            let mut v = [0.0_f64; 7];
+            let mut v = [0.0_f64; 11];
             let mut n = 0usize;
             for field in content.split(',') {
                 let slot = v
@@ -328,13 +359,21 @@ impl<T: Real, const N: usize> Table<T, N> {
                 return Err(table_error(row, line, TableErrorKind::WrongColumnCount));
             }
             let [dy, radius, angle, position, a, b] = [v[0], v[1], v[2], v[3], v[4], v[5]];
+            // The rise column follows the semi-axes; the second point's four follow it.
+            let h = if t.has_semi_axes { 6 } else { 4 };
             let r = TableRow {
                 dy,
                 radius,
                 angle,
                 position,
                 semi_axes: t.has_semi_axes.then_some((a, b)),
-                rise: t.has_rise.then_some(v[columns - 1]),
+                rise: t.has_rise.then_some(v[h]),
+                second: t.has_second.then_some(SecondPoint {
+                    radius: v[h + 1],
+                    angle: v[h + 2],
+                    position: v[h + 3],
+                    rise: v[h + 4],
+                }),
             };
             t.push(&r).map_err(|kind| table_error(row, line, kind))?;
             row += 1;
@@ -358,14 +397,38 @@ impl<T: Real, const N: usize> Table<T, N> {
             (None, false) => 0.0,
             _ => return Err(TableErrorKind::MixedRise),
         };
-        let all = [r.dy, r.radius, r.angle, r.position, a, b, h];
+        let sp = match (r.second, self.has_second) {
+            // A second point needs the rise it is measured against.
+            (Some(_), true) if !self.has_rise => return Err(TableErrorKind::SecondWithoutRise),
+            (Some(p), true) => p,
+            (None, false) => SecondPoint {
+                radius: 1.0,
+                ..SecondPoint::default()
+            },
+            _ => return Err(TableErrorKind::MixedSecond),
+        };
+        let all = [
+            r.dy,
+            r.radius,
+            r.angle,
+            r.position,
+            a,
+            b,
+            h,
+            sp.radius,
+            sp.angle,
+            sp.position,
+            sp.rise,
+        ];
         if all.iter().any(|x| !x.is_finite()) {
             return Err(TableErrorKind::NonFinite);
         }
-        if r.radius <= 0.0 {
+        if r.radius <= 0.0 || sp.radius <= 0.0 {
             return Err(TableErrorKind::BadRadius);
         }
-        if libm::fabs(r.angle) >= core::f64::consts::FRAC_PI_2 {
+        if libm::fabs(r.angle) >= core::f64::consts::FRAC_PI_2
+            || libm::fabs(sp.angle) >= core::f64::consts::FRAC_PI_2
+        {
             return Err(TableErrorKind::BadAngle);
         }
         if !(a > 0.0 && b > 0.0) {
@@ -387,6 +450,11 @@ impl<T: Real, const N: usize> Table<T, N> {
                 T::ZERO
             },
             h: T::from_f64(h),
+            second: if self.has_second {
+                [sp.radius, sp.angle, sp.position, sp.rise].map(T::from_f64)
+            } else {
+                [T::ZERO; 4]
+            },
         };
         // Checked after rounding to T: two f64 rows closer than the T spacing collapse.
         // (Values are finite here, so `<=` is the exact negation of `>`.)
@@ -456,6 +524,30 @@ impl<T: Real, const N: usize> Table<T, N> {
         Some((lerp(r0.h, r1.h, w), (r1.h - r0.h) / (r1.dy - r0.dy)))
     }
 
+    /// Whether the table carries a second contact point ([`SecondPoint`]).
+    pub fn has_second(&self) -> bool {
+        self.has_second
+    }
+
+    /// The interpolated second contact point at `dy`, its rise [m] and the rise's slope
+    /// d(rise)/dΔy [1] (the segment's), if tabulated.
+    pub fn second(&self, dy: T) -> Option<(ContactPoint<T>, T, T)> {
+        if !self.has_second {
+            return None;
+        }
+        let (r0, r1, w) = self.segment(dy)?;
+        let (p0, p1) = (&r0.second, &r1.second);
+        Some((
+            ContactPoint {
+                radius: lerp(p0[0], p1[0], w),
+                angle: lerp(p0[1], p1[1], w),
+                position: lerp(p0[2], p1[2], w),
+            },
+            lerp(p0[3], p1[3], w),
+            (p1[3] - p0[3]) / (r1.dy - r0.dy),
+        ))
+    }
+
     /// The rows bracketing `dy` and the weight w ∈ [0, 1] of the upper one: w = 0 at a
     /// node (exact), clamped outside the range. Bounded binary search (≤ 64 steps).
     fn segment(&self, dy: T) -> Option<(&Row<T>, &Row<T>, T)> {
@@ -499,24 +591,36 @@ fn table_error(row: usize, line: usize, kind: TableErrorKind) -> ContactError {
     })
 }
 
-/// Columns (4 to 7), semi-axes, rise of a valid header line: `dy,r,gamma,pos`, then
-/// optionally `a,b`, then optionally `rise`.
-fn parse_header(line: &str) -> Option<(usize, bool, bool)> {
-    let mut names = line.split(',').map(str::trim);
-    for want in ["dy", "r", "gamma", "pos"] {
-        if !names.next()?.eq_ignore_ascii_case(want) {
-            return None;
+/// Columns (4 to 11), semi-axes, rise, second point of a valid header line:
+/// `dy,r,gamma,pos`, then optionally `a,b`, then optionally `rise`, then (after a rise)
+/// optionally `r2,gamma2,pos2,rise2`.
+fn parse_header(line: &str) -> Option<(usize, bool, bool, bool)> {
+    let mut names = line.split(',').map(str::trim).peekable();
+    // Some(true): the group is there; Some(false): absent; None: begun and broken.
+    let mut group = |want: &[&str]| -> Option<bool> {
+        match names.peek() {
+            Some(n) if n.eq_ignore_ascii_case(want[0]) => {}
+            _ => return Some(false),
         }
+        want.iter()
+            .all(|w| names.next().is_some_and(|n| n.eq_ignore_ascii_case(w)))
+            .then_some(true)
+    };
+    if group(&["dy", "r", "gamma", "pos"]) != Some(true) {
+        return None;
     }
-    let rest: [Option<&str>; 4] = [names.next(), names.next(), names.next(), names.next()];
-    let is = |f: Option<&str>, w: &str| f.is_some_and(|f| f.eq_ignore_ascii_case(w));
-    match rest {
-        [None, ..] => Some((4, false, false)),
-        [a, None, ..] if is(a, "rise") => Some((5, false, true)),
-        [a, b, None, _] if is(a, "a") && is(b, "b") => Some((6, true, false)),
-        [a, b, c, None] if is(a, "a") && is(b, "b") && is(c, "rise") => Some((7, true, true)),
-        _ => None,
+    let semi = group(&["a", "b"])?;
+    let rise = group(&["rise"])?;
+    let second = if rise {
+        group(&["r2", "gamma2", "pos2", "rise2"])?
+    } else {
+        false
+    };
+    if names.next().is_some() {
+        return None;
     }
+    let columns = 4 + 2 * usize::from(semi) + usize::from(rise) + 4 * usize::from(second);
+    Some((columns, semi, rise, second))
 }
 
 impl<T: Real, const N: usize> WheelRailGeometry<T> for Table<T, N> {
@@ -553,6 +657,20 @@ impl<T: Real, const N: usize> Profile<T, N> {
             Profile::Conical(_) => None,
         }
     }
+
+    /// Whether the profile is a table with a second contact point.
+    pub fn has_second(&self) -> bool {
+        matches!(self, Profile::Table(t) if t.has_second())
+    }
+
+    /// A table's second contact point, its rise and the rise's slope at `dy`
+    /// ([`Table::second`]).
+    pub fn second(&self, dy: T) -> Option<(ContactPoint<T>, T, T)> {
+        match self {
+            Profile::Table(t) => t.second(dy),
+            Profile::Conical(_) => None,
+        }
+    }
 }
 
 impl<const N: usize> Table<f64, N> {
@@ -569,13 +687,35 @@ impl<const N: usize> Table<f64, N> {
                 a: T::from_f64(r.a),
                 b: T::from_f64(r.b),
                 h: T::from_f64(r.h),
+                second: r.second.map(T::from_f64),
             });
         }
         Table {
             rows,
             has_semi_axes: self.has_semi_axes,
             has_rise: self.has_rise,
+            has_second: self.has_second,
         }
+    }
+
+    /// The rows as given (f64 tables keep them exactly): `rows()[i]` builds an equal
+    /// table again through [`Table::new_checked`].
+    pub fn row(&self, i: usize) -> Option<TableRow> {
+        let r = self.rows.get(i)?;
+        Some(TableRow {
+            dy: r.dy,
+            radius: r.radius,
+            angle: r.angle,
+            position: r.position,
+            semi_axes: self.has_semi_axes.then_some((r.a, r.b)),
+            rise: self.has_rise.then_some(r.h),
+            second: self.has_second.then_some(SecondPoint {
+                radius: r.second[0],
+                angle: r.second[1],
+                position: r.second[2],
+                rise: r.second[3],
+            }),
+        })
     }
 }
 
@@ -702,6 +842,7 @@ mod tests {
             position,
             semi_axes: None,
             rise: None,
+            second: None,
         };
         [
             r(-0.010, 0.4590, 0.020, -0.010),
@@ -852,6 +993,97 @@ mod tests {
         assert_eq!(
             table_err(Table::<f32, 4>::new_checked(&close)),
             (1, 0, NotIncreasing)
+        );
+    }
+
+    #[test]
+    fn second_point_columns_parse_interpolate_and_round_trip() {
+        let text = "dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2\n\
+                    -0.01,0.459,0.02,-0.01,-0.0005,0.47,1.0,0.04,-0.02\n\
+                    0.0,0.46,0.03,0.0,0.0,0.47,1.1,0.041,-0.008\n\
+                    0.01,0.462,0.05,0.01,0.0006,0.48,1.2,0.042,0.004\n";
+        let t = parse_table_csv(text).unwrap();
+        assert!(t.has_second() && t.has_rise() && !t.has_semi_axes());
+        // Linear between rows: at 5 mm halfway, the rise slope the segment's.
+        let (p, rise, slope) = t.second(0.005).unwrap();
+        assert!((p.radius - 0.475).abs() < 1e-15 && (p.angle - 1.15).abs() < 1e-15);
+        assert!((p.position - 0.0415).abs() < 1e-15);
+        assert!((rise + 0.002).abs() < 1e-15 && (slope - 1.2).abs() < 1e-12);
+        // The first point is unchanged by the extra columns.
+        assert_eq!(t.tread(0.005).radius, 0.461);
+        assert_eq!(t.rise(0.0).unwrap().0, 0.0);
+        // Rows back out exactly, and build the same table.
+        let rows: [TableRow; 3] = core::array::from_fn(|i| t.row(i).unwrap());
+        assert_eq!(rows[2].second.unwrap().rise, 0.004);
+        assert_eq!(
+            Table::<f64, 8>::new_checked(&rows).unwrap().second(0.005),
+            t.second(0.005)
+        );
+        // A one-point table has none.
+        let one =
+            parse_table_csv("dy,r,gamma,pos,rise\n0,0.46,0,0,0\n0.01,0.46,0,0.01,0\n").unwrap();
+        assert!(!one.has_second() && one.second(0.0).is_none());
+        assert!(!Profile::Table(one).has_second() && Profile::Table(t).has_second());
+    }
+
+    #[test]
+    fn second_point_errors() {
+        use TableErrorKind::*;
+        // Headers: the second point only after a rise, complete, nothing after it.
+        for bad in [
+            "dy,r,gamma,pos,r2,gamma2,pos2,rise2",
+            "dy,r,gamma,pos,rise,r2,gamma2,pos2",
+            "dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,x",
+            "dy,r,gamma,pos,a",
+        ] {
+            assert_eq!(
+                table_err(parse_table_csv(&[bad, "\n"].concat())).2,
+                BadHeader,
+                "{bad}"
+            );
+        }
+        let h = "dy,r,gamma,pos,a,b,rise,r2,gamma2,pos2,rise2\n";
+        let t = parse_table_csv(&[h, "0,0.46,0,0,6e-3,4e-3,0,0.47,1,0.04,-0.01\n0.01,0.46,0,0.01,6e-3,4e-3,0,0.47,1,0.04,0\n"].concat()).unwrap();
+        assert!(t.has_second() && t.has_semi_axes());
+        assert_eq!(t.second(0.01).unwrap().1, 0.0);
+        // Second-point values are checked like the first's.
+        let e = table_err(parse_table_csv(
+            &[h, "0,0.46,0,0,6e-3,4e-3,0,-0.47,1,0.04,0\n"].concat(),
+        ));
+        assert_eq!(e, (0, 2, BadRadius));
+        let e = table_err(parse_table_csv(
+            &[h, "0,0.46,0,0,6e-3,4e-3,0,0.47,1.6,0.04,0\n"].concat(),
+        ));
+        assert_eq!(e, (0, 2, BadAngle));
+        let e = table_err(parse_table_csv(
+            &[h, "0,0.46,0,0,6e-3,4e-3,0,0.47,1,inf,0\n"].concat(),
+        ));
+        assert_eq!(e, (0, 2, NonFinite));
+        // From rows: mixed, and without the rise it is measured against.
+        let p = SecondPoint {
+            radius: 0.47,
+            angle: 1.0,
+            position: 0.04,
+            rise: -0.01,
+        };
+        let mut r = rows();
+        for x in &mut r {
+            x.rise = Some(0.0);
+            x.second = Some(p);
+        }
+        assert!(Table::<f64, 8>::new_checked(&r).is_ok());
+        r[2].second = None;
+        assert_eq!(
+            table_err(Table::<f64, 8>::new_checked(&r)),
+            (2, 0, MixedSecond)
+        );
+        let mut r = rows();
+        for x in &mut r {
+            x.second = Some(p);
+        }
+        assert_eq!(
+            table_err(Table::<f64, 8>::new_checked(&r)),
+            (0, 0, SecondWithoutRise)
         );
     }
 

@@ -220,7 +220,8 @@ pub struct WheelOut<T: Real> {
     pub fy: T,
     /// Wheel-to-rail lateral displacement towards the flange [m].
     pub dy: T,
-    /// Normal penetration at the tread [m].
+    /// Normal penetration at the tread [m] (a two-point table: the deeper of its two
+    /// points).
     pub penetration: T,
     /// Dissipated power at this wheel's contacts [W].
     pub power: T,
@@ -315,6 +316,12 @@ pub struct Model<T: Real> {
     pub(crate) sab_pen: T,
     pub(crate) kalker: KalkerCoefficients<T>,
     pub(crate) profile: Profile<T, PROFILE_ROWS>,
+    /// The profile is a table with a second (flange-part) contact point: every wheel has
+    /// two elastic contacts ([`Model::table_second`]).
+    pub(crate) two_point: bool,
+    /// Static vertical approach δ₀/cos γ₀ [m]: a second point's normal approach is
+    /// cos γ₂·(this + the vertical motion + its rise).
+    pub(crate) delta0_v: T,
     pub(crate) law: CreepLaw<T>,
     pub(crate) shear: T,
     pub(crate) mu: T,
@@ -677,6 +684,8 @@ impl<T: Real> Model<T> {
             sab_pen: r(libm::sqrt(h.a1 * h.b1) * libm::cbrt(h.c_h)),
             kalker: k.cast(),
             profile: c.profile.cast(),
+            two_point: c.profile.has_second(),
+            delta0_v: r(delta0 / cg0),
             law,
             shear: r(c.shear),
             mu: r(c.friction),
@@ -1088,6 +1097,51 @@ impl<T: Real> Model<T> {
         (cp.radius, sg, cg, cp.position, rise, slope)
     }
 
+    /// A table's second contact point at `dy`: radius, sin γ, cos γ, position, its rise
+    /// and the rise's slope ([`crate::contact::profile::Table::second`]); `None` for a
+    /// profile without one. Out of line like [`Model::table_contact`].
+    #[inline(never)]
+    fn table_second(&self, dy: T) -> Option<(T, T, T, T, T, T)> {
+        let (cp, rise, slope) = self.profile.second(dy)?;
+        let (sg, cg) = (cp.angle.sin(), cp.angle.cos());
+        Some((cp.radius, sg, cg, cp.position, rise, slope))
+    }
+
+    /// Two points of one wheel pressed into one quasi-static (massless) rail: both see
+    /// the rail's one deflection z = (cos γ₁·N₁ + cos γ₂·N₂)/k [m], so
+    /// δ_k = A_k − cos γ_k·z with the rigid-rail approaches A_k; solved for z by Newton
+    /// from the first point's own solution (`u1` = its √δ), where F(z) = z − Σ cos γ_k
+    /// N_k(z)/k ≤ 0: F is concave and increasing, so the iterates rise monotonically to
+    /// the root (8 steps: quadratic convergence from a start within the second point's
+    /// share of the load). Both points then get the single point's first-order damping
+    /// (see the caller) with their own contact stiffness.
+    #[inline(never)]
+    fn two_point_on_pad(&self, a1: T, u1: T, c1: &mut ContactKin<T>, c2: &mut ContactKin<T>) {
+        let a2 = c2.delta;
+        let (g1, g2) = (c1.cg, c2.cg);
+        let ch = self.hertz.c_h;
+        let mut z = g1 * ch * u1 * u1 * u1 * self.inv_k_rv;
+        for _ in 0..8 {
+            let d1 = (a1 - g1 * z).max(T::ZERO);
+            let d2 = (a2 - g2 * z).max(T::ZERO);
+            let (s1, s2) = (d1.sqrt(), d2.sqrt());
+            let f = z - (g1 * ch * d1 * s1 + g2 * ch * d2 * s2) * self.inv_k_rv;
+            let df = T::ONE + T::from_f64(1.5) * ch * (g1 * g1 * s1 + g2 * g2 * s2) * self.inv_k_rv;
+            z -= f / df;
+        }
+        for (c, a) in [(c1, a1), (c2, a2)] {
+            let d = (a - c.cg * z).max(T::ZERO);
+            let u = d.sqrt();
+            let kh = T::from_f64(1.5) * ch * u;
+            let beta = c.cg * c.cg * self.inv_k_rv;
+            let q = T::ONE / (T::ONE + beta * kh);
+            let rk = c.cg * kh * self.inv_k_rv;
+            c.delta = d;
+            c.root = u;
+            c.c_n = q * q * (self.c_contact + self.c_r[1] * rk * rk);
+        }
+    }
+
     /// One wheel's tread contact from its kinematics: the normal force, the creep forces
     /// and their power at friction `mu` and regularised speed `ve` [m/s], and the tangent
     /// lateral creep coefficient −∂T_y/∂ξy = τ·G·a·b·C22 [N]. Inlined: it runs eight
@@ -1399,6 +1453,9 @@ impl<T: Real> Model<T> {
         // its two wheels.
         let mut ck = [ContactKin::<T>::default(); 8];
         let mut cfs = [ContactForces::<T>::default(); 8];
+        // Second contact points (two-point tables only; left at no contact otherwise).
+        let mut ck2 = [ContactKin::<T>::default(); 8];
+        let mut cfs2 = [ContactForces::<T>::default(); 8];
         for i in 0..4 {
             let k = i / 2;
             let o = wheelset(i);
@@ -1478,53 +1535,69 @@ impl<T: Real> Model<T> {
                     }
                     _ => self.table_contact(dy),
                 };
-                // Lateral arm of the contact point from the wheelset centre [m]: the
-                // tread forces act there (below), so the yaw-rate slip uses it too.
-                let lever = self.b0 - pos;
-                // Normal approach = vertical approach · cos γ (the vertical overlap, including
-                // the cone's rise tan γ·Δy, projected on the contact normal): then N along
-                // the normal is the gradient of the Hertz potential (2/5)·c_h·δ^{5/2}, i.e.
-                // the contact force is conservative.
-                let ddelta = cg
-                    * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2])
-                        + rise_slope * ddy);
-                let delta = self.delta0
-                    + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + rise);
-                let (delta, root, c_n) = if self.massless[1] {
-                    // Quasi-static rail: the total approach A (the rigid-rail approach and
-                    // the pad's static deflection) for now; solved for all eight wheels
-                    // below.
-                    (delta + cg * self.n0_cg0 * self.inv_k_rv, T::ZERO, T::ZERO)
-                } else {
-                    (delta, delta.max(T::ZERO).sqrt(), self.c_contact)
+                // One contact point's kinematics from its geometry (radius, sin γ, cos γ,
+                // position, rise and rise slope) and its static approach `d0` [m].
+                let kin = |r: T, sg: T, cg: T, pos: T, rise: T, rise_slope: T, d0: T| {
+                    // Lateral arm of the contact point from the wheelset centre [m]: the
+                    // tread forces act there (below), so the yaw-rate slip uses it too.
+                    let lever = self.b0 - pos;
+                    // Normal approach = vertical approach · cos γ (the vertical overlap,
+                    // including the cone's rise tan γ·Δy, projected on the contact
+                    // normal): then N along the normal is the gradient of the Hertz
+                    // potential (2/5)·c_h·δ^{5/2}, i.e. the contact force is
+                    // conservative.
+                    let ddelta = cg
+                        * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2])
+                            + rise_slope * ddy);
+                    let delta =
+                        d0 + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + rise);
+                    let (delta, root, c_n) = if self.massless[1] {
+                        // Quasi-static rail: the total approach A (the rigid-rail approach
+                        // and the pad's static deflection) for now; solved for all eight
+                        // wheels below.
+                        (delta + cg * self.n0_cg0 * self.inv_k_rv, T::ZERO, T::ZERO)
+                    } else {
+                        (delta, delta.max(T::ZERO).sqrt(), self.c_contact)
+                    };
+                    ContactKin {
+                        side,
+                        dy,
+                        ddy,
+                        r,
+                        sg,
+                        cg,
+                        pos,
+                        delta,
+                        ddelta,
+                        root,
+                        c_n,
+                        xi_x: -(r - self.r0) * self.inv_r0
+                            - side * lever * yaw_rate
+                            - spin * r * inv_ve,
+                        // Lateral creepage along the contact tangent (0, cos γ, σ·sin γ),
+                        // in which T_y acts (below): cos γ × the lateral slip of the
+                        // contact point. Its vertical part σ·sin γ·(ż_w − ż_rail + …) is
+                        // left out: with it the f32 run of S1's 5° curve entry left the
+                        // f64 one (an excursion of w4r_fy from 0.46 s, rms 0.35 of the
+                        // range against 0.009), and T_y's vertical component then does
+                        // work the creepage does not see (tests/tests/energy_balance.rs
+                        // integrates it: P_tan).
+                        xi_y: cg * ((vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4]),
+                        // n·Ω/V_e with the normal n = (0, −σ sin γ, cos γ): the nominal
+                        // spin at the rolling radius (Kalker's −σ sin γ/r) and the
+                        // perturbation ω.
+                        xi_sp: yaw_rate * cg - side * sg * (T::ONE / r + spin * inv_ve),
+                    }
                 };
-                ck[j] = ContactKin {
-                    side,
-                    dy,
-                    ddy,
-                    r,
-                    sg,
-                    cg,
-                    pos,
-                    delta,
-                    ddelta,
-                    root,
-                    c_n,
-                    xi_x: -(r - self.r0) * self.inv_r0
-                        - side * lever * yaw_rate
-                        - spin * r * inv_ve,
-                    // Lateral creepage along the contact tangent (0, cos γ, σ·sin γ), in
-                    // which T_y acts (below): cos γ × the lateral slip of the contact point.
-                    // Its vertical part σ·sin γ·(ż_w − ż_rail + …) is left out: with it the
-                    // f32 run of S1's 5° curve entry left the f64 one (an excursion of
-                    // w4r_fy from 0.46 s, rms 0.35 of the range against 0.009), and T_y's
-                    // vertical component then does work the creepage does not see
-                    // (tests/tests/energy_balance.rs integrates it: P_tan).
-                    xi_y: cg * ((vw[0] + r * vw[2] - vyr - v * lat.slope) * inv_ve - qw[4]),
-                    // n·Ω/V_e with the normal n = (0, −σ sin γ, cos γ): the nominal spin at
-                    // the rolling radius (Kalker's −σ sin γ/r) and the perturbation ω.
-                    xi_sp: yaw_rate * cg - side * sg * (T::ONE / r + spin * inv_ve),
-                };
+                ck[j] = kin(r, sg, cg, pos, rise, rise_slope, self.delta0);
+                // The second (flange-part) point of a two-point table: its static
+                // approach is the vertical one δ₀/cos γ₀ on its own normal (its rise
+                // holds its gap, so it is clear of the rail at the centred wheelset).
+                if self.two_point
+                    && let Some((r2, sg2, cg2, pos2, rise2, slope2)) = self.table_second(dy)
+                {
+                    ck2[j] = kin(r2, sg2, cg2, pos2, rise2, slope2, cg2 * self.delta0_v);
+                }
             }
         }
 
@@ -1558,6 +1631,15 @@ impl<T: Real> Model<T> {
                 c.root = u[j];
                 c.c_n = q * q * (self.c_contact + self.c_r[1] * rk * rk);
             }
+            if self.two_point {
+                for j in 0..8 {
+                    if ck2[j].delta > T::ZERO {
+                        self.two_point_on_pad(approach[j], u[j], &mut ck[j], &mut ck2[j]);
+                    } else {
+                        ck2[j].delta = T::ZERO;
+                    }
+                }
+            }
         }
 
         // Normal and tread creep forces of the eight wheels. No wheel depends on another
@@ -1566,6 +1648,12 @@ impl<T: Real> Model<T> {
         let mut f22t = [T::ZERO; 8];
         for j in 0..8 {
             (cfs[j], f22t[j]) = self.tread(&ck[j], mu_w[j], ve);
+        }
+        let mut f22t2 = [T::ZERO; 8];
+        if self.two_point {
+            for j in 0..8 {
+                (cfs2[j], f22t2[j]) = self.tread(&ck2[j], mu_w[j], ve);
+            }
         }
         // Massless lateral rail: in equilibrium at every instant, R(v) = c·v + k·y_r −
         // F_r(v) = 0, where the rail's load F_r depends on its own velocity v through the
@@ -1590,6 +1678,9 @@ impl<T: Real> Model<T> {
                 let fy = -c.side * f.normal * c.sg + f.ty * c.cg - c.side * f_fl;
                 (-fy + c.side * self.rail_y0, c_fl)
             };
+            // A second point's lateral force on the wheel [N].
+            let lateral =
+                |c: &ContactKin<T>, f: &ContactForces<T>| -c.side * f.normal * c.sg + f.ty * c.cg;
             // The contact kinematics at rail velocity v.
             let at = |c: &ContactKin<T>, v: T| {
                 let mut c = *c;
@@ -1601,14 +1692,33 @@ impl<T: Real> Model<T> {
             // Wheel by wheel in two phases, so that the eight chains of divisions and
             // square roots overlap (the same operations per wheel).
             for j in 0..8 {
-                let (f0, c_fl) = load(&ck[j], &cfs[j]);
+                let (mut f0, c_fl) = load(&ck[j], &cfs[j]);
                 let cg = ck[j].cg;
-                let slope = self.c_r[0] + cg * cg * f22t[j] * inv_ve + c_fl;
+                let mut slope = self.c_r[0] + cg * cg * f22t[j] * inv_ve + c_fl;
+                if self.two_point {
+                    // The second point's creep damping and, steep as a flange is, its
+                    // normal damping: the approach rate holds σ·sin γ·v, so N moves by
+                    // c_n·sin γ·v and its lateral part by c_n·sin²γ·v.
+                    let (cg2, sg2) = (ck2[j].cg, ck2[j].sg);
+                    f0 -= lateral(&ck2[j], &cfs2[j]);
+                    slope += cg2 * cg2 * f22t2[j] * inv_ve;
+                    if cfs2[j].normal > T::ZERO {
+                        slope += ck2[j].c_n * sg2 * sg2;
+                    }
+                }
                 v_rail[j] = (f0 - self.k_r[0] * x[rail(j & 7)]) / slope;
                 ck[j] = at(&ck[j], v_rail[j]);
+                if self.two_point {
+                    ck2[j] = at(&ck2[j], v_rail[j]);
+                }
             }
             for j in 0..8 {
                 (cfs[j], _) = self.tread(&ck[j], mu_w[j], ve);
+            }
+            if self.two_point {
+                for j in 0..8 {
+                    (cfs2[j], _) = self.tread(&ck2[j], mu_w[j], ve);
+                }
             }
         }
 
@@ -1645,12 +1755,15 @@ impl<T: Real> Model<T> {
                     (tp.right_lateral, tp.right_vertical)
                 };
                 let ddy_p = -side * v * lat.slope;
-                let mut p_in = if out.is_some() {
+                let prescribed = |c: &ContactKin<T>, f: &ContactForces<T>| {
                     let ddelta_p = c.cg * v * vert.slope + c.sg * ddy_p;
                     let xi_x = -(c.r - self.r0) * self.inv_r0 - side * (self.b0 - c.pos) * kappa;
                     let xi_y = -c.cg * (v * lat.slope * inv_ve + x[o + 3]);
                     let xi_sp = kappa * c.cg - side * c.sg / c.r;
-                    nf * ddelta_p - ve * (tx * xi_x + ty * xi_y + cfs[j].mz * xi_sp)
+                    f.normal * ddelta_p - ve * (f.tx * xi_x + f.ty * xi_y + f.mz * xi_sp)
+                };
+                let mut p_in = if out.is_some() {
+                    prescribed(c, &cfs[j])
                 } else {
                     T::ZERO
                 };
@@ -1687,6 +1800,27 @@ impl<T: Real> Model<T> {
                     c.cg * cfs[j].mz,
                 );
                 dx[o + 8] -= (c.r * tx + side * c.sg * cfs[j].mz) * self.inv_i_w[1];
+                // A two-point table's second (flange-part) point: its forces at its own
+                // point, like the tread's; Q and Y below are the wheel's totals.
+                if self.two_point && cfs2[j].normal > T::ZERO {
+                    let (c2, f2) = (&ck2[j], &cfs2[j]);
+                    flange = true;
+                    let fy2 = -side * f2.normal * c2.sg + f2.ty * c2.cg;
+                    let fz2 = f2.normal * c2.cg + side * f2.ty * c2.sg;
+                    lw[i].add_with_yaw(
+                        &[T::ZERO, side * (self.b0 - c2.pos), -c2.r],
+                        &[f2.tx, fy2, fz2],
+                        c2.cg * f2.mz,
+                    );
+                    dx[o + 8] -= (c2.r * f2.tx + side * c2.sg * f2.mz) * self.inv_i_w[1];
+                    if out.is_some() {
+                        p_in += prescribed(c2, f2);
+                    }
+                    p += f2.power;
+                    fx += f2.tx;
+                    fy += fy2;
+                    fz += fz2;
+                }
                 power += p;
                 power_input += p_in;
                 sum_y += fy;
@@ -1716,7 +1850,13 @@ impl<T: Real> Model<T> {
                         fx,
                         fy: ty,
                         dy: c.dy,
-                        penetration: c.delta,
+                        // The deeper of a two-point wheel's points: it lifts only when
+                        // both are clear.
+                        penetration: if self.two_point {
+                            c.delta.max(ck2[j].delta)
+                        } else {
+                            c.delta
+                        },
                         power: p,
                         mz: cfs[j].mz,
                         flange,
