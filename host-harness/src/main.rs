@@ -1534,7 +1534,7 @@ fn contact_geometry_cmd(
     let head = s.describe();
     railsim_harness::output::write_atomic(out, pt::geometry_csv(&rows, &head).as_bytes())?;
     if let Some(t) = table {
-        let k = s.kernel_rows(&rows);
+        let k = s.kernel_table().map_err(InputError)?;
         railsim_harness::output::write_atomic(t, pt::kernel_csv(&k, &head).as_bytes())?;
     }
     let plots = match plot {

@@ -2,17 +2,27 @@
 //! tangent or in a 1500 m curve (the benchmark's two cases), for instruction counting:
 //! `valgrind --tool=callgrind target/release/examples/steps f64 2000 [curve]` minus the
 //! same with 1000 steps gives instructions per step (deterministic, unlike time).
-//! A fourth argument `qs` runs the quasi-static track at dt = 2 ms instead.
+//! A fourth argument `qs` runs the quasi-static track at dt = 2 ms instead; a fifth,
+//! `cone`, the vehicle on the 0.15 cone its S1002/60E1 table replaced.
 use railsim_kernel::Real;
+use railsim_kernel::contact::profile::{Conical, Profile};
 use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
+use railsim_kernel::vehicle::params::VehicleParams;
 
-fn run<T: Real>(n: usize, sections: &[SectionParams], quasi_static: bool) -> T {
-    let (mut sim, inp) = if quasi_static {
-        railsim_kernel::selftest::manchester_quasi_static_on_fra::<T>(6, 3, 2e-3, sections)
-    } else {
-        railsim_kernel::selftest::manchester_on_fra::<T>(6, 3, 5e-4, sections)
+fn run<T: Real>(n: usize, sections: &[SectionParams], quasi_static: bool, cone: bool) -> T {
+    let mut v = VehicleParams::manchester();
+    if cone {
+        v.contact.profile = Profile::Conical(Conical {
+            flange_clearance: 0.007,
+            ..Conical::s1002_like()
+        });
     }
-    .expect("valid scenario");
+    if quasi_static {
+        v.track.mass = [0.0, 0.0];
+    }
+    let dt = if quasi_static { 2e-3 } else { 5e-4 };
+    let (mut sim, inp) =
+        railsim_kernel::selftest::full_on_fra::<T>(&v, 6, 3, dt, sections).expect("valid scenario");
     for _ in 0..n {
         sim.step(&inp).expect("step");
     }
@@ -32,8 +42,9 @@ fn main() {
         _ => &[],
     };
     let qs = args.get(4).map(String::as_str) == Some("qs");
+    let cone = args.get(5).map(String::as_str) == Some("cone");
     match args.get(1).map(String::as_str) {
-        Some("f32") => println!("{}", run::<f32>(n, sections, qs)),
-        _ => println!("{}", run::<f64>(n, sections, qs)),
+        Some("f32") => println!("{}", run::<f32>(n, sections, qs, cone)),
+        _ => println!("{}", run::<f64>(n, sections, qs, cone)),
     }
 }

@@ -35,7 +35,8 @@
 //! is first order: its velocity slot stays 0); [`ENERGY`]: contact energy [J].
 
 use crate::contact::creep::{self, CreepInputs};
-use crate::contact::profile::{Profile, WheelRailGeometry};
+use crate::contact::profile::Profile;
+use crate::contact::tabulated::RunProfile;
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::sim::{Outputs, SimError, SimParams};
@@ -94,17 +95,49 @@ pub struct LateralModel<T: Real> {
     rail_y0: T,
 }
 
+/// `p` with its two-point table replaced by the rigid contact point of every row
+/// ([`LateralModel::new_checked`]).
+fn one_point(
+    p: &VehicleParams,
+    t: &crate::contact::profile::Table<f64, { crate::vehicle::params::PROFILE_ROWS }>,
+) -> Result<VehicleParams, crate::vehicle::model::ModelError> {
+    use crate::contact::profile::{Table, TableRow};
+    let mut rows = [TableRow::default(); crate::vehicle::params::PROFILE_ROWS];
+    for (i, row) in rows.iter_mut().enumerate().take(t.len()) {
+        let Some(r) = t.row(i) else { break };
+        *row = match (r.second, r.rise) {
+            (Some(s), Some(h)) if s.rise > h => TableRow {
+                radius: s.radius,
+                angle: s.angle,
+                position: s.position,
+                rise: Some(s.rise),
+                second: None,
+                ..r
+            },
+            _ => TableRow { second: None, ..r },
+        };
+    }
+    let mut q = p.clone();
+    q.contact.profile = Profile::Table(Table::new_checked(&rows[..t.len()])?);
+    Ok(q)
+}
+
 impl<T: Real> LateralModel<T> {
     /// Validates `p` exactly as the full model does.
     pub fn new_checked(p: &VehicleParams) -> Result<Self, crate::vehicle::model::ModelError> {
-        let m = Model::<T>::new_checked(p)?;
-        if m.two_point {
-            return Err(crate::vehicle::params::ParamError {
-                field: "contact.profile",
-                kind: crate::vehicle::params::ParamErrorKind::NotInReducedModel,
+        // A two-point table: this model has one contact per wheel and no vertical
+        // dynamics to share the load between two, so it takes the rigid contact point of
+        // every row (the point whose rise is higher, i.e. the one the rigid wheelset
+        // touches: the contact jumps onto the flange where the rigid geometry does).
+        let rigid;
+        let p = match &p.contact.profile {
+            Profile::Table(t) if t.has_second() => {
+                rigid = one_point(p, t)?;
+                &rigid
             }
-            .into());
-        }
+            _ => p,
+        };
+        let m = Model::<T>::new_checked(p)?;
         let r = T::from_f64;
         let bolster_mass = p.bolster.map_or(0.0, |b| 2.0 * b.mass);
         let mc = p.carbody.mass + bolster_mass;
@@ -126,7 +159,7 @@ impl<T: Real> LateralModel<T> {
                 2.0 * p.secondary.c[0] * ds * ds + yd,
             ),
         };
-        let cg0 = m.profile.tread(T::ZERO).angle.cos();
+        let cg0 = m.profile.first(T::ZERO, m.r0).cos;
         let mut out = Self {
             inv_mc: r(1.0 / mc),
             inv_izc: r(1.0 / p.carbody.izz),
@@ -405,10 +438,12 @@ impl<T: Real> LateralModel<T> {
                 let dy = side * (qw[0] - yr - lat.value);
                 let ddy = side * (vw[0] - vyr - v * lat.slope);
                 let (r, sg, cg, pos) = match (&m.profile, m.tread_trig) {
-                    (Profile::Conical(c), Some((sg, cg))) => (c.r0 + c.tan_gamma * dy, sg, cg, dy),
+                    (RunProfile::Conical(c), Some((sg, cg))) => {
+                        (c.r0 + c.tan_gamma * dy, sg, cg, dy)
+                    }
                     _ => {
-                        let cp = m.profile.tread(dy);
-                        (cp.radius, cp.angle.sin(), cp.angle.cos(), cp.position)
+                        let p = m.profile.first(dy, m.r0);
+                        (p.radius, p.sin, p.cos, p.position)
                     }
                 };
                 let (q, a, b) = fc.wheels[j];

@@ -67,7 +67,7 @@ pub fn manchester_quasi_static_on_fra<T: Real>(
 }
 
 /// The full model of vehicle `v` on the track of [`manchester_on_fra`], inputs at 30 m/s.
-fn full_on_fra<T: Real>(
+pub fn full_on_fra<T: Real>(
     v: &VehicleParams,
     class: u8,
     seed: u64,

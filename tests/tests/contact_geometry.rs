@@ -202,3 +202,51 @@ fn a_vehicle_on_real_profiles_starts_in_equilibrium_and_runs() {
     assert!((hi - lo) / hi < 3e-5, "Q from {lo} to {hi} N");
     assert!(!o.summary.wheel_lift);
 }
+
+/// The kernel's built-in tables (`railsim_kernel::contact::tables`) are what the
+/// harness makes of the built-in profiles, bit for bit. On a mismatch (the geometry code
+/// changed) the regenerated source is written to `target/contact-tables.rs`: replace the
+/// constants with it and re-mint the goldens.
+#[test]
+fn built_in_tables_are_the_profiles() {
+    use railsim_harness::profiles::table::rust_const;
+    use railsim_kernel::contact::tables;
+    let mut source = String::new();
+    let mut same = true;
+    for (name, r0, table) in [
+        ("S1002_60E1_R460", 0.46, &tables::S1002_60E1_R460),
+        ("S1002_60E1_R430", 0.43, &tables::S1002_60E1_R430),
+    ] {
+        let s = pc::setup("S1002", "60E1", "1:40", 1.435, 1.360, r0).unwrap();
+        let rows = s.kernel_table().unwrap();
+        let text = rust_const(name, &rows).expect("two-point rows");
+        let built: Vec<[f64; 9]> = rows
+            .iter()
+            .map(|r| {
+                let p = r.second.unwrap();
+                [
+                    r.dy,
+                    r.radius,
+                    r.angle,
+                    r.position,
+                    r.rise.unwrap(),
+                    p.radius,
+                    p.angle,
+                    p.position,
+                    p.rise,
+                ]
+            })
+            .collect();
+        same &= built.as_slice() == table.as_slice();
+        source.push_str(&text);
+    }
+    if !same {
+        let out =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/contact-tables.rs");
+        std::fs::write(&out, &source).unwrap();
+        panic!(
+            "built-in tables differ from the profiles: regenerated in {}",
+            out.display()
+        );
+    }
+}

@@ -64,17 +64,23 @@ fn vehicle(profile: Table<f64, 64>, quasi_static: bool) -> VehicleParams {
 
 fn sim(v: &VehicleParams, defects: &[DefectParams], dt: f64) -> Simulation<f64, 128> {
     let sections = [SectionParams::tangent(2000.0)];
-    let p = SimParams {
+    let mut p = sim_params(v, &sections, dt);
+    p.track.defects = defects;
+    Simulation::new_checked(&p).unwrap()
+}
+
+fn sim_params<'a>(v: &'a VehicleParams, sections: &'a [SectionParams], dt: f64) -> SimParams<'a> {
+    SimParams {
         vehicle: v,
         track: TrackParams {
-            sections: &sections,
+            sections,
             rail_centres: 1.5,
             stream: StreamParams {
                 spectra: [None; 4],
                 dx: 0.25,
                 seed: 1,
             },
-            defects,
+            defects: &[],
         },
         dt,
         start: 0.0,
@@ -82,8 +88,7 @@ fn sim(v: &VehicleParams, defects: &[DefectParams], dt: f64) -> Simulation<f64, 
         body_sensor_height: 1.8,
         fade_in: 0.0,
         adhesion_zones: &[],
-    };
-    Simulation::new_checked(&p).unwrap()
+    }
 }
 
 /// The leading bogie pushed left by `push` [N] at 20 m/s, in equilibrium: per wheel of the
@@ -210,4 +215,64 @@ fn a_second_point_that_never_touches_changes_nothing() {
         // The dip did load the wheels (it is not a run on which nothing happens).
         assert!(max_q > 60e3, "max Q {max_q}");
     }
+}
+
+#[test]
+fn the_reduced_model_takes_the_rigid_contact_point() {
+    // The reduced lateral model has one contact per wheel: from a two-point table it
+    // takes, row by row, the point whose rise is higher (the rigid wheelset's), i.e.
+    // the flange beyond the clearance. Built by hand here, the same run bit for bit; in
+    // a 150 m curve without cant at 25 m/s the leading wheelset does reach the flange.
+    use railsim_kernel::lateral::LateralSimulation;
+    let mut two = vehicle(table(true), false);
+    two.contact.friction = 0.3;
+    let mut one = two.clone();
+    let rows: Vec<TableRow> = (0..63)
+        .map(|i| {
+            let r = match &two.contact.profile {
+                Profile::Table(t) => t.row(i).unwrap(),
+                Profile::Conical(_) => unreachable!(),
+            };
+            let s = r.second.unwrap();
+            if s.rise > r.rise.unwrap() {
+                TableRow {
+                    radius: s.radius,
+                    angle: s.angle,
+                    position: s.position,
+                    rise: Some(s.rise),
+                    second: None,
+                    ..r
+                }
+            } else {
+                TableRow { second: None, ..r }
+            }
+        })
+        .collect();
+    one.contact.profile = Profile::Table(Table::new_checked(&rows).unwrap());
+    let sections = [
+        SectionParams::tangent(20.0),
+        SectionParams::spiral(40.0, railsim_kernel::track::geometry::SpiralLaw::Clothoid),
+        SectionParams::curve(500.0, 150.0, 0.0),
+    ];
+    let build = |v: &VehicleParams| {
+        let mut p = sim_params(v, &sections, 2e-4);
+        p.min_speed = 15.0;
+        LateralSimulation::<f64, 128>::new_checked(&p).unwrap()
+    };
+    let (mut a, mut b) = (build(&two), build(&one));
+    let inp = Inputs {
+        speed: 25.0,
+        ..Default::default()
+    };
+    let mut max_dy = 0.0f64;
+    for _ in 0..15_000 {
+        a.step(&inp).unwrap();
+        b.step(&inp).unwrap();
+        let (oa, ob) = (a.outputs().unwrap(), b.outputs().unwrap());
+        for j in 0..8 {
+            assert_eq!(oa.wheels[j].y, ob.wheels[j].y);
+            max_dy = max_dy.max(oa.wheels[j].dy);
+        }
+    }
+    assert!(max_dy > CLEARANCE, "max Δy {max_dy}");
 }

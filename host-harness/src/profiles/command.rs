@@ -58,6 +58,9 @@ pub fn inclination(text: &str) -> Result<f64, String> {
     Ok((1.0 / n).atan())
 }
 
+/// Half the Δy range of the kernel's contact table [m].
+pub const KERNEL_RANGE: f64 = 0.010;
+
 /// Everything the two commands need.
 pub struct Setup {
     pub wheel: Profile,
@@ -148,6 +151,15 @@ impl Setup {
         let m = &self.mounting;
         let lever = m.flange_back / 2.0 + m.flange_back_offset;
         super::table::kernel_rows(rows, railsim_kernel::vehicle::params::PROFILE_ROWS, lever)
+    }
+
+    /// The kernel's contact table of these profiles: 63 equally spaced rows over
+    /// Δy = ±[`KERNEL_RANGE`] (the kernel finds an equally spaced table's segment without
+    /// a search), taken from the geometry on a grid three times finer.
+    pub fn kernel_table(&self) -> Result<Vec<railsim_kernel::contact::profile::TableRow>, String> {
+        let n = railsim_kernel::vehicle::params::PROFILE_ROWS - 1;
+        let rows = self.rows(KERNEL_RANGE, 2.0 * KERNEL_RANGE / (3 * (n - 1)) as f64)?;
+        Ok(self.kernel_rows(&rows))
     }
 }
 

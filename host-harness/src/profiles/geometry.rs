@@ -49,6 +49,10 @@ pub struct Mounting {
     pub slope_half_width: f64,
     /// Largest gap [m] at which a second local minimum counts as a contact point.
     pub two_point_gap: f64,
+    /// Contact angle [rad] at which the wheel's flange part begins (its tread part lies
+    /// towards the field side): the kernel's two contact points are the two parts'
+    /// lowest points ([`Branches`]).
+    pub flange_part_angle: f64,
 }
 
 impl Default for Mounting {
@@ -66,6 +70,7 @@ impl Default for Mounting {
             sample: 5e-5,
             slope_half_width: 5e-4,
             two_point_gap: 1e-4,
+            flange_part_angle: FLANGE_PART_ANGLE,
         }
     }
 }
@@ -110,9 +115,8 @@ pub struct Row {
 /// carries the rigid contact).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Branches {
-    /// The dividing position on the wheel from the tape circle [m]: the middle of the
-    /// largest jump of the rigid contact point as the wheel moves towards its flange, so
-    /// no rigid contact point ever lies on it.
+    /// The dividing position on the wheel from the tape circle [m]: where its contact
+    /// angle reaches [`Mounting::flange_part_angle`].
     pub split: f64,
     pub tread: Point,
     pub flange: Point,
@@ -382,9 +386,9 @@ pub fn compute(
             branches: [None, None],
         });
     }
-    // The tread and flange parts of each wheel, from where its contact point jumps.
+    // The tread and flange parts of each wheel.
     for (k, side) in [&l, &r].into_iter().enumerate() {
-        let Some(split) = split_position(&out, k) else {
+        let Some(split) = side.split_position(m.flange_part_angle, m) else {
             continue;
         };
         let mut buf = Vec::new();
@@ -396,51 +400,58 @@ pub fn compute(
             let i_split = side.wheel.partition_point(|w| w.0 <= -split);
             let (fg, fa) = region_min(&buf, 0, i_split);
             let (tg, ta) = region_min(&buf, i_split, buf.len());
+            let tread = side.point(ta, tg.clamp(0.0, CLEAR_GAP), row.roll, row.y, m);
+            let mut flange = side.point(fa, fg.clamp(0.0, CLEAR_GAP), row.roll, row.y, m);
+            let mut tread = tread;
+            // Both lowest points at the split: one contact, kept by the part that has it.
+            if (flange.pos_wheel - tread.pos_wheel).abs() < SAME_POINT {
+                if flange.gap <= tread.gap {
+                    tread.gap = CLEAR_GAP;
+                } else {
+                    flange.gap = CLEAR_GAP;
+                }
+            }
             row.branches[k] = Some(Branches {
                 split,
-                tread: side.point(ta, tg.clamp(0.0, CLEAR_GAP), row.roll, row.y, m),
-                flange: side.point(fa, fg.clamp(0.0, CLEAR_GAP), row.roll, row.y, m),
+                tread,
+                flange,
             });
         }
     }
     Ok(out)
 }
 
-/// The wheel position (from the tape circle, + towards the flange) in the middle of
-/// the largest jump of side `k`'s rigid contact point as the wheelset moves towards
-/// that wheel's flange (y rising for the left wheel, falling for the right), if a jump
-/// is larger than [`MIN_BRANCH_JUMP`].
-fn split_position(rows: &[Row], k: usize) -> Option<f64> {
-    let pos = |r: &Row| {
-        if k == 0 {
-            r.left.pos_wheel
-        } else {
-            r.right.pos_wheel
-        }
-    };
-    let mut best: Option<(f64, f64)> = None;
-    for w in rows.windows(2) {
-        let (a, b) = if k == 0 {
-            (&w[0], &w[1])
-        } else {
-            (&w[1], &w[0])
-        };
-        let jump = pos(b) - pos(a);
-        if jump > MIN_BRANCH_JUMP && best.is_none_or(|(j, _)| jump > j) {
-            best = Some((jump, 0.5 * (pos(a) + pos(b))));
-        }
+impl SideGeo {
+    /// Where the wheel's flange part begins: the first position from the tape circle
+    /// towards the flange [m, + towards the flange] at which the profile's slope reaches
+    /// `angle` [rad] (its contact angle there), if it does.
+    fn split_position(&self, angle: f64, m: &Mounting) -> Option<f64> {
+        let t = angle.tan();
+        // Samples run from the flange tip (local y = −pos) to the field side.
+        self.wheel
+            .iter()
+            .rev()
+            .map(|w| w.0)
+            .filter(|&y| y <= 0.0)
+            .find(|&y| -self.wheel_slope(y, m.slope_half_width) >= t)
+            .map(|y| -y)
     }
-    best.map(|(_, s)| s)
 }
+
+/// Default [`Mounting::flange_part_angle`]: 12° **[assumed]**, between a tread's few
+/// degrees and the flange root's. S1002 on 60E1 1:40 never has a rigid contact point
+/// between 7.2° and 16.7° (the contact jumps across that part of the wheel at y = 4.8 mm),
+/// so its two parts' lowest points never meet there. A wheel whose contact runs through
+/// 12° continuously would have both points at the same place: the second is then
+/// dropped ([`SAME_POINT`]).
+pub const FLANGE_PART_ANGLE: f64 = 12.0 * std::f64::consts::PI / 180.0;
+
+/// Two parts' lowest points closer than this along the wheel [m] are one contact.
+pub const SAME_POINT: f64 = 2e-3;
 
 /// The gap [m] given to a wheel part no point of which is over the rail (its flange
 /// far from the gauge face): clear by far more than any elastic approach.
 pub const CLEAR_GAP: f64 = 0.05;
-
-/// Smallest jump of the contact point across the wheel [m] that divides it into a tread
-/// and a flange part (the S1002/60E1 jump onto the flange root is 10.8 mm; the small
-/// jumps of the contact point near the centre are below 1 mm).
-pub const MIN_BRANCH_JUMP: f64 = 2e-3;
 
 /// The smallest gap of samples `lo..hi` and its fractional index (parabola-refined
 /// inside the range, the sample itself at its ends).

@@ -160,3 +160,21 @@ pub fn kernel_csv(rows: &[TableRow], comment: &[String]) -> String {
     }
     s
 }
+
+/// Two-point kernel rows as a Rust `const` (the kernel's built-in tables,
+/// `railsim_kernel::contact::tables`): one `[dy, r, gamma, pos, rise, r2, gamma2, pos2,
+/// rise2]` per row, every number written so that it reads back bit for bit. `None` if a
+/// row has no second point or no rise.
+pub fn rust_const(name: &str, rows: &[TableRow]) -> Option<String> {
+    let mut s = format!("pub const {name}: [[f64; 9]; {}] = [\n", rows.len());
+    for r in rows {
+        let (h, p) = (r.rise?, r.second?);
+        let v = [
+            r.dy, r.radius, r.angle, r.position, h, p.radius, p.angle, p.position, p.rise,
+        ];
+        let cells: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+        let _ = writeln!(s, "    [{}],", cells.join(", "));
+    }
+    s.push_str("];\n");
+    Some(s)
+}

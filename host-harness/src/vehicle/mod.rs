@@ -408,8 +408,7 @@ impl Builder {
             self.v.wheel_radius,
         )
         .map_err(|e| self.err(p.layer, &format!("contact.profile.{}", e.input), e.reason))?;
-        let rows = s.rows(0.010, 1e-4).map_err(|m| self.err(p.layer, at, m))?;
-        let k = s.kernel_rows(&rows);
+        let k = s.kernel_table().map_err(|m| self.err(p.layer, at, m))?;
         let table = Table::new_checked(&k)
             .map_err(|e| self.err(p.layer, at, format!("the contact table: {e}")))?;
         self.v.contact.profile = Profile::Table(table);
@@ -573,8 +572,6 @@ impl Builder {
                 ParamErrorKind::Negative => format!("must be >= 0, is {shown}"),
                 ParamErrorKind::OutOfRange(r) => format!("value {r}"),
                 ParamErrorKind::Inconsistent => inconsistency(path, &self.v),
-                // validate() does not raise it (only the reduced model's constructor).
-                ParamErrorKind::NotInReducedModel => e.to_string(),
             };
             self.err_at_field(path, why)
         })?;

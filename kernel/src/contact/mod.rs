@@ -32,6 +32,8 @@ pub mod elliptic;
 pub mod hertz;
 pub mod kalker;
 pub mod profile;
+pub mod tables;
+pub mod tabulated;
 
 use crate::scalar::Real;
 use creep::CreepInputs;

@@ -273,6 +273,9 @@ pub struct Table<T: Real = f64, const N: usize = TABLE_CAPACITY> {
     has_semi_axes: bool,
     has_rise: bool,
     has_second: bool,
+    /// 1/spacing [1/m] when the rows are equally spaced (to 1e-6): a lookup then guesses
+    /// its segment in O(1) (and still checks it).
+    inv_step: Option<T>,
 }
 
 /// Parses a contact table from CSV text into a default [`Table`] (`f64`, 256 rows); see
@@ -289,6 +292,7 @@ impl<T: Real, const N: usize> Table<T, N> {
             has_semi_axes: rows.first().is_some_and(|r| r.semi_axes.is_some()),
             has_rise: rows.first().is_some_and(|r| r.rise.is_some()),
             has_second: rows.first().is_some_and(|r| r.second.is_some()),
+            inv_step: None,
         };
         for (i, r) in rows.iter().enumerate() {
             t.push(r).map_err(|kind| table_error(i, 0, kind))?;
@@ -322,6 +326,7 @@ impl<T: Real, const N: usize> Table<T, N> {
             has_semi_axes: false,
             has_rise: false,
             has_second: false,
+            inv_step: None,
         };
         let mut columns = 0usize; // 0 until the header is read
         let mut row = 0usize;
@@ -466,7 +471,7 @@ impl<T: Real, const N: usize> Table<T, N> {
         self.rows.push(row).map_err(|_| TableErrorKind::TooManyRows)
     }
 
-    fn finish(&self, line: usize) -> Result<(), ContactError> {
+    fn finish(&mut self, line: usize) -> Result<(), ContactError> {
         if self.rows.len() < 2 {
             return Err(table_error(
                 self.rows.len(),
@@ -474,6 +479,7 @@ impl<T: Real, const N: usize> Table<T, N> {
                 TableErrorKind::TooFewRows,
             ));
         }
+        self.inv_step = uniform_inv_step(&self.rows);
         Ok(())
     }
 
@@ -548,6 +554,19 @@ impl<T: Real, const N: usize> Table<T, N> {
         ))
     }
 
+    /// The second point's rise [m] and its slope at `dy` alone (a cheap test whether it
+    /// touches before its geometry is needed), if tabulated.
+    pub fn second_rise(&self, dy: T) -> Option<(T, T)> {
+        if !self.has_second {
+            return None;
+        }
+        let (r0, r1, w) = self.segment(dy)?;
+        Some((
+            lerp(r0.second[3], r1.second[3], w),
+            (r1.second[3] - r0.second[3]) / (r1.dy - r0.dy),
+        ))
+    }
+
     /// The rows bracketing `dy` and the weight w ∈ [0, 1] of the upper one: w = 0 at a
     /// node (exact), clamped outside the range. Bounded binary search (≤ 64 steps).
     fn segment(&self, dy: T) -> Option<(&Row<T>, &Row<T>, T)> {
@@ -559,6 +578,17 @@ impl<T: Real, const N: usize> Table<T, N> {
         }
         if dy >= last.dy {
             return Some((self.rows.get(n.checked_sub(2)?)?, last, T::ONE));
+        }
+        // Equally spaced rows: the segment from the spacing, if it brackets dy (rounding
+        // can put the guess one off; the search below then decides as it always does).
+        if let Some(inv) = self.inv_step {
+            let k = ((dy - first.dy) * inv).to_f64() as usize;
+            if let (Some(r0), Some(r1)) = (self.rows.get(k), self.rows.get(k + 1))
+                && r0.dy <= dy
+                && dy < r1.dy
+            {
+                return Some((r0, r1, (dy - r0.dy) / (r1.dy - r0.dy)));
+            }
         }
         // Invariant: rows[lo].dy ≤ dy < rows[hi].dy.
         let (mut lo, mut hi) = (0usize, n - 1);
@@ -576,6 +606,16 @@ impl<T: Real, const N: usize> Table<T, N> {
         let r1 = self.rows.get(hi)?;
         Some((r0, r1, (dy - r0.dy) / (r1.dy - r0.dy)))
     }
+}
+
+/// 1/spacing of rows equally spaced to 1e-6 of the spacing, else `None`.
+fn uniform_inv_step<T: Real>(rows: &[Row<T>]) -> Option<T> {
+    let (first, last) = (rows.first()?.dy.to_f64(), rows.last()?.dy.to_f64());
+    let h = (last - first) / (rows.len() - 1) as f64;
+    let even = rows
+        .windows(2)
+        .all(|w| libm::fabs((w[1].dy.to_f64() - w[0].dy.to_f64()) - h) <= 1e-6 * h);
+    (even && h > 0.0).then(|| T::from_f64(1.0 / h))
 }
 
 /// (1 − w)·v₀ + w·v₁: exact at w = 0 and w = 1.
@@ -663,6 +703,14 @@ impl<T: Real, const N: usize> Profile<T, N> {
         matches!(self, Profile::Table(t) if t.has_second())
     }
 
+    /// A table's second point's rise and slope at `dy` ([`Table::second_rise`]).
+    pub fn second_rise(&self, dy: T) -> Option<(T, T)> {
+        match self {
+            Profile::Table(t) => t.second_rise(dy),
+            Profile::Conical(_) => None,
+        }
+    }
+
     /// A table's second contact point, its rise and the rise's slope at `dy`
     /// ([`Table::second`]).
     pub fn second(&self, dy: T) -> Option<(ContactPoint<T>, T, T)> {
@@ -690,11 +738,13 @@ impl<const N: usize> Table<f64, N> {
                 second: r.second.map(T::from_f64),
             });
         }
+        let inv_step = uniform_inv_step(&rows);
         Table {
             rows,
             has_semi_axes: self.has_semi_axes,
             has_rise: self.has_rise,
             has_second: self.has_second,
+            inv_step,
         }
     }
 

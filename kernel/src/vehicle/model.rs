@@ -44,7 +44,8 @@ use super::params::VehicleParams;
 use crate::contact::creep::{self, CreepInputs, CreepLaw};
 use crate::contact::hertz::{self, HertzConstants};
 use crate::contact::kalker::{self, KalkerCoefficients};
-use crate::contact::profile::{Profile, WheelRailGeometry};
+use crate::contact::profile::Profile;
+use crate::contact::tabulated::{Lookup, PointAt, RunProfile};
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::System;
@@ -315,7 +316,7 @@ pub struct Model<T: Real> {
     /// √(a_pen·b_pen) [√m]: √(a·b) = sab_pen·√δ without a square root per contact.
     pub(crate) sab_pen: T,
     pub(crate) kalker: KalkerCoefficients<T>,
-    pub(crate) profile: Profile<T, PROFILE_ROWS>,
+    pub(crate) profile: RunProfile<T, PROFILE_ROWS>,
     /// The profile is a table with a second (flange-part) contact point: every wheel has
     /// two elastic contacts ([`Model::table_second`]).
     pub(crate) two_point: bool,
@@ -683,7 +684,7 @@ impl<T: Real> Model<T> {
             b_pen: r(h.b1 * libm::cbrt(h.c_h)),
             sab_pen: r(libm::sqrt(h.a1 * h.b1) * libm::cbrt(h.c_h)),
             kalker: k.cast(),
-            profile: c.profile.cast(),
+            profile: RunProfile::new(&c.profile),
             two_point: c.profile.has_second(),
             delta0_v: r(delta0 / cg0),
             law,
@@ -1083,28 +1084,17 @@ impl<T: Real> Model<T> {
         })
     }
 
-    /// A tabulated contact point at `dy`: radius, sin γ, cos γ, position, rise and its
-    /// slope (r − r₀ and tan γ for a table without a rise). Out of line: the conical
-    /// step path stays as small as it was.
+    /// A tabulated first contact point at `dy` (and the lookup, for the second point).
+    /// Out of line: the conical step path stays as small as it was.
     #[inline(never)]
-    fn table_contact(&self, dy: T) -> (T, T, T, T, T, T) {
-        let cp = self.profile.tread(dy);
-        let (sg, cg) = (cp.angle.sin(), cp.angle.cos());
-        let (rise, slope) = self
-            .profile
-            .rise(dy)
-            .unwrap_or((cp.radius - self.r0, sg / cg));
-        (cp.radius, sg, cg, cp.position, rise, slope)
-    }
-
-    /// A table's second contact point at `dy`: radius, sin γ, cos γ, position, its rise
-    /// and the rise's slope ([`crate::contact::profile::Table::second`]); `None` for a
-    /// profile without one. Out of line like [`Model::table_contact`].
-    #[inline(never)]
-    fn table_second(&self, dy: T) -> Option<(T, T, T, T, T, T)> {
-        let (cp, rise, slope) = self.profile.second(dy)?;
-        let (sg, cg) = (cp.angle.sin(), cp.angle.cos());
-        Some((cp.radius, sg, cg, cp.position, rise, slope))
+    fn table_contact(&self, dy: T) -> (PointAt<T>, Option<Lookup<'_, T>>) {
+        match &self.profile {
+            RunProfile::Table(t) => match t.lookup(dy) {
+                Some(l) => (t.first(&l, self.r0), Some(l)),
+                None => (PointAt::default(), None),
+            },
+            RunProfile::Conical(_) => (self.profile.first(dy, self.r0), None),
+        }
     }
 
     /// Two points of one wheel pressed into one quasi-static (massless) rail: both see
@@ -1112,8 +1102,8 @@ impl<T: Real> Model<T> {
     /// δ_k = A_k − cos γ_k·z with the rigid-rail approaches A_k; solved for z by Newton
     /// from the first point's own solution (`u1` = its √δ), where F(z) = z − Σ cos γ_k
     /// N_k(z)/k ≤ 0: F is concave and increasing, so the iterates rise monotonically to
-    /// the root (8 steps: quadratic convergence from a start within the second point's
-    /// share of the load). Both points then get the single point's first-order damping
+    /// the root (at most 8 steps, usually 3: quadratic convergence from a start within
+    /// the second point's share of the load). Both points then get the single point's first-order damping
     /// (see the caller) with their own contact stiffness.
     #[inline(never)]
     fn two_point_on_pad(&self, a1: T, u1: T, c1: &mut ContactKin<T>, c2: &mut ContactKin<T>) {
@@ -1127,7 +1117,12 @@ impl<T: Real> Model<T> {
             let (s1, s2) = (d1.sqrt(), d2.sqrt());
             let f = z - (g1 * ch * d1 * s1 + g2 * ch * d2 * s2) * self.inv_k_rv;
             let df = T::ONE + T::from_f64(1.5) * ch * (g1 * g1 * s1 + g2 * g2 * s2) * self.inv_k_rv;
-            z -= f / df;
+            let dz = f / df;
+            z -= dz;
+            // Converged to rounding (usually after 3 steps): the rest would not move it.
+            if dz.abs() <= T::EPSILON * z.abs() {
+                break;
+            }
         }
         for (c, a) in [(c1, a1), (c2, a2)] {
             let d = (a - c.cg * z).max(T::ZERO);
@@ -1215,15 +1210,19 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
     ) {
-        if self.massless[0] {
-            self.evaluate_impl::<true>(fc, inp, x, dx, out);
-        } else {
-            self.evaluate_impl::<false>(fc, inp, x, dx, out);
+        // Monomorphised per track and contact kind: the one-point path carries none of
+        // the second points' arrays and branches (measured: 1.8 k instructions a step
+        // when it did, callgrind).
+        match (self.massless[0], self.two_point) {
+            (true, false) => self.evaluate_impl::<true, false>(fc, inp, x, dx, out),
+            (false, false) => self.evaluate_impl::<false, false>(fc, inp, x, dx, out),
+            (true, true) => self.evaluate_impl::<true, true>(fc, inp, x, dx, out),
+            (false, true) => self.evaluate_impl::<false, true>(fc, inp, x, dx, out),
         }
     }
 
     #[inline(always)]
-    fn evaluate_impl<const MASSLESS_LATERAL: bool>(
+    fn evaluate_impl<const MASSLESS_LATERAL: bool, const TWO_POINT: bool>(
         &self,
         fc: &Forcing<T>,
         inp: &Inputs<T>,
@@ -1527,14 +1526,18 @@ impl<T: Real> Model<T> {
                 // r − r₀ and tan γ; a table's rise from the rigid-wheelset geometry where
                 // it has one, which stays continuous where the contact point (and r)
                 // jumps onto the flange.
-                let (r, sg, cg, pos, rise, rise_slope) = match (&self.profile, self.tread_trig) {
-                    // Conical: the angle is constant (no per-call atan/sin/cos).
-                    (Profile::Conical(k), Some((sg, cg))) => {
-                        let r = k.r0 + k.tan_gamma * dy;
-                        (r, sg, cg, dy, r - self.r0, sg / cg)
-                    }
-                    _ => self.table_contact(dy),
-                };
+                let (r, sg, cg, pos, rise, rise_slope, look) =
+                    match (&self.profile, self.tread_trig) {
+                        // Conical: the angle is constant (no per-call atan/sin/cos).
+                        (RunProfile::Conical(k), Some((sg, cg))) => {
+                            let r = k.r0 + k.tan_gamma * dy;
+                            (r, sg, cg, dy, r - self.r0, sg / cg, None)
+                        }
+                        _ => {
+                            let (p, l) = self.table_contact(dy);
+                            (p.radius, p.sin, p.cos, p.position, p.rise, p.rise_slope, l)
+                        }
+                    };
                 // One contact point's kinematics from its geometry (radius, sin γ, cos γ,
                 // position, rise and rise slope) and its static approach `d0` [m].
                 let kin = |r: T, sg: T, cg: T, pos: T, rise: T, rise_slope: T, d0: T| {
@@ -1593,10 +1596,30 @@ impl<T: Real> Model<T> {
                 // The second (flange-part) point of a two-point table: its static
                 // approach is the vertical one δ₀/cos γ₀ on its own normal (its rise
                 // holds its gap, so it is clear of the rail at the centred wheelset).
-                if self.two_point
-                    && let Some((r2, sg2, cg2, pos2, rise2, slope2)) = self.table_second(dy)
-                {
-                    ck2[j] = kin(r2, sg2, cg2, pos2, rise2, slope2, cg2 * self.delta0_v);
+                // Its geometry (and the angle's sine and cosine) only where it is pressed
+                // in: by its vertical interpenetration, whose sign is the approach's.
+                if TWO_POINT && let (RunProfile::Table(t), Some(l)) = (&self.profile, &look) {
+                    let (rise2, slope2) = t.second_rise(l);
+                    let mut v2 = self.delta0_v + (zr + vert.value)
+                        - (qw[1] + side * self.b0 * qw[2])
+                        + rise2;
+                    if self.massless[1] {
+                        v2 += self.n0_cg0 * self.inv_k_rv;
+                    }
+                    // Clear of the rail: no force; the gap kept for the lift flag.
+                    ck2[j].delta = v2.min(T::ZERO);
+                    if v2 > T::ZERO {
+                        let p = t.second(l);
+                        ck2[j] = kin(
+                            p.radius,
+                            p.sin,
+                            p.cos,
+                            p.position,
+                            rise2,
+                            slope2,
+                            p.cos * self.delta0_v,
+                        );
+                    }
                 }
             }
         }
@@ -1631,7 +1654,7 @@ impl<T: Real> Model<T> {
                 c.root = u[j];
                 c.c_n = q * q * (self.c_contact + self.c_r[1] * rk * rk);
             }
-            if self.two_point {
+            if TWO_POINT {
                 for j in 0..8 {
                     if ck2[j].delta > T::ZERO {
                         self.two_point_on_pad(approach[j], u[j], &mut ck[j], &mut ck2[j]);
@@ -1650,9 +1673,11 @@ impl<T: Real> Model<T> {
             (cfs[j], f22t[j]) = self.tread(&ck[j], mu_w[j], ve);
         }
         let mut f22t2 = [T::ZERO; 8];
-        if self.two_point {
+        if TWO_POINT {
             for j in 0..8 {
-                (cfs2[j], f22t2[j]) = self.tread(&ck2[j], mu_w[j], ve);
+                if ck2[j].delta > T::ZERO {
+                    (cfs2[j], f22t2[j]) = self.tread(&ck2[j], mu_w[j], ve);
+                }
             }
         }
         // Massless lateral rail: in equilibrium at every instant, R(v) = c·v + k·y_r −
@@ -1695,7 +1720,7 @@ impl<T: Real> Model<T> {
                 let (mut f0, c_fl) = load(&ck[j], &cfs[j]);
                 let cg = ck[j].cg;
                 let mut slope = self.c_r[0] + cg * cg * f22t[j] * inv_ve + c_fl;
-                if self.two_point {
+                if TWO_POINT {
                     // The second point's creep damping and, steep as a flange is, its
                     // normal damping: the approach rate holds σ·sin γ·v, so N moves by
                     // c_n·sin γ·v and its lateral part by c_n·sin²γ·v.
@@ -1708,16 +1733,18 @@ impl<T: Real> Model<T> {
                 }
                 v_rail[j] = (f0 - self.k_r[0] * x[rail(j & 7)]) / slope;
                 ck[j] = at(&ck[j], v_rail[j]);
-                if self.two_point {
+                if TWO_POINT {
                     ck2[j] = at(&ck2[j], v_rail[j]);
                 }
             }
             for j in 0..8 {
                 (cfs[j], _) = self.tread(&ck[j], mu_w[j], ve);
             }
-            if self.two_point {
+            if TWO_POINT {
                 for j in 0..8 {
-                    (cfs2[j], _) = self.tread(&ck2[j], mu_w[j], ve);
+                    if ck2[j].delta > T::ZERO {
+                        (cfs2[j], _) = self.tread(&ck2[j], mu_w[j], ve);
+                    }
                 }
             }
         }
@@ -1802,7 +1829,7 @@ impl<T: Real> Model<T> {
                 dx[o + 8] -= (c.r * tx + side * c.sg * cfs[j].mz) * self.inv_i_w[1];
                 // A two-point table's second (flange-part) point: its forces at its own
                 // point, like the tread's; Q and Y below are the wheel's totals.
-                if self.two_point && cfs2[j].normal > T::ZERO {
+                if TWO_POINT && cfs2[j].normal > T::ZERO {
                     let (c2, f2) = (&ck2[j], &cfs2[j]);
                     flange = true;
                     let fy2 = -side * f2.normal * c2.sg + f2.ty * c2.cg;
@@ -1852,7 +1879,7 @@ impl<T: Real> Model<T> {
                         dy: c.dy,
                         // The deeper of a two-point wheel's points: it lifts only when
                         // both are clear.
-                        penetration: if self.two_point {
+                        penetration: if TWO_POINT {
                             c.delta.max(ck2[j].delta)
                         } else {
                             c.delta

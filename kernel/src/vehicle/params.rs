@@ -213,9 +213,6 @@ pub enum ParamErrorKind {
     /// Finite and of the right sign, but outside the field's plausibility envelope
     /// ([`crate::envelope`]): the value and the allowed range.
     OutOfRange(OutOfRange),
-    /// Valid, but the reduced lateral model cannot take it (it has one contact point
-    /// per wheel: a two-point contact table needs the full model).
-    NotInReducedModel,
 }
 
 impl core::fmt::Display for ParamError {
@@ -225,10 +222,6 @@ impl core::fmt::Display for ParamError {
             ParamErrorKind::NotPositive => "must be > 0",
             ParamErrorKind::Negative => "must be >= 0",
             ParamErrorKind::Inconsistent => "is geometrically inconsistent",
-            ParamErrorKind::NotInReducedModel => {
-                "has two contact points per wheel, which only the full model simulates \
-                 (the reduced model takes one)"
-            }
             ParamErrorKind::OutOfRange(r) => {
                 return write!(f, "vehicle parameter `{}` {}", self.field, r);
             }
