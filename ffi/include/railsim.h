@@ -144,7 +144,7 @@ enum railsim_status railsim_create_blob(void *mem,
                                         size_t blob_len);
 
 // Writes the blob of a preset (the arguments of [`railsim_create_preset`]) into `out`
-// (`out_size` bytes; 2048 always suffice) and its length to `*out_len`.
+// (`out_size` bytes; 8192 always suffice) and its length to `*out_len`.
 //
 // # Safety
 // `out` is NULL or writable for `out_size` bytes; `out_len` is NULL or writable.

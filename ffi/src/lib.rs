@@ -490,8 +490,8 @@ pub unsafe extern "C" fn railsim_create_preset(
     )
 }
 
-/// Upper bound of a preset's blob [bytes] (no tables, no sections).
-const PRESET_BLOB_MAX: usize = 2048;
+/// Upper bound of a preset's blob [bytes] (a 63-row two-point contact table, no sections).
+const PRESET_BLOB_MAX: usize = 8192;
 
 /// Creates a simulation from a parameter blob (`railsim blob SCENARIO -o FILE`, or
 /// `railsim_preset_blob`) of `blob_len` bytes. On error `mem` is left untouched.
@@ -519,7 +519,7 @@ pub unsafe extern "C" fn railsim_create_blob(
 }
 
 /// Writes the blob of a preset (the arguments of [`railsim_create_preset`]) into `out`
-/// (`out_size` bytes; 2048 always suffice) and its length to `*out_len`.
+/// (`out_size` bytes; 8192 always suffice) and its length to `*out_len`.
 ///
 /// # Safety
 /// `out` is NULL or writable for `out_size` bytes; `out_len` is NULL or writable.

@@ -3,19 +3,17 @@
 //! `valgrind --tool=callgrind target/release/examples/steps f64 2000 [curve]` minus the
 //! same with 1000 steps gives instructions per step (deterministic, unlike time).
 //! A fourth argument `qs` runs the quasi-static track at dt = 2 ms instead; a fifth,
-//! `cone`, the vehicle on the 0.15 cone its S1002/60E1 table replaced.
+//! `s1002`, the vehicle on the built-in S1002/60E1 1:40 two-point table instead of its
+//! cone.
 use railsim_kernel::Real;
-use railsim_kernel::contact::profile::{Conical, Profile};
+use railsim_kernel::contact::tables;
 use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
 use railsim_kernel::vehicle::params::VehicleParams;
 
-fn run<T: Real>(n: usize, sections: &[SectionParams], quasi_static: bool, cone: bool) -> T {
+fn run<T: Real>(n: usize, sections: &[SectionParams], quasi_static: bool, s1002: bool) -> T {
     let mut v = VehicleParams::manchester();
-    if cone {
-        v.contact.profile = Profile::Conical(Conical {
-            flange_clearance: 0.007,
-            ..Conical::s1002_like()
-        });
+    if s1002 {
+        v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
     }
     if quasi_static {
         v.track.mass = [0.0, 0.0];
@@ -42,9 +40,9 @@ fn main() {
         _ => &[],
     };
     let qs = args.get(4).map(String::as_str) == Some("qs");
-    let cone = args.get(5).map(String::as_str) == Some("cone");
+    let s1002 = args.get(5).map(String::as_str) == Some("s1002");
     match args.get(1).map(String::as_str) {
-        Some("f32") => println!("{}", run::<f32>(n, sections, qs, cone)),
-        _ => println!("{}", run::<f64>(n, sections, qs, cone)),
+        Some("f32") => println!("{}", run::<f32>(n, sections, qs, s1002)),
+        _ => println!("{}", run::<f64>(n, sections, qs, s1002)),
     }
 }

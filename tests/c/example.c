@@ -19,7 +19,7 @@ typedef union {
 static word mem_a[MEM_WORDS];
 static word mem_b[MEM_WORDS];
 static word snap[512];
-static uint8_t blob[2048];
+static uint8_t blob[8192];
 /* railsim_settle's scratch memory (railsim_settle_work_size(), 28 KB). */
 #define SETTLE_WORDS 3600
 static word settle_work[SETTLE_WORDS];

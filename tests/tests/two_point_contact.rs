@@ -276,3 +276,51 @@ fn the_reduced_model_takes_the_rigid_contact_point() {
     }
     assert!(max_dy > CLEARANCE, "max Δy {max_dy}");
 }
+
+#[test]
+fn the_centred_wheelset_on_s1002_is_in_equilibrium_at_state_zero() {
+    // A table's vehicle rolls at the table's centred radius (459.88 mm on the 460 mm
+    // tape circle), so on smooth tangent the centred wheelset rolls without creep and
+    // state zero is the static equilibrium: the settle's first Newton correction is
+    // already below its tolerance, in both precisions (with the tape circle as r₀ the
+    // spin had to move by 0.0124 rad/s and f32 could not get there).
+    use railsim_kernel::contact::tables;
+    use railsim_kernel::equilibrium::{Settings, Workspace};
+    let mut v = VehicleParams::manchester();
+    v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
+    assert!(matches!(v.contact.profile, Profile::Table(ref t) if t.has_second()));
+    let inp = Inputs {
+        speed: 100.0 / 3.6,
+        ..Default::default()
+    };
+    let mut s = sim(&v, &[], 2e-4);
+    let r = s.settle(
+        &inp,
+        &Settings::default(),
+        &mut Box::new(Workspace::<f64>::new()),
+    );
+    assert_eq!(r.unwrap().iterations, 0);
+    assert!(s.state().iter().all(|&x| x == 0.0));
+    let tangent = [SectionParams::tangent(2000.0)];
+    let p = sim_params(&v, &tangent, 2e-4);
+    let mut s32 = railsim_kernel::sim::Simulation::<f32, 128>::new_checked(&p).unwrap();
+    let inp32 = Inputs {
+        speed: (100.0f64 / 3.6) as f32,
+        ..Default::default()
+    };
+    let r = s32.settle(
+        &inp32,
+        &Settings::default(),
+        &mut Box::new(Workspace::<f32>::new()),
+    );
+    assert_eq!(r.unwrap().iterations, 0);
+    // And it stays there: 1 s of steps moves no wheel load by more than 1e-6 of Q0.
+    let q0 = s.outputs().unwrap().wheels[0].q;
+    for _ in 0..5000 {
+        s.step(&inp).unwrap();
+    }
+    let o = s.outputs().unwrap();
+    for w in &o.wheels {
+        assert!((w.q - q0).abs() < 1e-6 * q0, "Q {} vs {q0}", w.q);
+    }
+}

@@ -53,6 +53,9 @@ pub struct Mounting {
     /// towards the field side): the kernel's two contact points are the two parts'
     /// lowest points ([`Branches`]).
     pub flange_part_angle: f64,
+    /// Depth [m] over which a part's contact point is averaged ([`SideGeo::smoothed`];
+    /// 0: the rigid lowest point).
+    pub virtual_penetration: f64,
 }
 
 impl Default for Mounting {
@@ -71,6 +74,7 @@ impl Default for Mounting {
             slope_half_width: 5e-4,
             two_point_gap: 1e-4,
             flange_part_angle: FLANGE_PART_ANGLE,
+            virtual_penetration: VIRTUAL_PENETRATION,
         }
     }
 }
@@ -400,9 +404,8 @@ pub fn compute(
             let i_split = side.wheel.partition_point(|w| w.0 <= -split);
             let (fg, fa) = region_min(&buf, 0, i_split);
             let (tg, ta) = region_min(&buf, i_split, buf.len());
-            let tread = side.point(ta, tg.clamp(0.0, CLEAR_GAP), row.roll, row.y, m);
-            let mut flange = side.point(fa, fg.clamp(0.0, CLEAR_GAP), row.roll, row.y, m);
-            let mut tread = tread;
+            let mut tread = side.smoothed(&buf, (i_split, buf.len()), (tg, ta), row, m);
+            let mut flange = side.smoothed(&buf, (0, i_split), (fg, fa), row, m);
             // Both lowest points at the split: one contact, kept by the part that has it.
             if (flange.pos_wheel - tread.pos_wheel).abs() < SAME_POINT {
                 if flange.gap <= tread.gap {
@@ -422,6 +425,52 @@ pub fn compute(
 }
 
 impl SideGeo {
+    /// A wheel part's contact point with elastic smoothing: the average of its samples
+    /// within [`Mounting::virtual_penetration`] of its lowest gap `min` = (gap, index),
+    /// weighted by how far each would be pressed in were the wheel lowered by that much
+    /// (the virtual penetration of Ayasse & Chollet's semi-Hertzian method, in one
+    /// dimension). Two dips of nearly the same depth — S1002 on 60E1 near the centre,
+    /// 13 mm apart on the wheel — then share the point instead of the rigid point
+    /// jumping between them; a single dip keeps its point to second order. The gap is
+    /// the part's lowest.
+    fn smoothed(
+        &self,
+        gaps: &[f64],
+        (lo, hi): (usize, usize),
+        (gmin, at): (f64, f64),
+        row: &Row,
+        m: &Mounting,
+    ) -> Point {
+        let gap = gmin.clamp(0.0, CLEAR_GAP);
+        let rigid = self.point(at, gap, row.roll, row.y, m);
+        if !(gmin.is_finite() && m.virtual_penetration > 0.0) {
+            return rigid;
+        }
+        let (mut sw, mut pos, mut yr, mut rad, mut sn, mut cs) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for (i, &g) in gaps.iter().enumerate().take(hi.min(gaps.len())).skip(lo) {
+            let w = gmin + m.virtual_penetration - g;
+            if w > 0.0 {
+                let p = self.point(i as f64, g, row.roll, row.y, m);
+                sw += w;
+                pos += w * p.pos_wheel;
+                yr += w * p.y_rail;
+                rad += w * p.radius;
+                sn += w * p.angle.sin();
+                cs += w * p.angle.cos();
+            }
+        }
+        if sw <= 0.0 {
+            return rigid;
+        }
+        Point {
+            pos_wheel: pos / sw,
+            y_rail: yr / sw,
+            radius: rad / sw,
+            angle: sn.atan2(cs),
+            gap,
+        }
+    }
+
     /// Where the wheel's flange part begins: the first position from the tape circle
     /// towards the flange [m, + towards the flange] at which the profile's slope reaches
     /// `angle` [rad] (its contact angle there), if it does.
@@ -445,6 +494,10 @@ impl SideGeo {
 /// 12° continuously would have both points at the same place: the second is then
 /// dropped ([`SAME_POINT`]).
 pub const FLANGE_PART_ANGLE: f64 = 12.0 * std::f64::consts::PI / 180.0;
+
+/// Default [`Mounting::virtual_penetration`]: 0.1 mm **[assumed]**, the static Hertz
+/// approach of a 55 kN wheel on S1002/60E1 (the Manchester vehicle's δ₀).
+pub const VIRTUAL_PENETRATION: f64 = 1e-4;
 
 /// Two parts' lowest points closer than this along the wheel [m] are one contact.
 pub const SAME_POINT: f64 = 2e-3;

@@ -785,13 +785,21 @@ impl<const N: usize> Profile<f64, N> {
 
     /// Flange angle [rad] for Nadal's limit: the conical flange angle, or the largest
     /// contact angle of a table.
+    ///
+    /// A two-point table's second points count where they are within 1 mm of touching
+    /// (rise₂ > rise − 1 mm): elsewhere they are clear of the rail, and their angle (a
+    /// flange back's, say) is not one the wheel can be in contact at.
     pub fn flange_angle(&self) -> f64 {
         match self {
             Profile::Conical(c) => c.flange_angle,
-            Profile::Table(t) => t
-                .rows
-                .iter()
-                .fold(0.0f64, |m, r| m.max(libm::fabs(r.angle))),
+            Profile::Table(t) => t.rows.iter().fold(0.0f64, |m, r| {
+                let m = m.max(libm::fabs(r.angle));
+                if t.has_second && r.second[3] > r.h - 1e-3 {
+                    m.max(libm::fabs(r.second[1]))
+                } else {
+                    m
+                }
+            }),
         }
     }
 }

@@ -5,7 +5,7 @@
 //! angles per wheel cost 5 k of 63 k instructions a step), and a segment found from the
 //! spacing when the rows are equally spaced (the harness's are).
 //!
-//! Interpolating sin γ and cos γ linearly and normalising (one square root) instead of
+//! Interpolating sin γ and cos γ linearly and normalising (a Newton step) instead of
 //! interpolating γ gives the direction atan2 of the chord: it differs from lerp γ by
 //! O((Δγ)³) between two rows (Δγ the rows' angle difference: < 1e-6 rad for the tread's
 //! 0.01 rad; where the contact point jumps onto the flange the table jumps anyway). The
@@ -47,12 +47,13 @@ pub struct PointAt<T: Real> {
     pub rise_slope: T,
 }
 
-/// The bracketing rows of one Δy and the weight of the upper one.
+/// The bracketing rows of one Δy, the weight of the upper one and 1/(their spacing).
 #[derive(Clone, Copy, Debug)]
 pub struct Lookup<'a, T: Real> {
     r0: &'a Row<T>,
     r1: &'a Row<T>,
     w: T,
+    inv_h: T,
 }
 
 impl<T: Real, const N: usize> Tabulated<T, N> {
@@ -104,10 +105,12 @@ impl<T: Real, const N: usize> Tabulated<T, N> {
         let last = rows.last()?;
         let at = |i: usize| -> Option<Lookup<'_, T>> {
             let (r0, r1) = (rows.get(i)?, rows.get(i + 1)?);
+            let inv_h = T::ONE / (r1.dy - r0.dy);
             Some(Lookup {
                 r0,
                 r1,
-                w: (dy - r0.dy) / (r1.dy - r0.dy),
+                w: (dy - r0.dy) * inv_h,
+                inv_h,
             })
         };
         if dy <= first.dy {
@@ -116,13 +119,16 @@ impl<T: Real, const N: usize> Tabulated<T, N> {
                 r0: first,
                 r1,
                 w: T::ZERO,
+                inv_h: T::ONE / (r1.dy - first.dy),
             });
         }
         if dy >= last.dy {
+            let r0 = rows.get(n.checked_sub(2)?)?;
             return Some(Lookup {
-                r0: rows.get(n.checked_sub(2)?)?,
+                r0,
                 r1: last,
                 w: T::ONE,
+                inv_h: T::ONE / (last.dy - r0.dy),
             });
         }
         if let Some(inv) = self.inv_step {
@@ -131,7 +137,13 @@ impl<T: Real, const N: usize> Tabulated<T, N> {
                 && a.dy <= dy
                 && dy < b.dy
             {
-                return at(k);
+                // Equally spaced: the spacing's reciprocal, no division.
+                return Some(Lookup {
+                    r0: a,
+                    r1: b,
+                    w: (dy - a.dy) * inv,
+                    inv_h: inv,
+                });
             }
         }
         // Invariant: rows[lo].dy ≤ dy < rows[hi].dy.
@@ -169,7 +181,7 @@ impl<T: Real, const N: usize> Tabulated<T, N> {
     #[inline]
     pub fn second_rise(&self, l: &Lookup<'_, T>) -> (T, T) {
         let (a, b) = (l.r0.second[4], l.r1.second[4]);
-        (lerp(a, b, l.w), (b - a) / (l.r1.dy - l.r0.dy))
+        (lerp(a, b, l.w), (b - a) * l.inv_h)
     }
 
     /// The second point at the lookup's Δy (meaningful when [`Self::has_second`]).
@@ -184,15 +196,17 @@ impl<T: Real> Lookup<'_, T> {
         let w = self.w;
         let (s, c) = (lerp(a[1], b[1], w), lerp(a[2], b[2], w));
         // Back onto the unit circle: across a jump of the angle (the flange) the chord
-        // is shorter than 1 by up to 12 % for 1 rad.
-        let n = T::ONE / (s * s + c * c).sqrt();
+        // is shorter than 1 by up to 12 % for 1 rad. One Newton step of 1/√x about 1,
+        // (3 − x)/2 with x = s² + c²: for x = 1 − e the length then errs by 3e²/8, 0.5 %
+        // there and 4e-11 for the tread's 0.01 rad, without a square root or a division.
+        let n = T::HALF * (T::from_f64(3.0) - (s * s + c * c));
         PointAt {
             radius: lerp(a[0], b[0], w),
             sin: s * n,
             cos: c * n,
             position: lerp(a[3], b[3], w),
             rise: lerp(a[4], b[4], w),
-            rise_slope: (b[4] - a[4]) / (self.r1.dy - self.r0.dy),
+            rise_slope: (b[4] - a[4]) * self.inv_h,
         }
     }
 }
@@ -300,9 +314,10 @@ mod tests {
             let p = k.first(&l, 0.46);
             let q = crate::contact::profile::WheelRailGeometry::tread(&t, dy);
             assert!((p.radius - q.radius).abs() < 1e-15 && (p.position - q.position).abs() < 1e-15);
-            // The chord's direction: within (Δγ)³/12 = (0.003)³/12 rad of lerp γ.
+            // The chord's direction: within (Δγ)³/12 = (0.003)³/12 rad of lerp γ, and its
+            // length² 1 − e (e ≤ (Δγ)²/4) after the Newton step 1 − (3/4)e² (4e-12).
             assert!((libm::atan2(p.sin, p.cos) - q.angle).abs() < 3e-9, "{dy}");
-            assert!((p.sin * p.sin + p.cos * p.cos - 1.0).abs() < 1e-15);
+            assert!((p.sin * p.sin + p.cos * p.cos - 1.0).abs() < 5e-12);
             let (h, s) = t.rise(dy).unwrap();
             assert!((p.rise - h).abs() < 1e-17 && (p.rise_slope - s).abs() < 1e-12);
             let (h2, s2) = k.second_rise(&l);

@@ -543,6 +543,17 @@ impl<T: Real> Model<T> {
         // Relative curvatures: wheel rolling radius in x, rail head (and a straight
         // conical tread) in y.
         let gamma0 = c.profile.nominal_contact_angle();
+        // The nominal rolling radius: the centred wheelset's. A cone's is the wheel
+        // radius; a table's is its row at Δy = 0 (S1002/60E1: 459.88 mm for the 460 mm tape
+        // circle), so that the centred wheelset rolls without creep at the nominal spin
+        // V/r₀ and state zero stays the static equilibrium on tangent.
+        let r_nominal = match &c.profile {
+            Profile::Table(t) => {
+                use crate::contact::profile::WheelRailGeometry;
+                t.tread(0.0).radius
+            }
+            Profile::Conical(_) => p.wheel_radius,
+        };
         let (ac, bc) =
             hertz::wheel_rail_curvatures(p.wheel_radius, gamma0, 0.0, 1.0 / c.rail_radius)?;
         let h = hertz::hertz(ac, bc, e_star)?;
@@ -567,7 +578,7 @@ impl<T: Real> Model<T> {
             let ci = CreepInputs {
                 xi_x: 0.0,
                 xi_y: 0.0,
-                xi_sp: -sg0 / p.wheel_radius,
+                xi_sp: -sg0 / r_nominal,
                 normal_force: n0,
                 mu: c.friction,
                 a: a0,
@@ -607,7 +618,7 @@ impl<T: Real> Model<T> {
             m_b: r(p.bogie.mass),
             m_w: r(p.wheelset.mass),
             i_w: [r(p.wheelset.ixx), r(p.wheelset.iyy), r(p.wheelset.izz)],
-            r0: r(p.wheel_radius),
+            r0: r(r_nominal),
             b0: r(c.b0),
             x_b: [r(l), r(-l)],
             x_w: [r(l + a_), r(l - a_), r(-l + a_), r(-l - a_)],
@@ -715,7 +726,7 @@ impl<T: Real> Model<T> {
                 r(1.0 / p.wheelset.iyy),
                 r(1.0 / p.wheelset.izz),
             ],
-            inv_r0: r(1.0 / p.wheel_radius),
+            inv_r0: r(1.0 / r_nominal),
             has_bolster: p.bolster.is_some(),
             bl: match p.bolster {
                 Some(b) => [

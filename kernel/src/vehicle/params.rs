@@ -7,8 +7,12 @@
 //! Where the datasheet disagrees or is silent, the choice is marked **[assumed]**:
 //! * primary vertical stiffness 1220 kN/m per axlebox (M2, the 3-D parameter set; M1's
 //!   2-D reduction has 1200);
-//! * wheel profile: the P8 profile is NOT FOUND; a conical tread of equivalent conicity
-//!   0.15 with a 70° flange at 7 mm clearance stands in **[assumed]**;
+//! * wheel profile: the benchmark's P8 profile is NOT FOUND; a conical tread of equivalent
+//!   conicity 0.15 with a 70° flange at 7 mm clearance stands in **[assumed]**
+//!   ([`crate::contact::tables::manchester_cone`]). The real S1002/60E1 1:40 pair is
+//!   built in ([`crate::contact::tables`], `contact.profile.kind = "profiles"`) but not
+//!   yet the preset's: on it the vehicle's linearised yaw modes go unstable far below
+//!   the cone's critical speed (docs/contact-geometry.md);
 //! * rail head transverse radius 0.3 m (UIC60/BS113A crown, **[assumed]**), contact
 //!   points 2 × 0.75 m apart (datasheet §2, b = 0.75 m);
 //! * co-running track per wheel from the studies.md S2 table: rail–sleeper and
@@ -574,10 +578,7 @@ impl VehicleParams {
                 c: [0.105e6, 0.0966e6],
             },
             contact: ContactParams {
-                profile: Profile::Conical(Conical {
-                    flange_clearance: 0.007,
-                    ..Conical::s1002_like()
-                }),
+                profile: Profile::Conical(crate::contact::tables::manchester_cone()),
                 rail_radius: 0.3,
                 b0: 0.75,
                 young: crate::contact::STEEL_E,
@@ -707,8 +708,7 @@ impl VehicleParams {
         };
         v.contact.profile = Profile::Conical(Conical {
             r0: 0.43,
-            flange_clearance: 0.007,
-            ..Conical::s1002_like()
+            ..crate::contact::tables::manchester_cone()
         });
         v
     }
