@@ -132,6 +132,100 @@ fn free_wheelset_kinematic_wavelength() {
     assert!((measured / klingel - 1.0).abs() < 0.01);
 }
 
+#[test]
+fn free_wheelset_on_s1002_has_the_en15302_wavelength_of_its_table() {
+    // The same free wheelsets on the built-in S1002/60E1 table, started 2 mm off centre:
+    // the kinematic oscillation of a non-linear Δr(y) has the wavelength EN 15302's
+    // integration of y'' = −Δr(y)/(2e₀r₀) gives at that amplitude (`railsim conicity`,
+    // its `integrated` method), with Δr(y) the reduced model's own: the rigid contact
+    // point of every row of the two-point table. Each half-wave at its own peak (the
+    // amplitude decays by 4 % a half-wave under creep): within the cone test's 1 % (creep,
+    // not pure rolling); measured +0.25 … +0.42 %.
+    use railsim_harness::profiles::conicity::{self, DeltaR};
+    use railsim_kernel::contact::profile::{Profile, Table, TableRow, WheelRailGeometry};
+    use railsim_kernel::contact::tables;
+    let mut v = VehicleParams::manchester();
+    v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
+    let Profile::Table(t) = &v.contact.profile else {
+        panic!("a table");
+    };
+    let rigid: Vec<TableRow> = (0..t.len())
+        .map(|i| {
+            let r = t.row(i).unwrap();
+            let s = r.second.unwrap();
+            if s.rise > r.rise.unwrap() {
+                TableRow {
+                    radius: s.radius,
+                    angle: s.angle,
+                    position: s.position,
+                    rise: Some(s.rise),
+                    second: None,
+                    ..r
+                }
+            } else {
+                TableRow { second: None, ..r }
+            }
+        })
+        .collect();
+    let rigid: Table<f64, 64> = Table::new_checked(&rigid).unwrap();
+    let ys: Vec<f64> = (-400..=400).map(|i| i as f64 * 2.5e-5).collect();
+    let dr = DeltaR {
+        dr: ys
+            .iter()
+            .map(|&y| rigid.tread(y).radius - rigid.tread(-y).radius)
+            .collect(),
+        y: ys,
+    };
+    let (r0, e0, amp) = (t.tread(0.0).radius, v.contact.b0, 0.002);
+    let lambda = conicity::integrated(&dr, amp, e0, r0).unwrap();
+    let predicted = 2.0 * std::f64::consts::PI * (e0 * r0 / lambda).sqrt();
+    v.primary.k[0] = 1.0;
+    v.primary.k[1] = 1.0;
+    v.primary.c = [0.0, 0.0, v.primary.c[2]];
+    v.secondary_yaw = 0.0;
+    let (speed, dt) = (2.0, 5e-5);
+    let mut sim = lat::<f64>(&v, &[], dt, speed);
+    let mut x = *sim.state();
+    for i in 0..4 {
+        x[lateral::wheelset(i)] = amp;
+    }
+    sim.set_state(x);
+    let inp = Inputs {
+        speed,
+        ..Default::default()
+    };
+    // Half-wave by half-wave: its duration and its peak |y| (the amplitude decays
+    // slowly under creep; each half-wave is compared at its own amplitude).
+    let (mut last, mut t0, mut peak) = (amp, 0.0, amp);
+    let mut worst = 0.0f64;
+    let mut halves = 0;
+    for _ in 0..(3.5 * predicted / speed / dt) as usize {
+        sim.step(&inp).unwrap();
+        let y = sim.state()[lateral::wheelset(0)];
+        peak = peak.max(y.abs());
+        if (y > 0.0) != (last > 0.0) {
+            let t = sim.time() - dt + last / (last - y) * dt;
+            if t0 > 0.0 {
+                let measured = 2.0 * (t - t0) * speed;
+                let l = conicity::integrated(&dr, peak, e0, r0).unwrap();
+                let expected = 2.0 * std::f64::consts::PI * (e0 * r0 / l).sqrt();
+                eprintln!(
+                    "half-wave at {:.3} mm: conicity {l:.4}, wavelength {measured:.4} m against {expected:.4} m ({:+.3} %)",
+                    peak * 1e3,
+                    100.0 * (measured / expected - 1.0)
+                );
+                worst = worst.max((measured / expected - 1.0).abs());
+                halves += 1;
+            }
+            (t0, peak) = (t, 0.0);
+        }
+        last = y;
+    }
+    eprintln!("S1002/60E1 from 2 mm: EN 15302 integrated conicity {lambda:.4}, {predicted:.4} m");
+    assert!(halves >= 4, "{halves} half-waves");
+    assert!(worst < 0.01, "{worst}");
+}
+
 /// Time-averaged (ws1 y, ws1 aoa, ws1 ΣY, ws1 Q_out − Q_in, ΣY of bogie 1's two axles)
 /// over 8–10 s in a left curve.
 fn curve_stats(reduced: bool, r: f64, h: f64, speed: f64) -> [f64; 5] {
