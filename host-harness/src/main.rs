@@ -1538,7 +1538,7 @@ fn contact_geometry_cmd(
         railsim_harness::output::write_atomic(t, pt::kernel_csv(&k, &head).as_bytes())?;
     }
     let plots = match plot {
-        Some(p) => pc::plot_geometry(&rows, p)?,
+        Some(p) => pc::plot_geometry(&s, &rows, p)?,
         None => Vec::new(),
     };
     let dr = pc::delta_r(&rows);

@@ -250,3 +250,33 @@ fn built_in_tables_are_the_profiles() {
         );
     }
 }
+
+#[test]
+fn contact_geometry_plots_are_written() {
+    // Δr, contact angle, contact position, the contact-point map and the profiles in
+    // contact at four displacements: five PNGs of the plot module's size.
+    let s = pc::setup("S1002", "60E1", "1:40", 1.435, 1.360, 0.46).unwrap();
+    let rows = s.rows(0.010, 2e-4).unwrap();
+    let dir = std::env::temp_dir().join(format!("railsim-cg-plots-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let files = pc::plot_geometry(&s, &rows, &dir.join("geo.png")).unwrap();
+    let names: Vec<String> = files
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "geo-delta-r.png",
+            "geo-contact-angle.png",
+            "geo-contact-position.png",
+            "geo-contact-map.png",
+            "geo-profiles.png"
+        ]
+    );
+    for f in &files {
+        let (w, h) = railsim_harness::plot::png_size(f).unwrap();
+        assert!(w >= 640 && h >= 400, "{}: {w}x{h}", f.display());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -193,7 +193,7 @@ pub fn conicity_table(dr: &DeltaR, e0: f64, r0: f64) -> Vec<ConicityRow> {
 }
 
 /// The plots of `railsim contact-geometry`: Δr(y), γ(y) and the contact positions.
-pub fn plot_geometry(rows: &[Row], base: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn plot_geometry(setup: &Setup, rows: &[Row], base: &Path) -> anyhow::Result<Vec<PathBuf>> {
     use crate::plot::{Series, lines_with_points};
     let y: Vec<f64> = rows.iter().map(|r| r.y * 1e3).collect();
     let col = |f: &dyn Fn(&Row) -> f64| rows.iter().map(f).collect::<Vec<f64>>();
@@ -257,7 +257,100 @@ pub fn plot_geometry(rows: &[Row], base: &Path) -> anyhow::Result<Vec<PathBuf>> 
         ],
     )?;
     out.push(p);
+    // The contact-point map: where on the wheel against where on the rail, every y.
+    // A contact band is a line; a jump leaves a gap in both.
+    let on_rail = |side: &dyn Fn(&Row) -> &geometry::Point| {
+        rows.iter()
+            .map(|r| side(r).y_rail * 1e3)
+            .collect::<Vec<f64>>()
+    };
+    let (rl, rr) = (on_rail(&|r| &r.left), on_rail(&|r| &r.right));
+    let p = PathBuf::from(format!("{}-contact-map.png", stem.display()));
+    lines_with_points(
+        &p,
+        "Contact-point map (dots: contact points; a straight run without dots: a jump)",
+        "on the wheel: from the tape circle, + towards the flange [mm]",
+        "on the rail: from the rail profile's origin, + towards the field side [mm]",
+        &[
+            Series {
+                name: "left wheel",
+                x: &pl,
+                y: &rl,
+            },
+            Series {
+                name: "right wheel",
+                x: &pr,
+                y: &rr,
+            },
+        ],
+    )?;
+    out.push(p);
+    out.push(plot_profiles_in_contact(setup, rows, &stem)?);
     Ok(out)
+}
+
+/// The left wheel on its rail (track frame, rail top at 0) at y = 0, 3, 5 and 7 mm, in
+/// the rigid contact position of each: `STEM-profiles.png`.
+fn plot_profiles_in_contact(setup: &Setup, rows: &[Row], stem: &Path) -> anyhow::Result<PathBuf> {
+    use crate::plot::{Series, lines};
+    let m = &setup.mounting;
+    let rail = setup.rail.inclined(m.inclination);
+    let top = rail
+        .points
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    let rail = Profile {
+        points: rail.points.iter().map(|&(y, z)| (y, z - top)).collect(),
+        side: rail.side,
+        label: rail.label.clone(),
+    };
+    let g = geometry::gauge_point(&rail, m.gauge_depth).unwrap_or(0.0);
+    let origin = m.gauge / 2.0 - g;
+    let (ry, rz): (Vec<f64>, Vec<f64>) = rail
+        .points
+        .iter()
+        .map(|&(y, z)| ((origin + y) * 1e3, -z * 1e3))
+        .unzip();
+    let datum = m.flange_back / 2.0 + m.flange_back_offset;
+    let mut wheels: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    for at in [0.0, 3e-3, 5e-3, 7e-3] {
+        let Some(row) = rows
+            .iter()
+            .min_by(|a, b| (a.y - at).abs().total_cmp(&(b.y - at).abs()))
+        else {
+            continue;
+        };
+        let (s, c) = row.roll.sin_cos();
+        let zc = m.r0 + row.z;
+        let (mut wy, mut wz) = (Vec::new(), Vec::new());
+        for &(yl, zl) in &setup.wheel.points {
+            if !(-0.045..=0.07).contains(&yl) {
+                continue;
+            }
+            let (yw, zw) = (datum + yl, -(m.r0 + zl));
+            wy.push((row.y + yw * c - zw * s) * 1e3);
+            wz.push((zc + yw * s + zw * c) * 1e3);
+        }
+        wheels.push((format!("wheel at y = {:.1} mm", row.y * 1e3), wy, wz));
+    }
+    let mut series = vec![Series {
+        name: "rail",
+        x: &ry,
+        y: &rz,
+    }];
+    for (name, x, y) in &wheels {
+        series.push(Series { name, x, y });
+    }
+    let p = PathBuf::from(format!("{}-profiles.png", stem.display()));
+    lines(
+        &p,
+        "Left wheel on its rail in the rigid contact position",
+        "track lateral Y from the centre line [mm]",
+        "height over the rail top [mm]",
+        &series,
+    )?;
+    Ok(p)
 }
 
 /// The summary line set of `railsim contact-geometry`.
