@@ -48,6 +48,8 @@ fn run() -> Option<i32> {
     measured("stress vehicle f32", stress_vehicle)?;
     measured("stress lateral f32", stress_lateral)?;
     measured("stress quasi-static f32", stress_quasi_static)?;
+    measured("stress vehicle S1002 f32", stress_vehicle_s1002)?;
+    measured("stress quasi-static S1002 f32", stress_quasi_static_s1002)?;
     hprintln!(
         "size Simulation<f32,128> {} B, Simulation<f64,128> {} B, LateralSimulation<f32,128> {} B, LateralSimulation<f64,128> {} B",
         size_of::<railsim_kernel::sim::Simulation<f32, 128>>(),
@@ -96,6 +98,38 @@ fn stress_vehicle() -> Option<()> {
         n += 1;
         sim.step(&inp).is_ok()
     })
+}
+
+/// The stress run on the built-in S1002/60E1 two-point table (flash) instead of the cone;
+/// `quasi_static`: massless rails at dt = 1 ms, else co-running at 0.5 ms.
+fn stress_s1002(name: &str, quasi_static: bool) -> Option<()> {
+    use railsim_kernel::contact::tables;
+    let mut v = railsim_kernel::vehicle::params::VehicleParams::manchester();
+    v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
+    let dt = if quasi_static {
+        v.track.mass = [0.0, 0.0];
+        1e-3
+    } else {
+        5e-4
+    };
+    let (mut sim, mut inp) =
+        selftest::full_on_fra::<f32>(&v, 4, 7, dt, &selftest::STRESS_SECTIONS)?;
+    let mut n = 0u32;
+    report(name, 600, || {
+        inp.friction = selftest::stress_friction(n);
+        n += 1;
+        sim.step(&inp).is_ok()
+    })
+}
+
+#[inline(never)]
+fn stress_vehicle_s1002() -> Option<()> {
+    stress_s1002("stress vehicle S1002 f32 (dt 0.5 ms)", false)
+}
+
+#[inline(never)]
+fn stress_quasi_static_s1002() -> Option<()> {
+    stress_s1002("stress vehicle quasi-static S1002 f32 (dt 1 ms)", true)
 }
 
 /// The full model on the quasi-static track (massless rails) at dt = 1 ms, one step per
