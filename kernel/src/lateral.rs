@@ -100,26 +100,10 @@ pub struct LateralModel<T: Real> {
 fn one_point(
     p: &VehicleParams,
     t: &crate::contact::profile::Table<f64, { crate::vehicle::params::PROFILE_ROWS }>,
-) -> Result<VehicleParams, crate::vehicle::model::ModelError> {
-    use crate::contact::profile::{Table, TableRow};
-    let mut rows = [TableRow::default(); crate::vehicle::params::PROFILE_ROWS];
-    for (i, row) in rows.iter_mut().enumerate().take(t.len()) {
-        let Some(r) = t.row(i) else { break };
-        *row = match (r.second, r.rise) {
-            (Some(s), Some(h)) if s.rise > h => TableRow {
-                radius: s.radius,
-                angle: s.angle,
-                position: s.position,
-                rise: Some(s.rise),
-                second: None,
-                ..r
-            },
-            _ => TableRow { second: None, ..r },
-        };
-    }
+) -> VehicleParams {
     let mut q = p.clone();
-    q.contact.profile = Profile::Table(Table::new_checked(&rows[..t.len()])?);
-    Ok(q)
+    q.contact.profile = Profile::Table(t.rigid());
+    q
 }
 
 impl<T: Real> LateralModel<T> {
@@ -132,7 +116,7 @@ impl<T: Real> LateralModel<T> {
         let rigid;
         let p = match &p.contact.profile {
             Profile::Table(t) if t.has_second() => {
-                rigid = one_point(p, t)?;
+                rigid = one_point(p, t);
                 &rigid
             }
             _ => p,

@@ -142,32 +142,14 @@ fn free_wheelset_on_s1002_has_the_en15302_wavelength_of_its_table() {
     // amplitude decays by 4 % a half-wave under creep): within the cone test's 1 % (creep,
     // not pure rolling); measured +0.25 … +0.42 %.
     use railsim_harness::profiles::conicity::{self, DeltaR};
-    use railsim_kernel::contact::profile::{Profile, Table, TableRow, WheelRailGeometry};
+    use railsim_kernel::contact::profile::{Profile, WheelRailGeometry};
     use railsim_kernel::contact::tables;
     let mut v = VehicleParams::manchester();
     v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
     let Profile::Table(t) = &v.contact.profile else {
         panic!("a table");
     };
-    let rigid: Vec<TableRow> = (0..t.len())
-        .map(|i| {
-            let r = t.row(i).unwrap();
-            let s = r.second.unwrap();
-            if s.rise > r.rise.unwrap() {
-                TableRow {
-                    radius: s.radius,
-                    angle: s.angle,
-                    position: s.position,
-                    rise: Some(s.rise),
-                    second: None,
-                    ..r
-                }
-            } else {
-                TableRow { second: None, ..r }
-            }
-        })
-        .collect();
-    let rigid: Table<f64, 64> = Table::new_checked(&rigid).unwrap();
+    let rigid = t.rigid();
     let ys: Vec<f64> = (-400..=400).map(|i| i as f64 * 2.5e-5).collect();
     let dr = DeltaR {
         dr: ys

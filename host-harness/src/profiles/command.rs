@@ -294,19 +294,7 @@ pub fn plot_geometry(setup: &Setup, rows: &[Row], base: &Path) -> anyhow::Result
 fn plot_profiles_in_contact(setup: &Setup, rows: &[Row], stem: &Path) -> anyhow::Result<PathBuf> {
     use crate::plot::{Series, lines};
     let m = &setup.mounting;
-    let rail = setup.rail.inclined(m.inclination);
-    let top = rail
-        .points
-        .iter()
-        .map(|p| p.1)
-        .fold(f64::INFINITY, f64::min);
-    let rail = Profile {
-        points: rail.points.iter().map(|&(y, z)| (y, z - top)).collect(),
-        side: rail.side,
-        label: rail.label.clone(),
-    };
-    let g = geometry::gauge_point(&rail, m.gauge_depth).unwrap_or(0.0);
-    let origin = m.gauge / 2.0 - g;
+    let (rail, origin) = geometry::placed_rail(&setup.rail, m).map_err(anyhow::Error::msg)?;
     let (ry, rz): (Vec<f64>, Vec<f64>) = rail
         .points
         .iter()

@@ -161,26 +161,33 @@ pub fn gauge_point(rail: &Profile, depth: f64) -> Option<f64> {
     })
 }
 
+/// A rail as mounted: inclined, its top at z = 0, and the lateral position of its
+/// profile's origin from the track centre line [m] (its gauge point at gauge/2).
+pub fn placed_rail(rail: &Profile, m: &Mounting) -> Result<(Profile, f64), String> {
+    let rail = rail.inclined(m.inclination);
+    let top = rail
+        .points
+        .iter()
+        .map(|p| p.1)
+        .fold(f64::INFINITY, f64::min);
+    let rail = Profile {
+        points: rail.points.iter().map(|&(y, z)| (y, z - top)).collect(),
+        side: rail.side,
+        label: rail.label.clone(),
+    };
+    let g = gauge_point(&rail, m.gauge_depth).ok_or_else(|| {
+        format!(
+            "rail profile {}: no gauge face reaches {} mm below the top",
+            rail.label,
+            m.gauge_depth * 1e3
+        )
+    })?;
+    Ok((rail, m.gauge / 2.0 - g))
+}
+
 impl SideGeo {
     fn new(wheel: &Profile, rail: &Profile, m: &Mounting, sign: f64) -> Result<Self, String> {
-        let rail = rail.inclined(m.inclination);
-        let top = rail
-            .points
-            .iter()
-            .map(|p| p.1)
-            .fold(f64::INFINITY, f64::min);
-        let rail = Profile {
-            points: rail.points.iter().map(|&(y, z)| (y, z - top)).collect(),
-            side: rail.side,
-            label: rail.label.clone(),
-        };
-        let g = gauge_point(&rail, m.gauge_depth).ok_or_else(|| {
-            format!(
-                "rail profile {}: no gauge face reaches {} mm below the top",
-                rail.label,
-                m.gauge_depth * 1e3
-            )
-        })?;
+        let (rail, rail_origin) = placed_rail(rail, m)?;
         let datum = m.flange_back / 2.0 + m.flange_back_offset;
         let (lo, hi) = wheel.y_range();
         let n = ((hi - lo) / m.sample).floor() as usize;
@@ -193,7 +200,7 @@ impl SideGeo {
         Ok(SideGeo {
             wheel: wheel_s,
             rail,
-            rail_origin: m.gauge / 2.0 - g,
+            rail_origin,
             sign,
             wheel_profile: wheel.clone(),
         })

@@ -748,6 +748,24 @@ impl<const N: usize> Table<f64, N> {
         }
     }
 
+    /// A two-point table reduced to one point per row: the point the rigid wheelset
+    /// touches (the one whose rise is higher), its rise with it; a table without a
+    /// second point as it is. For a model with one contact per wheel.
+    pub fn rigid(&self) -> Self {
+        let mut out = self.clone();
+        if self.has_second {
+            for r in out.rows.iter_mut() {
+                if r.second[3] > r.h {
+                    let [radius, angle, position, h] = r.second;
+                    (r.radius, r.angle, r.position, r.h) = (radius, angle, position, h);
+                }
+                r.second = [0.0; 4];
+            }
+            out.has_second = false;
+        }
+        out
+    }
+
     /// The rows as given (f64 tables keep them exactly): `rows()[i]` builds an equal
     /// table again through [`Table::new_checked`].
     pub fn row(&self, i: usize) -> Option<TableRow> {
