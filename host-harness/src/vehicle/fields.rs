@@ -682,7 +682,7 @@ pub static FIELDS: &[Field] = &[
         path: "contact.profile.table",
         kernel: "contact.profile",
         kind: Kind::File,
-        doc: "contact table CSV for kind = \"table\" (dy,r,gamma,pos[,a,b] in SI, at most 64 rows), relative to this file",
+        doc: "contact table CSV for kind = \"table\" (dy,r,gamma,pos[,a,b][,rise[,r2,gamma2,pos2,rise2]] in SI, at most 64 rows; docs/contact-geometry.md), relative to this file",
         default: None,
     },
     cone!(
