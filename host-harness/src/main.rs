@@ -295,6 +295,15 @@ struct ProfileArgs {
     /// Nominal rolling radius at the tape circle.
     #[arg(long, default_value = "460 mm")]
     r0: String,
+    /// Right wheel of an asymmetric pair (a worn wheel, say); default: the left's.
+    #[arg(long)]
+    wheel_right: Option<String>,
+    /// Right rail of an asymmetric pair; default: the left's.
+    #[arg(long)]
+    rail_right: Option<String>,
+    /// Right rail's inclination; default: the left's.
+    #[arg(long)]
+    inclination_right: Option<String>,
 }
 
 #[derive(Subcommand)]
@@ -1509,6 +1518,14 @@ fn profile_setup(p: &ProfileArgs) -> anyhow::Result<railsim_harness::profiles::c
         length_arg("flange-back", &p.flange_back)?,
         length_arg("r0", &p.r0)?,
     )
+    .and_then(|s| {
+        s.with_right(
+            p.wheel_right.as_deref(),
+            p.rail_right.as_deref(),
+            p.inclination_right.as_deref(),
+            (&p.wheel, &p.rail),
+        )
+    })
     .map_err(|e| InputError(format!("--{e}")).into())
 }
 
@@ -1530,11 +1547,15 @@ fn contact_geometry_cmd(
         )
         .into());
     }
+    // The kernel table first: an input it refuses (an asymmetric pair) writes nothing.
+    let kernel = match table {
+        Some(_) => Some(s.kernel_table().map_err(InputError)?),
+        None => None,
+    };
     let rows = s.rows(range, step).map_err(InputError)?;
     let head = s.describe();
     railsim_harness::output::write_atomic(out, pt::geometry_csv(&rows, &head).as_bytes())?;
-    if let Some(t) = table {
-        let k = s.kernel_table().map_err(InputError)?;
+    if let (Some(t), Some(k)) = (table, kernel) {
         railsim_harness::output::write_atomic(t, pt::kernel_csv(&k, &head).as_bytes())?;
     }
     let plots = match plot {

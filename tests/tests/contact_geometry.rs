@@ -280,3 +280,60 @@ fn contact_geometry_plots_are_written() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn an_asymmetric_pair_mirrors_into_its_swapped_pair() {
+    // Left rail at 1:40 and right at 1:20 against left 1:20 and right 1:40: the same
+    // wheelset seen from the other side, so geometry A at y is geometry B at −y with the
+    // sides swapped and the roll reversed (to the solver's 1e-12 rad convergence). The
+    // pair is asymmetric: the centred wheelset has a rolling-radius difference, and no
+    // kernel table (the kernel mirrors one wheel's table for both). Measured 1.5e-13.
+    let a = pc::setup("S1002", "60E1", "1:40", 1.435, 1.360, 0.46)
+        .unwrap()
+        .with_right(None, None, Some("1:20"), ("S1002", "60E1"))
+        .unwrap();
+    let b = pc::setup("S1002", "60E1", "1:20", 1.435, 1.360, 0.46)
+        .unwrap()
+        .with_right(None, None, Some("1:40"), ("S1002", "60E1"))
+        .unwrap();
+    let (ra, rb) = (a.rows(0.008, 2e-4).unwrap(), b.rows(0.008, 2e-4).unwrap());
+    let n = ra.len();
+    let mut worst = 0.0f64;
+    for (i, x) in ra.iter().enumerate() {
+        let y = &rb[n - 1 - i];
+        assert_eq!(x.y, -y.y);
+        for d in [
+            x.roll + y.roll,
+            x.z - y.z,
+            x.left.radius - y.right.radius,
+            x.right.radius - y.left.radius,
+            x.left.angle - y.right.angle,
+            x.left.pos_wheel - y.right.pos_wheel,
+        ] {
+            worst = worst.max(d.abs());
+        }
+    }
+    eprintln!("asymmetric pair against its mirror: worst difference {worst:.2e}");
+    assert!(worst < 1e-10, "{worst}");
+    let centre = &ra[n / 2];
+    assert_eq!(centre.y, 0.0);
+    eprintln!("Δr(0) = {:.4} mm", centre.delta_r() * 1e3);
+    // The 1:20 rail's crown meets S1002 elsewhere than the 1:40's: Δr(0) = −0.67 mm
+    // measured, against exactly 0 for a symmetric pair.
+    assert!(
+        centre.delta_r().abs() > 1e-5,
+        "Δr(0) = {}",
+        centre.delta_r()
+    );
+    assert!(a.kernel_table().is_err());
+    // The right side spelled out as the left's is the symmetric pair, bit for bit.
+    let s = pc::setup("S1002", "60E1", "1:40", 1.435, 1.360, 0.46).unwrap();
+    let same = pc::setup("S1002", "60E1", "1:40", 1.435, 1.360, 0.46)
+        .unwrap()
+        .with_right(Some("S1002"), Some("60E1"), Some("1:40"), ("S1002", "60E1"))
+        .unwrap();
+    assert_eq!(
+        s.rows(0.008, 4e-4).unwrap(),
+        same.rows(0.008, 4e-4).unwrap()
+    );
+}

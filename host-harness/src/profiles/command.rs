@@ -66,6 +66,12 @@ pub struct Setup {
     pub wheel: Profile,
     pub rail: Profile,
     pub mounting: Mounting,
+    /// The right side's wheel and rail of an asymmetric pair (a worn wheel, a rail of
+    /// another inclination); `None`: the left side's, mirrored. The right rail is
+    /// already turned so that the mounting's inclination brings it to its own.
+    pub right: Option<(Profile, Profile)>,
+    /// The inclination already in the left rail's points [rad].
+    left_already: f64,
 }
 
 impl Setup {
@@ -73,23 +79,52 @@ impl Setup {
     pub fn rows(&self, range: f64, step: f64) -> Result<Vec<Row>, String> {
         let n = (range / step).round() as i64;
         let ys: Vec<f64> = (-n..=n).map(|i| i as f64 * step).collect();
-        geometry::compute(
-            &self.wheel,
-            &self.wheel,
-            &self.rail,
-            &self.rail,
-            &self.mounting,
-            &ys,
-        )
+        let (wr, rr) = match &self.right {
+            Some((w, r)) => (w, r),
+            None => (&self.wheel, &self.rail),
+        };
+        geometry::compute(&self.wheel, wr, &self.rail, rr, &self.mounting, &ys)
+    }
+
+    /// The right side of an asymmetric pair: each of `wheel`, `rail` and `incl` as in
+    /// [`setup`], `None` for the left side's. All `None`: the symmetric pair.
+    pub fn with_right(
+        mut self,
+        wheel_spec: Option<&str>,
+        rail_spec: Option<&str>,
+        incl: Option<&str>,
+        left: (&str, &str),
+    ) -> Result<Setup, SetupError> {
+        if wheel_spec.is_none() && rail_spec.is_none() && incl.is_none() {
+            return Ok(self);
+        }
+        let bad = |input| move |reason| SetupError { input, reason };
+        let w = wheel(wheel_spec.unwrap_or(left.0)).map_err(bad("wheel-right"))?;
+        let (r, already) = rail(rail_spec.unwrap_or(left.1)).map_err(bad("rail-right"))?;
+        let target = match incl {
+            Some(t) => inclination(t).map_err(bad("inclination-right"))?,
+            None => self.mounting.inclination + self.left_already,
+        };
+        // The solve turns both rails by the mounting's angle; the right one needs
+        // target − already of its own.
+        let r = r.inclined(target - already - self.mounting.inclination);
+        self.right = Some((w, r));
+        Ok(self)
     }
 
     pub fn describe(&self) -> Vec<String> {
         let m = &self.mounting;
-        vec![
-            format!(
-                "railsim contact geometry: wheel {}, rail {}",
-                self.wheel.label, self.rail.label
-            ),
+        let mut head = vec![format!(
+            "railsim contact geometry: wheel {}, rail {}",
+            self.wheel.label, self.rail.label
+        )];
+        if let Some((w, r)) = &self.right {
+            head[0].push_str(&format!(
+                " (left); wheel {}, rail {} (right)",
+                w.label, r.label
+            ));
+        }
+        head.extend([
             format!(
                 "gauge {} mm at {} mm below the rail top, flange-back spacing {} mm, tape circle {} mm from the flange back, r0 {} mm, rail rotated by {:.6} rad",
                 m.gauge * 1e3,
@@ -99,7 +134,8 @@ impl Setup {
                 m.r0 * 1e3,
                 m.inclination
             ),
-        ]
+        ]);
+        head
     }
 }
 
@@ -139,6 +175,8 @@ pub fn setup(
         wheel: w,
         rail: r,
         mounting,
+        right: None,
+        left_already: already,
     })
 }
 
@@ -157,6 +195,14 @@ impl Setup {
     /// Δy = ±[`KERNEL_RANGE`] (the kernel finds an equally spaced table's segment without
     /// a search), taken from the geometry on a grid three times finer.
     pub fn kernel_table(&self) -> Result<Vec<railsim_kernel::contact::profile::TableRow>, String> {
+        if self.right.is_some() {
+            return Err(
+                "an asymmetric pair has no kernel table: the kernel's one table \
+                        serves both wheels, mirrored (the geometry and the conicity take the \
+                        pair)"
+                    .into(),
+            );
+        }
         let n = railsim_kernel::vehicle::params::PROFILE_ROWS - 1;
         let rows = self.rows(KERNEL_RANGE, 2.0 * KERNEL_RANGE / (3 * (n - 1)) as f64)?;
         Ok(self.kernel_rows(&rows))
