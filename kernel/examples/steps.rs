@@ -4,7 +4,7 @@
 //! same with 1000 steps gives instructions per step (deterministic, unlike time).
 //! A fourth argument `qs` runs the quasi-static track at dt = 2 ms instead; a fifth,
 //! `s1002`, the vehicle on the built-in S1002/60E1 1:40 two-point table instead of its
-//! cone.
+//! cone (quasi-static then at 0.25 ms).
 use railsim_kernel::Real;
 use railsim_kernel::contact::tables;
 use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
@@ -18,7 +18,13 @@ fn run<T: Real>(n: usize, sections: &[SectionParams], quasi_static: bool, s1002:
     if quasi_static {
         v.track.mass = [0.0, 0.0];
     }
-    let dt = if quasi_static { 2e-3 } else { 5e-4 };
+    // The quasi-static track at 2 ms, or at 0.25 ms with the S1002 table (its flange's
+    // Hertz contact on the massless lateral rail admits 0.285 ms).
+    let dt = match (quasi_static, s1002) {
+        (true, false) => 2e-3,
+        (true, true) => 2.5e-4,
+        _ => 5e-4,
+    };
     let (mut sim, inp) =
         railsim_kernel::selftest::full_on_fra::<T>(&v, 6, 3, dt, sections).expect("valid scenario");
     for _ in 0..n {

@@ -175,7 +175,7 @@ fn a_vehicle_on_real_profiles_starts_in_equilibrium_and_runs() {
         "name = \"s1002\"\n[[track.sections]]\nkind = \"tangent\"\nlength = \"1 km\"\n\
          [vehicle]\npreset = \"manchester\"\ntrack_model = \"quasi-static\"\n\
          contact.profile = { kind = \"profiles\", wheel = \"S1002\", rail = \"60E1\", inclination = \"1:40\" }\n\
-         [solver]\ndt = \"2 ms\"\n[run]\nspeed = \"100 km/h\"\ndistance = \"55 m\"\n",
+         [solver]\ndt = \"0.25 ms\"\n[run]\nspeed = \"100 km/h\"\ndistance = \"55 m\"\n",
     )
     .unwrap();
     let sc = Scenario::load(&p).unwrap();

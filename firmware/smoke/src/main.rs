@@ -101,14 +101,16 @@ fn stress_vehicle() -> Option<()> {
 }
 
 /// The stress run on the built-in S1002/60E1 two-point table (flash) instead of the cone;
-/// `quasi_static`: massless rails at dt = 1 ms, else co-running at 0.5 ms.
+/// `quasi_static`: massless rails at dt = 0.25 ms (the flange's Hertz contact on the
+/// massless lateral rail admits 0.285 ms, against the cone's 2 ms), else co-running at
+/// 0.5 ms.
 fn stress_s1002(name: &str, quasi_static: bool) -> Option<()> {
     use railsim_kernel::contact::tables;
     let mut v = railsim_kernel::vehicle::params::VehicleParams::manchester();
     v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
     let dt = if quasi_static {
         v.track.mass = [0.0, 0.0];
-        1e-3
+        2.5e-4
     } else {
         5e-4
     };
@@ -129,7 +131,7 @@ fn stress_vehicle_s1002() -> Option<()> {
 
 #[inline(never)]
 fn stress_quasi_static_s1002() -> Option<()> {
-    stress_s1002("stress vehicle quasi-static S1002 f32 (dt 1 ms)", true)
+    stress_s1002("stress vehicle quasi-static S1002 f32 (dt 0.25 ms)", true)
 }
 
 /// The full model on the quasi-static track (massless rails) at dt = 1 ms, one step per

@@ -320,6 +320,9 @@ pub struct Model<T: Real> {
     /// The profile is a table with a second (flange-part) contact point: every wheel has
     /// two elastic contacts ([`Model::table_second`]).
     pub(crate) two_point: bool,
+    /// sin² of the steepest angle a table's second point can touch at (0 without one):
+    /// the flange's Hertz spring seen laterally, for [`Model::stability_limit`].
+    pub(crate) flange_sin2: T,
     /// Static vertical approach δ₀/cos γ₀ [m]: a second point's normal approach is
     /// cos γ₂·(this + the vertical motion + its rise).
     pub(crate) delta0_v: T,
@@ -697,6 +700,11 @@ impl<T: Real> Model<T> {
             kalker: k.cast(),
             profile: RunProfile::new(&c.profile),
             two_point: c.profile.has_second(),
+            flange_sin2: if c.profile.has_second() {
+                r(libm::pow(libm::sin(c.profile.flange_angle()), 2.0))
+            } else {
+                T::ZERO
+            },
             delta0_v: r(delta0 / cg0),
             law,
             shear: r(c.shear),
@@ -815,8 +823,12 @@ impl<T: Real> Model<T> {
             };
             w2 = w2.max((kh + self.k_r[1]) * inv_mr + kh / self.m_w);
         }
+        // The flange's lateral stiffness on the rail: the cone's spring, or a two-point
+        // table's Hertz contact at its steepest angle, k_H·sin²γ (S1002/60E1: 68°, 0.86
+        // of k_H, twenty times the cone's 40 MN/m spring).
+        let k_flange = self.k_flange.max(kh * self.flange_sin2);
         if self.m_r[0] > T::ZERO {
-            w2 = w2.max((self.k_flange + self.k_r[0]) / self.m_r[0]);
+            w2 = w2.max((k_flange + self.k_r[0]) / self.m_r[0]);
         }
         w2 = w2.max(T::TWO * self.kp[1] / self.m_w);
         w2 = w2.max(T::TWO * self.kp[0] * self.dp * self.dp / self.i_w[2]);
@@ -867,8 +879,11 @@ impl<T: Real> Model<T> {
         }
         // A massless lateral rail's position relaxes at most at (k_support + k_flange)/c
         // (the creep and flange damping in its balance only slow it).
+        // With a two-point table's flange on it that is k_H·sin²γ/c, hundreds of µs:
+        // at 2 ms the Manchester vehicle on S1002 ran T43 with a lifted wheel that a
+        // 0.1 ms run did not have (ΔQ/Q 1.0 against 0.46).
         if self.massless[0] {
-            lam = lam.max((self.k_r[0] + self.k_flange) * self.inv_c_r[0]);
+            lam = lam.max((self.k_r[0] + k_flange) * self.inv_c_r[0]);
         }
         let w = w2.sqrt().max(lam);
         crate::solver::rk4_stability_limit(w)
