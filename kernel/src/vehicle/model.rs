@@ -29,9 +29,13 @@
 //!   tangent, the lateral slip's share; the vertical slip's is left out),
 //!   ξsp = (ψ̇/V_e + κ)·cos γ − σ·sin γ·(1/r + ω/V_e);
 //! * creep forces by Kalker's linear theory saturated by Shen–Hedrick–Elkins or Polach;
-//! * flange: when Δy exceeds the flange clearance, a second contact on the flange face,
-//!   modelled as a lateral spring–damper (studies.md S3) whose normal force at the flange
-//!   angle adds to Q and carries a saturated longitudinal creep force;
+//! * flange, conical profile: when Δy exceeds the flange clearance, a second contact on
+//!   the flange face, modelled as a lateral spring–damper (studies.md S3) whose normal
+//!   force at the flange angle adds to Q and carries a saturated longitudinal creep force;
+//! * flange, two-point table (docs/contact-geometry.md): a second Hertz contact — the
+//!   flange part's lowest point, with its own geometry and rise — like the first in
+//!   every respect, both on the wheel's one rigid-body motion; a vehicle on a table rolls
+//!   at the table's centred radius r₀;
 //! * spin moment M_z = s·G·(ab)^{3/2}·C23·ξy (Kalker reciprocity; creep.rs), its vertical
 //!   component cos γ·M_z on the wheelset yaw;
 //! * dissipated power P = −V_e·(T_x·ξx + T_y·ξy + M_z·ξsp) ≥ 0 at every contact (flange:
@@ -318,7 +322,7 @@ pub struct Model<T: Real> {
     pub(crate) kalker: KalkerCoefficients<T>,
     pub(crate) profile: RunProfile<T, PROFILE_ROWS>,
     /// The profile is a table with a second (flange-part) contact point: every wheel has
-    /// two elastic contacts ([`Model::table_second`]).
+    /// two elastic contacts ([`Model::table_contact`] and the lookup it returns).
     pub(crate) two_point: bool,
     /// sin² of the steepest angle a table's second point can touch at (0 without one):
     /// the flange's Hertz spring seen laterally, for [`Model::stability_limit`].
@@ -1129,8 +1133,8 @@ impl<T: Real> Model<T> {
     /// from the first point's own solution (`u1` = its √δ), where F(z) = z − Σ cos γ_k
     /// N_k(z)/k ≤ 0: F is concave and increasing, so the iterates rise monotonically to
     /// the root (at most 8 steps, usually 3: quadratic convergence from a start within
-    /// the second point's share of the load). Both points then get the single point's first-order damping
-    /// (see the caller) with their own contact stiffness.
+    /// the second point's share of the load). Both points then get the single point's
+    /// first-order damping (see the caller) with their own contact stiffness.
     #[inline(never)]
     fn two_point_on_pad(&self, a1: T, u1: T, c1: &mut ContactKin<T>, c2: &mut ContactKin<T>) {
         let a2 = c2.delta;
