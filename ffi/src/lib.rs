@@ -187,7 +187,7 @@ struct Handle<T: Real> {
     inputs: Inputs<T>,
     cache_valid: bool,
     cache: [T; N_CHANNELS],
-    sim: Simulation<T, WINDOW>,
+    sim: Simulation<'static, T, WINDOW>,
 }
 
 /// The scalar types the ABI supports, with what the kernel's `Real` lacks.

@@ -312,7 +312,7 @@ pub struct fmi2CallbackFunctions {
 
 #[derive(Clone)]
 struct State {
-    sim: Simulation<f64, WINDOW>,
+    sim: Simulation<'static, f64, WINDOW>,
     inputs: Inputs<f64>,
     friction: [f64; 8],
 }

@@ -26,11 +26,11 @@ const MAX_STEPS: usize = 64;
 const V: f64 = 30.0;
 
 struct Prepared {
-    full32: [Simulation<f32, W>; 2],
-    full64: [Simulation<f64, W>; 2],
+    full32: [Simulation<'static, f32, W>; 2],
+    full64: [Simulation<'static, f64, W>; 2],
     /// The full model on the quasi-static track (massless rails).
-    qs32: [Simulation<f32, W>; 2],
-    qs64: [Simulation<f64, W>; 2],
+    qs32: [Simulation<'static, f32, W>; 2],
+    qs64: [Simulation<'static, f64, W>; 2],
     lat32: [LateralSimulation<f32, W>; 2],
     lat64: [LateralSimulation<f64, W>; 2],
 }
@@ -98,7 +98,7 @@ fn prepared() -> &'static Prepared {
                 adhesion_zones: &[],
             }
         }
-        fn full<T: Real>(p: &SimParams<'_>) -> Simulation<T, W> {
+        fn full<T: Real>(p: &SimParams<'_>) -> Simulation<'static, T, W> {
             settled(Simulation::new_checked(p).expect("full"))
         }
         fn lat<T: Real>(p: &SimParams<'_>) -> LateralSimulation<T, W> {

@@ -197,7 +197,7 @@ fn bits<T: Real>(x: &[T]) -> impl Iterator<Item = u64> + '_ {
     x.iter().map(|v| v.to_f64().to_bits())
 }
 
-impl<T: Real> Sim<T> for Simulation<T, W> {
+impl<T: Real> Sim<T> for Simulation<'_, T, W> {
     fn step(&mut self, i: &Inputs<T>) -> Result<(), SimError> {
         Simulation::step(self, i)
     }

@@ -124,7 +124,7 @@ pub fn simulation(
     case: &Case,
     e: f64,
     speed: f64,
-) -> Result<Simulation<f64, 128>> {
+) -> Result<Simulation<'static, f64, 128>> {
     let sections = if case.radius.is_infinite() {
         [SectionParams::tangent(1000.0)]
     } else {

@@ -234,7 +234,7 @@ impl Setup {
     }
 
     /// A fresh simulation in precision `T`, at rest in equilibrium at the start.
-    pub fn build<T: Real>(&self, path: &Path) -> anyhow::Result<Simulation<T, WINDOW>> {
+    pub fn build<T: Real>(&self, path: &Path) -> anyhow::Result<Simulation<'static, T, WINDOW>> {
         let tp = TrackParams {
             sections: &self.input.sections,
             rail_centres: self.input.rail_centres,
@@ -428,7 +428,7 @@ fn drive<T: Real>(
     setup: &Setup,
     path: &Path,
     opts: &RunOptions<'_>,
-    sim: &mut Simulation<T, WINDOW>,
+    sim: &mut Simulation<'static, T, WINDOW>,
     mut writer: Option<&mut RowWriter>,
 ) -> anyhow::Result<RunOutput> {
     let mut out = RunOutput {
@@ -659,7 +659,7 @@ pub fn settle<T: Real>(
 fn split<T: Real>(
     setup: &Setup,
     path: &Path,
-    sim: &mut Simulation<T, WINDOW>,
+    sim: &mut Simulation<'static, T, WINDOW>,
     how: Split,
     inp: &Inputs<T>,
 ) -> anyhow::Result<()> {

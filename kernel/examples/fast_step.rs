@@ -12,7 +12,7 @@
 use railsim_kernel::sim::Simulation;
 use railsim_kernel::vehicle::model::Inputs;
 
-type Sim = Simulation<f64, 128>;
+type Sim = Simulation<'static, f64, 128>;
 
 #[inline(never)]
 fn measured_step(sim: &mut Sim, inp: &Inputs<f64>) -> bool {

@@ -206,15 +206,15 @@ impl<T: Real> Workspace<T> {
 }
 
 /// The residual of the unknowns `u` (everything else of `x` as given, rates zero).
-struct Problem<'a, T: Real> {
+struct Problem<'a, 'z, T: Real> {
     model: &'a Model<T>,
-    forcing: &'a Forcing<T>,
+    forcing: &'a Forcing<'z, T>,
     inputs: &'a Inputs<T>,
     base: [T; N],
     evaluations: u32,
 }
 
-impl<T: Real> Problem<'_, T> {
+impl<T: Real> Problem<'_, '_, T> {
     fn state(&self, u: &[T; M]) -> [T; N] {
         let mut x = self.base;
         for (k, &(i, _)) in UNKNOWNS.iter().enumerate() {
@@ -272,7 +272,7 @@ fn norm<T: Real>(d: &[T; M]) -> T {
 /// The report then counts every iteration of every solve.
 pub fn solve<T: Real>(
     model: &Model<T>,
-    forcing: &Forcing<T>,
+    forcing: &Forcing<'_, T>,
     inputs: &Inputs<T>,
     x: &mut [T; N],
     settings: &Settings,
@@ -332,7 +332,7 @@ fn is_unknown(i: usize) -> bool {
 
 /// The forcing with the track's curvature, cant and irregularities scaled by `lam` (the
 /// heading with them: its differences between bodies are the curvature's integral).
-fn scaled<T: Real>(f: &Forcing<T>, lam: T) -> Forcing<T> {
+fn scaled<'z, T: Real>(f: &Forcing<'z, T>, lam: T) -> Forcing<'z, T> {
     let geo = |g: &crate::track::geometry::GeometryPoint<T>| {
         let cant = g.cant * lam;
         crate::track::geometry::GeometryPoint {
@@ -375,7 +375,7 @@ fn scaled<T: Real>(f: &Forcing<T>, lam: T) -> Forcing<T> {
 /// Damped Newton from `x` under one forcing (see [`solve`]).
 fn newton<T: Real>(
     model: &Model<T>,
-    forcing: &Forcing<T>,
+    forcing: &Forcing<'_, T>,
     inputs: &Inputs<T>,
     x: &mut [T; N],
     settings: &Settings,
@@ -494,7 +494,7 @@ fn neg<T: Real>(r: &[T; M]) -> [T; M] {
 /// the unused unknowns (all-zero row and column) replaced by the identity. Returns their
 /// number.
 fn jacobian<T: Real>(
-    p: &mut Problem<'_, T>,
+    p: &mut Problem<'_, '_, T>,
     u: &[T; M],
     r: &[T; M],
     work: &mut Workspace<T>,
@@ -662,7 +662,7 @@ mod tests {
         v: &VehicleParams,
         sections: &[SectionParams],
         start: f64,
-    ) -> Simulation<T, 128> {
+    ) -> Simulation<'static, T, 128> {
         let p = SimParams {
             vehicle: v,
             track: TrackParams {

@@ -180,6 +180,8 @@ impl<T: Real> LateralModel<T> {
             g_sec_mid: [level; 2],
             g_prim_mid: [level; 4],
             tps: [tp; 4],
+            zone: None,
+            zone_at: [None; 4],
         };
         let v = T::from_f64(10.0);
         let fc = LateralForcing {
@@ -279,7 +281,7 @@ impl<T: Real> LateralModel<T> {
 
     /// Quasi-static wheel loads Q [N] and Hertz semi-axes (a, b) [m] at the forcing's
     /// geometry and speed `v` [m/s].
-    fn loads(&self, f: &Forcing<T>, v: T) -> [(T, T, T); 8] {
+    fn loads(&self, f: &Forcing<'_, T>, v: T) -> [(T, T, T); 8] {
         let mut out = [(T::ZERO, T::ZERO, T::ZERO); 8];
         for i in 0..4 {
             let tp = &f.tps[i];
@@ -555,7 +557,8 @@ impl<T: Real> LateralModel<T> {
 /// quasi-static wheel loads and ellipses that follow from it at the step's speed.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct LateralForcing<T: Real> {
-    pub track: Forcing<T>,
+    /// (The reduced model has no contact zones.)
+    pub track: Forcing<'static, T>,
     /// Per wheel: Q [N], semi-axes a, b [m].
     pub wheels: [(T, T, T); 8],
 }
@@ -563,7 +566,7 @@ pub struct LateralForcing<T: Real> {
 /// The reduced model over one step, as an ODE [`System`].
 struct Stepping<'a, T: Real, const W: usize> {
     model: &'a LateralModel<T>,
-    track: &'a Track<T, W>,
+    track: &'a Track<'static, T, W>,
     s0: Distance,
     inputs: Inputs<T>,
 }
@@ -599,7 +602,7 @@ impl<T: Real, const W: usize> System<T, NL> for Stepping<'_, T, W> {
 #[derive(Clone, Debug)]
 pub struct LateralSimulation<T: Real, const W: usize> {
     model: LateralModel<T>,
-    track: Track<T, W>,
+    track: Track<'static, T, W>,
     state: [T; NL],
     rk: Rk4<T, NL>,
     /// The last step's end forcing, the position and the speed it is for (the

@@ -47,7 +47,7 @@ pub fn manchester_on_fra<T: Real>(
     seed: u64,
     dt: f64,
     sections: &[crate::track::geometry::SectionParams],
-) -> Option<(Simulation<T, 128>, Inputs<T>)> {
+) -> Option<(Simulation<'static, T, 128>, Inputs<T>)> {
     full_on_fra(&VehicleParams::manchester(), class, seed, dt, sections)
 }
 
@@ -60,7 +60,7 @@ pub fn manchester_quasi_static_on_fra<T: Real>(
     seed: u64,
     dt: f64,
     sections: &[crate::track::geometry::SectionParams],
-) -> Option<(Simulation<T, 128>, Inputs<T>)> {
+) -> Option<(Simulation<'static, T, 128>, Inputs<T>)> {
     let mut v = VehicleParams::manchester();
     v.track.mass = [0.0, 0.0];
     full_on_fra(&v, class, seed, dt, sections)
@@ -73,7 +73,7 @@ pub fn full_on_fra<T: Real>(
     seed: u64,
     dt: f64,
     sections: &[crate::track::geometry::SectionParams],
-) -> Option<(Simulation<T, 128>, Inputs<T>)> {
+) -> Option<(Simulation<'static, T, 128>, Inputs<T>)> {
     let sim = Simulation::<T, 128>::new_checked(&fra_params(v, class, seed, dt, sections)?).ok()?;
     Some((sim, inputs_30()))
 }
@@ -173,7 +173,7 @@ fn fra_params<'a>(
 }
 
 /// The self-test simulation (FRA 6, seed 42, dt = 0.2 ms) and its inputs.
-pub fn vehicle_sim<T: Real>() -> Option<(Simulation<T, 128>, Inputs<T>)> {
+pub fn vehicle_sim<T: Real>() -> Option<(Simulation<'static, T, 128>, Inputs<T>)> {
     manchester_on_fra(6, 42, 2e-4, &[])
 }
 

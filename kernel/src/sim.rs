@@ -95,6 +95,10 @@ pub enum SimError {
     },
     /// [`Simulation::settle`] found no quasi-static equilibrium (nothing changed).
     Equilibrium(crate::equilibrium::EquilibriumError),
+    /// [`Simulation::set_contact_zone`]: the vehicle's contact is not a two-point table
+    /// (a zone's sections are the vehicle's wheel on other rails: its plain track must
+    /// be that wheel's table too).
+    ZoneNeedsTable,
 }
 
 impl core::fmt::Display for SimError {
@@ -131,6 +135,9 @@ impl core::fmt::Display for SimError {
                 _ => write!(f, "state to restore: `{field}` is invalid"),
             },
             SimError::Equilibrium(e) => write!(f, "{e}"),
+            SimError::ZoneNeedsTable => f.write_str(
+                "a contact zone (turnout) needs the vehicle's contact as a two-point table (a real wheel profile), not a cone",
+            ),
         }
     }
 }
@@ -662,9 +669,9 @@ impl<T: Real> Outputs<T> {
 /// The track of a simulation starting at `p.start`, its window covering the vehicle
 /// (± `reach` [m] around the carbody centre, returned), the irregularities fading in
 /// ahead of the leading wheelset. Shared by both models.
-pub(crate) fn start_track<T: Real, const W: usize>(
+pub(crate) fn start_track<'z, T: Real, const W: usize>(
     p: &SimParams<'_>,
-) -> Result<(Track<T, W>, f64), SimError> {
+) -> Result<(Track<'z, T, W>, f64), SimError> {
     if !(p.fade_in.is_finite() && p.fade_in >= 0.0) {
         return Err(SimError::BadInput);
     }
@@ -852,19 +859,20 @@ pub struct Snapshot<T: Real, const W: usize> {
     pub s: Distance,
     /// The inputs of the last step (what [`Simulation::outputs`] reports with).
     pub last_inputs: Inputs<T>,
-    track: Track<T, W>,
+    /// The track without its contact zone (the simulation keeps its own).
+    track: Track<'static, T, W>,
 }
 
 /// The simulation with an irregularity window of `W` samples.
 #[derive(Clone, Debug)]
-pub struct Simulation<T: Real, const W: usize> {
+pub struct Simulation<'z, T: Real, const W: usize> {
     model: Model<T>,
-    track: Track<T, W>,
+    track: Track<'z, T, W>,
     state: [T; N],
     rk: Rk4<T, N>,
     /// The last step's end forcing (the track seen by the vehicle) and the position it is
     /// for: the next step starts there and reuses it (see [`Rk4::step_reusing`]).
-    forcing: Forcing<T>,
+    forcing: Forcing<'z, T>,
     forcing_at: Option<Distance>,
     dt: T,
     steps: u64,
@@ -882,9 +890,13 @@ pub struct Simulation<T: Real, const W: usize> {
     /// Adhesion zones: start, end, μ; `n_zones` used.
     zones: [(Distance, Distance, T); MAX_ZONES],
     n_zones: usize,
+    /// The lowest speed [m/s] and the vehicle's own flange sin² γ (for the stability
+    /// limit of a contact zone).
+    min_speed: T,
+    flange_sin2: T,
 }
 
-impl<T: Real, const W: usize> Simulation<T, W> {
+impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
     /// Validates everything and places the vehicle at rest in equilibrium at `start`.
     pub fn new_checked(p: &SimParams<'_>) -> Result<Self, SimError> {
         if !(p.dt.is_finite()
@@ -897,6 +909,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             return Err(SimError::BadInput);
         }
         let model = Model::<T>::new_checked(p.vehicle).map_err(SimError::Model)?;
+        let flange_sin2 = model.flange_sin2;
         if p.adhesion_zones.len() > MAX_ZONES {
             return Err(SimError::BadInput);
         }
@@ -942,6 +955,8 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             last_inputs: Inputs::default(),
             zones,
             n_zones: p.adhesion_zones.len(),
+            min_speed: T::from_f64(p.min_speed),
+            flange_sin2,
         })
     }
 
@@ -971,6 +986,44 @@ impl<T: Real, const W: usize> Simulation<T, W> {
     }
     pub fn dt(&self) -> T {
         self.dt
+    }
+
+    /// Lets the wheels roll through `zone` (a turnout's switch or crossing panel:
+    /// [`crate::contact::zone`]), or plain track everywhere again (`None`). The zone is
+    /// borrowed for the simulation's life; a snapshot does not hold it. Refused, with
+    /// nothing changed: a vehicle whose contact is not a two-point table
+    /// ([`SimError::ZoneNeedsTable`]), and a time step beyond the stability limit with
+    /// the zone's steepest contact angle ([`SimError::TimeStepTooLarge`]).
+    pub fn set_contact_zone(
+        &mut self,
+        zone: Option<crate::contact::zone::ContactZone<'z, T>>,
+    ) -> Result<(), SimError> {
+        if let Some(z) = &zone {
+            if !self.model.two_point {
+                return Err(SimError::ZoneNeedsTable);
+            }
+            self.model.flange_sin2 = self.flange_sin2.max(z.max_sin2());
+            let limit = self.model.stability_limit(self.min_speed).to_f64();
+            if let Err(e) = check_dt(self.dt.to_f64(), limit) {
+                self.model.flange_sin2 = self.flange_sin2.max(self.zone_sin2());
+                return Err(e);
+            }
+        } else {
+            self.model.flange_sin2 = self.flange_sin2;
+        }
+        self.track.set_contact_zone(zone);
+        self.forcing_at = None;
+        Ok(())
+    }
+
+    /// The sin² γ of the zone already set (0 without one).
+    fn zone_sin2(&self) -> T {
+        self.track.contact_zone().map_or(T::ZERO, |z| z.max_sin2())
+    }
+
+    /// The contact zone the simulation runs through, if any.
+    pub fn contact_zone(&self) -> Option<&crate::contact::zone::ContactZone<'z, T>> {
+        self.track.contact_zone()
     }
 
     /// One fixed step with `inputs` held over it. Rejected, with nothing changed:
@@ -1143,7 +1196,7 @@ impl<T: Real, const W: usize> Simulation<T, W> {
             steps: self.steps,
             s: self.s,
             last_inputs: self.last_inputs,
-            track: self.track.clone(),
+            track: self.track.without_zone(),
         }
     }
 
@@ -1210,7 +1263,9 @@ impl<T: Real, const W: usize> Simulation<T, W> {
         self.steps = snap.steps;
         self.s = snap.s;
         self.last_inputs = snap.last_inputs;
+        let zone = self.track.contact_zone().copied();
         self.track = snap.track.clone();
+        self.track.set_contact_zone(zone);
         self.forcing_at = None;
     }
 }

@@ -206,7 +206,7 @@ fn smooth_sim(
     sections: &[SectionParams],
     speed: f64,
     dt: f64,
-) -> Simulation<f64, 128> {
+) -> Simulation<'static, f64, 128> {
     let p = SimParams {
         vehicle: v,
         track: TrackParams {

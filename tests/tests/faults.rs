@@ -56,7 +56,7 @@ fn sim<T: Real>(
     v: &VehicleParams,
     sections: &[SectionParams],
     defects: &[DefectParams],
-) -> Simulation<T, 128> {
+) -> Simulation<'static, T, 128> {
     Simulation::new_checked(&params(v, sections, defects, DT)).unwrap()
 }
 

@@ -235,7 +235,7 @@ trait Sim<T: Real> {
     fn channels(&self) -> [f64; N_CHANNELS];
 }
 
-impl<T: Real> Sim<T> for Simulation<T, WINDOW> {
+impl<T: Real> Sim<T> for Simulation<'_, T, WINDOW> {
     fn step(&mut self, i: &Inputs<T>) -> Result<(), SimError> {
         Simulation::step(self, i)
     }
@@ -285,7 +285,7 @@ fn run<T: Real, S: Sim<T>>(
     Ok(rows)
 }
 
-fn full<T: Real>(setup: &Setup) -> Simulation<T, WINDOW> {
+fn full<T: Real>(setup: &Setup) -> Simulation<'static, T, WINDOW> {
     setup.build::<T>(Path::new(PATH)).expect("full model")
 }
 

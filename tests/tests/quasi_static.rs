@@ -31,7 +31,7 @@ fn sim(
     fra: Option<u8>,
     dt: f64,
     vmin: f64,
-) -> Simulation<f64, 128> {
+) -> Simulation<'static, f64, 128> {
     let stream = match fra {
         Some(class) => common::preset_params(Preset::Fra(class), 0.25, 3),
         None => StreamParams {

@@ -15,7 +15,7 @@ use railsim_kernel::vehicle::model::{self, Inputs, N, state_envelope};
 use railsim_kernel::vehicle::params::VehicleParams;
 use railsim_kernel::{Distance, selftest};
 
-fn stepped<T: Real>() -> (Simulation<T, 128>, Inputs<T>) {
+fn stepped<T: Real>() -> (Simulation<'static, T, 128>, Inputs<T>) {
     let (mut sim, inp) = selftest::vehicle_sim::<T>().expect("self-test simulation");
     for _ in 0..10 {
         sim.step(&inp).expect("step");

@@ -13,6 +13,7 @@ mod campaign_outputs;
 mod campaign_slurm;
 mod compare;
 mod contact_geometry;
+mod contact_zone;
 mod curving;
 mod determinism;
 mod energy_balance;

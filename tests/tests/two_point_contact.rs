@@ -62,7 +62,7 @@ fn vehicle(profile: Table<f64, 64>, quasi_static: bool) -> VehicleParams {
     v
 }
 
-fn sim(v: &VehicleParams, defects: &[DefectParams], dt: f64) -> Simulation<f64, 128> {
+fn sim(v: &VehicleParams, defects: &[DefectParams], dt: f64) -> Simulation<'static, f64, 128> {
     let sections = [SectionParams::tangent(2000.0)];
     let mut p = sim_params(v, &sections, dt);
     p.track.defects = defects;

@@ -26,7 +26,7 @@ fn build<T: Real>(
     defects: &[DefectParams],
     dt: f64,
     vmin: f64,
-) -> Simulation<T, 128> {
+) -> Simulation<'static, T, 128> {
     let tp = TrackParams {
         sections,
         rail_centres: 1.5,
@@ -1349,7 +1349,7 @@ fn copy_state_restores_into_a_fresh_simulation_bit_for_bit() {
     // restored into a simulation built afresh from the same parameters, continues exactly
     // like the original (the irregularity window is regenerated from the seed).
     use railsim_kernel::track::spectrum::Preset;
-    fn make(v: &VehicleParams) -> Simulation<f32, 128> {
+    fn make(v: &VehicleParams) -> Simulation<'static, f32, 128> {
         let mut spectra = [None; 4];
         for ch in Channel::ALL {
             spectra[ch as usize] = Preset::Fra(6).psd(ch, 304.8).ok();

@@ -11,4 +11,5 @@ pub mod command;
 pub mod conicity;
 pub mod geometry;
 pub mod points;
+pub mod slices;
 pub mod table;

@@ -17,6 +17,7 @@
 //! * [`creep`]: linear Kalker (DYTSI form), Shen–Hedrick–Elkins 1983 and Polach 2005
 //!   (datasheet §5b), and the dissipated power.
 //! * [`profile`]: conical profile with an idealised flange, or a Δy table (CSV).
+//! * [`zone`]: contact geometry that changes along the track (turnout panels), borrowed.
 //!
 //! Sources: datasheet.md §4 (materials of CONTACT's Manchester contact benchmark), §5
 //! (Kalker, SHE, Polach), §7 (AAR 1:20 conicity); K. L. Johnson, *Contact Mechanics*, CUP
@@ -34,6 +35,7 @@ pub mod kalker;
 pub mod profile;
 pub mod tables;
 pub mod tabulated;
+pub mod zone;
 
 use crate::scalar::Real;
 use creep::CreepInputs;

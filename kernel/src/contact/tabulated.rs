@@ -193,21 +193,27 @@ impl<T: Real, const N: usize> Tabulated<T, N> {
 
 impl<T: Real> Lookup<'_, T> {
     fn point(&self, a: &[T; 5], b: &[T; 5]) -> PointAt<T> {
-        let w = self.w;
-        let (s, c) = (lerp(a[1], b[1], w), lerp(a[2], b[2], w));
-        // Back onto the unit circle: across a jump of the angle (the flange) the chord
-        // is shorter than 1 by up to 12 % for 1 rad. One Newton step of 1/√x about 1,
-        // (3 − x)/2 with x = s² + c²: for x = 1 − e the length then errs by 3e²/8, 0.5 %
-        // there and 4e-11 for the tread's 0.01 rad, without a square root or a division.
-        let n = T::HALF * (T::from_f64(3.0) - (s * s + c * c));
-        PointAt {
-            radius: lerp(a[0], b[0], w),
-            sin: s * n,
-            cos: c * n,
-            position: lerp(a[3], b[3], w),
-            rise: lerp(a[4], b[4], w),
-            rise_slope: (b[4] - a[4]) * self.inv_h,
-        }
+        interpolate_point(a, b, self.w, self.inv_h)
+    }
+}
+
+/// The point between rows `a` and `b` (r, sin γ, cos γ, position, rise) at weight `w`
+/// of `b`, their spacing's reciprocal `inv_h` [1/m] for the rise's slope.
+#[inline]
+pub(crate) fn interpolate_point<T: Real>(a: &[T; 5], b: &[T; 5], w: T, inv_h: T) -> PointAt<T> {
+    let (s, c) = (lerp(a[1], b[1], w), lerp(a[2], b[2], w));
+    // Back onto the unit circle: across a jump of the angle (the flange) the chord
+    // is shorter than 1 by up to 12 % for 1 rad. One Newton step of 1/√x about 1,
+    // (3 − x)/2 with x = s² + c²: for x = 1 − e the length then errs by 3e²/8, 0.5 %
+    // there and 4e-11 for the tread's 0.01 rad, without a square root or a division.
+    let n = T::HALF * (T::from_f64(3.0) - (s * s + c * c));
+    PointAt {
+        radius: lerp(a[0], b[0], w),
+        sin: s * n,
+        cos: c * n,
+        position: lerp(a[3], b[3], w),
+        rise: lerp(a[4], b[4], w),
+        rise_slope: (b[4] - a[4]) * inv_h,
     }
 }
 

@@ -11,6 +11,7 @@ pub mod geometry;
 pub mod spectrum;
 pub mod stream;
 
+use crate::contact::zone::ContactZone;
 use crate::distance::Distance;
 use crate::scalar::Real;
 use defects::{Defect, DefectError, DefectParams, MAX_DEFECTS, ValueSlope};
@@ -77,18 +78,21 @@ pub struct TrackPoint<T: Real> {
     pub right_vertical: ValueSlope<T>,
 }
 
-/// A validated track with an irregularity window of `W` samples.
+/// A validated track with an irregularity window of `W` samples, and the contact zone
+/// (turnout panel) it borrows, if any.
 #[derive(Clone, Debug)]
-pub struct Track<T: Real, const W: usize> {
+pub struct Track<'z, T: Real, const W: usize> {
     pub layout: Layout<T>,
     pub stream: IrregularityStream<T, W>,
     defects: Vec<Defect<T>, MAX_DEFECTS>,
     /// Fade-in of the stochastic part: start and 1/length [1/m] (0 = none).
     fade_start: Distance,
     fade_inv_len: T,
+    /// Contact geometry that changes along the track ([`crate::contact::zone`]).
+    zone: Option<ContactZone<'z, T>>,
 }
 
-impl<T: Real, const W: usize> Track<T, W> {
+impl<'z, T: Real, const W: usize> Track<'z, T, W> {
     /// Validates everything; the window starts at `rear`.
     pub fn new_checked(p: &TrackParams<'_>, rear: Distance) -> Result<Self, TrackError> {
         let layout = Layout::new_checked(p.sections, p.rail_centres)?;
@@ -110,7 +114,28 @@ impl<T: Real, const W: usize> Track<T, W> {
             defects,
             fade_start: Distance::ZERO,
             fade_inv_len: T::ZERO,
+            zone: None,
         })
+    }
+
+    /// The contact zone the track's wheels roll through (none: plain track everywhere).
+    pub fn set_contact_zone(&mut self, zone: Option<ContactZone<'z, T>>) {
+        self.zone = zone;
+    }
+    pub fn contact_zone(&self) -> Option<&ContactZone<'z, T>> {
+        self.zone.as_ref()
+    }
+
+    /// A copy without the contact zone (what a snapshot keeps: the zone is borrowed).
+    pub fn without_zone(&self) -> Track<'static, T, W> {
+        Track {
+            layout: self.layout.clone(),
+            stream: self.stream.clone(),
+            defects: self.defects.clone(),
+            fade_start: self.fade_start,
+            fade_inv_len: self.fade_inv_len,
+            zone: None,
+        }
     }
 
     /// Fades the stochastic irregularities in over `length` [m] from `start`: zero before,

@@ -50,6 +50,7 @@ use crate::contact::hertz::{self, HertzConstants};
 use crate::contact::kalker::{self, KalkerCoefficients};
 use crate::contact::profile::Profile;
 use crate::contact::tabulated::{Lookup, PointAt, RunProfile};
+use crate::contact::zone::{Bracket, ZoneRows};
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::System;
@@ -982,7 +983,7 @@ impl<T: Real> Model<T> {
     /// accumulated, and those of absent elements are left untouched).
     pub fn evaluate<const W: usize>(
         &self,
-        track: &Track<T, W>,
+        track: &Track<'_, T, W>,
         s_c: Distance,
         inp: &Inputs<T>,
         x: &[T; N],
@@ -998,22 +999,22 @@ impl<T: Real> Model<T> {
     /// every body, at the suspension midpoints (for the Simpson heading in [`Model::rel`])
     /// and at every wheelset with its irregularities. Depends on position only, so one
     /// serves both RK4 midpoint stages ([`crate::solver::System`]).
-    pub fn forcing<const W: usize>(
+    pub fn forcing<'z, const W: usize>(
         &self,
-        track: &Track<T, W>,
+        track: &Track<'z, T, W>,
         s_c: Distance,
-    ) -> Result<Forcing<T>, TrackError> {
+    ) -> Result<Forcing<'z, T>, TrackError> {
         let mut f = Forcing::default();
         self.forcing_into(track, s_c, &mut f)?;
         Ok(f)
     }
 
     /// [`Model::forcing`] written in place (the step path: no copies of the struct).
-    pub fn forcing_into<const W: usize>(
+    pub fn forcing_into<'z, const W: usize>(
         &self,
-        track: &Track<T, W>,
+        track: &Track<'z, T, W>,
         s_c: Distance,
-        f: &mut Forcing<T>,
+        f: &mut Forcing<'z, T>,
     ) -> Result<(), TrackError> {
         let s_b = [
             s_c.saturating_add(self.d_b[0]),
@@ -1042,7 +1043,9 @@ impl<T: Real> Model<T> {
         for i in 0..4 {
             f.g_prim_mid[i] = geo(s_b[i / 2].saturating_add(self.d_wb_half[i]));
             track.at_into_with(s_w[i], geo(s_w[i]), &mut f.tps[i])?;
+            f.zone_at[i] = track.contact_zone().and_then(|z| z.locate(s_w[i]));
         }
+        f.zone = track.contact_zone().map(|z| z.rows());
         Ok(())
     }
 
@@ -1218,7 +1221,7 @@ impl<T: Real> Model<T> {
     #[inline(never)]
     pub fn evaluate_forced(
         &self,
-        fc: &Forcing<T>,
+        fc: &Forcing<'_, T>,
         inp: &Inputs<T>,
         x: &[T; N],
         dx: &mut [T; N],
@@ -1234,7 +1237,7 @@ impl<T: Real> Model<T> {
     #[inline(always)]
     fn evaluate_dispatch(
         &self,
-        fc: &Forcing<T>,
+        fc: &Forcing<'_, T>,
         inp: &Inputs<T>,
         x: &[T; N],
         dx: &mut [T; N],
@@ -1254,7 +1257,7 @@ impl<T: Real> Model<T> {
     #[inline(always)]
     fn evaluate_impl<const MASSLESS_LATERAL: bool, const TWO_POINT: bool>(
         &self,
-        fc: &Forcing<T>,
+        fc: &Forcing<'_, T>,
         inp: &Inputs<T>,
         x: &[T; N],
         dx: &mut [T; N],
@@ -1556,21 +1559,48 @@ impl<T: Real> Model<T> {
                 // r − r₀ and tan γ; a table's rise from the rigid-wheelset geometry where
                 // it has one, which stays continuous where the contact point (and r)
                 // jumps onto the flange.
-                let (r, sg, cg, pos, rise, rise_slope, look) =
-                    match (&self.profile, self.tread_trig) {
-                        // Conical: the angle is constant (no per-call atan/sin/cos).
-                        (RunProfile::Conical(k), Some((sg, cg))) => {
+                // In a contact zone (a turnout panel: only with a two-point table, see
+                // `Simulation::set_contact_zone`) the wheel's rows there; the rise's rate
+                // along the track, V·∂rise/∂s, joins its rate per Δy.
+                let zl = match (TWO_POINT, &fc.zone, &fc.zone_at[i]) {
+                    (true, Some(z), Some(at)) => z.lookup(at, wi, dy),
+                    _ => None,
+                };
+                let mut zone_rate = T::ZERO;
+                let (r, sg, cg, pos, rise, rise_slope, look) = match (&zl, self.tread_trig) {
+                    (Some(z), _) => {
+                        let (p, rate) = z.first();
+                        zone_rate = rate;
+                        (
+                            p.radius,
+                            p.sin,
+                            p.cos,
+                            p.position,
+                            p.rise,
+                            p.rise_slope,
+                            None,
+                        )
+                    }
+                    // Conical: the angle is constant (no per-call atan/sin/cos).
+                    (None, Some((sg, cg))) => match &self.profile {
+                        RunProfile::Conical(k) => {
                             let r = k.r0 + k.tan_gamma * dy;
                             (r, sg, cg, dy, r - self.r0, sg / cg, None)
                         }
-                        _ => {
+                        RunProfile::Table(_) => {
                             let (p, l) = self.table_contact(dy);
                             (p.radius, p.sin, p.cos, p.position, p.rise, p.rise_slope, l)
                         }
-                    };
+                    },
+                    (None, None) => {
+                        let (p, l) = self.table_contact(dy);
+                        (p.radius, p.sin, p.cos, p.position, p.rise, p.rise_slope, l)
+                    }
+                };
                 // One contact point's kinematics from its geometry (radius, sin γ, cos γ,
-                // position, rise and rise slope) and its static approach `d0` [m].
-                let kin = |r: T, sg: T, cg: T, pos: T, rise: T, rise_slope: T, d0: T| {
+                // position, rise and its rate with the wheel's motion) and its static
+                // approach `d0` [m].
+                let kin = |r: T, sg: T, cg: T, pos: T, rise: T, rise_rate: T, d0: T| {
                     // Lateral arm of the contact point from the wheelset centre [m]: the
                     // tread forces act there (below), so the yaw-rate slip uses it too.
                     let lever = self.b0 - pos;
@@ -1580,8 +1610,7 @@ impl<T: Real> Model<T> {
                     // potential (2/5)·c_h·δ^{5/2}, i.e. the contact force is
                     // conservative.
                     let ddelta = cg
-                        * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2])
-                            + rise_slope * ddy);
+                        * ((vzr + v * vert.slope) - (vw[1] + side * self.b0 * vw[2]) + rise_rate);
                     let delta =
                         d0 + cg * ((zr + vert.value) - (qw[1] + side * self.b0 * qw[2]) + rise);
                     let (delta, root, c_n) = if self.massless[1] {
@@ -1622,13 +1651,39 @@ impl<T: Real> Model<T> {
                         xi_sp: yaw_rate * cg - side * sg * (T::ONE / r + spin * inv_ve),
                     }
                 };
-                ck[j] = kin(r, sg, cg, pos, rise, rise_slope, self.delta0);
+                let rise_rate = match &zl {
+                    Some(_) => rise_slope * ddy + v * zone_rate,
+                    None => rise_slope * ddy,
+                };
+                ck[j] = kin(r, sg, cg, pos, rise, rise_rate, self.delta0);
                 // The second (flange-part) point of a two-point table: its static
                 // approach is the vertical one δ₀/cos γ₀ on its own normal (its rise
                 // holds its gap, so it is clear of the rail at the centred wheelset).
                 // Its geometry (and the angle's sine and cosine) only where it is pressed
                 // in: by its vertical interpenetration, whose sign is the approach's.
-                if TWO_POINT && let (RunProfile::Table(t), Some(l)) = (&self.profile, &look) {
+                if TWO_POINT && let Some(z) = &zl {
+                    let (rise2, slope2, rate2) = z.second_rise();
+                    let mut v2 = self.delta0_v + (zr + vert.value)
+                        - (qw[1] + side * self.b0 * qw[2])
+                        + rise2;
+                    if self.massless[1] {
+                        v2 += self.n0_cg0 * self.inv_k_rv;
+                    }
+                    ck2[j].delta = v2.min(T::ZERO);
+                    if v2 > T::ZERO {
+                        let (p, _) = z.second();
+                        ck2[j] = kin(
+                            p.radius,
+                            p.sin,
+                            p.cos,
+                            p.position,
+                            rise2,
+                            slope2 * ddy + v * rate2,
+                            p.cos * self.delta0_v,
+                        );
+                    }
+                } else if TWO_POINT && let (RunProfile::Table(t), Some(l)) = (&self.profile, &look)
+                {
                     let (rise2, slope2) = t.second_rise(l);
                     let mut v2 = self.delta0_v + (zr + vert.value)
                         - (qw[1] + side * self.b0 * qw[2])
@@ -1646,7 +1701,7 @@ impl<T: Real> Model<T> {
                             p.cos,
                             p.position,
                             rise2,
-                            slope2,
+                            slope2 * ddy,
                             p.cos * self.delta0_v,
                         );
                     }
@@ -2056,7 +2111,7 @@ pub(crate) struct FlangeContact<T: Real> {
 /// The time-only part of the vehicle's right-hand side: the track seen by each body
 /// ([`Model::forcing`]).
 #[derive(Clone, Copy, Debug, Default)]
-pub struct Forcing<T: Real> {
+pub struct Forcing<'z, T: Real> {
     /// Geometry at the carbody centre.
     pub g_c: GeometryPoint<T>,
     /// Geometry at the bogie centres.
@@ -2067,21 +2122,25 @@ pub struct Forcing<T: Real> {
     pub g_prim_mid: [GeometryPoint<T>; 4],
     /// Geometry and irregularities at each wheelset.
     pub tps: [crate::track::TrackPoint<T>; 4],
+    /// The track's contact zone (turnout panel), if it has one, and each wheelset's
+    /// place in it, if it is in it.
+    pub zone: Option<ZoneRows<'z, T>>,
+    pub zone_at: [Option<Bracket<T>>; 4],
 }
 
 /// The model on a given track over one step, as an ODE [`System`].
-pub struct Stepping<'a, T: Real, const W: usize> {
+pub struct Stepping<'a, 'z, T: Real, const W: usize> {
     pub model: &'a Model<T>,
-    pub track: &'a Track<T, W>,
+    pub track: &'a Track<'z, T, W>,
     /// Carbody position at the step start.
     pub s0: Distance,
     pub inputs: Inputs<T>,
 }
 
-impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
+impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
     type Error = TrackError;
-    type Forcing = Forcing<T>;
-    fn forcing(&self, _t: T, tau: T, f: &mut Forcing<T>) -> Result<(), TrackError> {
+    type Forcing = Forcing<'z, T>;
+    fn forcing(&self, _t: T, tau: T, f: &mut Forcing<'z, T>) -> Result<(), TrackError> {
         // The stage point from τ (not from t − t0, which rounds): τ = h is exactly the
         // next step's start, s0 + V·dt.
         let s = self
@@ -2089,7 +2148,12 @@ impl<T: Real, const W: usize> System<T, N> for Stepping<'_, T, W> {
             .saturating_add(Distance::from_metres(self.inputs.speed * tau));
         self.model.forcing_into(self.track, s, f)
     }
-    fn derivative(&self, f: &Forcing<T>, x: &[T; N], dx: &mut [T; N]) -> Result<(), TrackError> {
+    fn derivative(
+        &self,
+        f: &Forcing<'z, T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+    ) -> Result<(), TrackError> {
         // The step path: specialised to "no outputs" (see evaluate_dispatch).
         self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
         Ok(())

@@ -1,0 +1,252 @@
+//! Contact zones (turnout panels, `railsim_kernel::contact::zone`): contact geometry that
+//! changes along the track. Checked against the plain track two ways:
+//!
+//! * a zone whose sections all equal the vehicle's own table runs bit for bit as plain
+//!   track (f32 and f64, co-running and quasi-static rail), through a lateral defect
+//!   that puts the flange on the rail inside the zone;
+//! * a zone whose left rises carry f(s) is the left rail raised by f(s): the kernel's
+//!   approach is δ = δ₀ + cos γ·(z_rail + v(s) − z_wheel + rise), so the same f(s) as a
+//!   vertical rail defect v(s) is the same dynamics, up to the sections' linear
+//!   interpolation of f (and of its slope, in the approach rate V·∂rise/∂s, which the
+//!   normal damping sees).
+
+use railsim_kernel::Real;
+use railsim_kernel::contact::profile::Profile;
+use railsim_kernel::contact::tables;
+use railsim_kernel::contact::zone::{ContactZone, ZonePoint, encode_row};
+use railsim_kernel::sim::{SimError, SimParams, Simulation};
+use railsim_kernel::track::TrackParams;
+use railsim_kernel::track::defects::{DefectParams, Target};
+use railsim_kernel::track::geometry::SectionParams;
+use railsim_kernel::track::stream::StreamParams;
+use railsim_kernel::vehicle::model::Inputs;
+use railsim_kernel::vehicle::params::VehicleParams;
+
+thread_local! {
+    static SECTIONS: &'static [SectionParams] = Box::leak(Box::new([SectionParams::tangent(400.0)]));
+}
+
+fn vehicle(quasi_static: bool) -> VehicleParams {
+    let mut v = VehicleParams::manchester();
+    v.contact.profile = tables::profile(&tables::S1002_60E1_R460, v.wheel_radius);
+    if quasi_static {
+        v.track.mass = [0.0, 0.0];
+    }
+    v
+}
+
+fn params<'a>(v: &'a VehicleParams, defects: &'a [DefectParams], dt: f64) -> SimParams<'a> {
+    SimParams {
+        vehicle: v,
+        track: TrackParams {
+            sections: SECTIONS.with(|s| *s),
+            rail_centres: 1.5,
+            stream: StreamParams {
+                spectra: [None; 4],
+                dx: 0.25,
+                seed: 1,
+            },
+            defects,
+        },
+        dt,
+        start: 0.0,
+        min_speed: 15.0,
+        body_sensor_height: 1.8,
+        fade_in: 0.0,
+        adhesion_zones: &[],
+    }
+}
+
+/// The rows of `positions.len()` sections, both sides the vehicle's table with
+/// `lift(side, s)` [m] added to both points' rises, in the run-time scalar.
+fn zone_rows<T: Real>(
+    v: &VehicleParams,
+    positions: &[f64],
+    lift: impl Fn(usize, f64) -> f64,
+) -> (Vec<T>, usize) {
+    let Profile::Table(t) = &v.contact.profile else {
+        panic!("a table")
+    };
+    let mut out = Vec::new();
+    for &s in positions {
+        for side in 0..2 {
+            let h = lift(side, s);
+            for i in 0..t.len() {
+                let r = t.row(i).unwrap();
+                let q = r.second.unwrap();
+                let first = ZonePoint {
+                    radius: r.radius,
+                    angle: r.angle,
+                    position: r.position,
+                    rise: r.rise.unwrap() + h,
+                };
+                let second = ZonePoint {
+                    radius: q.radius,
+                    angle: q.angle,
+                    position: q.position,
+                    rise: q.rise + h,
+                };
+                out.extend_from_slice(&encode_row::<T>(r.dy, first, Some(second)));
+            }
+        }
+    }
+    (out, t.len())
+}
+
+/// Steps `n` steps at 30 m/s; per step the state's bits and wheel 1 left's Q [N].
+fn run<T: Real>(sim: &mut Simulation<'_, T, 128>, n: usize) -> (Vec<u64>, Vec<f64>) {
+    let inp = Inputs {
+        speed: T::from_f64(30.0),
+        ..Default::default()
+    };
+    let mut bits = Vec::new();
+    let mut q = Vec::new();
+    for _ in 0..n {
+        sim.step(&inp).unwrap();
+        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        for x in sim.state() {
+            h = (h ^ x.to_f64().to_bits()).wrapping_mul(0x100_0000_01b3);
+        }
+        bits.push(h);
+        q.push(sim.outputs().unwrap().wheels[0].q.to_f64());
+    }
+    (bits, q)
+}
+
+fn equal_sections<T: Real>(quasi_static: bool, dt: f64) {
+    let v = vehicle(quasi_static);
+    // A 12 mm alignment kink at 20 m: the leading wheelset flanges (its second points
+    // in contact) from 25 m, inside the zone.
+    let defects = [DefectParams::Cosine {
+        target: Target::LeftLateral,
+        start: 20.0,
+        wavelength: 6.0,
+        cycles: 1,
+        amplitude: 0.012,
+    }];
+    let p = params(&v, &defects, dt);
+    let positions: Vec<f64> = (0..7).map(|k| 1.3 * k as f64).collect();
+    let pos_t: Vec<T> = positions.iter().map(|&x| T::from_f64(x)).collect();
+    let (rows, n) = zone_rows::<T>(&v, &positions, |_, _| 0.0);
+    let zone = ContactZone::new_checked(18.0, &pos_t, &rows, n).unwrap();
+    let steps = (40.0 / 30.0 / dt) as usize;
+    let mut plain: Simulation<T, 128> = Simulation::new_checked(&p).unwrap();
+    let mut zoned: Simulation<T, 128> = Simulation::new_checked(&p).unwrap();
+    zoned.set_contact_zone(Some(zone)).unwrap();
+    let (a, qa) = run(&mut plain, steps);
+    let (b, _) = run(&mut zoned, steps);
+    let first_diff = a.iter().zip(&b).position(|(x, y)| x != y);
+    assert_eq!(first_diff, None, "quasi-static {quasi_static}");
+    // The defect did press the flanges: Q of wheel 1 left left its static value.
+    let q0 = qa[0];
+    let dq = qa.iter().fold(0.0f64, |m, q| m.max((q - q0).abs()));
+    assert!(dq > 0.05 * q0, "ΔQ {dq} of {q0} N");
+}
+
+#[test]
+fn equal_sections_run_bit_for_bit_as_plain_track() {
+    equal_sections::<f64>(false, 1e-4);
+    equal_sections::<f32>(false, 1e-4);
+    equal_sections::<f64>(true, 2.5e-4);
+    equal_sections::<f32>(true, 2.5e-4);
+}
+
+#[test]
+fn a_rise_along_the_track_is_a_vertical_rail_defect() {
+    let v = vehicle(false);
+    let (a, l, start) = (-0.010, 8.0, 45.0);
+    let defect = [DefectParams::Cosine {
+        target: Target::LeftVertical,
+        start,
+        wavelength: l,
+        cycles: 1,
+        amplitude: a,
+    }];
+    let dip = |s: f64| {
+        let x = s - start;
+        if (0.0..=l).contains(&x) {
+            0.5 * a * (1.0 - libm::cos(2.0 * std::f64::consts::PI * x / l))
+        } else {
+            0.0
+        }
+    };
+    // Sections every h over 40 … 60 m: the chord of the dip errs by (a/2)(2π/L)²h²/8, its
+    // slope (in the approach rate V·∂rise/∂s, seen by the contact's damping) by
+    // (a/2)(2π/L)²h/2: at h = 20 mm 0.15 µm and 3e-5 (0.9 mm/s at 30 m/s, 90 N in the
+    // 1e5 N·s/m contact damper).
+    let dt = 1e-4;
+    let steps = (70.0 / 30.0 / dt) as usize;
+    let mut by_defect: Simulation<f64, 128> =
+        Simulation::new_checked(&params(&v, &defect, dt)).unwrap();
+    let (_, qd) = run(&mut by_defect, steps);
+    let q0 = qd[0];
+    let peak = qd.iter().fold(0.0f64, |m, q| m.max((q - q0).abs()));
+    let diff = |h: f64| {
+        let positions: Vec<f64> = (0..=(20.0 / h).round() as usize)
+            .map(|k| h * k as f64)
+            .collect();
+        let (rows, n) =
+            zone_rows::<f64>(
+                &v,
+                &positions,
+                |side, s| {
+                    if side == 0 { dip(40.0 + s) } else { 0.0 }
+                },
+            );
+        let zone = ContactZone::new_checked(40.0, &positions, &rows, n).unwrap();
+        let mut by_zone: Simulation<f64, 128> =
+            Simulation::new_checked(&params(&v, &[], dt)).unwrap();
+        by_zone.set_contact_zone(Some(zone)).unwrap();
+        let (_, qz) = run(&mut by_zone, steps);
+        qd.iter()
+            .zip(&qz)
+            .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()))
+    };
+    let (coarse, fine) = (diff(0.02), diff(0.005));
+    eprintln!(
+        "dip {a} m over {l} m at 30 m/s: wheel 1 left ΔQ peak {peak:.0} N of Q0 {q0:.0} N; zone vs defect max |ΔQ| {coarse:.1} N (sections every 20 mm), {fine:.1} N (5 mm)"
+    );
+    // Measured: ΔQ 6.2 kN; the zone's difference 224 N at 20 mm, 21 N at 5 mm sections:
+    // it vanishes with the spacing (at least as h, the slope's error), so the zone is the
+    // defect in the limit; at 5 mm within 0.5 % of the load change.
+    assert!(peak > 0.1 * q0, "{peak}");
+    assert!(fine < 5e-3 * peak, "{fine} of {peak}");
+    assert!(coarse > 4.0 * fine, "{coarse} vs {fine}");
+}
+
+#[test]
+fn a_zone_needs_a_table_and_its_steepest_angle_within_the_step() {
+    let cone = VehicleParams::manchester();
+    let p = params(&cone, &[], 1e-4);
+    let mut sim: Simulation<f64, 128> = Simulation::new_checked(&p).unwrap();
+    let v = vehicle(false);
+    let positions = [0.0, 1.0];
+    let (rows, n) = zone_rows::<f64>(&v, &positions, |_, _| 0.0);
+    let zone = ContactZone::new_checked(10.0, &positions, &rows, n).unwrap();
+    assert_eq!(
+        sim.set_contact_zone(Some(zone)),
+        Err(SimError::ZoneNeedsTable)
+    );
+    assert!(sim.contact_zone().is_none());
+
+    // A zone whose flange is at 89°: laterally stiffer than the vehicle's 68°, so the
+    // quasi-static rail's step limit (the flange's Hertz contact on the massless rail)
+    // falls below 0.25 ms; the step is refused and the simulation keeps running plain.
+    let vq = vehicle(true);
+    let pq = params(&vq, &[], 2.5e-4);
+    let mut qs: Simulation<f64, 128> = Simulation::new_checked(&pq).unwrap();
+    let mut steep = rows.clone();
+    for r in steep.chunks_exact_mut(11) {
+        r[7] = libm::sin(89f64.to_radians());
+        r[8] = libm::cos(89f64.to_radians());
+    }
+    let z2 = ContactZone::new_checked(10.0, &positions, &steep, n).unwrap();
+    match qs.set_contact_zone(Some(z2)) {
+        Err(SimError::TimeStepTooLarge { max_dt }) => assert!(max_dt < 2.5e-4, "{max_dt}"),
+        other => panic!("{other:?}"),
+    }
+    assert!(qs.contact_zone().is_none());
+    let ok = ContactZone::new_checked(10.0, &positions, &rows, n).unwrap();
+    qs.set_contact_zone(Some(ok)).unwrap();
+    assert!(qs.contact_zone().is_some());
+}
