@@ -188,6 +188,18 @@ pub fn placed_rail(rail: &Profile, m: &Mounting) -> Result<(Profile, f64), Strin
 impl SideGeo {
     fn new(wheel: &Profile, rail: &Profile, m: &Mounting, sign: f64) -> Result<Self, String> {
         let (rail, rail_origin) = placed_rail(rail, m)?;
+        Ok(Self::with_rail(wheel, rail, rail_origin, m, sign))
+    }
+
+    /// A side whose rail is already placed: its points as given (no inclination, no
+    /// shift to its top), its profile origin `rail_origin` [m] from the track centre.
+    fn with_rail(
+        wheel: &Profile,
+        rail: Profile,
+        rail_origin: f64,
+        m: &Mounting,
+        sign: f64,
+    ) -> Self {
         let datum = m.flange_back / 2.0 + m.flange_back_offset;
         let (lo, hi) = wheel.y_range();
         let n = ((hi - lo) / m.sample).floor() as usize;
@@ -197,13 +209,13 @@ impl SideGeo {
                 wheel.z_at(y).map(|z| (y, datum + y, -(m.r0 + z)))
             })
             .collect();
-        Ok(SideGeo {
+        SideGeo {
             wheel: wheel_s,
             rail,
             rail_origin,
             sign,
             wheel_profile: wheel.clone(),
-        })
+        }
     }
 
     /// Rail surface height Z [m] at track Y, `None` beyond the rail.
@@ -333,6 +345,26 @@ pub fn compute(
 ) -> Result<Vec<Row>, String> {
     let l = SideGeo::new(wheel_l, rail_l, m, 1.0)?;
     let r = SideGeo::new(wheel_r, rail_r, m, -1.0)?;
+    solve(&l, &r, m, ys)
+}
+
+/// [`compute`] on rails already placed (a turnout's cross-sections, in the track's
+/// frame): each rail's points as given, its profile origin `origin` [m] from the track
+/// centre line (y of the points towards the field side, z down from the nominal top).
+pub fn compute_placed(
+    wheel_l: &Profile,
+    wheel_r: &Profile,
+    rail_l: (&Profile, f64),
+    rail_r: (&Profile, f64),
+    m: &Mounting,
+    ys: &[f64],
+) -> Result<Vec<Row>, String> {
+    let l = SideGeo::with_rail(wheel_l, rail_l.0.clone(), rail_l.1, m, 1.0);
+    let r = SideGeo::with_rail(wheel_r, rail_r.0.clone(), rail_r.1, m, -1.0);
+    solve(&l, &r, m, ys)
+}
+
+fn solve(l: &SideGeo, r: &SideGeo, m: &Mounting, ys: &[f64]) -> Result<Vec<Row>, String> {
     let (mut bl, mut br) = (Vec::new(), Vec::new());
     let mut out = Vec::with_capacity(ys.len());
     for &y in ys {

@@ -13,3 +13,4 @@ pub mod geometry;
 pub mod points;
 pub mod slices;
 pub mod table;
+pub mod turnout;

@@ -902,18 +902,9 @@ fn split_words(line: &str, n: usize) -> Result<Vec<Word>, (usize, String)> {
 mod tests {
     use super::*;
 
-    /// The shared profile data (the repository's fixtures/profiles/ if uk_crossing has
-    /// been copied there, as the other profile tests use; else the shared data folder).
+    /// The profile data shipped in fixtures/profiles/ (with its README and licence).
     fn data_dir() -> PathBuf {
-        let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/profiles");
-        if fixtures.join("uk_crossing.slcs").exists() {
-            fixtures
-        } else {
-            PathBuf::from(concat!(
-                env!("CARGO_MANIFEST_DIR"),
-                "/../../shared/data/profiles"
-            ))
-        }
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/profiles")
     }
 
     fn uk() -> Slices {

@@ -1,0 +1,487 @@
+//! A turnout panel's contact zone from its rail cross-sections: the kernel's two-point
+//! contact table (`railsim_kernel::contact::zone`) of the vehicle's wheel on the rails at
+//! each section along the track, left and right wheel each its own, with the rises
+//! measured from the plain track's centred wheelset so that they are one height datum
+//! along the whole zone (the wheel dropping off the wing rail onto the nose is a change
+//! of rise along s).
+//!
+//! Sections: the slices of the crossing rail ([`super::slices`], e.g. the 56E1-R245-1:9.25
+//! crossing panel of CONTACT's S&C benchmark) from the last slice that is still the plain
+//! rail before the crossing to the first plain one after it; each section's geometry is
+//! the rigid wheelset's ([`super::geometry::compute_placed`]) on that slice (one side)
+//! and the plain opposite rail (the other), both placed as CONTACT places them for this
+//! data (`cntc` test program, experiment `mbench`: the rail profiles' origins 750 mm from
+//! the track centre, no inclination: the slices are in the track's frame), with the
+//! wheelset of the Manchester benchmark (flange backs 1360 mm apart, tape circle 70 mm
+//! out, r₀ = 460 mm).
+//!
+//! Not represented (stated where it matters, the turnout docs): the check rail (a second
+//! rail body beside the opposite wheel that only its flange back can touch laterally —
+//! the vertical-gap search of the geometry does not find such a contact; on the through
+//! route a centred wheelset keeps clear of it) and two contact points on one wheel's
+//! tread (wing rail and nose at once: the geometry's two points are the tread part's and
+//! the flange part's; across the transfer the tread's one point moves from the wing rail
+//! to the nose, and the rise, the height of the wheel, stays continuous).
+//!
+//! Zone CSV (written by `railsim turnout`, read by scenarios): `#` comment lines, one of
+//! them `# origin = <m>` (the track position of the sections' s = 0), then the header
+//! `s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2` and per section (s increasing) the
+//! left wheel's rows then the right wheel's, each its own Δy increasing (outwards
+//! positive, as the kernel's tables); SI units (m, rad); an empty second point is "none".
+
+use super::geometry::{self, Mounting, Row};
+use super::points::Profile;
+use super::slices::Slices;
+use railsim_kernel::contact::profile::{SecondPoint, TableRow};
+use railsim_kernel::contact::zone::{ContactZone, NO_SECOND_RISE, ROW_LEN, ZonePoint, encode_row};
+use railsim_kernel::vehicle::params::PROFILE_ROWS;
+use rayon::prelude::*;
+use std::fmt::Write;
+
+/// Where the rail profiles' origins lie from the track centre in CONTACT's placement of
+/// the S&C benchmark data [m] (its `cntc` test program: `setTrackDimensions` with
+/// gauge height −1 and rail y-position 750 mm).
+pub const CONTACT_RAIL_ORIGIN: f64 = 0.750;
+
+/// A zone's tables (f64, angles): per section and side the kernel rows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ZoneTable {
+    /// Track position of s = 0 [m].
+    pub origin: f64,
+    /// Section positions from the origin [m], increasing.
+    pub positions: Vec<f64>,
+    /// Per section: left and right wheel rows (Δy increasing, same grid everywhere).
+    pub sections: Vec<[Vec<TableRow>; 2]>,
+}
+
+/// The left and right wheels' rows of a geometry, rises from `centred` [m] (the plain
+/// track's axle height at y = 0); `lever` [m] from the wheelset centre to the nominal
+/// contact point. Same selection of rows as the kernel's own tables
+/// ([`super::table::kernel_rows`]).
+fn side_rows(rows: &[Row], centred: f64, lever: f64) -> [Vec<TableRow>; 2] {
+    let n = (PROFILE_ROWS - 1).min(rows.len());
+    let pick: Vec<usize> = (0..n).map(|k| k * (rows.len() - 1) / (n - 1)).collect();
+    let one = |side: usize, i: usize| -> TableRow {
+        let r = &rows[i];
+        // The right wheel's own Δy is −y; its rise is the axle height less lever·φ.
+        let (dy, rise, p, b) = if side == 0 {
+            (r.y, r.z - centred + lever * r.roll, &r.left, r.branches[0])
+        } else {
+            (
+                -r.y,
+                r.z - centred - lever * r.roll,
+                &r.right,
+                r.branches[1],
+            )
+        };
+        match b {
+            Some(b) => TableRow {
+                dy,
+                radius: b.tread.radius,
+                angle: b.tread.angle,
+                position: b.tread.pos_wheel,
+                semi_axes: None,
+                rise: Some(rise - b.tread.gap),
+                second: Some(SecondPoint {
+                    radius: b.flange.radius,
+                    angle: b.flange.angle,
+                    position: b.flange.pos_wheel,
+                    rise: rise - b.flange.gap,
+                }),
+            },
+            None => TableRow {
+                dy,
+                radius: p.radius,
+                angle: p.angle,
+                position: p.pos_wheel,
+                semi_axes: None,
+                rise: Some(rise),
+                second: None,
+            },
+        }
+    };
+    let left = pick.iter().map(|&i| one(0, i)).collect();
+    let right = pick.iter().rev().map(|&i| one(1, i)).collect();
+    [left, right]
+}
+
+/// The y grid of the kernel's tables: ±[`super::command::KERNEL_RANGE`], three times
+/// finer than its 63 rows.
+fn grid() -> Vec<f64> {
+    let range = super::command::KERNEL_RANGE;
+    let n = PROFILE_ROWS - 1;
+    let step = 2.0 * range / (3 * (n - 1)) as f64;
+    let k = (range / step).round() as i64;
+    (-k..=k).map(|i| i as f64 * step).collect()
+}
+
+/// Which side the crossing rail is on, in the direction of travel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CrossingSide {
+    Left,
+    Right,
+}
+
+/// Builds the zone: `wheel` on the crossing `slices` (on `side`) and the plain rail
+/// `opposite`, both rail origins `rail_origin` [m] from the track centre; sections at the
+/// slices from the last plain one before the crossing to the first plain one after it
+/// (a slice is plain when its points are `opposite`'s); `origin` [m] is the track
+/// position of the slices' s = 0.
+pub fn build(
+    wheel: &Profile,
+    slices: &Slices,
+    opposite: &Profile,
+    side: CrossingSide,
+    rail_origin: f64,
+    m: &Mounting,
+    origin: f64,
+) -> Result<ZoneTable, String> {
+    let plain = |k: usize| slices.profiles[k].points == opposite.points;
+    let n = slices.positions.len();
+    let first = (0..n)
+        .find(|&k| !plain(k))
+        .ok_or("every slice is the plain rail")?;
+    let last = (0..n).rev().find(|&k| !plain(k)).unwrap_or(first);
+    let (lo, hi) = (first.saturating_sub(1), (last + 1).min(n - 1));
+    let ys = grid();
+    let lever = m.flange_back / 2.0 + m.flange_back_offset;
+    let plain_rows = geometry::compute_placed(
+        wheel,
+        wheel,
+        (opposite, rail_origin),
+        (opposite, rail_origin),
+        m,
+        &ys,
+    )?;
+    let centred = plain_rows
+        .iter()
+        .min_by(|a, b| a.y.abs().total_cmp(&b.y.abs()))
+        .map_or(0.0, |r| r.z);
+    let sections: Result<Vec<[Vec<TableRow>; 2]>, String> = (lo..=hi)
+        .into_par_iter()
+        .map(|k| {
+            let rail = &slices.profiles[k];
+            let (l, r) = match side {
+                CrossingSide::Left => (rail, opposite),
+                CrossingSide::Right => (opposite, rail),
+            };
+            let rows =
+                geometry::compute_placed(wheel, wheel, (l, rail_origin), (r, rail_origin), m, &ys)
+                    .map_err(|e| format!("slice {} (s = {} m): {e}", k + 1, slices.positions[k]))?;
+            Ok(side_rows(&rows, centred, lever))
+        })
+        .collect();
+    Ok(ZoneTable {
+        origin,
+        positions: slices.positions[lo..=hi].to_vec(),
+        sections: sections?,
+    })
+}
+
+/// The plain track's table for the vehicle (the left wheel's rows, mirrored by the
+/// kernel for the right): `wheel` on `rail` on both sides, placed as [`build`] places
+/// them, rises from its own centred wheelset.
+pub fn plain_table(
+    wheel: &Profile,
+    rail: &Profile,
+    rail_origin: f64,
+    m: &Mounting,
+) -> Result<Vec<TableRow>, String> {
+    let rows = geometry::compute_placed(
+        wheel,
+        wheel,
+        (rail, rail_origin),
+        (rail, rail_origin),
+        m,
+        &grid(),
+    )?;
+    let centred = rows
+        .iter()
+        .min_by(|a, b| a.y.abs().total_cmp(&b.y.abs()))
+        .map_or(0.0, |r| r.z);
+    let lever = m.flange_back / 2.0 + m.flange_back_offset;
+    let [left, _] = side_rows(&rows, centred, lever);
+    Ok(left)
+}
+
+fn point(r: &TableRow) -> ZonePoint {
+    ZonePoint {
+        radius: r.radius,
+        angle: r.angle,
+        position: r.position,
+        rise: r.rise.unwrap_or(0.0),
+    }
+}
+
+impl ZoneTable {
+    /// Rows per section and side.
+    pub fn rows_per_side(&self) -> usize {
+        self.sections.first().map_or(0, |s| s[0].len())
+    }
+
+    /// The run-time data in `T`: section positions and rows
+    /// ([`railsim_kernel::contact::zone`]'s layout).
+    pub fn run_data<T: railsim_kernel::Real>(&self) -> (Vec<T>, Vec<T>) {
+        let pos = self.positions.iter().map(|&p| T::from_f64(p)).collect();
+        let mut rows = Vec::with_capacity(self.sections.len() * 2 * self.rows_per_side() * ROW_LEN);
+        for sec in &self.sections {
+            for side in sec {
+                for r in side {
+                    let second = r.second.map(|q| ZonePoint {
+                        radius: q.radius,
+                        angle: q.angle,
+                        position: q.position,
+                        rise: q.rise,
+                    });
+                    rows.extend_from_slice(&encode_row::<T>(r.dy, point(r), second));
+                }
+            }
+        }
+        (pos, rows)
+    }
+
+    /// Validates the run-time data as the kernel will (its error, with its place).
+    pub fn check(&self) -> Result<(), String> {
+        let (pos, rows) = self.run_data::<f64>();
+        ContactZone::new_checked(self.origin, &pos, &rows, self.rows_per_side())
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    }
+
+    /// The zone CSV (module docs); `comment` lines first.
+    pub fn csv(&self, comment: &[String]) -> String {
+        let mut s = String::new();
+        for c in comment {
+            let _ = writeln!(s, "# {c}");
+        }
+        let _ = writeln!(s, "# origin = {:?}", self.origin);
+        s.push_str("s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2\n");
+        for (p, sec) in self.positions.iter().zip(&self.sections) {
+            for (side, rows) in ["left", "right"].iter().zip(sec) {
+                for r in rows {
+                    let _ = write!(
+                        s,
+                        "{p:?},{side},{:?},{:?},{:?},{:?},{:?}",
+                        r.dy,
+                        r.radius,
+                        r.angle,
+                        r.position,
+                        r.rise.unwrap_or(0.0)
+                    );
+                    match r.second {
+                        Some(q) => {
+                            let _ = writeln!(
+                                s,
+                                ",{:?},{:?},{:?},{:?}",
+                                q.radius, q.angle, q.position, q.rise
+                            );
+                        }
+                        None => s.push_str(",,,,\n"),
+                    }
+                }
+            }
+        }
+        s
+    }
+
+    /// Reads the zone CSV; errors name the line and the reason.
+    pub fn parse_csv(text: &str) -> Result<ZoneTable, String> {
+        let mut origin = None;
+        let mut header = false;
+        let mut positions: Vec<f64> = Vec::new();
+        let mut sections: Vec<[Vec<TableRow>; 2]> = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let ln = i + 1;
+            let t = line.trim();
+            if t.is_empty() {
+                continue;
+            }
+            if let Some(c) = t.strip_prefix('#') {
+                if let Some(v) = c.trim().strip_prefix("origin") {
+                    let v = v.trim().trim_start_matches('=').trim();
+                    origin = Some(v.parse::<f64>().map_err(|_| {
+                        format!("line {ln}: origin: '{v}' is not a number of metres")
+                    })?);
+                }
+                continue;
+            }
+            if !header {
+                if t.replace(' ', "") != "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2" {
+                    return Err(format!(
+                        "line {ln}: header must be s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2"
+                    ));
+                }
+                header = true;
+                continue;
+            }
+            let f: Vec<&str> = t.split(',').map(str::trim).collect();
+            if f.len() != 11 {
+                return Err(format!("line {ln}: {} fields, expected 11", f.len()));
+            }
+            let num = |j: usize, name: &str| -> Result<f64, String> {
+                f[j].parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| format!("line {ln}: {name}: '{}' is not a finite number", f[j]))
+            };
+            let s = num(0, "s")?;
+            let side = match f[1] {
+                "left" => 0,
+                "right" => 1,
+                other => return Err(format!("line {ln}: side: '{other}' is not left or right")),
+            };
+            let second = if f[7..].iter().all(|x| x.is_empty()) {
+                None
+            } else {
+                Some(SecondPoint {
+                    radius: num(7, "r2")?,
+                    angle: num(8, "gamma2")?,
+                    position: num(9, "pos2")?,
+                    rise: num(10, "rise2")?,
+                })
+            };
+            let row = TableRow {
+                dy: num(2, "dy")?,
+                radius: num(3, "r")?,
+                angle: num(4, "gamma")?,
+                position: num(5, "pos")?,
+                semi_axes: None,
+                rise: Some(num(6, "rise")?),
+                second,
+            };
+            if positions.last() != Some(&s) {
+                if positions.last().is_some_and(|&p| s <= p) {
+                    return Err(format!(
+                        "line {ln}: s = {s} m does not follow {} m",
+                        positions[positions.len() - 1]
+                    ));
+                }
+                positions.push(s);
+                sections.push([Vec::new(), Vec::new()]);
+            }
+            let sec = sections.last_mut().ok_or("no section")?;
+            if side == 0 && !sec[1].is_empty() {
+                return Err(format!(
+                    "line {ln}: a left row after the section's right rows"
+                ));
+            }
+            sec[side].push(row);
+        }
+        let origin = origin.ok_or("no `# origin = <m>` line")?;
+        let z = ZoneTable {
+            origin,
+            positions,
+            sections,
+        };
+        let n = z.rows_per_side();
+        for (k, sec) in z.sections.iter().enumerate() {
+            if sec[0].len() != n || sec[1].len() != n {
+                return Err(format!(
+                    "section {k} (s = {} m): {} left and {} right rows, expected {n} each",
+                    z.positions[k],
+                    sec[0].len(),
+                    sec[1].len()
+                ));
+            }
+        }
+        z.check()?;
+        Ok(z)
+    }
+
+    /// The rise of each section's first point at Δy = 0 [m], per side (the height the
+    /// centred wheelset's wheels have on the rails along the zone).
+    pub fn centred_rise(&self) -> Vec<(f64, f64, f64)> {
+        let at0 = |rows: &Vec<TableRow>| {
+            let i = rows.len() / 2;
+            rows[i].rise.unwrap_or(0.0)
+        };
+        self.positions
+            .iter()
+            .zip(&self.sections)
+            .map(|(p, s)| (*p, at0(&s[0]), at0(&s[1])))
+            .collect()
+    }
+}
+
+/// An absent second point's rise in the CSV's run-time form (for readers of the docs).
+pub const ABSENT_SECOND_RISE: f64 = NO_SECOND_RISE;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::profiles::points::{self, Side};
+    use std::path::Path;
+
+    fn data() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/profiles")
+    }
+
+    /// The 56E1-R245-1:9.25 crossing panel with the S1002 wheel: the zone validates as
+    /// the kernel reads it, its plain ends are the plain track's table bit for bit, and
+    /// the centred wheelset's contact height along it — the larger of its two points'
+    /// rises, the one that carries the wheel — is continuous from section to section
+    /// and shows the crossing: a dip before the nose and the raised nose.
+    #[test]
+    fn uk_crossing_zone() {
+        let wheel = points::load(&data().join("MBench_S1002_v3.prw"), Side::Wheel, 1e-3).unwrap();
+        let slices = super::super::slices::load(&data().join("uk_crossing.slcs")).unwrap();
+        let opposite = slices.profiles[0].clone();
+        let m = Mounting::default();
+        let z = build(
+            &wheel,
+            &slices,
+            &opposite,
+            CrossingSide::Left,
+            CONTACT_RAIL_ORIGIN,
+            &m,
+            80.0,
+        )
+        .unwrap();
+        // Slices 4 … 145: the last plain one before the crossing to the first after it.
+        assert_eq!(z.positions.len(), 142);
+        assert_eq!((z.positions[0], z.positions[141]), (-0.99474, 2.25764));
+        assert_eq!(z.rows_per_side(), 63);
+        z.check().unwrap();
+        let plain = plain_table(&wheel, &opposite, CONTACT_RAIL_ORIGIN, &m).unwrap();
+        assert_eq!(plain, z.sections[0][0]);
+        assert_eq!(plain, z.sections[141][0]);
+        // The right wheel rolls on the plain opposite rail: its centred rows are the plain
+        // table's mirrored (rise to the rounding of the left one's roll).
+        let mid = z.rows_per_side() / 2;
+        let r = &z.sections[0][1][mid];
+        assert_eq!((r.dy, r.radius), (plain[mid].dy, plain[mid].radius));
+        // The carrying height of the left (crossing) wheel at Δy = 0 along the zone.
+        let height: Vec<(f64, f64)> = z
+            .positions
+            .iter()
+            .zip(&z.sections)
+            .map(|(p, sec)| {
+                let row = &sec[0][mid];
+                let h2 = row.second.map_or(f64::MIN, |q| q.rise);
+                (*p, row.rise.unwrap().max(h2))
+            })
+            .collect();
+        let jump = height
+            .windows(2)
+            .map(|w| (w[1].1 - w[0].1).abs())
+            .fold(0.0, f64::max);
+        let (s_lo, lo) = height
+            .iter()
+            .copied()
+            .fold((0.0, f64::MAX), |a, b| if b.1 < a.1 { b } else { a });
+        let hi = height.iter().map(|h| h.1).fold(f64::MIN, f64::max);
+        eprintln!(
+            "uk crossing, centred S1002: height {:.3} … {:.3} mm (lowest at s = {s_lo} m), largest step between sections {:.3} mm",
+            lo * 1e3,
+            hi * 1e3,
+            jump * 1e3
+        );
+        // Measured: the wheel drops 0.17 mm below the plain rail's height where it leaves
+        // the wing rail for the nose (s = 0.25 m) and runs up to 0.76 mm high (the raised
+        // wing and nose tops); no step between neighbouring sections above 0.23 mm.
+        assert!((-0.00025..-0.0001).contains(&lo), "{lo}");
+        assert!((0.2..0.3).contains(&s_lo), "{s_lo}");
+        assert!((0.0006..0.0009).contains(&hi), "{hi}");
+        assert!(jump < 3e-4, "{jump}");
+    }
+}
