@@ -4,13 +4,21 @@
 //! same with 1000 steps gives instructions per step (deterministic, unlike time).
 //! A fourth argument `qs` runs the quasi-static track at dt = 2 ms instead; a fifth,
 //! `s1002`, the vehicle on the built-in S1002/60E1 1:40 two-point table instead of its
-//! cone (quasi-static then at 0.25 ms).
+//! cone (quasi-static then at 0.25 ms); a sixth, `zone`, that table also as a contact
+//! zone of 301 equal sections every 0.2 m over the whole run (the turnout lookup's cost:
+//! the same results bit for bit).
 use railsim_kernel::Real;
 use railsim_kernel::contact::tables;
 use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
 use railsim_kernel::vehicle::params::VehicleParams;
 
-fn run<T: Real>(n: usize, sections: &[SectionParams], quasi_static: bool, s1002: bool) -> T {
+fn run<T: Real>(
+    n: usize,
+    sections: &[SectionParams],
+    quasi_static: bool,
+    s1002: bool,
+    zone: bool,
+) -> T {
     let mut v = VehicleParams::manchester();
     if s1002 {
         v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
@@ -27,10 +35,44 @@ fn run<T: Real>(n: usize, sections: &[SectionParams], quasi_static: bool, s1002:
     };
     let (mut sim, inp) =
         railsim_kernel::selftest::full_on_fra::<T>(&v, 6, 3, dt, sections).expect("valid scenario");
+    let (positions, rows, n_rows) = zone_data::<T>(&v);
+    if zone {
+        let z = railsim_kernel::contact::zone::ContactZone::new_checked(
+            -20.0, &positions, &rows, n_rows,
+        )
+        .expect("zone");
+        sim.set_contact_zone(Some(z)).expect("zone");
+    }
     for _ in 0..n {
         sim.step(&inp).expect("step");
     }
     sim.state()[0]
+}
+
+/// 301 sections every 0.2 m, each the vehicle's table on both sides.
+fn zone_data<T: Real>(v: &VehicleParams) -> (Vec<T>, Vec<T>, usize) {
+    use railsim_kernel::contact::profile::Profile;
+    use railsim_kernel::contact::zone::{ZonePoint, encode_row};
+    let Profile::Table(t) = &v.contact.profile else {
+        return (Vec::new(), Vec::new(), 0);
+    };
+    let mut rows = Vec::new();
+    for _ in 0..301 * 2 {
+        for i in 0..t.len() {
+            let Some(r) = t.row(i) else { break };
+            let p = |radius, angle, position, rise| ZonePoint {
+                radius,
+                angle,
+                position,
+                rise,
+            };
+            let second = r.second.map(|q| p(q.radius, q.angle, q.position, q.rise));
+            let first = p(r.radius, r.angle, r.position, r.rise.unwrap_or(0.0));
+            rows.extend_from_slice(&encode_row::<T>(r.dy, first, second));
+        }
+    }
+    let positions = (0..301).map(|k| T::from_f64(0.2 * k as f64)).collect();
+    (positions, rows, t.len())
 }
 
 fn main() {
@@ -47,8 +89,9 @@ fn main() {
     };
     let qs = args.get(4).map(String::as_str) == Some("qs");
     let s1002 = args.get(5).map(String::as_str) == Some("s1002");
+    let zone = args.get(6).map(String::as_str) == Some("zone");
     match args.get(1).map(String::as_str) {
-        Some("f32") => println!("{}", run::<f32>(n, sections, qs, s1002)),
-        _ => println!("{}", run::<f64>(n, sections, qs, s1002)),
+        Some("f32") => println!("{}", run::<f32>(n, sections, qs, s1002, zone)),
+        _ => println!("{}", run::<f64>(n, sections, qs, s1002, zone)),
     }
 }

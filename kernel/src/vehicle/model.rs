@@ -1563,14 +1563,14 @@ impl<T: Real> Model<T> {
                 // `Simulation::set_contact_zone`) the wheel's rows there; the rise's rate
                 // along the track, V·∂rise/∂s, joins its rate per Δy.
                 let zl = match (TWO_POINT, &fc.zone, &fc.zone_at[i]) {
-                    (true, Some(z), Some(at)) => z.lookup(at, wi, dy),
+                    (true, Some(z), Some(at)) => zone_contact(z, at, wi, dy),
                     _ => None,
                 };
                 let mut zone_rate = T::ZERO;
                 let (r, sg, cg, pos, rise, rise_slope, look) = match (&zl, self.tread_trig) {
-                    (Some(z), _) => {
-                        let (p, rate) = z.first();
-                        zone_rate = rate;
+                    (Some((z, p, rate)), _) => {
+                        let (p, _) = (*p, z);
+                        zone_rate = *rate;
                         (
                             p.radius,
                             p.sin,
@@ -1661,7 +1661,7 @@ impl<T: Real> Model<T> {
                 // holds its gap, so it is clear of the rail at the centred wheelset).
                 // Its geometry (and the angle's sine and cosine) only where it is pressed
                 // in: by its vertical interpenetration, whose sign is the approach's.
-                if TWO_POINT && let Some(z) = &zl {
+                if TWO_POINT && let Some((z, _, _)) = &zl {
                     let (rise2, slope2, rate2) = z.second_rise();
                     let mut v2 = self.delta0_v + (zr + vert.value)
                         - (qw[1] + side * self.b0 * qw[2])
@@ -2158,6 +2158,20 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
         Ok(())
     }
+}
+
+/// A wheel's rows in a contact zone and its first point (with its rise's rate along s),
+/// out of line: the plain step path stays as it was (callgrind).
+#[inline(never)]
+fn zone_contact<'a, T: Real>(
+    z: &ZoneRows<'a, T>,
+    at: &Bracket<T>,
+    side: usize,
+    dy: T,
+) -> Option<(crate::contact::zone::ZoneLookup<'a, T>, PointAt<T>, T)> {
+    let l = z.lookup(at, side, dy)?;
+    let (p, rate) = l.first();
+    Some((l, p, rate))
 }
 
 /// The faster damping rate [1/s] of a wheelset's two rails moving together against it
