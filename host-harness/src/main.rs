@@ -111,6 +111,43 @@ enum Cmd {
         #[arg(long)]
         json: bool,
     },
+    /// A turnout panel's contact zone from its rail slices (CONTACT `.slcs`): the wheel's
+    /// two-point contact table per section and side, as the zone CSV that
+    /// `[track.turnout] zone` reads, and the plain track's table the vehicle runs on
+    /// (docs/turnouts.md).
+    Turnout {
+        /// The crossing rail's slices (`.slcs` and its slice files, points in metres).
+        #[arg(long)]
+        slices: PathBuf,
+        /// Wheel: `S1002` (built in) or a profile file (.prw, or `y z` in mm).
+        #[arg(long, default_value = "S1002")]
+        wheel: String,
+        /// The rail the crossing is on, in the direction of travel: left or right.
+        #[arg(long, default_value = "left")]
+        side: String,
+        /// Track position of the slices' s = 0 (the crossing point).
+        #[arg(long, default_value = "0 m")]
+        at: String,
+        /// Lateral position of the rail profiles' origins from the track centre.
+        #[arg(long, default_value = "750 mm")]
+        rail_origin: String,
+        /// Flange-back spacing of the wheelset.
+        #[arg(long, default_value = "1360 mm")]
+        flange_back: String,
+        /// Nominal rolling radius at the tape circle.
+        #[arg(long, default_value = "460 mm")]
+        r0: String,
+        /// The zone CSV.
+        #[arg(long)]
+        out: PathBuf,
+        /// The plain track's contact table (the vehicle's `contact.profile` table).
+        #[arg(long)]
+        table: PathBuf,
+        /// Also draw the contact height along the panel and cross-sections (PNGs named
+        /// after this path).
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
     /// EN 15302 equivalent conicity over the amplitude (1-10 mm): harmonic linearisation
     /// and the integrated kinematic equation, from profiles or a `y,delta_r` CSV.
     Conicity {
@@ -423,6 +460,26 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             plot,
             json,
         } => conicity_cmd(&p, delta_r.as_deref(), &e0, plot.as_deref(), json),
+        Cmd::Turnout {
+            slices,
+            wheel,
+            side,
+            at,
+            rail_origin,
+            flange_back,
+            r0,
+            out,
+            table,
+            plot,
+        } => turnout_cmd(
+            &slices,
+            &wheel,
+            &side,
+            (&at, &rail_origin, &flange_back, &r0),
+            &out,
+            &table,
+            plot.as_deref(),
+        ),
         Cmd::Curving {
             vehicle,
             radius,
@@ -1125,6 +1182,7 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
         | Cmd::Vehicle { .. }
         | Cmd::ContactGeometry { .. }
         | Cmd::Conicity { .. }
+        | Cmd::Turnout { .. }
         | Cmd::Curving { .. }
         | Cmd::Compare { .. }
         | Cmd::Bench { .. }
@@ -1527,6 +1585,69 @@ fn profile_setup(p: &ProfileArgs) -> anyhow::Result<railsim_harness::profiles::c
         )
     })
     .map_err(|e| InputError(format!("--{e}")).into())
+}
+
+fn turnout_cmd(
+    slices: &Path,
+    wheel: &str,
+    side: &str,
+    (at, origin, flange_back, r0): (&str, &str, &str, &str),
+    out: &Path,
+    table: &Path,
+    plot: Option<&Path>,
+) -> anyhow::Result<ExitCode> {
+    use railsim_harness::profiles::turnout::CrossingSide;
+    use railsim_harness::profiles::{table as pt, turnout_command as tc};
+    let side = match side {
+        "left" => CrossingSide::Left,
+        "right" => CrossingSide::Right,
+        o => return Err(InputError(format!("--side: '{o}' is not left or right")).into()),
+    };
+    let at = length_arg("at", at)?;
+    if !(at.is_finite() && at.abs() < 1e6) {
+        return Err(InputError("--at: must be a finite position below 1000 km".into()).into());
+    }
+    let r = tc::Request {
+        slices,
+        wheel,
+        side,
+        at,
+        rail_origin: length_arg("rail-origin", origin)?,
+        mounting: railsim_harness::profiles::geometry::Mounting {
+            flange_back: length_arg("flange-back", flange_back)?,
+            r0: length_arg("r0", r0)?,
+            ..Default::default()
+        },
+    };
+    let b = tc::build(&r).map_err(InputError)?;
+    // Both files are whole before either replaces anything.
+    let zone_csv = b.zone.csv(&b.head);
+    let plain_csv = pt::kernel_csv(&b.plain, &b.head);
+    railsim_harness::output::write_atomic(out, zone_csv.as_bytes())?;
+    railsim_harness::output::write_atomic(table, plain_csv.as_bytes())?;
+    for l in &b.head {
+        say!("{l}");
+    }
+    let h = tc::carrying_height(&b.zone, if side == CrossingSide::Left { 0 } else { 1 }, 0.0);
+    let (lo, hi) = h
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, c), &x| (a.min(x), c.max(x)));
+    say!(
+        "crossing-side wheel, centred: contact height {:.3} ... {:.3} mm along the panel",
+        lo * 1e3,
+        hi * 1e3
+    );
+    say!(
+        "zone -> {}, plain table -> {}",
+        out.display(),
+        table.display()
+    );
+    if let Some(p) = plot {
+        for f in tc::plots(&b, side, p)? {
+            say!("plot: {}", f.display());
+        }
+    }
+    Ok(ExitCode::SUCCESS)
 }
 
 fn contact_geometry_cmd(

@@ -118,6 +118,8 @@ pub struct Setup {
     pub max_steps: u64,
     /// Vehicle weight [N].
     pub weight: f64,
+    /// The turnout zone the track has, if any (`[track.turnout]`).
+    pub turnout: Option<std::sync::Arc<crate::profiles::turnout::LoadedZone>>,
 }
 
 /// `e` with the position of its field in the scenario file and the value written there,
@@ -212,7 +214,27 @@ impl Setup {
                 format!("{max_steps:.0} steps is beyond the harness limit of {MAX_STEPS}"),
             ));
         }
+        let turnout = match &sc.track.turnout {
+            None => None,
+            Some(t) => {
+                let dir = path.parent().unwrap_or(Path::new("."));
+                let mut z = crate::profiles::turnout::LoadedZone::load(&dir.join(&t.zone))
+                    .map_err(|e| err(path, "track.turnout.zone", e))?;
+                if let Some(at) = t.at {
+                    if !railsim_kernel::Distance::representable(at.0) {
+                        return Err(err(
+                            path,
+                            "track.turnout.at",
+                            "not a representable position".into(),
+                        ));
+                    }
+                    z.table.origin = at.0;
+                }
+                Some(std::sync::Arc::new(z))
+            }
+        };
         let setup = Setup {
+            turnout,
             min_speed: sc.solver.min_speed.map(|s| s.0).unwrap_or(lowest),
             vehicle,
             input,
@@ -251,7 +273,7 @@ impl Setup {
             fade_in: self.fade_in,
             adhesion_zones: &self.zones,
         };
-        Simulation::<T, WINDOW>::new_checked(&p).map_err(|e| match e {
+        let mut sim = Simulation::<T, WINDOW>::new_checked(&p).map_err(|e| match e {
             railsim_kernel::sim::SimError::TimeStepTooLarge { .. } => {
                 err(path, "solver.dt", e.to_string())
             }
@@ -268,7 +290,23 @@ impl Setup {
                 err(path, at, e.to_string())
             }
             _ => err(path, "", e.to_string()),
-        })
+        })?;
+        if let Some(z) = &self.turnout {
+            let kz = z
+                .kernel_zone::<T>()
+                .map_err(|e| err(path, "track.turnout.zone", e))?;
+            sim.set_contact_zone(Some(kz)).map_err(|e| match e {
+                railsim_kernel::sim::SimError::ZoneNeedsTable => err(
+                    path,
+                    "vehicle.contact.profile",
+                    format!(
+                        "{e}: run the vehicle on the turnout's plain table (`railsim turnout --table`)"
+                    ),
+                ),
+                _ => err(path, "solver.dt", e.to_string()),
+            })?;
+        }
+        Ok(sim)
     }
 
     /// Output sample interval [s].

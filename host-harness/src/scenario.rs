@@ -139,6 +139,20 @@ pub struct TrackSpec {
     pub rail_centres: Length,
     #[serde(default)]
     pub sections: Vec<SectionSpec>,
+    /// A turnout panel's contact zone (`railsim turnout`), if the track has one.
+    #[serde(default)]
+    pub turnout: Option<TurnoutSpec>,
+}
+
+/// `[track.turnout]`: a contact zone CSV and where along the track it lies.
+#[derive(Debug, Deserialize, Clone)]
+#[serde(deny_unknown_fields)]
+pub struct TurnoutSpec {
+    /// The zone CSV written by `railsim turnout` (relative to the scenario file).
+    pub zone: String,
+    /// Track position of the zone's s = 0 (default: the CSV's `origin`).
+    #[serde(default)]
+    pub at: Option<Length>,
 }
 
 impl Default for TrackSpec {
@@ -146,6 +160,7 @@ impl Default for TrackSpec {
         Self {
             rail_centres: default_e(),
             sections: Vec::new(),
+            turnout: None,
         }
     }
 }

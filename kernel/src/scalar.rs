@@ -10,8 +10,13 @@ use core::fmt::{Debug, Display};
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// Floating-point scalar used throughout the kernel (`f32` on the MCU, `f64` as reference).
+/// `'static + Send + Sync`: plain numbers, so a host can keep data in either precision
+/// behind one type-erased cache (a turnout zone's rows).
 pub trait Real:
-    Copy
+    'static
+    + Send
+    + Sync
+    + Copy
     + Default
     + Debug
     + Display

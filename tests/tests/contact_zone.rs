@@ -250,3 +250,94 @@ fn a_zone_needs_a_table_and_its_steepest_angle_within_the_step() {
     qs.set_contact_zone(Some(ok)).unwrap();
     assert!(qs.contact_zone().is_some());
 }
+
+/// `[track.turnout]` through the harness: a zone CSV whose sections are the vehicle's own
+/// table runs bit for bit as the scenario without it (the same hash, f32 and f64), with a
+/// lateral defect inside the zone; a zone on a cone vehicle and a missing zone file are
+/// errors that name their field.
+#[test]
+fn a_scenario_turnout_of_plain_sections_is_plain_track() {
+    use railsim_harness::profiles::table::kernel_csv;
+    use railsim_harness::profiles::turnout::ZoneTable;
+    use railsim_harness::runner;
+    use railsim_harness::scenario::Scenario;
+    let dir = std::env::temp_dir().join(format!("railsim-zone-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let rows: Vec<_> = {
+        let Profile::Table(t) = tables::profile(&tables::S1002_60E1_R460, 0.46) else {
+            panic!()
+        };
+        (0..t.len()).map(|i| t.row(i).unwrap()).collect()
+    };
+    // The right wheel's rows are the left's (the kernel mirrors one table).
+    let zone = ZoneTable {
+        origin: 40.0,
+        positions: vec![-2.0, 0.0, 0.7, 5.0],
+        sections: vec![[rows.clone(), rows.clone()]; 4],
+    };
+    std::fs::write(dir.join("zone.csv"), zone.csv(&["test".into()])).unwrap();
+    std::fs::write(dir.join("plain.csv"), kernel_csv(&rows, &[])).unwrap();
+    let body = |turnout: &str, vehicle: &str| {
+        format!(
+            r#"name = "zone"
+{turnout}
+[[defects]]
+kind = "cosine"
+target = "alignment"
+start = "36 m"
+wavelength = "6 m"
+cycles = 1
+amplitude = "12 mm"
+[vehicle]
+{vehicle}
+[solver]
+dt = "0.1 ms"
+[run]
+speed = "30 m/s"
+distance = "40 m"
+"#
+        )
+    };
+    let table = r#"preset = "manchester"
+contact.profile = { kind = "table", table = "plain.csv" }"#;
+    let run = |name: &str, text: String| {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        let sc = Scenario::load(&p).unwrap();
+        (
+            runner::run::<f64>(&sc, &p, None).map(|s| (s.hash.clone(), s.max_q_n)),
+            runner::run::<f32>(&sc, &p, None).map(|s| s.hash),
+        )
+    };
+    let (plain64, plain32) = run("plain.toml", body("", table));
+    let (zoned64, zoned32) = run(
+        "zoned.toml",
+        body("[track.turnout]\nzone = \"zone.csv\"", table),
+    );
+    let (p64, q) = plain64.unwrap();
+    assert_eq!(p64, zoned64.unwrap().0);
+    assert_eq!(plain32.unwrap(), zoned32.unwrap());
+    // The defect pressed the flange (the zone's second points were in use).
+    assert!(q > 60e3, "{q}");
+
+    let cone = r#"preset = "manchester""#;
+    let (e, _) = run(
+        "cone.toml",
+        body("[track.turnout]\nzone = \"zone.csv\"", cone),
+    );
+    let msg = format!("{:#}", e.unwrap_err());
+    assert!(
+        msg.contains("vehicle.contact.profile") && msg.contains("plain table"),
+        "{msg}"
+    );
+    let (e, _) = run(
+        "missing.toml",
+        body("[track.turnout]\nzone = \"none.csv\"", table),
+    );
+    let msg = format!("{:#}", e.unwrap_err());
+    assert!(
+        msg.contains("track.turnout.zone") && msg.contains("none.csv"),
+        "{msg}"
+    );
+}

@@ -56,6 +56,23 @@ pub struct Mounting {
     /// Depth [m] over which a part's contact point is averaged ([`SideGeo::smoothed`];
     /// 0: the rigid lowest point).
     pub virtual_penetration: f64,
+    /// Which part carries a contact where the two parts' lowest points meet.
+    pub coincident: Coincident,
+}
+
+/// Which part carries a contact where the tread part's and the flange part's lowest
+/// points lie closer than [`SAME_POINT`] (both at the split: one contact, not two).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coincident {
+    /// The part with the smaller gap keeps it, the other gets [`CLEAR_GAP`] (the built-in
+    /// plain-track tables). Which part that is can flip between neighbouring cases.
+    SmallerGapKeeps,
+    /// The tread part keeps it; the flange part's gap grows by
+    /// [`CLEAR_GAP`]·(1 − d/[`SAME_POINT`]) as its point nears the tread's (d apart): the
+    /// table stays continuous in every variable, as a turnout zone's interpolation
+    /// between sections needs (with the flip, a section between two whose carrying
+    /// parts differ would press neither point in fully).
+    TreadKeepsRamped,
 }
 
 impl Default for Mounting {
@@ -75,6 +92,7 @@ impl Default for Mounting {
             two_point_gap: 1e-4,
             flange_part_angle: FLANGE_PART_ANGLE,
             virtual_penetration: VIRTUAL_PENETRATION,
+            coincident: Coincident::SmallerGapKeeps,
         }
     }
 }
@@ -446,11 +464,17 @@ fn solve(l: &SideGeo, r: &SideGeo, m: &Mounting, ys: &[f64]) -> Result<Vec<Row>,
             let mut tread = side.smoothed(&buf, (i_split, buf.len()), (tg, ta), row, m);
             let mut flange = side.smoothed(&buf, (0, i_split), (fg, fa), row, m);
             // Both lowest points at the split: one contact, kept by the part that has it.
-            if (flange.pos_wheel - tread.pos_wheel).abs() < SAME_POINT {
-                if flange.gap <= tread.gap {
-                    tread.gap = CLEAR_GAP;
-                } else {
-                    flange.gap = CLEAR_GAP;
+            let d = (flange.pos_wheel - tread.pos_wheel).abs();
+            if d < SAME_POINT {
+                match m.coincident {
+                    Coincident::SmallerGapKeeps if flange.gap <= tread.gap => {
+                        tread.gap = CLEAR_GAP;
+                    }
+                    Coincident::SmallerGapKeeps => flange.gap = CLEAR_GAP,
+                    Coincident::TreadKeepsRamped => {
+                        flange.gap =
+                            (flange.gap + CLEAR_GAP * (1.0 - d / SAME_POINT)).min(CLEAR_GAP);
+                    }
                 }
             }
             row.branches[k] = Some(Branches {

@@ -14,3 +14,4 @@ pub mod points;
 pub mod slices;
 pub mod table;
 pub mod turnout;
+pub mod turnout_command;

@@ -29,7 +29,7 @@
 //! left wheel's rows then the right wheel's, each its own Δy increasing (outwards
 //! positive, as the kernel's tables); SI units (m, rad); an empty second point is "none".
 
-use super::geometry::{self, Mounting, Row};
+use super::geometry::{self, Coincident, Mounting, Row};
 use super::points::Profile;
 use super::slices::Slices;
 use railsim_kernel::contact::profile::{SecondPoint, TableRow};
@@ -136,6 +136,7 @@ pub fn build(
     m: &Mounting,
     origin: f64,
 ) -> Result<ZoneTable, String> {
+    let m = &zone_mounting(m);
     let plain = |k: usize| slices.profiles[k].points == opposite.points;
     let n = slices.positions.len();
     let first = (0..n)
@@ -202,6 +203,15 @@ pub fn plain_table(
     let lever = m.flange_back / 2.0 + m.flange_back_offset;
     let [left, _] = side_rows(&rows, centred, lever);
     Ok(left)
+}
+
+/// The mounting with the coincident-point rule a zone needs ([`Coincident::TreadKeepsRamped`]:
+/// continuous along s).
+fn zone_mounting(m: &Mounting) -> Mounting {
+    Mounting {
+        coincident: Coincident::TreadKeepsRamped,
+        ..m.clone()
+    }
 }
 
 fn point(r: &TableRow) -> ZonePoint {
@@ -406,6 +416,59 @@ impl ZoneTable {
 /// An absent second point's rise in the CSV's run-time form (for readers of the docs).
 pub const ABSENT_SECOND_RISE: f64 = NO_SECOND_RISE;
 
+/// A zone read from its CSV, with the hash of that text (its identity for the cache of
+/// run-time data: a campaign reads the file once per run, the rows exist once).
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoadedZone {
+    pub table: ZoneTable,
+    pub hash: u64,
+}
+
+impl LoadedZone {
+    /// Reads and validates the zone CSV at `path`.
+    pub fn load(path: &std::path::Path) -> Result<LoadedZone, String> {
+        let text =
+            crate::scenario::read_input(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let table = ZoneTable::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        // FNV-1a of the text.
+        let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
+        });
+        Ok(LoadedZone { table, hash })
+    }
+
+    /// The run-time positions and rows in `T`, made once per zone and precision and kept
+    /// for the process's life (a simulation borrows them for `'static`).
+    pub fn run_data<T: railsim_kernel::Real>(&self) -> &'static (Vec<T>, Vec<T>) {
+        use std::any::Any;
+        use std::collections::HashMap;
+        use std::sync::{Mutex, OnceLock};
+        type Cache = Mutex<HashMap<(u64, &'static str), &'static (dyn Any + Send + Sync)>>;
+        static CACHE: OnceLock<Cache> = OnceLock::new();
+        let mut m = CACHE
+            .get_or_init(Default::default)
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        let key = (self.hash, T::NAME);
+        if let Some(d) = m
+            .get(&key)
+            .and_then(|a| a.downcast_ref::<(Vec<T>, Vec<T>)>())
+        {
+            return d;
+        }
+        let d: &'static (Vec<T>, Vec<T>) = Box::leak(Box::new(self.table.run_data::<T>()));
+        m.insert(key, d);
+        d
+    }
+
+    /// The kernel's zone over the run-time data, at the table's origin.
+    pub fn kernel_zone<T: railsim_kernel::Real>(&self) -> Result<ContactZone<'static, T>, String> {
+        let (pos, rows) = self.run_data::<T>();
+        ContactZone::new_checked(self.table.origin, pos, rows, self.table.rows_per_side())
+            .map_err(|e| e.to_string())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -451,6 +514,34 @@ mod tests {
         let r = &z.sections[0][1][mid];
         assert_eq!((r.dy, r.radius), (plain[mid].dy, plain[mid].radius));
         // The carrying height of the left (crossing) wheel at Δy = 0 along the zone.
+        // The first (tread-part) point alone: continuous too (no part cleared and
+        // restored between neighbouring sections).
+        let first: Vec<f64> = z
+            .sections
+            .iter()
+            .map(|sec| sec[0][mid].rise.unwrap())
+            .collect();
+        let jump1 = first
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max);
+        let second: Vec<f64> = z
+            .sections
+            .iter()
+            .map(|sec| sec[0][mid].second.map_or(0.0, |q| q.rise))
+            .collect();
+        let jump2 = second
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "first point: largest step {:.3} mm; second point: {:.3} mm",
+            jump1 * 1e3,
+            jump2 * 1e3
+        );
+        // Measured 0.30 mm (with the plain tables' rule, where the cleared part flips
+        // between neighbours, 50 mm).
+        assert!(jump1 < 4e-4, "{jump1}");
         let height: Vec<(f64, f64)> = z
             .positions
             .iter()
