@@ -137,6 +137,10 @@ enum Cmd {
         /// Nominal rolling radius at the tape circle.
         #[arg(long, default_value = "460 mm")]
         r0: String,
+        /// Contact angle at which the wheel's flange part (the tables' second point)
+        /// begins (docs/turnouts.md: why 25°).
+        #[arg(long, default_value = "25 deg")]
+        flange_part_angle: String,
         /// The zone CSV.
         #[arg(long)]
         out: PathBuf,
@@ -468,6 +472,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             rail_origin,
             flange_back,
             r0,
+            flange_part_angle,
             out,
             table,
             plot,
@@ -475,7 +480,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             &slices,
             &wheel,
             &side,
-            (&at, &rail_origin, &flange_back, &r0),
+            (&at, &rail_origin, &flange_back, &r0, &flange_part_angle),
             &out,
             &table,
             plot.as_deref(),
@@ -1591,7 +1596,7 @@ fn turnout_cmd(
     slices: &Path,
     wheel: &str,
     side: &str,
-    (at, origin, flange_back, r0): (&str, &str, &str, &str),
+    (at, origin, flange_back, r0, split): (&str, &str, &str, &str, &str),
     out: &Path,
     table: &Path,
     plot: Option<&Path>,
@@ -1616,6 +1621,11 @@ fn turnout_cmd(
         mounting: railsim_harness::profiles::geometry::Mounting {
             flange_back: length_arg("flange-back", flange_back)?,
             r0: length_arg("r0", r0)?,
+            flange_part_angle: railsim_harness::units::parse(
+                split,
+                railsim_harness::units::Dim::Angle,
+            )
+            .map_err(|e| InputError(format!("--flange-part-angle: {e}")))?,
             ..Default::default()
         },
     };

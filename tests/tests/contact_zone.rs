@@ -341,3 +341,92 @@ contact.profile = { kind = "table", table = "plain.csv" }"#;
         "{msg}"
     );
 }
+
+/// Study S2's T11 (no irregularity, Manchester vehicle) through the 56E1-R245-1:9.25
+/// crossing panel, built from its published slices (S1002 wheel, crossing on the left
+/// rail at 80 m): the wheel loads at the crossing converge in the time step and rise
+/// with speed; on the same plain rail without the crossing the load stays static.
+#[test]
+fn s2_t11_through_the_uk_crossing() {
+    use railsim_harness::profiles::table::kernel_csv;
+    use railsim_harness::profiles::{points, slices, turnout};
+    use railsim_harness::runner;
+    use railsim_harness::scenario::Scenario;
+    let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/profiles");
+    let wheel = points::load(&data.join("MBench_S1002_v3.prw"), points::Side::Wheel, 1e-3).unwrap();
+    let sl = slices::load(&data.join("uk_crossing.slcs")).unwrap();
+    let opposite = sl.profiles[0].clone();
+    let m = turnout::zone_default_mounting();
+    let origin = turnout::CONTACT_RAIL_ORIGIN;
+    let zone = turnout::build(
+        &wheel,
+        &sl,
+        &opposite,
+        turnout::CrossingSide::Left,
+        origin,
+        &m,
+        80.0,
+    )
+    .unwrap();
+    let plain = turnout::plain_table(&wheel, &opposite, origin, &m).unwrap();
+    let dir = std::env::temp_dir().join(format!("railsim-uk-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("zone.csv"), zone.csv(&[])).unwrap();
+    std::fs::write(dir.join("plain.csv"), kernel_csv(&plain, &[])).unwrap();
+    let run = |name: &str, turnout: bool, kmh: f64, dt_ms: f64| {
+        let text = format!(
+            r#"name = "{name}"
+{}
+[vehicle]
+preset = "manchester"
+contact.profile = {{ kind = "table", table = "plain.csv" }}
+[solver]
+dt = "{dt_ms} ms"
+[run]
+speed = "{kmh} km/h"
+distance = "120 m"
+output_every = 1
+"#,
+            if turnout {
+                "[track.turnout]\nzone = \"zone.csv\""
+            } else {
+                ""
+            }
+        );
+        let p = dir.join(format!("{name}.toml"));
+        std::fs::write(&p, text).unwrap();
+        let sc = Scenario::load(&p).unwrap();
+        runner::run::<f64>(&sc, &p, None).unwrap().max_q_n
+    };
+    let q0 = run("plain", false, 100.0, 0.1);
+    let (q_coarse, q_fine) = (
+        run("t11-01", true, 100.0, 0.1),
+        run("t11-005", true, 100.0, 0.05),
+    );
+    let (q50, q150) = (
+        run("t11-50", true, 50.0, 0.05),
+        run("t11-150", true, 150.0, 0.05),
+    );
+    eprintln!(
+        "S2 T11 through the uk crossing: max Q {:.1} kN (plain rail {:.1} kN); dt 0.1 / 0.05 ms: {:.1} / {:.1} kN; 50 / 100 / 150 km/h: {:.1} / {:.1} / {:.1} kN",
+        q_fine / 1e3,
+        q0 / 1e3,
+        q_coarse / 1e3,
+        q_fine / 1e3,
+        q50 / 1e3,
+        q_fine / 1e3,
+        q150 / 1e3
+    );
+    // Measured: the plain rail 54.5 kN (static); through the crossing 212.5 / 214.7 kN at
+    // 0.1 / 0.05 ms (1.0 % apart; 215.2 kN at 0.025 ms), the largest where the raised wing
+    // rail begins (s ≈ −0.68 m) and 115–190 kN at the nose transfer (s ≈ 0.27–0.34 m);
+    // 117 / 215 / 338 kN at 50 / 100 / 150 km/h.
+    assert!(q0 < 56e3, "{q0}");
+    assert!(
+        (q_coarse - q_fine).abs() < 0.02 * q_fine,
+        "{q_coarse} vs {q_fine}"
+    );
+    assert!(q_fine > 3.0 * q0, "{q_fine}");
+    assert!(q50 < q_fine && q_fine < q150, "{q50} {q_fine} {q150}");
+}

@@ -43,6 +43,25 @@ use std::fmt::Write;
 /// gauge height −1 and rail y-position 750 mm).
 pub const CONTACT_RAIL_ORIGIN: f64 = 0.750;
 
+/// The contact angle at which a turnout zone's wheel flange part begins [rad]: 25°
+/// **[chosen by measurement]**. On the 56E1 crossing with its vertical rails the centred
+/// wheel's contact on the nose and the wing rail runs continuously through 10–16° (the
+/// plain tables' 12° split lies inside that band: both parts' lowest points then meet
+/// there, and the second point's rise falls off a 50 mm/mm cliff in Δy). With the split
+/// at 25° (or 35°: the same results) the S2 T11 run through the crossing converges in dt
+/// (max Q 212.5 / 214.7 / 215.2 kN at 0.1 / 0.05 / 0.025 ms); with 12° it does not
+/// (259.8 / 266.9 / 917.9 kN).
+pub const ZONE_FLANGE_PART_ANGLE: f64 = 25.0 * std::f64::consts::PI / 180.0;
+
+/// The mounting a turnout zone is built with by default: the benchmark's wheelset, the
+/// flange part from [`ZONE_FLANGE_PART_ANGLE`].
+pub fn zone_default_mounting() -> Mounting {
+    Mounting {
+        flange_part_angle: ZONE_FLANGE_PART_ANGLE,
+        ..Mounting::default()
+    }
+}
+
 /// A zone's tables (f64, angles): per section and side the kernel rows.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ZoneTable {
@@ -489,7 +508,7 @@ mod tests {
         let wheel = points::load(&data().join("MBench_S1002_v3.prw"), Side::Wheel, 1e-3).unwrap();
         let slices = super::super::slices::load(&data().join("uk_crossing.slcs")).unwrap();
         let opposite = slices.profiles[0].clone();
-        let m = Mounting::default();
+        let m = zone_default_mounting();
         let z = build(
             &wheel,
             &slices,
@@ -539,7 +558,7 @@ mod tests {
             jump1 * 1e3,
             jump2 * 1e3
         );
-        // Measured 0.30 mm (with the plain tables' rule, where the cleared part flips
+        // Measured 0.22 mm (with the plain tables' rule, where the cleared part flips
         // between neighbours, 50 mm).
         assert!(jump1 < 4e-4, "{jump1}");
         let height: Vec<(f64, f64)> = z
