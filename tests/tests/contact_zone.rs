@@ -369,6 +369,55 @@ fn s2_t11_through_the_uk_crossing() {
     )
     .unwrap();
     let plain = turnout::plain_table(&wheel, &opposite, origin, &m).unwrap();
+    // The committed zone (fixtures/turnouts, what the S2 turnout scenario and campaign
+    // read) is this build, to 1e-12 of each value (the host's own sin/cos/atan2 may
+    // differ in the last bit between platforms).
+    let fixtures = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/turnouts");
+    let committed = turnout::ZoneTable::parse_csv(
+        &std::fs::read_to_string(fixtures.join("uk-crossing-s1002.zone.csv")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(committed.positions, zone.positions);
+    assert_eq!(committed.origin, zone.origin);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs());
+    let same_rows = |x: &[railsim_kernel::contact::profile::TableRow],
+                     y: &[railsim_kernel::contact::profile::TableRow]| {
+        x.len() == y.len()
+            && x.iter().zip(y).all(|(a, b)| {
+                let q = |r: &railsim_kernel::contact::profile::TableRow| {
+                    let s = r.second.unwrap_or_default();
+                    [
+                        r.dy,
+                        r.radius,
+                        r.angle,
+                        r.position,
+                        r.rise.unwrap_or(0.0),
+                        s.radius,
+                        s.angle,
+                        s.position,
+                        s.rise,
+                    ]
+                };
+                q(a).iter().zip(q(b)).all(|(u, v)| close(*u, v))
+            })
+    };
+    for (k, (a, b)) in committed.sections.iter().zip(&zone.sections).enumerate() {
+        assert!(
+            same_rows(&a[0], &b[0]) && same_rows(&a[1], &b[1]),
+            "section {k}: rebuild fixtures/turnouts (README)"
+        );
+    }
+    let committed_plain = railsim_kernel::contact::profile::Table::<f64, 64>::parse_csv(
+        &std::fs::read_to_string(fixtures.join("uk-crossing-s1002.plain.csv")).unwrap(),
+    )
+    .unwrap();
+    let cp: Vec<_> = (0..committed_plain.len())
+        .map(|i| committed_plain.row(i).unwrap())
+        .collect();
+    assert!(
+        same_rows(&cp, &plain),
+        "plain table: rebuild fixtures/turnouts (README)"
+    );
     let dir = std::env::temp_dir().join(format!("railsim-uk-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();

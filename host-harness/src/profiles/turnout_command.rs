@@ -61,11 +61,12 @@ pub fn build(r: &Request) -> Result<Built, String> {
             }
         ),
         format!(
-            "rail profile origins {} mm from the track centre, no inclination; flange backs {} mm apart, tape circle {} mm out, r0 {} mm",
+            "rail profile origins {} mm from the track centre, no inclination; flange backs {} mm apart, tape circle {} mm out, r0 {} mm; flange part from {:.1} deg",
             r.rail_origin * 1e3,
             m.flange_back * 1e3,
             m.flange_back_offset * 1e3,
-            m.r0 * 1e3
+            m.r0 * 1e3,
+            m.flange_part_angle.to_degrees()
         ),
         format!(
             "zone: {} sections, s = {} ... {} m from the crossing's s = 0 at track position {} m; {} rows per section and side",
