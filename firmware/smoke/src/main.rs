@@ -50,6 +50,7 @@ fn run() -> Option<i32> {
     measured("stress quasi-static f32", stress_quasi_static)?;
     measured("stress vehicle S1002 f32", stress_vehicle_s1002)?;
     measured("stress quasi-static S1002 f32", stress_quasi_static_s1002)?;
+    measured("stress vehicle S1002 zone f32", stress_vehicle_s1002_zone)?;
     hprintln!(
         "size Simulation<f32,128> {} B, Simulation<f64,128> {} B, LateralSimulation<f32,128> {} B, LateralSimulation<f64,128> {} B",
         size_of::<railsim_kernel::sim::Simulation<f32, 128>>(),
@@ -127,6 +128,53 @@ fn stress_s1002(name: &str, quasi_static: bool) -> Option<()> {
 #[inline(never)]
 fn stress_vehicle_s1002() -> Option<()> {
     stress_s1002("stress vehicle S1002 f32 (dt 0.5 ms)", false)
+}
+
+/// The co-running S1002 stress run inside a contact zone (a turnout panel's lookup,
+/// `railsim_kernel::contact::zone`): 9 sections every 50 m over the whole run, each the
+/// S1002 table on both sides, in a buffer on the stack (50 KB; a rig keeps a turnout's
+/// zone in flash). Equal sections: the plain run's motion (bit for bit on the host,
+/// tests/tests/contact_zone.rs) at the cost of the zone's lookups.
+#[inline(never)]
+fn stress_vehicle_s1002_zone() -> Option<()> {
+    use railsim_kernel::contact::profile::Profile;
+    use railsim_kernel::contact::tables;
+    use railsim_kernel::contact::zone::{ContactZone, ROW_LEN, ZonePoint, encode_row};
+    const SECTIONS: usize = 9;
+    const ROWS: usize = 63;
+    let mut v = railsim_kernel::vehicle::params::VehicleParams::manchester();
+    v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
+    let Profile::Table(t) = &v.contact.profile else {
+        return None;
+    };
+    if t.len() != ROWS {
+        return None;
+    }
+    let mut rows = [0f32; SECTIONS * 2 * ROWS * ROW_LEN];
+    for (k, out) in rows.chunks_exact_mut(ROW_LEN).enumerate() {
+        let r = t.row(k % ROWS)?;
+        let q = r.second?;
+        let p = |radius, angle, position, rise| ZonePoint {
+            radius,
+            angle,
+            position,
+            rise,
+        };
+        let first = p(r.radius, r.angle, r.position, r.rise?);
+        let second = p(q.radius, q.angle, q.position, q.rise);
+        out.copy_from_slice(&encode_row::<f32>(r.dy, first, Some(second)));
+    }
+    let positions: [f32; SECTIONS] = core::array::from_fn(|k| -100.0 + 50.0 * k as f32);
+    let zone = ContactZone::new_checked(0.0, &positions, &rows, ROWS).ok()?;
+    let (mut sim, mut inp) =
+        selftest::full_on_fra::<f32>(&v, 4, 7, 5e-4, &selftest::STRESS_SECTIONS)?;
+    sim.set_contact_zone(Some(zone)).ok()?;
+    let mut n = 0u32;
+    report("stress vehicle S1002 zone f32 (dt 0.5 ms)", 600, || {
+        inp.friction = selftest::stress_friction(n);
+        n += 1;
+        sim.step(&inp).is_ok()
+    })
 }
 
 #[inline(never)]
