@@ -505,33 +505,47 @@ mod tests {
     /// and shows the crossing: a dip before the nose and the raised nose.
     #[test]
     fn uk_crossing_zone() {
+        // The committed zone (fixtures/turnouts): `railsim turnout` on these slices, which
+        // tests/tests/contact_zone.rs rebuilds and compares (to 1e-12) — not rebuilt
+        // here a second time (13 s).
         let wheel = points::load(&data().join("MBench_S1002_v3.prw"), Side::Wheel, 1e-3).unwrap();
         let slices = super::super::slices::load(&data().join("uk_crossing.slcs")).unwrap();
         let opposite = slices.profiles[0].clone();
         let m = zone_default_mounting();
-        let z = build(
-            &wheel,
-            &slices,
-            &opposite,
-            CrossingSide::Left,
-            CONTACT_RAIL_ORIGIN,
-            &m,
-            80.0,
-        )
-        .unwrap();
+        let z = LoadedZone::load(&data().join("../turnouts/uk-crossing-s1002.zone.csv"))
+            .unwrap()
+            .table;
+        assert_eq!(z.origin, 80.0);
         // Slices 4 … 145: the last plain one before the crossing to the first after it.
         assert_eq!(z.positions.len(), 142);
         assert_eq!((z.positions[0], z.positions[141]), (-0.99474, 2.25764));
         assert_eq!(z.rows_per_side(), 63);
         z.check().unwrap();
         let plain = plain_table(&wheel, &opposite, CONTACT_RAIL_ORIGIN, &m).unwrap();
-        assert_eq!(plain, z.sections[0][0]);
-        assert_eq!(plain, z.sections[141][0]);
+        // Bit for bit where built on one machine; the host's sin/cos may differ in the
+        // last bit elsewhere.
+        let close = |a: &[TableRow], b: &[TableRow]| {
+            a.len() == b.len()
+                && a.iter().zip(b).all(|(x, y)| {
+                    let d = |u: f64, v: f64| (u - v).abs() <= 1e-12 * (1.0 + u.abs());
+                    let (p, q) = (x.second.unwrap_or_default(), y.second.unwrap_or_default());
+                    d(x.dy, y.dy)
+                        && d(x.radius, y.radius)
+                        && d(x.angle, y.angle)
+                        && d(x.rise.unwrap_or(0.0), y.rise.unwrap_or(0.0))
+                        && d(p.rise, q.rise)
+                        && d(p.angle, q.angle)
+                })
+        };
+        assert!(close(&plain, &z.sections[0][0]));
+        assert!(close(&plain, &z.sections[141][0]));
         // The right wheel rolls on the plain opposite rail: its centred rows are the plain
         // table's mirrored (rise to the rounding of the left one's roll).
         let mid = z.rows_per_side() / 2;
         let r = &z.sections[0][1][mid];
-        assert_eq!((r.dy, r.radius), (plain[mid].dy, plain[mid].radius));
+        assert!(
+            (r.dy - plain[mid].dy).abs() < 1e-15 && (r.radius - plain[mid].radius).abs() < 1e-12
+        );
         // The carrying height of the left (crossing) wheel at Δy = 0 along the zone.
         // The first (tread-part) point alone: continuous too (no part cleared and
         // restored between neighbouring sections).
