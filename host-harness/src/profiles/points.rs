@@ -237,6 +237,17 @@ pub fn parse_simpack(text: &str, expect: Side) -> Result<Profile, ProfileError> 
 
 /// Reads a plain `y z` list in metres × `unit_factor` (1 for m, 1e-3 for mm).
 pub fn parse_plain(text: &str, side: Side, unit_factor: f64) -> Result<Profile, ProfileError> {
+    let pts = plain_points(text, unit_factor)?;
+    finish(
+        pts.iter().map(|&(y, z, _)| (y, z)).collect(),
+        side,
+        String::new(),
+    )
+}
+
+/// The points of a plain `y z` list in file order [m], each with its line (1-based): the
+/// syntax of [`parse_plain`], before any ordering or check of the shape.
+pub fn plain_points(text: &str, unit_factor: f64) -> Result<Vec<(f64, f64, usize)>, ProfileError> {
     let mut pts = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let n = k + 1;
@@ -256,9 +267,19 @@ pub fn parse_plain(text: &str, side: Side, unit_factor: f64) -> Result<Profile, 
         if !(y.is_finite() && z.is_finite()) {
             return Err(err(n, "point is not finite"));
         }
-        pts.push((y * unit_factor, z * unit_factor));
+        pts.push((y * unit_factor, z * unit_factor, n));
     }
-    finish(pts, side, String::new())
+    Ok(pts)
+}
+
+/// A profile from points [m] in either order, checked as [`parse_plain`] checks them
+/// (monotonic in y after removing exact duplicates, at least 3 points).
+pub fn from_points(
+    pts: Vec<(f64, f64)>,
+    side: Side,
+    label: String,
+) -> Result<Profile, ProfileError> {
+    finish(pts, side, label)
 }
 
 fn side_name(s: Side) -> &'static str {

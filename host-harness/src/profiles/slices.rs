@@ -42,7 +42,7 @@
 //!   `.slcs` file's folder); absolute names are used as they are. CONTACT picks the
 //!   format by extension (`profile_get_filetype`: `prr`/`prw` SIMPACK, `ban`/`whl`
 //!   Miniprof, `slcs`/`slcw` slices, anything else a plain two-column `y z` table). Only
-//!   plain tables are read here (with [`parse_plain`]'s syntax); the other extensions are
+//!   plain tables are read here (with [`parse_plain`](super::points::parse_plain)'s syntax); the other extensions are
 //!   refused.
 //! * **Units of the slice points** are *not* in the `.slcs` file: `U_SCALE` scales the
 //!   positions only. CONTACT applies the `SCALE_YZ` (and `MIRROR_Y`, `MIRROR_Z`) given
@@ -143,18 +143,20 @@
 //! would touch it, the face is placed to about a millimetre. Along s the blend is
 //! linear (only C0 at the slices); CONTACT's spline is smooth.
 //!
-//! **Slices that are not a function of y.** [`parse_plain`] (its `finish`) refuses points
+//! **Slices that are not a function of y.** [`parse_plain`](super::points::parse_plain) (its `finish`) refuses points
 //! whose y turns back ("not monotonic in y … undercut profiles are not supported").
 //! For such a slice this module takes the **upper envelope** of the polyline instead —
 //! the smallest z at each y, what a wheel sees from above (the overhanging part wins,
 //! the face under it is dropped) — built exactly from the segments, with their
 //! crossings as extra break points. A slice whose y never decreases is its own upper
-//! envelope and is used as [`parse_plain`] returns it. All uk_crossing slices
+//! envelope and is used as [`parse_plain`](super::points::parse_plain) returns it. All uk_crossing slices
 //! (crossing, check rail, opposite stock rail) have strictly increasing y.
 
 use std::path::{Path, PathBuf};
 
-use super::points::{Profile, Side, parse_plain};
+#[cfg(test)]
+use super::points::parse_plain;
+use super::points::{Profile, Side, from_points, plain_points};
 
 /// Depth \[m\] below the rail top at which a slice counts as having no rail, where it
 /// has no surface: 80 mm, deeper than any wheel flange reaches (a flange is about
@@ -459,23 +461,17 @@ pub fn read_slice_file(path: &Path, point_unit: f64) -> Result<Profile, String> 
 }
 
 /// Reads the text of a plain slice file: `y z` per line in `point_unit` metres, with
-/// [`parse_plain`]'s syntax, as a rail profile. Refused: a summed chord length outside
+/// [`parse_plain`](super::points::parse_plain)'s syntax, as a rail profile. Refused: a summed chord length outside
 /// CONTACT's 5 … 500 mm (a unit error), a zig-zag (two successive turns sharper than
 /// 5π/6, which CONTACT would replace by their mean). A slice whose y turns back
-/// (undercut; [`parse_plain`] refuses it) is replaced by its upper envelope.
+/// (undercut; [`parse_plain`](super::points::parse_plain) refuses it) is replaced by its upper envelope.
 pub fn read_slice(text: &str, point_unit: f64) -> Result<Profile, String> {
-    let parsed = parse_plain(text, Side::Rail, point_unit);
-    // The raw points in file order (the syntax is the one parse_plain has just accepted,
-    // or its error is returned first).
-    let raw = match &parsed {
-        Err(e) if e.line != 0 => return Err(e.to_string()),
-        _ => plain_points(text, point_unit)?,
-    };
+    let raw = plain_points(text, point_unit).map_err(|e| e.to_string())?;
     check_plausible(&raw, point_unit)?;
-    match parsed {
+    let pts: Vec<(f64, f64)> = raw.iter().map(|&(y, z, _)| (y, z)).collect();
+    match from_points(pts.clone(), Side::Rail, String::new()) {
         Ok(p) => Ok(p),
         Err(e) if e.reason.contains("not monotonic in y") => {
-            let pts: Vec<(f64, f64)> = raw.iter().map(|&(y, z, _)| (y, z)).collect();
             let points = upper_envelope(&pts);
             if points.len() < 3 {
                 return Err("the upper envelope has fewer than 3 points".into());
@@ -488,28 +484,6 @@ pub fn read_slice(text: &str, point_unit: f64) -> Result<Profile, String> {
         }
         Err(e) => Err(e.to_string()),
     }
-}
-
-/// The points of a plain list in file order with their line numbers (parse_plain's
-/// syntax: `#`/`!` comments, columns separated by blanks, tabs or a comma).
-fn plain_points(text: &str, unit: f64) -> Result<Vec<(f64, f64, usize)>, String> {
-    let mut pts = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let body = line.split(['#', '!']).next().unwrap_or("").trim();
-        if body.is_empty() {
-            continue;
-        }
-        let cols: Vec<&str> = body
-            .split([' ', '\t', ','])
-            .filter(|c| !c.is_empty())
-            .collect();
-        let v: Vec<f64> = cols.iter().filter_map(|c| c.parse::<f64>().ok()).collect();
-        if cols.len() != 2 || v.len() != 2 || !v.iter().all(|x| x.is_finite()) {
-            return Err(format!("line {}: expected two numbers `y z`", k + 1));
-        }
-        pts.push((v[0] * unit, v[1] * unit, k + 1));
-    }
-    Ok(pts)
 }
 
 /// CONTACT's checks of an input profile that this reader does not repair: the summed

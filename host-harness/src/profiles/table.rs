@@ -22,7 +22,7 @@
 //! A tool of one's own produces the same file by following this table; only the kernel
 //! table (`dy,r,gamma,pos`) is needed to simulate.
 
-use super::geometry::{Point, Row};
+use super::geometry::Row;
 use railsim_kernel::contact::profile::{SecondPoint, TableRow};
 use railsim_kernel::vehicle::params::PROFILE_ROWS;
 use std::fmt::Write;
@@ -75,6 +75,22 @@ pub fn geometry_csv(rows: &[Row], comment: &[String]) -> String {
 /// the rise less its own gap, so the kernel presses both into the rail elastically
 /// (two-point contact) instead of one point jumping between them.
 pub fn kernel_rows(rows: &[Row], n: usize, lever: f64) -> Vec<TableRow> {
+    // The rise is measured from the centred wheelset (the kernel's static state), so
+    // rise(0) = 0 wherever the centred contact sits.
+    wheel_rows(rows, n, lever, centred_height(rows), 0)
+}
+
+/// The axle height z [m] of the row nearest y = 0 (the centred wheelset).
+pub fn centred_height(rows: &[Row]) -> f64 {
+    rows.iter()
+        .min_by(|a, b| a.y.abs().total_cmp(&b.y.abs()))
+        .map_or(0.0, |r| r.z)
+}
+
+/// [`kernel_rows`] of wheel `side` (0 left, 1 right: its own Δy = −y, rows in increasing
+/// Δy, rise z − lever·φ) with the rises measured from the axle height `centred` [m] (a
+/// turnout zone's: the plain track's, one datum along the zone).
+pub fn wheel_rows(rows: &[Row], n: usize, lever: f64, centred: f64, side: usize) -> Vec<TableRow> {
     // An odd count keeps the middle row (the centred wheelset, on a symmetric grid) as a
     // node: no interpolation across the small contact jump near the centre.
     let n = n.clamp(2, PROFILE_ROWS).min(rows.len());
@@ -83,51 +99,50 @@ pub fn kernel_rows(rows: &[Row], n: usize, lever: f64) -> Vec<TableRow> {
     } else {
         n
     };
-    // The rise is measured from the centred wheelset (the kernel's static state), so
-    // rise(0) = 0 wherever the centred contact sits.
-    let centred = rows
-        .iter()
-        .min_by(|a, b| a.y.abs().total_cmp(&b.y.abs()))
-        .map_or(0.0, |r| r.z);
-    let two_point = rows.iter().all(|r| r.branches[0].is_some());
-    (0..n)
-        .map(|k| {
-            let i = if n == 1 {
-                0
-            } else {
-                k * (rows.len() - 1) / (n - 1)
-            };
-            let rise = rows[i].z - centred + lever * rows[i].roll;
-            match rows[i].branches[0].filter(|_| two_point) {
-                Some(b) => TableRow {
-                    dy: rows[i].y,
-                    radius: b.tread.radius,
-                    angle: b.tread.angle,
-                    position: b.tread.pos_wheel,
-                    semi_axes: None,
-                    rise: Some(rise - b.tread.gap),
-                    second: Some(SecondPoint {
-                        radius: b.flange.radius,
-                        angle: b.flange.angle,
-                        position: b.flange.pos_wheel,
-                        rise: rise - b.flange.gap,
-                    }),
-                },
-                None => {
-                    let p: &Point = &rows[i].left;
-                    TableRow {
-                        dy: rows[i].y,
-                        radius: p.radius,
-                        angle: p.angle,
-                        position: p.pos_wheel,
-                        semi_axes: None,
-                        rise: Some(rise),
-                        second: None,
-                    }
-                }
-            }
-        })
-        .collect()
+    let two_point = rows.iter().all(|r| r.branches[side].is_some());
+    let one = |k: usize| {
+        let i = if n == 1 {
+            0
+        } else {
+            k * (rows.len() - 1) / (n - 1)
+        };
+        let r = &rows[i];
+        let (dy, rise, p) = if side == 0 {
+            (r.y, r.z - centred + lever * r.roll, &r.left)
+        } else {
+            (-r.y, r.z - centred - lever * r.roll, &r.right)
+        };
+        match r.branches[side].filter(|_| two_point) {
+            Some(b) => TableRow {
+                dy,
+                radius: b.tread.radius,
+                angle: b.tread.angle,
+                position: b.tread.pos_wheel,
+                semi_axes: None,
+                rise: Some(rise - b.tread.gap),
+                second: Some(SecondPoint {
+                    radius: b.flange.radius,
+                    angle: b.flange.angle,
+                    position: b.flange.pos_wheel,
+                    rise: rise - b.flange.gap,
+                }),
+            },
+            None => TableRow {
+                dy,
+                radius: p.radius,
+                angle: p.angle,
+                position: p.pos_wheel,
+                semi_axes: None,
+                rise: Some(rise),
+                second: None,
+            },
+        }
+    };
+    if side == 0 {
+        (0..n).map(one).collect()
+    } else {
+        (0..n).rev().map(one).collect()
+    }
 }
 
 /// Kernel table rows as the CSV `Table::parse_csv` reads (with the second point's

@@ -75,53 +75,9 @@ pub struct ZoneTable {
 
 /// The left and right wheels' rows of a geometry, rises from `centred` [m] (the plain
 /// track's axle height at y = 0); `lever` [m] from the wheelset centre to the nominal
-/// contact point. Same selection of rows as the kernel's own tables
-/// ([`super::table::kernel_rows`]).
+/// contact point. The kernel's own tables' rows ([`super::table::wheel_rows`]).
 fn side_rows(rows: &[Row], centred: f64, lever: f64) -> [Vec<TableRow>; 2] {
-    let n = (PROFILE_ROWS - 1).min(rows.len());
-    let pick: Vec<usize> = (0..n).map(|k| k * (rows.len() - 1) / (n - 1)).collect();
-    let one = |side: usize, i: usize| -> TableRow {
-        let r = &rows[i];
-        // The right wheel's own Δy is −y; its rise is the axle height less lever·φ.
-        let (dy, rise, p, b) = if side == 0 {
-            (r.y, r.z - centred + lever * r.roll, &r.left, r.branches[0])
-        } else {
-            (
-                -r.y,
-                r.z - centred - lever * r.roll,
-                &r.right,
-                r.branches[1],
-            )
-        };
-        match b {
-            Some(b) => TableRow {
-                dy,
-                radius: b.tread.radius,
-                angle: b.tread.angle,
-                position: b.tread.pos_wheel,
-                semi_axes: None,
-                rise: Some(rise - b.tread.gap),
-                second: Some(SecondPoint {
-                    radius: b.flange.radius,
-                    angle: b.flange.angle,
-                    position: b.flange.pos_wheel,
-                    rise: rise - b.flange.gap,
-                }),
-            },
-            None => TableRow {
-                dy,
-                radius: p.radius,
-                angle: p.angle,
-                position: p.pos_wheel,
-                semi_axes: None,
-                rise: Some(rise),
-                second: None,
-            },
-        }
-    };
-    let left = pick.iter().map(|&i| one(0, i)).collect();
-    let right = pick.iter().rev().map(|&i| one(1, i)).collect();
-    [left, right]
+    [0, 1].map(|side| super::table::wheel_rows(rows, PROFILE_ROWS, lever, centred, side))
 }
 
 /// The y grid of the kernel's tables: ±[`super::command::KERNEL_RANGE`], three times
@@ -173,10 +129,7 @@ pub fn build(
         m,
         &ys,
     )?;
-    let centred = plain_rows
-        .iter()
-        .min_by(|a, b| a.y.abs().total_cmp(&b.y.abs()))
-        .map_or(0.0, |r| r.z);
+    let centred = super::table::centred_height(&plain_rows);
     let sections: Result<Vec<[Vec<TableRow>; 2]>, String> = (lo..=hi)
         .into_par_iter()
         .map(|k| {
@@ -215,10 +168,7 @@ pub fn plain_table(
         m,
         &grid(),
     )?;
-    let centred = rows
-        .iter()
-        .min_by(|a, b| a.y.abs().total_cmp(&b.y.abs()))
-        .map_or(0.0, |r| r.z);
+    let centred = super::table::centred_height(&rows);
     let lever = m.flange_back / 2.0 + m.flange_back_offset;
     let [left, _] = side_rows(&rows, centred, lever);
     Ok(left)

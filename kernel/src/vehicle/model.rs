@@ -1568,8 +1568,7 @@ impl<T: Real> Model<T> {
                 };
                 let mut zone_rate = T::ZERO;
                 let (r, sg, cg, pos, rise, rise_slope, look) = match (&zl, self.tread_trig) {
-                    (Some((z, p, rate)), _) => {
-                        let (p, _) = (*p, z);
+                    (Some((_, p, rate)), _) => {
                         zone_rate = *rate;
                         (
                             p.radius,
@@ -1661,6 +1660,8 @@ impl<T: Real> Model<T> {
                 // holds its gap, so it is clear of the rail at the centred wheelset).
                 // Its geometry (and the angle's sine and cosine) only where it is pressed
                 // in: by its vertical interpenetration, whose sign is the approach's.
+                // (A zone's and the table's second point are written out twice: merged
+                // through one match they cost 600 instructions a step more, callgrind.)
                 if TWO_POINT && let Some((z, _, _)) = &zl {
                     let (rise2, slope2, rate2) = z.second_rise();
                     let mut v2 = self.delta0_v + (zr + vert.value)
