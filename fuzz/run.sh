@@ -24,7 +24,7 @@ t0=$(date +%s)
 cargo +nightly fuzz build "${flags[@]}"
 echo "fuzz build: $(( $(date +%s) - t0 )) s"
 total=0
-for t in scenario blob step; do
+for t in scenario blob step snapshot; do
   scratch="target/corpus-run/$t"
   rm -rf "$scratch" && mkdir -p "$scratch"
   log="target/fuzz-$t.log"

@@ -10,7 +10,8 @@
 #           (tests/aarch64/run.sh); the rustfmt and clippy components
 #   python  numpy, scipy (tests/spectrum_check.py) and fmpy (tests/fmu/run.sh), via pip
 #   apt     qemu-system-arm; gcc, gcc-arm-none-eabi, libnewlib-arm-none-eabi (C ABI test);
-#           gcc-aarch64-linux-gnu, libc6-dev-arm64-cross, qemu-user (aarch64 test)
+#           gcc-aarch64-linux-gnu, libc6-dev-arm64-cross, qemu-user (aarch64 test);
+#           valgrind (tests/valgrind/run.sh)
 #   fuzz    the nightly toolchain and cargo-fuzz (fuzz/run.sh); skipped with a message
 #           when nightly cannot be downloaded here, as fuzz/run.sh does
 #
@@ -72,6 +73,10 @@ if want apt; then
   if ! command -v aarch64-linux-gnu-gcc >/dev/null || ! command -v qemu-aarch64 >/dev/null; then
     ($SUDO apt-get update -qq && $SUDO apt-get install -y -qq --no-install-recommends \
       gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user) >/dev/null
+  fi
+  # Memcheck of the C ABI program and of railsim run (tests/valgrind/run.sh).
+  if ! command -v valgrind >/dev/null; then
+    ($SUDO apt-get update -qq && $SUDO apt-get install -y -qq --no-install-recommends valgrind) >/dev/null
   fi
 fi
 

@@ -193,18 +193,20 @@ struct Handle<T: Real> {
 /// The scalar types the ABI supports, with what the kernel's `Real` lacks.
 trait Scalar: Real {
     const PRECISION: u32;
-    fn from_bits_u64(b: u64) -> Self;
+    fn from_bits_u64(b: u64) -> Option<Self>;
 }
 impl Scalar for f32 {
     const PRECISION: u32 = RAILSIM_F32;
-    fn from_bits_u64(b: u64) -> Self {
-        f32::from_bits(b as u32)
+    fn from_bits_u64(b: u64) -> Option<Self> {
+        // The library writes an f32 in the low half of its word: anything in the upper
+        // half is not a word it wrote.
+        u32::try_from(b).ok().map(f32::from_bits)
     }
 }
 impl Scalar for f64 {
     const PRECISION: u32 = RAILSIM_F64;
-    fn from_bits_u64(b: u64) -> Self {
-        f64::from_bits(b)
+    fn from_bits_u64(b: u64) -> Option<Self> {
+        Some(f64::from_bits(b))
     }
 }
 
@@ -1064,7 +1066,9 @@ impl WordWriter<'_> {
 struct WordReader<'a> {
     buf: &'a [u8],
     at: usize,
-    finite: bool,
+    /// Every word read so far is one the library could have written (finite values,
+    /// canonical f32 words, flags and fault words in range).
+    valid: bool,
 }
 impl WordReader<'_> {
     fn u(&mut self) -> u64 {
@@ -1077,8 +1081,8 @@ impl WordReader<'_> {
     }
     fn r<T: Scalar>(&mut self) -> T {
         let v = T::from_bits_u64(self.u());
-        self.finite &= v.is_finite();
-        v
+        self.valid &= v.is_some_and(|v| v.is_finite());
+        v.unwrap_or(T::ZERO)
     }
     fn inputs<T: Scalar>(&mut self) -> Inputs<T> {
         let speed = self.r();
@@ -1086,10 +1090,13 @@ impl WordReader<'_> {
         let torque = core::array::from_fn(|_| self.r());
         let has = self.u();
         let f: [T; 8] = core::array::from_fn(|_| self.r());
+        // Without per-wheel friction the library writes zeros there: anything else is
+        // not a snapshot it wrote (it would be dropped, and not round-trip).
+        self.valid &= has == 1 || f.iter().all(|x| x.to_bits_u64() == 0);
         let body_loads = core::array::from_fn(|_| core::array::from_fn(|_| self.r()));
         let word = self.u();
         let faults = Faults::from_word(u32::try_from(word).unwrap_or(u32::MAX));
-        self.finite &= has <= 1 && word <= u64::from(u32::MAX) && faults.valid();
+        self.valid &= has <= 1 && word <= u64::from(u32::MAX) && faults.valid();
         Inputs {
             speed,
             accel,
@@ -1137,7 +1144,7 @@ fn read_snapshot<T: Scalar>(h: &mut Handle<T>, buf: &[u8]) -> Result<(), railsim
     let mut r = WordReader {
         buf,
         at: 0,
-        finite: true,
+        valid: true,
     };
     if r.u() != SNAP_MAGIC || r.u() != SNAP_VERSION {
         return Err(RAILSIM_ERR_SNAPSHOT);
@@ -1162,7 +1169,7 @@ fn read_snapshot<T: Scalar>(h: &mut Handle<T>, buf: &[u8]) -> Result<(), railsim
     // The held inputs pass what `railsim_set_inputs` checks; everything else is the
     // kernel's restore validation (contents, position, outputs), which changes nothing
     // when it fails.
-    if !r.finite || check_inputs(&inputs).is_err() {
+    if !r.valid || check_inputs(&inputs).is_err() {
         return Err(RAILSIM_ERR_SNAPSHOT);
     }
     let st = SimState {

@@ -536,3 +536,58 @@ fn print_sizes() {
         railsim_snapshot_size()
     );
 }
+
+/// Recomputes a snapshot's checksum (FNV-1a 64 over every byte but its own, word 5), as
+/// a crafted snapshot would.
+fn reseal(s: &mut [u8]) {
+    let mut h = RAILSIM_FNV_OFFSET;
+    for (i, b) in s.iter().enumerate() {
+        if !(40..48).contains(&i) {
+            h ^= u64::from(*b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    s[40..48].copy_from_slice(&h.to_le_bytes());
+}
+
+/// An f32 value travels in the low half of its 64-bit word: a word with anything in the
+/// upper half is not one the library wrote, and is refused (it was accepted, the upper
+/// half dropped, so a snapshot did not round-trip: found by the snapshot fuzz target's
+/// round-trip invariant).
+#[test]
+fn f32_snapshot_words_are_canonical() {
+    let mut a = preset(RAILSIM_F32);
+    let sim = a.sim();
+    unsafe { railsim_set_speed(sim, 30.0) };
+    unsafe { railsim_step(sim, 5) };
+    let size = railsim_snapshot_size();
+    let mut snap = vec![0u8; size];
+    assert_eq!(
+        unsafe { railsim_snapshot(sim, snap.as_mut_ptr() as *mut c_void, size) },
+        RAILSIM_OK
+    );
+    let here = hash_now(sim);
+    let restore = |s: &[u8]| unsafe { railsim_restore(sim, s.as_ptr() as *const c_void, s.len()) };
+    // State word 0 (word 6), the held speed (word 150), the held torque of axle 4 (155).
+    for w in [6usize, 150, 155] {
+        let mut bad = snap.clone();
+        bad[8 * w + 4] ^= 0x40;
+        reseal(&mut bad);
+        assert_eq!(restore(&bad), RAILSIM_ERR_SNAPSHOT, "word {w}");
+    }
+    // Held friction flag 0 (word 156) with a friction value in word 157: the library
+    // writes zeros there, and the value would be dropped.
+    let mut bad = snap.clone();
+    bad[8 * 157..8 * 157 + 4].copy_from_slice(&0.3f32.to_bits().to_le_bytes());
+    reseal(&mut bad);
+    assert_eq!(
+        restore(&bad),
+        RAILSIM_ERR_SNAPSHOT,
+        "friction without its flag"
+    );
+    assert_eq!(hash_now(sim), here);
+    let mut same = snap.clone();
+    reseal(&mut same);
+    assert_eq!(same, snap);
+    assert_eq!(restore(&same), RAILSIM_OK);
+}

@@ -267,7 +267,7 @@ impl<T: Real> LateralModel<T> {
         // dt = 0.88 ms (step 1 826) and 1 ms (step 734), both admitted before. The
         // lateral secondary and the primary dampers alongside (small for the presets).
         lam = lam.max(self.c_sec_yaw * (m.inv_i_b[2] + T::TWO * self.inv_izc));
-        let c_sec = match &m.dampers_s[1] {
+        let c_sec = match m.dampers_s[1].get() {
             Some(c) => c.max_slope(),
             None => m.cs[1],
         };
@@ -339,7 +339,7 @@ impl<T: Real> LateralModel<T> {
             // factor is exactly 2: the same bits as without faults.
             let failed = Faults::pair(inp.faults.secondary_damper, k);
             let n_ok = intact::<T>(failed);
-            let damp = match &m.dampers_s[1] {
+            let damp = match m.dampers_s[1].get() {
                 Some(c) => n_ok * c.eval(dd),
                 None => n_ok * m.cs[1] * dd,
             };

@@ -132,6 +132,37 @@ impl<T: Real> Characteristic<T> {
     }
 }
 
+/// A characteristic that may be absent, stored with every byte initialised: the model's
+/// secondary dampers. `Option<Characteristic>` leaves a `None`'s payload uninitialised,
+/// and the optimiser hoists the clamp of its point count above the `None` check (a
+/// harmless speculative read, but valgrind counted ~32 000 "conditional jump depends on
+/// uninitialised value" in `Model::evaluate_impl` per run, issue 17); here an absent one
+/// holds [`Characteristic::EMPTY`], so no read is ever of undefined memory.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OptionalCharacteristic<T: Real = f64> {
+    c: Characteristic<T>,
+    set: bool,
+}
+
+impl<T: Real> OptionalCharacteristic<T> {
+    /// From an optional characteristic (`None`: absent).
+    pub fn new(c: Option<Characteristic<T>>) -> Self {
+        match c {
+            Some(c) => Self { c, set: true },
+            None => Self {
+                c: Characteristic::EMPTY.cast(),
+                set: false,
+            },
+        }
+    }
+
+    /// The characteristic, if there is one.
+    #[inline]
+    pub fn get(&self) -> Option<&Characteristic<T>> {
+        if self.set { Some(&self.c) } else { None }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -42,7 +42,7 @@
 //!   its T_x·ξx), integrated into the energy state; and the power the prescribed motion
 //!   feeds in ([`Eval::power_input`]), which closes the mechanical energy balance.
 
-use super::characteristic::Characteristic;
+use super::characteristic::{Characteristic, OptionalCharacteristic};
 use super::params::PROFILE_ROWS;
 use super::params::VehicleParams;
 use crate::contact::creep::{self, CreepInputs, CreepLaw};
@@ -301,7 +301,7 @@ pub struct Model<T: Real> {
     pub(crate) zeta_yb: T,
     pub(crate) bump: Characteristic<T>,
     /// Non-linear secondary dampers (force vs velocity) per axis, replacing `cs`.
-    pub(crate) dampers_s: [Option<Characteristic<T>>; 3],
+    pub(crate) dampers_s: [OptionalCharacteristic<T>; 3],
     pub(crate) m_r: [T; 2],
     pub(crate) k_r: [T; 2],
     pub(crate) c_r: [T; 2],
@@ -618,10 +618,9 @@ impl<T: Real> Model<T> {
             CreepLaw::ShenHedrickElkins
         };
         let (a_, l) = (p.semi_wheelbase, p.bogie_semi_spacing);
-        let mut dampers = [None; 3];
-        for (o, c) in dampers.iter_mut().zip(p.secondary_dampers.iter()) {
-            *o = c.map(|c| c.cast());
-        }
+        let dampers = p
+            .secondary_dampers
+            .map(|c| OptionalCharacteristic::new(c.map(|c| c.cast())));
         Ok(Self {
             m_b: r(p.bogie.mass),
             m_w: r(p.wheelset.mass),
@@ -1307,8 +1306,9 @@ impl<T: Real> Model<T> {
             };
             let mut lbl: Load<T> = Load::default();
             let sec_faults = Faults::pair(inp.faults.secondary_damper, k);
-            let linear =
-                !self.has_bolster && self.dampers_s.iter().all(Option::is_none) && sec_faults == 0;
+            let linear = !self.has_bolster
+                && self.dampers_s.iter().all(|d| d.get().is_none())
+                && sec_faults == 0;
             if linear {
                 // Both sides at once (attachments differ only in the sign of η).
                 let ra = [self.x_b[k], self.ds, self.zeta_sc];
@@ -1333,7 +1333,7 @@ impl<T: Real> Model<T> {
                 let mut f = Self::spring(&self.ks, &cs, &qu, &vu, &ra, &q, &w, &rb);
                 // Non-linear dampers: swap the linear term c·v for F(v) on those axes.
                 for (ax, d) in self.dampers_s.iter().enumerate() {
-                    if let (Some(d), false) = (d, failed) {
+                    if let (Some(d), false) = (d.get(), failed) {
                         let rel_v = point(&w, &rb)[ax] - point(&vc, &ra)[ax];
                         f[ax] += self.cs[ax] * rel_v - d.eval(rel_v);
                     }
