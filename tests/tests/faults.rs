@@ -151,11 +151,14 @@ fn broken_primary_spring_lifts_its_wheel_and_keeps_the_static_sums() {
 
 #[test]
 fn failed_yaw_dampers_let_the_high_speed_car_hunt() {
-    // The S4 EMU relies on its 2450 kN·s/m yaw dampers. At 200 km/h, from the same 3 mm
-    // kick, the healthy car settles and the car with all four yaw dampers failed hunts
-    // (a limit cycle into flange contact); the same holds for the reduced model.
+    // The S4 EMU relies on its 2450 kN·s/m yaw dampers. At its 300 km/h service speed,
+    // from the same 3 mm kick, the healthy car settles and the car with all four yaw
+    // dampers failed hunts (a limit cycle into flange contact); the same holds for the
+    // reduced model. (Without yaw dampers its critical speed is 253.8 km/h linear,
+    // 233.6 km/h non-linear; this test ran at 200 km/h until the preset got its axlebox
+    // positioning stiffness, issue 22.)
     let v = VehicleParams::emu();
-    let speed = 200.0 / 3.6;
+    let speed = 300.0 / 3.6;
     let mut peaks = [0.0; 2];
     for (n, faults) in [
         Faults::NONE,
@@ -175,7 +178,7 @@ fn failed_yaw_dampers_let_the_high_speed_car_hunt() {
         assert!(finite(&s.outputs().unwrap()));
     }
     eprintln!(
-        "EMU 200 km/h, ws1 lateral peak over the last 1 s: healthy {:.3} mm, yaw dampers failed {:.3} mm",
+        "EMU 300 km/h, ws1 lateral peak over the last 1 s: healthy {:.3} mm, yaw dampers failed {:.3} mm",
         peaks[0] * 1e3,
         peaks[1] * 1e3
     );
@@ -230,13 +233,13 @@ fn failed_yaw_dampers_let_the_high_speed_car_hunt() {
 }
 
 /// Peak |ws1 y| [m], RMS of ws1 ΣY [N] and peak |rail lateral velocity| [m/s] over the
-/// last 2 s of 16 s of the reduced EMU at 200 km/h from a 3 mm kick; every step accepted
-/// and every output finite.
+/// last 2 s of 16 s of the reduced EMU at 300 km/h (declared lowest speed 200 km/h) from
+/// a 3 mm kick; every step accepted and every output finite.
 fn reduced_emu_run(dt: f64, faults: Faults) -> (f64, f64, f64) {
     let v = VehicleParams::emu();
-    let speed = 200.0 / 3.6;
+    let speed = 300.0 / 3.6;
     let p = SimParams {
-        min_speed: speed,
+        min_speed: 200.0 / 3.6,
         ..params(&v, &[], &[], dt)
     };
     let mut s = LateralSimulation::<f64, 128>::new_checked(&p).unwrap();
@@ -275,7 +278,8 @@ fn reduced_model_limit_covers_the_emu_at_200_kmh() {
     // rails chattered from 1.1 ms (at 1.5 ms: peak rail velocity 0.44 m/s against
     // 0.19 m/s, ΣY RMS +33 %; the rail's eigenvalue in flange contact is −2 525 1/s,
     // h ≤ 1.10 ms). Now 1 ms (and anything up to the old limit) is rejected with the
-    // largest admissible dt, and at that dt both cars run finite and agree with 0.25 ms.
+    // largest admissible dt, and at that dt both cars, run at 300 km/h, stay finite and
+    // agree with 0.25 ms.
     let v = VehicleParams::emu();
     let speed = 200.0 / 3.6;
     let build = |dt: f64| {

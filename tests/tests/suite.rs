@@ -33,6 +33,7 @@ mod quasi_static;
 mod restore_validation;
 mod scalar_canary;
 mod scenario_features;
+mod stability;
 mod track_defects;
 mod track_determinism;
 mod track_geometry;

@@ -58,7 +58,7 @@ pub static PRESETS: &[Preset] = &[
     Preset {
         name: "emu",
         make: VehicleParams::emu,
-        about: "high-speed EMU car of the S4 turnout study (masses, inertias, suspension from the study); heights, spacings and the 0.15 cone [assumed]",
+        about: "high-speed EMU car of the S4 turnout study (masses, inertias, suspension from the study); heights, spacings, the 0.15 cone and the axlebox positioning stiffness (10 / 4 MN/m beside the coil springs) [assumed]",
     },
     Preset {
         name: "us-transit",

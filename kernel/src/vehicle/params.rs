@@ -654,10 +654,12 @@ impl VehicleParams {
         v
     }
 
-    /// High-speed EMU car of studies.md S4 (vehicle mass 33 760 kg, inertias, primary and
-    /// secondary stiffness and damping, r₀ = 0.43 m, 17.5 m bogie centres, 2.5 m
-    /// wheelbase, anti-yaw damping 2450 kN·s/m as a linear damper). **[assumed]**: CG
-    /// and suspension heights, lateral spacings, worn LMA tread as a 0.15 cone.
+    /// High-speed EMU car of studies.md S4 (vehicle mass 33 760 kg, inertias, primary
+    /// coil springs, secondary stiffness and damping, r₀ = 0.43 m, 17.5 m bogie centres,
+    /// 2.5 m wheelbase, anti-yaw damping 2450 kN·s/m as a linear damper). **[assumed]**:
+    /// CG and suspension heights, lateral spacings, worn LMA tread as a 0.15 cone, and
+    /// the axlebox positioning (rotary-arm node) in parallel with the coil springs —
+    /// without it the preset hunted at 217 km/h (issue 22, docs/analysis.md).
     pub fn emu() -> Self {
         let mut v = Self::manchester();
         let (mb, mw) = (2400.0, 1850.0);
@@ -685,8 +687,16 @@ impl VehicleParams {
         v.wheel_radius = 0.43;
         v.bogie_semi_spacing = 8.75;
         v.semi_wheelbase = 1.25;
+        // Primary per axlebox: the study's 9.8e5 / 9.8e5 / 1.176e6 N/m are the coil
+        // springs (horizontal = 0.83 × vertical, a coil spring's shear stiffness; 100 and
+        // 120 kgf/mm), plus the axlebox positioning node a high-speed bogie guides its
+        // wheelsets with, which the study's table does not list: 10 MN/m longitudinal,
+        // 4 MN/m lateral [assumed]. Without it the wheelset yaw restraint 2·k_x·b² is
+        // 1.96 MN·m/rad (the Manchester bogie's is 62.8) and the car hunts from
+        // 217 km/h, linear, on its 0.15 cone (210 km/h non-linear); with it, it is stable
+        // to 500 km/h, on a 0.30 cone too (`railsim critical-speed`, docs/analysis.md).
         v.primary = SpringDamper {
-            k: [9.8e5, 9.8e5, 1.176e6],
+            k: [9.8e5 + 10e6, 9.8e5 + 4e6, 1.176e6],
             c: [0.0, 0.0, 1.0e4],
             semi_spacing: 1.0,
             height: 0.43,
