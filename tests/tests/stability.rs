@@ -92,7 +92,10 @@ fn every_fixture_vehicle_is_stable_at_1_1_times_its_speed() {
         }
     }
     let all: BTreeSet<&str> = PRESETS.iter().map(|p| p.name).collect();
-    assert_eq!(presets, all, "a preset without a fixture escapes this check");
+    assert_eq!(
+        presets, all,
+        "a preset without a fixture escapes this check"
+    );
     eprintln!("least margin: {worst:?}");
 }
 
