@@ -1360,6 +1360,8 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                 "selftest lateral f64 {:016x}",
                 selftest::lateral_hash::<f64>().ok_or_else(none)?
             );
+            say!("selftest math f32 {:016x}", selftest::math_hash::<f32>());
+            say!("selftest math f64 {:016x}", selftest::math_hash::<f64>());
             Ok(())
         }
         Cmd::Track {

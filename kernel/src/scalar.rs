@@ -5,6 +5,17 @@
 //! inputs, which would break host-vs-MCU bit identity (house-style.md, "Traps"). Nothing
 //! here fuses a multiply and an add. The canary tests in `tests/tests/scalar_canary.rs`
 //! check that each method is bit-equal to the corresponding `libm` call.
+//!
+//! **`fast-math`** (an opt-in kernel feature for microcontrollers, docs/design.md#fast-math)
+//! changes two `f32` functions and nothing else: √ by the FPU's `VSQRT.F32` on ARM
+//! hard-float targets (`railsim-vsqrt`; IEEE-exact, so bit-identical to libm's `sqrtf`),
+//! and `exp` by `micromath`'s approximation (measured against libm over the kernel's
+//! arguments, exp(−x) for x ∈ [0, 20]: 1.2e-7 relative). `f64` stays on libm: it is the
+//! reference. The irregularity stream's noise uses only √ and libm's `ln`/`sin`/`cos`, so
+//! f32 and f64 noise stay in lock-step. Not used, by measurement: micromath's `sqrt` (6 %
+//! error), `atan`, `sin`, `cos` (2e-3 absolute), `ln` (unbounded relative error near 1),
+//! and its `powf` (4.3e-5, acceptable, but the kernel's one `powf`, the Hertz
+//! penetration, runs only at construction: no step gets faster, the f32 start moves).
 
 use core::fmt::{Debug, Display};
 use core::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
@@ -92,10 +103,31 @@ pub trait Real:
     }
 }
 
+/// The `f32` functions `fast-math` replaces; libm's without it.
+mod f32_fast {
+    pub use libm::powf;
+    #[cfg(not(feature = "fast-math"))]
+    pub use libm::{expf, sqrtf};
+    #[cfg(feature = "fast-math")]
+    pub use railsim_vsqrt::sqrtf;
+
+    /// e^x by micromath (1.2e-7 relative against libm for x ∈ [−20, 0]).
+    #[cfg(feature = "fast-math")]
+    #[inline]
+    pub fn expf(x: f32) -> f32 {
+        micromath::F32Ext::exp(x)
+    }
+}
+
+/// The `f64` functions, always libm's (the reference precision).
+mod f64_ref {
+    pub use libm::{exp, pow, sqrt};
+}
+
 macro_rules! impl_real {
     ($t:ty, $name:literal, $bits:literal, $top:literal, $ubits:ty,
-     $abs:ident, $sqrt:ident, $sin:ident, $cos:ident, $tan:ident, $asin:ident, $atan:ident,
-     $atan2:ident, $exp:ident, $ln:ident, $pow:ident, $floor:ident, $hypot:ident, $cbrt:ident) => {
+     $abs:ident, $sqrt:path, $sin:ident, $cos:ident, $tan:ident, $asin:ident, $atan:ident,
+     $atan2:ident, $exp:path, $ln:ident, $pow:path, $floor:ident, $hypot:ident, $cbrt:ident) => {
         impl Real for $t {
             const NAME: &'static str = $name;
             const MANTISSA_BITS: u32 = $bits;
@@ -142,7 +174,7 @@ macro_rules! impl_real {
             }
             #[inline]
             fn sqrt(self) -> Self {
-                libm::$sqrt(self)
+                $sqrt(self)
             }
             #[inline]
             fn sin(self) -> Self {
@@ -170,7 +202,7 @@ macro_rules! impl_real {
             }
             #[inline]
             fn exp(self) -> Self {
-                libm::$exp(self)
+                $exp(self)
             }
             #[inline]
             fn ln(self) -> Self {
@@ -178,7 +210,7 @@ macro_rules! impl_real {
             }
             #[inline]
             fn powf(self, e: Self) -> Self {
-                libm::$pow(self, e)
+                $pow(self, e)
             }
             #[inline]
             fn floor(self) -> Self {
@@ -197,13 +229,50 @@ macro_rules! impl_real {
 }
 
 impl_real!(
-    f32, "f32", 23, 53, u32, fabsf, sqrtf, sinf, cosf, tanf, asinf, atanf, atan2f, expf, logf,
-    powf, floorf, hypotf, cbrtf
+    f32,
+    "f32",
+    23,
+    53,
+    u32,
+    fabsf,
+    f32_fast::sqrtf,
+    sinf,
+    cosf,
+    tanf,
+    asinf,
+    atanf,
+    atan2f,
+    f32_fast::expf,
+    logf,
+    f32_fast::powf,
+    floorf,
+    hypotf,
+    cbrtf
 );
 impl_real!(
-    f64, "f64", 52, 53, u64, fabs, sqrt, sin, cos, tan, asin, atan, atan2, exp, log, pow, floor,
-    hypot, cbrt
+    f64,
+    "f64",
+    52,
+    53,
+    u64,
+    fabs,
+    f64_ref::sqrt,
+    sin,
+    cos,
+    tan,
+    asin,
+    atan,
+    atan2,
+    f64_ref::exp,
+    log,
+    f64_ref::pow,
+    floor,
+    hypot,
+    cbrt
 );
+
+/// Whether this build's `f32` uses the `fast-math` functions (and √ the FPU instruction).
+pub const FAST_MATH: bool = cfg!(feature = "fast-math");
 
 /// Canonical bits for hashing: every NaN maps to one pattern (x86 and ARM produce
 /// different payloads) and `-0.0` maps to `+0.0`.
@@ -245,5 +314,62 @@ impl Fnv1a {
     }
     pub const fn finish(&self) -> u64 {
         self.0
+    }
+}
+
+/// The fast-math functions against libm over the kernel's arguments (`cargo test -p
+/// railsim-kernel --features fast-math`, run by CI): the error budget docs/design.md
+/// states. 200 001 log- or linearly spaced points per range; measured max / RMS relative
+/// error: exp(−x), x ∈ [0, 20] (the Polach decay, defect envelopes): 1.19e-7 / 2.2e-8.
+/// (micromath's powf, measured the same way for P^{2/3}, P ∈ [1e-12, 1e-3]: 4.28e-5 /
+/// 2.85e-5; not used, see the module header.)
+#[cfg(all(test, feature = "fast-math"))]
+mod fast_math_tests {
+    use super::Real;
+
+    fn rel_error(lo: f64, hi: f64, log: bool, f: impl Fn(f32) -> (f32, f32)) -> (f64, f64) {
+        let n = 200_000;
+        let (mut max, mut s2) = (0f64, 0f64);
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            let x = if log {
+                libm::exp(libm::log(lo) + t * (libm::log(hi) - libm::log(lo)))
+            } else {
+                lo + t * (hi - lo)
+            } as f32;
+            let (a, b) = f(x);
+            let r = ((a as f64 - b as f64) / b as f64).abs();
+            max = max.max(r);
+            s2 += r * r;
+        }
+        (max, libm::sqrt(s2 / (n + 1) as f64))
+    }
+
+    #[test]
+    fn exp_stays_within_the_budget_and_powf_is_libm() {
+        let (m, r) = rel_error(0.0, 20.0, false, |x| ((-x).exp(), libm::expf(-x)));
+        assert!(m < 2e-7 && r < 5e-8, "exp: max {m:e}, rms {r:e}");
+        let (m, r) = rel_error(1e-12, 1e-3, true, |x| {
+            (
+                micromath::F32Ext::powf(x, 2.0 / 3.0),
+                libm::powf(x, 2.0 / 3.0),
+            )
+        });
+        assert!(m < 5e-5 && r < 4e-5, "powf: max {m:e}, rms {r:e}");
+        // Real::powf stays libm's.
+        assert_eq!(1e-6f32.powf(2.0 / 3.0), libm::powf(1e-6, 2.0 / 3.0));
+    }
+
+    #[test]
+    fn sqrt_is_libm_bit_for_bit_off_the_mcu() {
+        // On the MCU the instruction is checked by the firmware image; here it is libm.
+        for k in (0..u32::MAX).step_by(4099) {
+            let x = f32::from_bits(k);
+            let (a, b) = (x.sqrt(), libm::sqrtf(x));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "{x:e}"
+            );
+        }
     }
 }

@@ -38,6 +38,39 @@ pub fn stream_hash<T: Real>() -> Option<u64> {
     Some(h.finish())
 }
 
+/// Hash of every `Real` transcendental over 4 096 arguments each, in the ranges the kernel
+/// uses them (√ and ln of (0, 1e4], exp of [−20, 4], sin/cos/tan/atan of ±2, asin of
+/// ±1, atan2, hypot, powf of x^{2/3}, cbrt, floor): the math of a build, fingerprinted.
+/// The same on every target for a given build (libm, or the `fast-math` functions:
+/// VSQRT.F32 on the MCU against libm's `sqrtf` on the host, micromath's `exp` on both).
+pub fn math_hash<T: Real>() -> u64 {
+    let mut h = Fnv1a::new();
+    for k in 1..=4096i64 {
+        let u = T::from_i64(k) / T::from_f64(4096.0); // (0, 1]
+        let s = u * T::TWO - T::ONE; // (−1, 1]
+        let x = u * T::from_f64(1e4);
+        for v in [
+            x.sqrt(),
+            u.sqrt(),
+            x.ln(),
+            (u * T::from_f64(24.0) - T::from_f64(20.0)).exp(),
+            (s * T::TWO).sin(),
+            (s * T::TWO).cos(),
+            (s * T::TWO).tan(),
+            (s * T::TWO).atan(),
+            s.asin(),
+            s.atan2(u - T::HALF),
+            s.hypot(u),
+            (u * T::from_f64(1e-4)).powf(T::from_f64(2.0 / 3.0)),
+            (s * x).cbrt(),
+            (s * x).floor(),
+        ] {
+            h.write_real(v);
+        }
+    }
+    h.finish()
+}
+
 /// The reference run shared by the self-test, the benchmarks, the instruction-count
 /// example and the accuracy test: the Manchester vehicle on FRA class `class`
 /// irregularities (all four channels, seed `seed`, 20 m fade-in) over `sections`, at time

@@ -38,8 +38,14 @@ fn run() -> Option<i32> {
     hprintln!("selftest lateral f32 {:016x}", e);
     let f = selftest::lateral_hash::<f64>()?;
     hprintln!("selftest lateral f64 {:016x}", f);
+    hprintln!("selftest math f32 {:016x}", selftest::math_hash::<f32>());
+    hprintln!("selftest math f64 {:016x}", selftest::math_hash::<f64>());
     let mut syst = cortex_m::Peripherals::take()?.SYST;
     start(&mut syst);
+    if railsim_kernel::scalar::FAST_MATH {
+        vsqrt_is_libm()?;
+    }
+    math_costs();
     // Each measurement in its own frame, its stack use measured separately.
     measured("vehicle f32", vehicle_f32)?;
     measured("vehicle f64", vehicle_f64)?;
@@ -206,6 +212,67 @@ fn stress_lateral() -> Option<()> {
         n += 1;
         sim.step(&inp).is_ok()
     })
+}
+
+/// The kernel's f32 √ (with `fast-math`: the FPU's VSQRT.F32) against libm's `sqrtf`,
+/// bit for bit (NaN against NaN), on every 4096th bit pattern (1 048 576 inputs: all
+/// signs, exponents and 2 048 subnormals) and on every pattern below 2¹⁶ (the smallest
+/// subnormals). Fails the image on any difference.
+fn vsqrt_is_libm() -> Option<()> {
+    use railsim_kernel::Real;
+    let (mut n, mut bad) = (0u32, 0u32);
+    let mut check = |k: u32| {
+        let x = f32::from_bits(k);
+        let (a, b) = (Real::sqrt(core::hint::black_box(x)), libm::sqrtf(x));
+        n += 1;
+        if a.to_bits() != b.to_bits() && !(a.is_nan() && b.is_nan()) {
+            bad += 1;
+        }
+    };
+    for k in (0..=u32::MAX).step_by(4096) {
+        check(k);
+    }
+    for k in 0..1u32 << 16 {
+        check(k);
+    }
+    hprintln!("vsqrt {} inputs, {} differ from libm sqrtf", n, bad);
+    (bad == 0).then_some(())
+}
+
+/// Instructions per call of the f32 functions the `fast-math` feature replaces, libm's
+/// and the kernel's (the same in a build without the feature), over 1 000 arguments in
+/// the kernel's ranges (black-boxed; the loop's own cost, measured empty, subtracted).
+fn math_costs() {
+    use core::hint::black_box;
+    use railsim_kernel::Real;
+    const N: u32 = 1000;
+    let per_call = |f: &dyn Fn(f32) -> f32| -> u64 {
+        let time = |g: &dyn Fn(f32) -> f32| {
+            let a = cortex_m::peripheral::SYST::get_current();
+            for i in 0..N {
+                black_box(g(black_box(i as f32 * 0.02 + 0.01)));
+            }
+            let b = cortex_m::peripheral::SYST::get_current();
+            (a.wrapping_sub(b) & 0x00FF_FFFF) as u64 * 40
+        };
+        let empty = time(&|x| x);
+        time(f).saturating_sub(empty) / N as u64
+    };
+    hprintln!(
+        "math sqrt instructions/call libm {} kernel {}",
+        per_call(&libm::sqrtf),
+        per_call(&|x| Real::sqrt(x))
+    );
+    hprintln!(
+        "math exp instructions/call libm {} kernel {}",
+        per_call(&|x| libm::expf(-x)),
+        per_call(&|x| Real::exp(-x))
+    );
+    hprintln!(
+        "math powf instructions/call libm {} kernel {}",
+        per_call(&|x| libm::powf(x * 1e-6, 2.0 / 3.0)),
+        per_call(&|x| Real::powf(x * 1e-6, 2.0 / 3.0))
+    );
 }
 
 /// SysTick on the core clock, full 24-bit reload. Under QEMU with `-icount shift=0` the
