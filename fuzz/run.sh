@@ -23,19 +23,34 @@ flags=(-O -a -s none --codegen-units 16)
 t0=$(date +%s)
 cargo +nightly fuzz build "${flags[@]}"
 echo "fuzz build: $(( $(date +%s) - t0 )) s"
-total=0
-for t in scenario blob step snapshot; do
-  scratch="target/corpus-run/$t"
+targets=(scenario blob step snapshot)
+# One libFuzzer process per core at a time (each is single-threaded): the four targets
+# take two rounds of SECONDS on a 2-core machine instead of four.
+jobs=$(nproc 2>/dev/null || echo 1)
+run_target() {
+  local t=$1 scratch="target/corpus-run/$1" log="target/fuzz-$1.log"
   rm -rf "$scratch" && mkdir -p "$scratch"
+  cargo +nightly fuzz run "${flags[@]}" "$t" "$scratch" "corpus/$t" -- \
+    -max_total_time="$secs" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 >"$log" 2>&1
+}
+declare -A pid_of
+for t in "${targets[@]}"; do
+  while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do wait -n || true; done
+  run_target "$t" &
+  pid_of[$t]=$!
+done
+total=0; failed=0
+for t in "${targets[@]}"; do
   log="target/fuzz-$t.log"
-  if ! cargo +nightly fuzz run "${flags[@]}" "$t" "$scratch" "corpus/$t" -- \
-      -max_total_time="$secs" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1 >"$log" 2>&1; then
+  if ! wait "${pid_of[$t]}"; then
     tail -n 40 "$log"
     echo "FAIL: fuzz target $t (input in fuzz/artifacts/$t/)"
-    exit 1
+    failed=1
+    continue
   fi
   n=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
   echo "fuzz $t: ${n:-?} executions in ${secs} s, no crash"
   total=$(( total + ${n:-0} ))
 done
+[ "$failed" = 0 ] || exit 1
 echo "fuzz: $total executions, $(( $(date +%s) - t0 )) s (build + runs)"

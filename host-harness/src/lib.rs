@@ -22,6 +22,7 @@ pub mod modes;
 pub mod output;
 pub mod param_blob;
 mod parquet_out;
+pub mod peaks;
 pub mod plot;
 pub mod profiles;
 pub mod runner;

@@ -42,6 +42,9 @@ enum Cmd {
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,
+        /// Also print the output hash and the step and row counts.
+        #[arg(long, short)]
+        verbose: bool,
     },
     /// Run a campaign (grid × Monte Carlo × Latin Hypercube over a base scenario), or
     /// `campaign merge DIR… --out DIR` to join shards. Writes runs.csv, groups.csv/json.
@@ -1215,6 +1218,7 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
             plot,
             channels,
             json,
+            verbose,
         } => {
             let sc = Scenario::load(&scenario)?;
             let precision = precision.or(sc.run.precision).unwrap_or(Precision::F64);
@@ -1247,7 +1251,8 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                     railsim_harness::runner::execute::<f64>(&setup, &scenario, &opts)?
                 }
             };
-            let (s, traces) = (o.summary, o.columns);
+            let (s, traces, peaks, comfort) = (o.summary, o.columns, o.peaks, o.comfort);
+            let judged = peaks.judged(setup.weight / 4.0);
             if let Some(p) = &plot {
                 let series: Vec<plot::Series> = names
                     .iter()
@@ -1280,40 +1285,81 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                             railsim_harness::runner::Speed::Profile(_) => None,
                         },
                         "output_every": setup.every,
-                        "summary": s
+                        "summary": s,
+                        "limits": judged,
+                        "comfort": comfort,
+                        "output": out.as_ref().map(|p| p.display().to_string()),
                     })
                 );
             } else {
                 say!(
-                    "railsim run {}: {} steps, {:.1} m, {} rows, hash {} ({secs:.2} s)",
+                    "railsim run {}: {:.1} m in {secs:.2} s ({})",
                     scenario.display(),
-                    s.steps,
                     s.distance_m,
-                    s.rows,
-                    s.hash
+                    match &out {
+                        Some(p) => format!("{} rows written to {}", s.rows, p.display()),
+                        None => "no output file: --out FILE.csv|.parquet".into(),
+                    }
+                );
+                if verbose {
+                    say!(
+                        "  {} steps, {} output rows, hash {}",
+                        s.steps,
+                        s.rows,
+                        s.hash
+                    );
+                }
+                for (label, j) in ["max |Y/Q|  ", "max dQ/Q   ", "max |sum Y|", "max Q      "]
+                    .iter()
+                    .zip(&judged)
+                {
+                    let kn = j.limit > 100.0; // forces in kN, quotients as they are
+                    let v = |x: f64| {
+                        if kn {
+                            format!("{:.1} kN", x / 1e3)
+                        } else {
+                            format!("{x:.3}")
+                        }
+                    };
+                    let at = if j.peak.at.is_empty() {
+                        "-".to_string()
+                    } else {
+                        format!(
+                            "{} at s {:.1} m, t {:.3} s",
+                            j.peak.at, j.peak.s_m, j.peak.t_s
+                        )
+                    };
+                    say!(
+                        "  {label} {:>9}  ({at})   limit {}: {}",
+                        v(j.peak.value),
+                        j.rule,
+                        if j.exceeded { "EXCEEDED" } else { "ok" }
+                    );
+                }
+                say!(
+                    "  Nadal (each wheel's flange angle and friction) exceeded {}   flange contact {}   wheel lift {}",
+                    s.nadal_exceeded,
+                    s.flange_contact,
+                    s.wheel_lift
                 );
                 say!(
-                    "  max |Y/Q| {:.3}   max dQ/Q {:.3}   max |sum Y| {:.1} kN   max Q {:.1} kN",
-                    s.max_abs_yq,
-                    s.max_dqq,
-                    s.max_abs_sum_y_n / 1e3,
-                    s.max_q_n / 1e3
+                    "  carbody front, 0.4-10 Hz: ay rms {:.3} max {:.3} m/s^2, az rms {:.3} max {:.3} m/s^2",
+                    comfort.ay_band_rms,
+                    comfort.ay_band_max,
+                    comfort.az_band_rms,
+                    comfort.az_band_max
                 );
                 say!(
-                    "  rms carbody ay {:.4} m/s^2   az {:.4} m/s^2 (front)",
-                    s.rms_body_ay_front,
-                    s.rms_body_az_front
+                    "  carbody front, unfiltered (with a curve's quasi-static a_u): ay rms {:.3} max {:.3} m/s^2, az rms {:.3} max {:.3} m/s^2",
+                    comfort.ay_rms,
+                    comfort.ay_max,
+                    comfort.az_rms,
+                    comfort.az_max
                 );
                 say!(
                     "  contact energy {:.1} J   specific resistance {:.4} N/kN",
                     s.energy_contact_j,
                     s.specific_resistance_n_per_kn
-                );
-                say!(
-                    "  wheel lift {}   flange contact {}   Nadal exceeded {}",
-                    s.wheel_lift,
-                    s.flange_contact,
-                    s.nadal_exceeded
                 );
             }
             Ok(())

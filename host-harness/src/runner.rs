@@ -344,6 +344,10 @@ pub struct RunOptions<'a> {
 #[derive(Clone, Debug, Default)]
 pub struct RunOutput {
     pub summary: Summary,
+    /// Where the safety maxima of `summary` occur (the same samples, the same values).
+    pub peaks: crate::peaks::Peaks,
+    /// The front carbody accelerations, unfiltered and in the 0.4–10 Hz comfort band.
+    pub comfort: crate::peaks::Comfort,
     /// How the start equilibrium was solved (`None`: the run started centred).
     pub equilibrium: Option<railsim_kernel::equilibrium::Report>,
     /// `columns[k][row]` is channel `keep[k]` (exact widening of f32 values).
@@ -504,6 +508,7 @@ fn drive<T: Real>(
     let mut h = Fnv1a::new();
     let mut vals = [T::ZERO; N_CHANNELS];
     let (mut say, mut saz) = (0.0, 0.0);
+    let (mut ay_front, mut az_front) = (Vec::new(), Vec::new());
     let mut k: u64 = 0;
     loop {
         let on_distance = profile.is_some() && !setup.timed;
@@ -561,6 +566,9 @@ fn drive<T: Real>(
         }
         say += o.body_ay[0].to_f64().powi(2);
         saz += o.body_az[0].to_f64().powi(2);
+        out.peaks.observe(&o);
+        ay_front.push(o.body_ay[0].to_f64());
+        az_front.push(o.body_az[0].to_f64());
         s.wheel_lift |= o.wheel_lift;
         s.flange_contact |= o.flange_contact;
         s.nadal_exceeded |= o.nadal_exceeded;
@@ -584,6 +592,7 @@ fn drive<T: Real>(
         0.0
     };
     s.hash = format!("{:016x}", h.finish());
+    out.comfort = crate::peaks::Comfort::of(&ay_front, &az_front, setup.dt * setup.every as f64);
     Ok(out)
 }
 

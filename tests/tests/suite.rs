@@ -31,6 +31,7 @@ mod plausibility;
 mod properties;
 mod quasi_static;
 mod restore_validation;
+mod run_summary;
 mod scalar_canary;
 mod scenario_features;
 mod stability;

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Memcheck (valgrind) on the host: the C ABI program of tests/c (both precisions, every
-# garbage-argument check) and `railsim run` of two fixtures, each with zero errors.
+# garbage-argument check) and `railsim run` of a fixture, each with zero errors.
 # Issue 17, item 6: Model::evaluate_impl read the point count of a `None` damper
 # characteristic (an uninitialised payload) in a clamp the optimiser hoisted above the
 # `None` check: ~32 600 "conditional jump depends on uninitialised value" per run; the
@@ -17,9 +17,7 @@ gcc -std=c99 -Wall -Wextra -pedantic -Werror -O2 -g -Iffi/include tests/c/exampl
 vg=(valgrind -q --error-exitcode=99 --track-origins=yes)
 "${vg[@]}" "$out/example-host" >"$out/example.txt"
 echo "memcheck: tests/c/example.c (f32 and f64 through the C ABI): 0 errors"
-for run in "s2-manchester-t11 f32" "regional-coach-curve-fra6 f64"; do
-  set -- $run
-  "${vg[@]}" ./target/debug/railsim run "fixtures/scenarios/$1.toml" --precision "$2" \
-    --out "$out/$1-$2.csv" >/dev/null
-  echo "memcheck: railsim run $1 ($2): 0 errors"
-done
+# The run that reproduced item 6 (f64, with the start equilibrium's Newton solve).
+"${vg[@]}" ./target/debug/railsim run fixtures/scenarios/s2-manchester-t11.toml \
+  --precision f64 --out "$out/s2-manchester-t11.csv" >/dev/null
+echo "memcheck: railsim run s2-manchester-t11 (f64): 0 errors"

@@ -1,0 +1,67 @@
+//! What `railsim run` prints (issue 18): where the output went, each maximum with its
+//! wheel, position and time against its limit, the comfort-band accelerations; the hash
+//! and counts only with `--verbose` (and always in `--json`, with the limits).
+
+use std::path::Path;
+use std::process::Command;
+
+fn railsim(args: &[&str]) -> (String, bool) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+    let o = Command::new(env!("CARGO_BIN_EXE_railsim"))
+        .current_dir(&root)
+        .args(args)
+        .output()
+        .unwrap();
+    (String::from_utf8(o.stdout).unwrap(), o.status.success())
+}
+
+#[test]
+fn the_summary_says_where_what_and_against_which_limit() {
+    let dir = std::env::temp_dir().join(format!("railsim-cli-summary-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("t43.csv");
+    let scenario = "fixtures/scenarios/s2-manchester-t43.toml";
+    let (text, ok) = railsim(&["run", scenario, "--out", csv.to_str().unwrap()]);
+    assert!(ok, "{text}");
+    eprintln!("{text}");
+    assert!(
+        text.contains(&format!("10800 rows written to {}", csv.display())),
+        "{text}"
+    );
+    assert!(!text.contains("hash"), "the hash is for --verbose: {text}");
+    for (label, want) in [
+        (
+            "max |Y/Q|",
+            "0.441  (w3r at s 67.3 m, t 2.424 s)   limit Y/Q 0.8 (EN 14363, R >= 250 m): ok",
+        ),
+        ("max dQ/Q", "0.323  (w3l at s 61.8 m"),
+        ("max |sum Y|", "21.6 kN  (ws4 at s 69.6 m"),
+        ("max Q", "70.7 kN  (w3r at s 62.6 m"),
+    ] {
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(label))
+            .unwrap();
+        assert!(line.contains(want), "{line}");
+    }
+    assert!(
+        text.contains("Prud'homme 10 kN + P0/3 = 46.4 kN (P0 109.1 kN): ok"),
+        "{text}"
+    );
+    assert!(text.contains("carbody front, 0.4-10 Hz: ay rms"), "{text}");
+    let (verbose, _) = railsim(&["run", scenario, "-v"]);
+    assert!(
+        verbose.contains("21600 steps, 10800 output rows, hash 8ba0751c2e1eab41"),
+        "{verbose}"
+    );
+    assert!(verbose.contains("no output file"), "{verbose}");
+    let (json, _) = railsim(&["run", scenario, "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["summary"]["hash"], "8ba0751c2e1eab41");
+    let limits = v["limits"].as_array().unwrap();
+    assert_eq!(limits.len(), 4);
+    assert_eq!(limits[0]["peak"]["at"], "w3r");
+    assert_eq!(limits[0]["exceeded"], false);
+    assert!(v["comfort"]["ay_band_rms"].as_f64().unwrap() > 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
