@@ -1297,7 +1297,12 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                     scenario.display(),
                     s.distance_m,
                     match &out {
-                        Some(p) => format!("{} rows written to {}", s.rows, p.display()),
+                        Some(p) => format!(
+                            "{} rows written to {}, units in {}",
+                            s.rows,
+                            p.display(),
+                            railsim_harness::output::sidecar_path(p).display()
+                        ),
                         None => "no output file: --out FILE.csv|.parquet".into(),
                     }
                 );

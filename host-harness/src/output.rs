@@ -13,17 +13,61 @@
 //! Only regular files are replaced: a `FILE` that exists and is anything else (a
 //! directory, a device node, a FIFO, a symbolic link) is refused before anything is
 //! written.
+//!
+//! **Units sidecar.** Beside `FILE` goes `FILE.json` ([`sidecar`]): the format, the
+//! precision and, per column in order, the channel's name, unit and description (the
+//! CSV keeps one header row of names, so that every CSV reader reads it). It is written,
+//! atomically too, after `FILE` is in place.
+//!
+//! **Values are written exactly as computed**, in the shortest text that reads back to
+//! the same bits in the run's precision. A channel that is physically zero can show
+//! rounding noise (a lateral force of 8.65e-31 N on a symmetric run): it is the value
+//! the kernel computed, and the run's hash covers it, so it is kept rather than written
+//! as 0 — a file that reproduces the run bit for bit is worth more than a tidy one.
 
 use railsim_kernel::Real;
 use railsim_kernel::sim::{CHANNELS, N_CHANNELS};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// The units sidecar of output file `dest`: `dest` with `.json` appended
+/// (`run.csv` → `run.csv.json`).
+pub fn sidecar_path(dest: &Path) -> PathBuf {
+    let mut s = dest.as_os_str().to_owned();
+    s.push(".json");
+    PathBuf::from(s)
+}
+
+/// The sidecar's JSON: format, precision, and every column's name, unit and description
+/// in file order.
+pub fn sidecar(dest: &Path, single: bool) -> String {
+    let parquet = dest
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("parquet"));
+    let columns: Vec<serde_json::Value> = CHANNELS
+        .iter()
+        .map(|(name, unit, about)| serde_json::json!({"name": name, "unit": unit, "description": about}))
+        .collect();
+    let v = serde_json::json!({
+        "file": dest.file_name().map(|n| n.to_string_lossy().into_owned()),
+        "format": if parquet { "parquet" } else { "csv" },
+        "precision": if single { "f32" } else { "f64" },
+        "units": "SI",
+        "written_by": format!("railsim {}", env!("CARGO_PKG_VERSION")),
+        "columns": columns,
+    });
+    let mut text = serde_json::to_string_pretty(&v).unwrap_or_default();
+    text.push('\n');
+    text
+}
+
 /// A file being written; [`RowWriter::commit`] makes it appear under its name.
 pub struct RowWriter {
     tmp: PathBuf,
     dest: PathBuf,
     sink: Sink,
+    /// f32 values (for the sidecar).
+    single: bool,
 }
 
 enum Sink {
@@ -203,6 +247,7 @@ impl RowWriter {
             tmp,
             dest: dest.into(),
             sink,
+            single,
         })
     }
 
@@ -236,7 +281,12 @@ impl RowWriter {
 
     /// Flushes, closes and renames the file to its final name.
     pub fn commit(self) -> anyhow::Result<()> {
-        let RowWriter { tmp, dest, sink } = self;
+        let RowWriter {
+            tmp,
+            dest,
+            sink,
+            single,
+        } = self;
         let r = (|| -> anyhow::Result<()> {
             match sink {
                 Sink::Csv { mut w, .. } => {
@@ -250,7 +300,10 @@ impl RowWriter {
             Ok(())
         })();
         match r {
-            Ok(()) => commit_temp(&tmp, &dest),
+            Ok(()) => {
+                commit_temp(&tmp, &dest)?;
+                write_atomic(&sidecar_path(&dest), sidecar(&dest, single).as_bytes())
+            }
             Err(e) => {
                 let _ = std::fs::remove_file(&tmp);
                 settled(&tmp);

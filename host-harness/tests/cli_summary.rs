@@ -25,10 +25,15 @@ fn the_summary_says_where_what_and_against_which_limit() {
     assert!(ok, "{text}");
     eprintln!("{text}");
     assert!(
-        text.contains(&format!("10800 rows written to {}", csv.display())),
+        text.contains(&format!(
+            "10800 rows written to {}, units in {}.json",
+            csv.display(),
+            csv.display()
+        )),
         "{text}"
     );
     assert!(!text.contains("hash"), "the hash is for --verbose: {text}");
+    assert!(dir.join("t43.csv.json").exists());
     for (label, want) in [
         (
             "max |Y/Q|",

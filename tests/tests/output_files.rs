@@ -43,7 +43,58 @@ fn check<T: railsim_kernel::Real>(widen: fn(&Field) -> Option<u64>) {
     assert_eq!(rows, s.rows);
     // Bit-exact: the same 64-bit hash as the run itself computed.
     assert_eq!(format!("{:016x}", h.finish()), s.hash, "{}", T::NAME);
+    let side = railsim_harness::output::sidecar_path(&out);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&side).unwrap()).unwrap();
+    assert_eq!(v["format"], "parquet");
+    assert_eq!(v["precision"], T::NAME);
     let _ = std::fs::remove_file(out);
+    let _ = std::fs::remove_file(side);
+}
+
+/// The units sidecar (issue 18): `FILE.csv.json` beside the CSV, one entry per column in
+/// the header's order with the channel's unit and description; a run that fails writes
+/// neither file.
+#[test]
+fn csv_output_has_a_units_sidecar() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/scenarios/s3-uicz-r600-cat2.toml");
+    let sc = Scenario::load(&path).unwrap();
+    let dir = std::env::temp_dir().join(format!("railsim-sidecar-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.join("run.csv");
+    runner::run::<f32>(&sc, &path, Some(&out)).unwrap();
+    let side = dir.join("run.csv.json");
+    assert_eq!(railsim_harness::output::sidecar_path(&out), side);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&side).unwrap()).unwrap();
+    assert_eq!(
+        (&v["format"], &v["precision"], &v["file"]),
+        (&"csv".into(), &"f32".into(), &"run.csv".into())
+    );
+    let header = std::fs::read_to_string(&out).unwrap();
+    let names: Vec<&str> = header.lines().next().unwrap().split(',').collect();
+    let cols = v["columns"].as_array().unwrap();
+    assert_eq!(cols.len(), railsim_kernel::sim::N_CHANNELS);
+    for ((c, n), (name, unit, about)) in cols.iter().zip(&names).zip(railsim_kernel::sim::CHANNELS)
+    {
+        assert_eq!((c["name"].as_str(), *n), (Some(name), name));
+        assert_eq!(c["unit"].as_str(), Some(unit));
+        assert_eq!(c["description"].as_str(), Some(about));
+    }
+    let w1l_q = cols.iter().find(|c| c["name"] == "w1l_q").unwrap();
+    assert_eq!(w1l_q["unit"], "N");
+    // A failed run (a step beyond the stability limit is refused before any step) leaves
+    // no file and no sidecar.
+    let bad = format!(
+        "{}\n[solver]\ndt = \"5 ms\"\n",
+        std::fs::read_to_string(&path).unwrap()
+    );
+    let sc = Scenario::parse(&bad, &path).unwrap();
+    let out2 = dir.join("failed.csv");
+    assert!(runner::run::<f64>(&sc, &path, Some(&out2)).is_err());
+    assert!(!out2.exists() && !dir.join("failed.csv.json").exists());
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
