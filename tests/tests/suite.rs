@@ -16,6 +16,7 @@ mod contact_geometry;
 mod contact_zone;
 mod curving;
 mod determinism;
+mod docs_keys;
 mod energy_balance;
 mod faults;
 mod fuzz_regressions;
