@@ -1263,12 +1263,19 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                         y: &traces[k + 1],
                     })
                     .collect();
-                plot::lines(
+                let units: Vec<&str> = names
+                    .iter()
+                    .map(|n| {
+                        railsim_harness::runner::channel_index(n)
+                            .map(|i| railsim_kernel::sim::CHANNELS[i].1)
+                    })
+                    .collect::<anyhow::Result<_>>()?;
+                plot::lines_by_unit(
                     p,
                     &format!("railsim run {}", scenario.display()),
-                    "s [m]",
-                    "value [SI]",
+                    "carbody position s [m]",
                     &series,
+                    &units,
                 )?;
             }
             let secs = t0.elapsed().as_secs_f64();

@@ -341,15 +341,113 @@ fn lines_impl(
     markers: bool,
 ) -> Result<()> {
     prepare(path)?;
-    let data = series
-        .iter()
-        .map(|s| points(s, 1.0, false))
-        .collect::<Result<Vec<_>>>()?;
     let root = BitMapBackend::new(path, LINES_SIZE).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
+    draw_lines(&root, title, x_label, y_label, series, markers, 1.0)?;
+    root.present()
+        .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))
+}
+
+/// An SI unit in engineering scale for a plot axis: the factor to multiply values by
+/// and the unit then shown (m → mm, rad → mrad, N → kN, N·m → kN·m, W → kW; a
+/// quotient's `1` is shown as `-`; anything else as it is).
+pub fn engineering(unit: &str) -> (f64, String) {
+    match unit {
+        "m" => (1e3, "mm".into()),
+        "rad" => (1e3, "mrad".into()),
+        "N" => (1e-3, "kN".into()),
+        "N m" | "N·m" | "Nm" => (1e-3, "kN·m".into()),
+        "W" => (1e-3, "kW".into()),
+        "1" | "" => (1.0, "-".into()),
+        u => (1.0, u.into()),
+    }
+}
+
+/// One panel of [`lines_by_unit`]: the series (indices into its input) that share a
+/// unit, the unit shown and the factor their values are multiplied by.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    pub unit: String,
+    pub scale: f64,
+    pub series: Vec<usize>,
+}
+
+/// Groups series by unit, in order of first appearance.
+pub fn panels_by_unit(units: &[&str]) -> Vec<Panel> {
+    let mut panels: Vec<Panel> = Vec::new();
+    for (i, u) in units.iter().enumerate() {
+        let (scale, unit) = engineering(u);
+        match panels.iter_mut().find(|p| p.unit == unit) {
+            Some(p) => p.series.push(i),
+            None => panels.push(Panel {
+                unit,
+                scale,
+                series: vec![i],
+            }),
+        }
+    }
+    panels
+}
+
+/// Line plot with one panel per unit, stacked (a shared x axis), each in engineering
+/// scale: Y/Q and ΣY never share an axis. `units[i]` is the SI unit of `series[i]`.
+/// Returns the panels drawn.
+pub fn lines_by_unit(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    series: &[Series],
+    units: &[&str],
+) -> Result<Vec<Panel>> {
+    ensure!(
+        series.len() == units.len(),
+        "{} series but {} units",
+        series.len(),
+        units.len()
+    );
+    prepare(path)?;
+    let panels = panels_by_unit(units);
+    let n = panels.len().max(1) as u32;
+    let size = (LINES_SIZE.0, 80 + 330 * n);
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_err)?;
+    let root = root.titled(title, (FONT, 26)).map_err(plot_err)?;
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (p, area) in panels.iter().zip(&areas) {
+        let members: Vec<Series> = p.series.iter().map(|&i| series[i]).collect();
+        let names: Vec<&str> = members.iter().map(|s| s.name).collect();
+        draw_lines(
+            area,
+            "",
+            x_label,
+            &format!("{} [{}]", names.join(", "), p.unit),
+            &members,
+            false,
+            p.scale,
+        )?;
+    }
+    root.present()
+        .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))?;
+    Ok(panels)
+}
+
+/// Draws `series` (values × `y_scale`) into `root`: the body of [`lines`].
+fn draw_lines<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    markers: bool,
+    y_scale: f64,
+) -> Result<()> {
+    let data = series
+        .iter()
+        .map(|s| points(s, y_scale, false))
+        .collect::<Result<Vec<_>>>()?;
     let xr = linear_range(data.iter().flatten().map(|p| p.0));
     let yr = linear_range(data.iter().flatten().map(|p| p.1));
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(title, (FONT, 26))
         .margin(12)
         .x_label_area_size(45)
@@ -390,8 +488,7 @@ fn lines_impl(
             .draw()
             .map_err(plot_err)?;
     }
-    root.present()
-        .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))
+    Ok(())
 }
 
 /// Width and height of a PNG file from its IHDR chunk (for tests and checks).
@@ -877,6 +974,25 @@ pub fn spectrogram(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn series_are_grouped_by_unit_in_engineering_scale() {
+        let p = super::panels_by_unit(&["1", "N", "m", "1", "N", "m/s^2", "rad"]);
+        let got: Vec<(&str, f64, Vec<usize>)> = p
+            .iter()
+            .map(|p| (p.unit.as_str(), p.scale, p.series.clone()))
+            .collect();
+        assert_eq!(
+            got,
+            vec![
+                ("-", 1.0, vec![0, 3]),
+                ("kN", 1e-3, vec![1, 4]),
+                ("mm", 1e3, vec![2]),
+                ("m/s^2", 1.0, vec![5]),
+                ("mrad", 1e3, vec![6]),
+            ]
+        );
+    }
+
     use super::*;
 
     fn file_len(p: &Path) -> u64 {

@@ -70,3 +70,27 @@ fn the_summary_says_where_what_and_against_which_limit() {
     assert!(v["comfort"]["ay_band_rms"].as_f64().unwrap() > 0.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `railsim run --plot` draws one panel per unit in engineering scale (issue 18: Y/Q and
+/// ΣY shared a "value [SI]" axis): quotients [-], forces [kN], displacements [mm] give
+/// three stacked panels, 80 + 3 × 330 px high.
+#[test]
+fn run_plots_one_panel_per_unit() {
+    let dir = std::env::temp_dir().join(format!("railsim-cli-plot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("t43.png");
+    let (text, ok) = railsim(&[
+        "run",
+        "fixtures/scenarios/s2-manchester-t43.toml",
+        "--plot",
+        png.to_str().unwrap(),
+        "--channels",
+        "w1r_yq,w1l_yq,ws1_sum_y,ws1_y,w1r_q",
+    ]);
+    assert!(ok, "{text}");
+    assert_eq!(
+        railsim_harness::plot::png_size(&png).unwrap(),
+        (1400, 80 + 3 * 330)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
