@@ -195,7 +195,18 @@ pub fn render(
             })
             .collect();
         let p = dir.join(format!("trace-{ch}.png"));
-        plot::lines(&p, &format!("{}: {ch}", m.name), "t [s]", ch, &series)?;
+        // The channel's unit in engineering scale (kN, mm, mrad) on the axis.
+        let unit = crate::runner::channel_index(ch)
+            .map(|i| railsim_kernel::sim::CHANNELS[i].1)
+            .unwrap_or("");
+        plot::lines_by_unit(
+            &p,
+            &format!("{}: {ch}", m.name),
+            "t [s]",
+            Some(ch),
+            &series,
+            &vec![unit; series.len()],
+        )?;
         done(p);
     }
     if let Some(st) = &ps.stft {

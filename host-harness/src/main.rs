@@ -1274,6 +1274,7 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                     p,
                     &format!("railsim run {}", scenario.display()),
                     "carbody position s [m]",
+                    None,
                     &series,
                     &units,
                 )?;
@@ -1517,6 +1518,11 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                 for (name, r, t) in &stats {
                     say!("{name:<12} {:>12.4} {:>16.4}", r * 1e3, t * 1e3);
                 }
+                say!(
+                    "rms: of the record, wavelengths {:.2} m (2 dx) to {:.0} m (its length); target: the spectrum over all wavelengths (the shaping filter's stationary variance)",
+                    2.0 * d,
+                    n as f64 * d
+                );
             }
             if let Some(pp) = &plot {
                 plot_track(pp, &rec, &input, preset, d)?;
@@ -1534,14 +1540,30 @@ fn plot_track(
     dx: f64,
 ) -> anyhow::Result<()> {
     let s = rec.col("s");
-    let show = s.len().min((2000.0 / dx) as usize).max(2);
     let names = ["alignment", "vertical", "gauge", "crosslevel"];
+    // The whole record (plot::points draws a min/max envelope of long ones), each
+    // channel's legend with its RMS and the wavelength band that RMS covers.
+    let length = s.len() as f64 * dx;
+    let labels: Vec<String> = names
+        .iter()
+        .map(|n| {
+            let x = rec.col(n);
+            let m = x.iter().sum::<f64>() / x.len().max(1) as f64;
+            let v = x.iter().map(|y| (y - m) * (y - m)).sum::<f64>() / x.len().max(1) as f64;
+            format!(
+                "{n}: rms {:.2} mm (λ {:.2}–{length:.0} m)",
+                v.sqrt() * 1e3,
+                2.0 * dx
+            )
+        })
+        .collect();
     let profiles: Vec<plot::Series> = names
         .iter()
-        .map(|n| plot::Series {
-            name: n,
-            x: &s[..show],
-            y: &rec.col(n)[..show],
+        .zip(&labels)
+        .map(|(n, l)| plot::Series {
+            name: l,
+            x: s,
+            y: rec.col(n),
         })
         .collect();
     let nper = (s.len() / 8)
@@ -1576,10 +1598,8 @@ fn plot_track(
         .map(|(n, x, y)| plot::Series { name: n, x, y })
         .collect();
     let title = format!(
-        "railsim track: {} (dx = {dx} m)",
-        preset
-            .map(|p| format!("{p:?}"))
-            .unwrap_or_else(|| "user".into())
+        "railsim track: {}, dx = {dx} m, {length:.0} m",
+        trackgen::spectrum_title(preset)
     );
     plot::profile_and_psd(path, &title, &profiles, &est_s, &tgt_s)
 }

@@ -160,17 +160,6 @@ fn colour(i: usize) -> RGBColor {
     }
 }
 
-/// Target curves: the first black, the others in dark palette colours;
-/// all drawn thick and dashed.
-fn target_colour(i: usize) -> RGBColor {
-    if i == 0 {
-        BLACK
-    } else {
-        let RGBColor(r, g, b) = colour(i - 1);
-        RGBColor(r / 2, g / 2, b / 2)
-    }
-}
-
 fn prepare(path: &Path) -> Result<()> {
     ensure_font()?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -223,25 +212,43 @@ fn profile_panel(area: &DrawingArea<BitMapBackend, Shift>, profiles: &[Series]) 
     Ok(())
 }
 
-/// Draws the log–log PSD panel.
+/// Draws the log–log PSD panel, against wavenumber Ω or (`wavelength`) against
+/// λ = 2π/Ω.
 fn psd_panel(
     area: &DrawingArea<BitMapBackend, Shift>,
     est: &[Series],
     target: &[Series],
+    wavelength: bool,
 ) -> Result<()> {
+    let to_x = |pts: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
+        if wavelength {
+            pts.into_iter()
+                .map(|(o, y)| (2.0 * std::f64::consts::PI / o, y))
+                .collect()
+        } else {
+            pts
+        }
+    };
     let est_pts = est
         .iter()
-        .map(|s| points(s, 1.0, true))
+        .map(|s| points(s, 1.0, true).map(to_x))
         .collect::<Result<Vec<_>>>()?;
     let tgt_pts = target
         .iter()
-        .map(|s| points(s, 1.0, true))
+        .map(|s| points(s, 1.0, true).map(to_x))
         .collect::<Result<Vec<_>>>()?;
     let all = || est_pts.iter().chain(&tgt_pts).flatten();
     let xr = log_range(all().map(|p| p.0));
     let yr = log_range(all().map(|p| p.1));
     let mut chart = ChartBuilder::on(area)
-        .caption("power spectral density", (FONT, 22))
+        .caption(
+            if wavelength {
+                "power spectral density against wavelength"
+            } else {
+                "power spectral density against wavenumber"
+            },
+            (FONT, 22),
+        )
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(80)
@@ -249,7 +256,11 @@ fn psd_panel(
         .map_err(plot_err)?;
     chart
         .configure_mesh()
-        .x_desc("wavenumber Ω [rad/m]")
+        .x_desc(if wavelength {
+            "wavelength λ = 2π/Ω [m]"
+        } else {
+            "wavenumber Ω [rad/m]"
+        })
         .y_desc("S [m²/(rad/m)]")
         .x_label_formatter(&|v| format!("{v:.0e}"))
         .y_label_formatter(&|v| format!("{v:.0e}"))
@@ -257,8 +268,11 @@ fn psd_panel(
         .axis_desc_style((FONT, 18))
         .draw()
         .map_err(plot_err)?;
+    // An estimate in its channel's colour, lightened; its target in the full colour,
+    // dashed and thick: each target is told apart by the colour it shares with its
+    // estimate (they used to be near-black shades).
     for (i, (s, pts)) in est.iter().zip(est_pts).enumerate() {
-        let c = colour(i);
+        let c = colour(i).mix(0.45);
         chart
             .draw_series(LineSeries::new(pts, c.stroke_width(1)))
             .map_err(plot_err)?
@@ -266,7 +280,7 @@ fn psd_panel(
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], c.stroke_width(2)));
     }
     for (i, (s, pts)) in target.iter().zip(tgt_pts).enumerate() {
-        let c = target_colour(i);
+        let c = colour(i);
         chart
             .draw_series(DashedLineSeries::new(pts, 12, 6, c.stroke_width(3)))
             .map_err(plot_err)?
@@ -279,17 +293,24 @@ fn psd_panel(
             .label_font((FONT, 16))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .position(SeriesLabelPosition::LowerLeft)
+            // Spectra fall with wavenumber: the empty corner is lower left against Ω,
+            // lower right against λ.
+            .position(if wavelength {
+                SeriesLabelPosition::LowerRight
+            } else {
+                SeriesLabelPosition::LowerLeft
+            })
             .draw()
             .map_err(plot_err)?;
     }
     Ok(())
 }
 
-/// Writes a 1400×1000 PNG to `path`: on top the `profiles` against distance
+/// Writes a 1400×1500 PNG to `path`: on top the `profiles` against distance
 /// s [m] (values in m, shown in mm), below the log–log PSD S [m²/(rad/m)]
-/// against wavenumber Ω [rad/m], `psd_est` as thin lines and each of
-/// `psd_target` as a thick dashed line (the first one black). Missing parent
+/// against wavenumber Ω [rad/m] and, at the bottom, against wavelength λ = 2π/Ω
+/// [m]; `psd_est` as thin lines in their channel's colour lightened, each of
+/// `psd_target` as a thick dashed line in its channel's colour. Missing parent
 /// directories are created.
 pub fn profile_and_psd(
     path: &Path,
@@ -299,12 +320,14 @@ pub fn profile_and_psd(
     psd_target: &[Series],
 ) -> Result<()> {
     prepare(path)?;
-    let root = BitMapBackend::new(path, (1400, 1000)).into_drawing_area();
+    let root = BitMapBackend::new(path, (1400, 1500)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let body = root.titled(title, (FONT, 28)).map_err(plot_err)?;
-    let (top, bottom) = body.split_vertically(body.relative_to_height(0.42));
+    let (top, rest) = body.split_vertically(body.relative_to_height(0.3));
+    let (middle, bottom) = rest.split_vertically(rest.relative_to_height(0.5));
     profile_panel(&top, profiles)?;
-    psd_panel(&bottom, psd_est, psd_target)?;
+    psd_panel(&middle, psd_est, psd_target, false)?;
+    psd_panel(&bottom, psd_est, psd_target, true)?;
     root.present()
         .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))
 }
@@ -391,11 +414,14 @@ pub fn panels_by_unit(units: &[&str]) -> Vec<Panel> {
 
 /// Line plot with one panel per unit, stacked (a shared x axis), each in engineering
 /// scale: Y/Q and ΣY never share an axis. `units[i]` is the SI unit of `series[i]`.
-/// Returns the panels drawn.
+/// `y_name` names the quantity on every panel's axis (a campaign's trace plot: the
+/// channel, its runs in the legend); without it the axis lists the series' names when
+/// they are short. Returns the panels drawn.
 pub fn lines_by_unit(
     path: &Path,
     title: &str,
     x_label: &str,
+    y_name: Option<&str>,
     series: &[Series],
     units: &[&str],
 ) -> Result<Vec<Panel>> {
@@ -407,8 +433,13 @@ pub fn lines_by_unit(
     );
     prepare(path)?;
     let panels = panels_by_unit(units);
+    // One panel: the size of [`lines`]; more: 330 px each under the title.
     let n = panels.len().max(1) as u32;
-    let size = (LINES_SIZE.0, 80 + 330 * n);
+    let size = if n == 1 {
+        LINES_SIZE
+    } else {
+        (LINES_SIZE.0, 80 + 330 * n)
+    };
     let root = BitMapBackend::new(path, size).into_drawing_area();
     root.fill(&WHITE).map_err(plot_err)?;
     let root = root.titled(title, (FONT, 26)).map_err(plot_err)?;
@@ -416,15 +447,16 @@ pub fn lines_by_unit(
     for (p, area) in panels.iter().zip(&areas) {
         let members: Vec<Series> = p.series.iter().map(|&i| series[i]).collect();
         let names: Vec<&str> = members.iter().map(|s| s.name).collect();
-        draw_lines(
-            area,
-            "",
-            x_label,
-            &format!("{} [{}]", names.join(", "), p.unit),
-            &members,
-            false,
-            p.scale,
-        )?;
+        // The channels' names on the axis when they are short (the legend has them too).
+        let names = y_name
+            .map(str::to_string)
+            .unwrap_or_else(|| names.join(", "));
+        let y_label = if names.chars().count() <= 40 {
+            format!("{names} [{}]", p.unit)
+        } else {
+            format!("[{}]", p.unit)
+        };
+        draw_lines(area, "", x_label, &y_label, &members, false, p.scale)?;
     }
     root.present()
         .map_err(|e| anyhow!("writing {}: {e:?}", path.display()))?;

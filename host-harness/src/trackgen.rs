@@ -209,3 +209,14 @@ pub fn sample_count(
     }
     Ok(n as usize)
 }
+
+/// A spectrum preset in words, for titles ("FRA class 4", not `Fra(4)`).
+pub fn spectrum_title(p: Option<railsim_kernel::track::spectrum::Preset>) -> String {
+    use railsim_kernel::track::spectrum::Preset;
+    match p {
+        Some(Preset::Fra(c)) => format!("FRA class {c}"),
+        Some(Preset::ErriLow) => "ERRI low disturbance".into(),
+        Some(Preset::ErriHigh) => "ERRI high disturbance".into(),
+        None => "user spectra".into(),
+    }
+}

@@ -94,3 +94,33 @@ fn run_plots_one_panel_per_unit() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `railsim track --plot` (issue 18): the whole record, the PSD against wavenumber and
+/// against wavelength (three panels, 1400 × 1500 px), the title in words, and the text
+/// says which wavelength band its RMS covers.
+#[test]
+fn track_plot_and_rms_say_what_they_show() {
+    use railsim_harness::trackgen::spectrum_title;
+    use railsim_kernel::track::spectrum::Preset;
+    assert_eq!(spectrum_title(Some(Preset::Fra(4))), "FRA class 4");
+    assert_eq!(
+        spectrum_title(Some(Preset::ErriLow)),
+        "ERRI low disturbance"
+    );
+    let dir = std::env::temp_dir().join(format!("railsim-cli-track-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let png = dir.join("track.png");
+    let (text, ok) = railsim(&[
+        "track",
+        "fixtures/scenarios/track-fra4-tangent.toml",
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(ok, "{text}");
+    assert!(
+        text.contains("rms: of the record, wavelengths 0.50 m (2 dx) to 10000 m (its length)"),
+        "{text}"
+    );
+    assert_eq!(railsim_harness::plot::png_size(&png).unwrap(), (1400, 1500));
+    let _ = std::fs::remove_dir_all(&dir);
+}
