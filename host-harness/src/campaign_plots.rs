@@ -93,12 +93,16 @@ pub fn render(
     let mut written = Vec::new();
     let mut done = |p: std::path::PathBuf| written.push(p.display().to_string());
     for name in &ps.metrics {
-        let g = per_group(m, rows, gs, name);
+        let (scale, axis) = metric_axis(name);
+        let g: Vec<(String, Vec<f64>)> = per_group(m, rows, gs, name)
+            .into_iter()
+            .map(|(k, v)| (k, v.into_iter().map(|x| x * scale).collect()))
+            .collect();
         let p = dir.join(format!("box-{name}.png"));
-        plot::boxplots(&p, &format!("{}: {name} per group", m.name), name, &g)?;
+        plot::boxplots(&p, &format!("{}: {name} per group", m.name), &axis, &g)?;
         done(p);
         let p = dir.join(format!("hist-{name}.png"));
-        plot::histograms(&p, &format!("{}: {name}", m.name), name, &g)?;
+        plot::histograms(&p, &format!("{}: {name}", m.name), &axis, &g)?;
         done(p);
     }
     for l in &ps.lines {
@@ -278,4 +282,29 @@ pub fn render(
         done(p);
     }
     Ok(written)
+}
+
+/// A metric's axis: the factor to engineering scale and the label with its unit, from
+/// the metric's name (`max_q_n` → ×1e-3, "max_q [kN]"; `max_abs_yq` → "max_abs_yq [-]";
+/// `specific_resistance_n_per_kn` → "[N/kN]"; carbody accelerations → "[m/s^2]").
+pub fn metric_axis(name: &str) -> (f64, String) {
+    let (stem, unit) = if let Some(s) = name.strip_suffix("_n_per_kn") {
+        (s, "N/kN")
+    } else if let Some(s) = name.strip_suffix("_n") {
+        (s, "N")
+    } else if let Some(s) = name.strip_suffix("_j") {
+        (s, "J")
+    } else if let Some(s) = name.strip_suffix("_w") {
+        (s, "W")
+    } else if let Some(s) = name.strip_suffix("_m") {
+        (s, "m")
+    } else if name.contains("body_a") {
+        (name, "m/s^2")
+    } else if name.contains("yq") || name.contains("dqq") {
+        (name, "1")
+    } else {
+        return (1.0, name.to_string());
+    };
+    let (scale, shown) = plot::engineering(unit);
+    (scale, format!("{stem} [{shown}]"))
 }

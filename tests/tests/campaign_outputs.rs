@@ -418,3 +418,31 @@ impl Setup {
         railsim_harness::runner::Setup::new(&sc, p).unwrap()
     }
 }
+
+/// Campaign plot axes in engineering units from the metric's name (issue 18: boxplots
+/// of max Q were labelled `max_q_n` in N, 1 200 000.0).
+#[test]
+fn metric_axes_carry_units_in_engineering_scale() {
+    use railsim_harness::campaign_plots::metric_axis;
+    assert_eq!(metric_axis("max_q_n"), (1e-3, "max_q [kN]".to_string()));
+    assert_eq!(
+        metric_axis("max_abs_sum_y_n"),
+        (1e-3, "max_abs_sum_y [kN]".to_string())
+    );
+    assert_eq!(
+        metric_axis("max_abs_yq"),
+        (1.0, "max_abs_yq [-]".to_string())
+    );
+    assert_eq!(
+        metric_axis("specific_resistance_n_per_kn"),
+        (1.0, "specific_resistance [N/kN]".to_string())
+    );
+    assert_eq!(
+        metric_axis("rms_body_ay_front_0p4_10hz"),
+        (1.0, "rms_body_ay_front_0p4_10hz [m/s^2]".to_string())
+    );
+    assert_eq!(
+        metric_axis("energy_contact_j"),
+        (1.0, "energy_contact [J]".to_string())
+    );
+}
