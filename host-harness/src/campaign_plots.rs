@@ -130,9 +130,14 @@ pub fn render(
                     .enumerate()
                     .map(|(k, g)| numeric(&g.labels[xi]).unwrap_or(k as f64))
                     .collect();
+                let scale = metric_axis(&l.metric).0;
                 let y = sel
                     .iter()
-                    .map(|g| g.metrics.get(&l.metric).map_or(f64::NAN, |s| s.mean))
+                    .map(|g| {
+                        g.metrics
+                            .get(&l.metric)
+                            .map_or(f64::NAN, |s| s.mean * scale)
+                    })
                     .collect();
                 (
                     if lv.is_empty() {
@@ -154,7 +159,7 @@ pub fn render(
             &p,
             &format!("{}: group mean of {}", m.name, l.metric),
             &format!("{} (SI)", l.x),
-            &l.metric,
+            &metric_axis(&l.metric).1,
             &series,
         )?;
         done(p);
