@@ -1237,6 +1237,9 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
                 keep.push(railsim_harness::runner::channel_index(n)?);
             }
             let setup = railsim_harness::runner::Setup::new(&sc, &scenario)?;
+            for w in railsim_harness::runner::impossible_curves(&setup) {
+                eprintln!("warning: {}: {w}", scenario.display());
+            }
             let opts = railsim_harness::runner::RunOptions {
                 out: out.as_deref(),
                 keep,

@@ -628,7 +628,7 @@ pub fn step_error(
         v * 3.6
     );
     if let Some((r, h, a)) = curve_at(&setup.input, at, v)
-        && a.abs() > 2.5
+        && a.abs() > A_U_BEYOND_ANY_VEHICLE
     {
         m.push_str(&format!(
             "; likely cause: the curve here (R {:.0} m, cant {:.0} mm) at {:.0} km/h has an unbalanced lateral acceleration of {a:.1} m/s², beyond what any vehicle runs at (about 2 m/s² at most)",
@@ -638,6 +638,49 @@ pub fn step_error(
         ));
     }
     anyhow::anyhow!(m)
+}
+
+/// The unbalanced lateral acceleration beyond which no vehicle runs [m/s²] (cant
+/// deficiency ≈ 380 mm; tilting trains stop near 2 m/s²): [`step_error`]'s likely cause
+/// and [`impossible_curves`]' threshold.
+pub const A_U_BEYOND_ANY_VEHICLE: f64 = 2.5;
+
+/// The curves the run will take at an unbalanced lateral acceleration beyond what any
+/// vehicle runs at ([`A_U_BEYOND_ANY_VEHICLE`]), at the fastest speed the scenario
+/// prescribes (issue 18: checked up front where it is cheap; such a run is likely to
+/// diverge or derail, and a study of exactly that is legitimate, so this warns and does
+/// not refuse). One line each: "curve 2 at 120 m (R 50 m, cant 0 mm) at 200.0 km/h:
+/// unbalanced lateral acceleration 61.7 m/s²".
+pub fn impossible_curves(setup: &Setup) -> Vec<String> {
+    use railsim_kernel::track::geometry::SectionParams;
+    let v = match &setup.speed {
+        Speed::Constant(v) => *v,
+        Speed::Profile(p) => p.iter().map(|&(_, v)| v).fold(0.0, f64::max),
+    };
+    let mut x = 0.0;
+    let mut out = Vec::new();
+    for (k, sec) in setup.input.sections.iter().enumerate() {
+        let len = match *sec {
+            SectionParams::Tangent { length, .. }
+            | SectionParams::Spiral { length, .. }
+            | SectionParams::Curve { length, .. } => length,
+        };
+        if let SectionParams::Curve { radius, cant, .. } = *sec {
+            let a =
+                crate::curves::unbalanced_acceleration(v, radius, cant, setup.input.rail_centres);
+            if a.abs() > A_U_BEYOND_ANY_VEHICLE {
+                out.push(format!(
+                    "curve {} at {x:.0} m (R {:.0} m, cant {:.0} mm) at {:.1} km/h: unbalanced lateral acceleration {a:.1} m/s², beyond what any vehicle runs at (about 2 m/s² at most)",
+                    k + 1,
+                    radius.abs(),
+                    cant * 1e3,
+                    v * 3.6
+                ));
+            }
+        }
+        x += len;
+    }
+    out
 }
 
 /// The circular curve at track position `s` [m], if any: radius [m], cant height [m] and

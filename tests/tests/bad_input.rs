@@ -911,6 +911,32 @@ fn a_diverged_run_names_the_state_the_place_and_the_likely_cause() {
             "unbalanced lateral acceleration of 61.7 m/s²",
         ],
     );
+    // Checked up front too (a warning: a study of exactly this is legitimate): the
+    // curve, where it starts, and its unbalanced acceleration at the run's speed; no
+    // fixture is warned about.
+    let w = railsim_harness::runner::impossible_curves(
+        &railsim_harness::runner::Setup::new(&sc, path).unwrap(),
+    );
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_has(
+        &w[0],
+        &[
+            "curve 3 at 150 m (R 50 m, cant 0 mm) at 200.0 km/h",
+            "61.7 m/s²",
+        ],
+    );
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/scenarios");
+    for f in std::fs::read_dir(&dir).unwrap() {
+        let f = f.unwrap().path();
+        let fx = Scenario::load(&f).unwrap();
+        if fx.vehicle.is_some() {
+            let setup = railsim_harness::runner::Setup::new(&fx, &f).unwrap();
+            assert!(
+                railsim_harness::runner::impossible_curves(&setup).is_empty(),
+                "{f:?}"
+            );
+        }
+    }
     // The position is past the spiral's end at 150 m: inside the curve.
     let s_at: f64 = m
         .split(", s = ")
