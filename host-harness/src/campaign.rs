@@ -1135,10 +1135,9 @@ pub fn en14363_metrics(s: &[f64], cols: &[Vec<f64>], dt: f64) -> Vec<f64> {
     m.extend(agg(8..12));
     let bp = dsp::bandpass(BAND_HZ[0], BAND_HZ[1], 1.0 / dt);
     for c in &cols[12..14] {
-        let y = dsp::filter(&bp, c);
-        let n = y.len().max(1) as f64;
-        m.push((y.iter().map(|v| v * v).sum::<f64>() / n).sqrt());
-        m.push(y.iter().fold(0.0, |a: f64, v| a.max(v.abs())));
+        let (rms, max) = dsp::rms_max(&dsp::filter(&bp, c));
+        m.push(rms);
+        m.push(max);
     }
     m
 }

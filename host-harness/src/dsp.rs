@@ -102,6 +102,15 @@ pub fn cascade_gain(c: &[Biquad], f: f64, fs: f64) -> f64 {
     c.iter().map(|b| b.gain(f, fs)).product()
 }
 
+/// RMS and largest |value| of `x` (0, 0 for an empty slice).
+pub fn rms_max(x: &[f64]) -> (f64, f64) {
+    let n = x.len().max(1) as f64;
+    (
+        (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt(),
+        x.iter().fold(0.0, |a: f64, v| a.max(v.abs())),
+    )
+}
+
 /// Filters `x` through the cascade (causal, one pass). The states start in the steady
 /// state of a constant input equal to `x[0]` (scipy's `lfilter_zi` idea), so a signal
 /// that starts at a non-zero level (the quasi-static a_u of a curve) does not ring.

@@ -1396,34 +1396,10 @@ fn other(cmd: Cmd) -> anyhow::Result<()> {
             Ok(())
         }
         Cmd::Selftest => {
-            use railsim_kernel::selftest;
-            let none = || anyhow::anyhow!("selftest computation failed");
-            say!(
-                "selftest stream f32 {:016x}",
-                selftest::stream_hash::<f32>().ok_or_else(none)?
-            );
-            say!(
-                "selftest vehicle f32 {:016x}",
-                selftest::vehicle_hash::<f32>().ok_or_else(none)?
-            );
-            say!(
-                "selftest stream f64 {:016x}",
-                selftest::stream_hash::<f64>().ok_or_else(none)?
-            );
-            say!(
-                "selftest vehicle f64 {:016x}",
-                selftest::vehicle_hash::<f64>().ok_or_else(none)?
-            );
-            say!(
-                "selftest lateral f32 {:016x}",
-                selftest::lateral_hash::<f32>().ok_or_else(none)?
-            );
-            say!(
-                "selftest lateral f64 {:016x}",
-                selftest::lateral_hash::<f64>().ok_or_else(none)?
-            );
-            say!("selftest math f32 {:016x}", selftest::math_hash::<f32>());
-            say!("selftest math f64 {:016x}", selftest::math_hash::<f64>());
+            for (name, h) in railsim_kernel::selftest::hashes() {
+                let h = h.ok_or_else(|| anyhow::anyhow!("selftest {name}: computation failed"))?;
+                say!("selftest {name} {h:016x}");
+            }
             Ok(())
         }
         Cmd::Track {

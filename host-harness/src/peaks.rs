@@ -3,8 +3,8 @@
 //! run` says *which* wheel or wheelset, *where* (carbody position s) and *when*, next to
 //! the limit and whether it was exceeded.
 //!
-//! The maxima are taken over the same output samples as the run's [`Summary`]
-//! (`crate::runner::Summary`), so they are the same numbers. The limits are screening
+//! The maxima are taken over the run's output samples, from 0; the run's `Summary`
+//! (`crate::runner::Summary`) takes its maxima from here. The limits are screening
 //! values, not an acceptance test (EN 14363 judges 2 m sliding means and percentiles
 //! per track section, which `railsim campaign` computes):
 //!
@@ -24,7 +24,7 @@
 //! `rms_body_ay_front_0p4_10hz`), and unfiltered, which includes the quasi-static
 //! unbalanced acceleration a_u of a curve.
 
-use crate::dsp;
+use crate::dsp::{self, rms_max};
 use railsim_kernel::Real;
 use railsim_kernel::sim::Outputs;
 use serde::Serialize;
@@ -142,14 +142,6 @@ pub struct Comfort {
     pub ay_band_max: f64,
     pub az_band_rms: f64,
     pub az_band_max: f64,
-}
-
-fn rms_max(x: &[f64]) -> (f64, f64) {
-    let n = x.len().max(1) as f64;
-    (
-        (x.iter().map(|v| v * v).sum::<f64>() / n).sqrt(),
-        x.iter().fold(0.0, |a: f64, v| a.max(v.abs())),
-    )
 }
 
 impl Comfort {

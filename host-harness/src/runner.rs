@@ -556,14 +556,6 @@ fn drive<T: Real>(
             c.push(vals[i].to_f64());
         }
         s.rows += 1;
-        for j in 0..8 {
-            s.max_abs_yq = s.max_abs_yq.max(o.yq[j].to_f64().abs());
-            s.max_dqq = s.max_dqq.max(o.dqq[j].to_f64());
-            s.max_q_n = s.max_q_n.max(o.wheels[j].q.to_f64());
-        }
-        for i in 0..4 {
-            s.max_abs_sum_y_n = s.max_abs_sum_y_n.max(o.sum_y[i].to_f64().abs());
-        }
         say += o.body_ay[0].to_f64().powi(2);
         saz += o.body_az[0].to_f64().powi(2);
         out.peaks.observe(&o);
@@ -583,6 +575,11 @@ fn drive<T: Real>(
     prog.finish();
     s.steps = sim.steps();
     s.distance_m = travelled(sim);
+    // The safety maxima are the located peaks' values (taken from 0 over the same rows).
+    s.max_abs_yq = out.peaks.yq.value;
+    s.max_dqq = out.peaks.dqq.value;
+    s.max_abs_sum_y_n = out.peaks.sum_y.value;
+    s.max_q_n = out.peaks.q.value;
     let n = s.rows.max(1) as f64;
     s.rms_body_ay_front = (say / n).sqrt();
     s.rms_body_az_front = (saz / n).sqrt();
@@ -652,63 +649,70 @@ pub const A_U_BEYOND_ANY_VEHICLE: f64 = 2.5;
 /// not refuse). One line each: "curve 2 at 120 m (R 50 m, cant 0 mm) at 200.0 km/h:
 /// unbalanced lateral acceleration 61.7 m/s²".
 pub fn impossible_curves(setup: &Setup) -> Vec<String> {
-    use railsim_kernel::track::geometry::SectionParams;
     let v = match &setup.speed {
         Speed::Constant(v) => *v,
         Speed::Profile(p) => p.iter().map(|&(_, v)| v).fold(0.0, f64::max),
     };
-    let mut x = 0.0;
-    let mut out = Vec::new();
-    for (k, sec) in setup.input.sections.iter().enumerate() {
-        let len = match *sec {
-            SectionParams::Tangent { length, .. }
-            | SectionParams::Spiral { length, .. }
-            | SectionParams::Curve { length, .. } => length,
-        };
-        if let SectionParams::Curve { radius, cant, .. } = *sec {
-            let a =
-                crate::curves::unbalanced_acceleration(v, radius, cant, setup.input.rail_centres);
-            if a.abs() > A_U_BEYOND_ANY_VEHICLE {
-                out.push(format!(
+    let e = setup.input.rail_centres;
+    sections_placed(&setup.input)
+        .into_iter()
+        .enumerate()
+        .filter_map(|(k, (x, _, curve))| {
+            let (radius, cant) = curve?;
+            let a = crate::curves::unbalanced_acceleration(v, radius, cant, e);
+            (a.abs() > A_U_BEYOND_ANY_VEHICLE).then(|| {
+                format!(
                     "curve {} at {x:.0} m (R {:.0} m, cant {:.0} mm) at {:.1} km/h: unbalanced lateral acceleration {a:.1} m/s², beyond what any vehicle runs at (about 2 m/s² at most)",
                     k + 1,
                     radius.abs(),
                     cant * 1e3,
                     v * 3.6
-                ));
-            }
-        }
-        x += len;
-    }
-    out
+                )
+            })
+        })
+        .collect()
+}
+
+/// A section placed along the track: start [m], length [m] and, for a circular curve,
+/// its radius [m] and cant height [m].
+type Placed = (f64, f64, Option<(f64, f64)>);
+
+/// The track's sections in order, placed ([`Placed`]).
+fn sections_placed(track: &TrackInput) -> Vec<Placed> {
+    use railsim_kernel::track::geometry::SectionParams;
+    let mut x = 0.0;
+    track
+        .sections
+        .iter()
+        .map(|sec| {
+            let (len, curve) = match *sec {
+                SectionParams::Tangent { length, .. } | SectionParams::Spiral { length, .. } => {
+                    (length, None)
+                }
+                SectionParams::Curve {
+                    length,
+                    radius,
+                    cant,
+                    ..
+                } => (length, Some((radius, cant))),
+            };
+            let start = x;
+            x += len;
+            (start, len, curve)
+        })
+        .collect()
 }
 
 /// The circular curve at track position `s` [m], if any: radius [m], cant height [m] and
 /// the unbalanced lateral acceleration at speed `v` [m/s², track plane].
 fn curve_at(track: &TrackInput, s: f64, v: f64) -> Option<(f64, f64, f64)> {
-    use railsim_kernel::track::geometry::SectionParams;
-    let mut x = 0.0;
-    for sec in &track.sections {
-        let (len, curve) = match *sec {
-            SectionParams::Tangent { length, .. } | SectionParams::Spiral { length, .. } => {
-                (length, None)
-            }
-            SectionParams::Curve {
-                length,
-                radius,
-                cant,
-                ..
-            } => (length, Some((radius, cant))),
-        };
-        if s < x + len {
-            return curve.map(|(r, h)| {
-                let a = crate::curves::unbalanced_acceleration(v, r, h, track.rail_centres);
-                (r, h, a)
-            });
-        }
-        x += len;
-    }
-    None
+    let (_, _, curve) = sections_placed(track)
+        .into_iter()
+        .find(|&(start, len, _)| s < start + len)?;
+    curve.map(|(r, h)| {
+        let a = crate::curves::unbalanced_acceleration(v, r, h, track.rail_centres);
+        (r, h, a)
+    })
 }
 
 /// Places `sim` in its quasi-static equilibrium at its position under the inputs of the

@@ -6,17 +6,7 @@
 use railsim_kernel::selftest;
 
 fn main() {
-    let lines: [(&str, Option<u64>); 8] = [
-        ("stream f32", selftest::stream_hash::<f32>()),
-        ("vehicle f32", selftest::vehicle_hash::<f32>()),
-        ("stream f64", selftest::stream_hash::<f64>()),
-        ("vehicle f64", selftest::vehicle_hash::<f64>()),
-        ("lateral f32", selftest::lateral_hash::<f32>()),
-        ("lateral f64", selftest::lateral_hash::<f64>()),
-        ("math f32", Some(selftest::math_hash::<f32>())),
-        ("math f64", Some(selftest::math_hash::<f64>())),
-    ];
-    for (name, h) in lines {
+    for (name, h) in selftest::hashes() {
         match h {
             Some(h) => println!("selftest {name} {h:016x}"),
             None => {

@@ -38,6 +38,23 @@ pub fn stream_hash<T: Real>() -> Option<u64> {
     Some(h.finish())
 }
 
+/// Every self-test hash, named as `railsim selftest`, the firmware image and
+/// `kernel/examples/selftest.rs` print them (`selftest NAME HASH`, one line each, in this
+/// order; `None`: that computation failed). The one list all three print, so that they
+/// cannot drift apart.
+pub fn hashes() -> [(&'static str, Option<u64>); 8] {
+    [
+        ("stream f32", stream_hash::<f32>()),
+        ("vehicle f32", vehicle_hash::<f32>()),
+        ("stream f64", stream_hash::<f64>()),
+        ("vehicle f64", vehicle_hash::<f64>()),
+        ("lateral f32", lateral_hash::<f32>()),
+        ("lateral f64", lateral_hash::<f64>()),
+        ("math f32", Some(math_hash::<f32>())),
+        ("math f64", Some(math_hash::<f64>())),
+    ]
+}
+
 /// Hash of every `Real` transcendental over 4 096 arguments each, in the ranges the kernel
 /// uses them (√ and ln of (0, 1e4], exp of [−20, 4], sin/cos/tan/atan of ±2, asin of
 /// ±1, atan2, hypot, powf of x^{2/3}, cbrt, floor): the math of a build, fingerprinted.

@@ -3,8 +3,7 @@
 //! unfiltered.
 
 use railsim_harness::peaks::{Comfort, wheel_name};
-use railsim_harness::runner::{self, RunOptions, Setup};
-use railsim_harness::scenario::Scenario;
+use railsim_harness::runner::{self, Setup};
 use std::path::{Path, PathBuf};
 
 fn fixture(name: &str) -> PathBuf {
@@ -14,25 +13,8 @@ fn fixture(name: &str) -> PathBuf {
 }
 
 fn run(path: &Path, text: Option<&str>, keep: &[String]) -> (Setup, runner::RunOutput) {
-    let sc = match text {
-        Some(t) => Scenario::parse(t, path).unwrap(),
-        None => Scenario::load(path).unwrap(),
-    };
-    let setup = Setup::new(&sc, path).unwrap();
-    let keep = keep
-        .iter()
-        .map(|c| runner::channel_index(c).unwrap())
-        .collect();
-    let o = runner::execute::<f64>(
-        &setup,
-        path,
-        &RunOptions {
-            keep,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    (setup, o)
+    let keep: Vec<&str> = keep.iter().map(String::as_str).collect();
+    crate::common::execute_f64(path, text, &keep)
 }
 
 /// The located maxima are the summary's maxima bit for bit, and the named wheel or

@@ -1,7 +1,7 @@
 //! Scenario features of `railsim run` end to end: a speed profile over distance, friction
 //! zones along the track, and the precision chosen in the file.
 
-use railsim_harness::runner::{self, RunOptions, Setup};
+use railsim_harness::runner::{self, Setup};
 use railsim_harness::scenario::{Precision, Scenario};
 use std::path::Path;
 
@@ -26,22 +26,7 @@ dt = "0.4 ms"
 "#;
 
 fn run(text: &str, channels: &[&str]) -> (runner::Summary, Vec<Vec<f64>>) {
-    let path = Path::new("features.toml");
-    let sc = Scenario::parse(text, path).unwrap();
-    let setup = Setup::new(&sc, path).unwrap();
-    let keep = channels
-        .iter()
-        .map(|c| runner::channel_index(c).unwrap())
-        .collect();
-    let o = runner::execute::<f64>(
-        &setup,
-        path,
-        &RunOptions {
-            keep,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let (_, o) = crate::common::execute_f64(Path::new("features.toml"), Some(text), channels);
     (o.summary, o.columns)
 }
 

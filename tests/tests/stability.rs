@@ -8,7 +8,7 @@
 //! 500 m, Y/Q 2.75); its linear critical speed was 217.4 km/h.
 
 use railsim_harness::modes::{self, Mode};
-use railsim_harness::runner::{self, RunOptions, Setup, Speed};
+use railsim_harness::runner::{Setup, Speed};
 use railsim_harness::scenario::Scenario;
 use railsim_harness::vehicle::PRESETS;
 use std::collections::BTreeSet;
@@ -111,22 +111,11 @@ fn the_emu_recovers_from_an_alignment_kick_at_300_and_330_kmh() {
         let text = format!(
             "name = \"emu-stability\"\n[[defects]]\nkind = \"cosine\"\ntarget = \"alignment\"\nstart = \"60 m\"\nwavelength = \"10 m\"\ncycles = 1\namplitude = \"2 mm\"\n[vehicle]\npreset = \"emu\"\nfriction = 0.4\n[solver]\ndt = \"0.2 ms\"\n[run]\nspeed = \"{kmh} km/h\"\ndistance = \"1500 m\"\n"
         );
-        let path = Path::new("emu-stability.toml");
-        let sc = Scenario::parse(&text, path).unwrap();
-        let setup = Setup::new(&sc, path).unwrap();
-        let keep = ["s", "ws1_y"]
-            .iter()
-            .map(|c| runner::channel_index(c).unwrap())
-            .collect();
-        let o = runner::execute::<f64>(
-            &setup,
-            path,
-            &RunOptions {
-                keep,
-                ..Default::default()
-            },
-        )
-        .unwrap();
+        let (_, o) = crate::common::execute_f64(
+            Path::new("emu-stability.toml"),
+            Some(&text),
+            &["s", "ws1_y"],
+        );
         let (s, y) = (&o.columns[0], &o.columns[1]);
         let peak_in = |a: f64, b: f64| {
             s.iter()

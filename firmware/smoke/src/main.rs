@@ -26,20 +26,9 @@ fn main() -> ! {
 }
 
 fn run() -> Option<i32> {
-    let a = selftest::stream_hash::<f32>()?;
-    hprintln!("selftest stream f32 {:016x}", a);
-    let b = selftest::vehicle_hash::<f32>()?;
-    hprintln!("selftest vehicle f32 {:016x}", b);
-    let c = selftest::stream_hash::<f64>()?;
-    hprintln!("selftest stream f64 {:016x}", c);
-    let d = selftest::vehicle_hash::<f64>()?;
-    hprintln!("selftest vehicle f64 {:016x}", d);
-    let e = selftest::lateral_hash::<f32>()?;
-    hprintln!("selftest lateral f32 {:016x}", e);
-    let f = selftest::lateral_hash::<f64>()?;
-    hprintln!("selftest lateral f64 {:016x}", f);
-    hprintln!("selftest math f32 {:016x}", selftest::math_hash::<f32>());
-    hprintln!("selftest math f64 {:016x}", selftest::math_hash::<f64>());
+    for (name, h) in selftest::hashes() {
+        hprintln!("selftest {} {:016x}", name, h?);
+    }
     let mut syst = cortex_m::Peripherals::take()?.SYST;
     start(&mut syst);
     if railsim_kernel::scalar::FAST_MATH {

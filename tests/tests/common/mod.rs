@@ -97,3 +97,37 @@ pub fn cross_correlation(x: &[f64], y: &[f64], max_lag: usize) -> (f64, f64) {
     }
     (r, (s / n as f64).sqrt())
 }
+
+/// Runs a scenario in f64 through the harness's runner, keeping `channels` (names as in
+/// `railsim channels`): the scenario file at `path`, or `text` parsed as if it were that
+/// file.
+pub fn execute_f64(
+    path: &std::path::Path,
+    text: Option<&str>,
+    channels: &[&str],
+) -> (
+    railsim_harness::runner::Setup,
+    railsim_harness::runner::RunOutput,
+) {
+    use railsim_harness::runner::{self, RunOptions, Setup};
+    use railsim_harness::scenario::Scenario;
+    let sc = match text {
+        Some(t) => Scenario::parse(t, path).unwrap(),
+        None => Scenario::load(path).unwrap(),
+    };
+    let setup = Setup::new(&sc, path).unwrap();
+    let keep = channels
+        .iter()
+        .map(|c| runner::channel_index(c).unwrap())
+        .collect();
+    let o = runner::execute::<f64>(
+        &setup,
+        path,
+        &RunOptions {
+            keep,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    (setup, o)
+}
