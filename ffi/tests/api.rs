@@ -201,7 +201,7 @@ fn creation_rejects_garbage_and_leaves_memory_alone() {
     );
 
     // Blobs: null, short, corrupted, well-formed but invalid.
-    let mut blob = vec![0u8; 2048];
+    let mut blob = vec![0u8; 8192];
     let mut len = 0usize;
     let s = unsafe {
         railsim_preset_blob(
@@ -412,7 +412,7 @@ fn misaligned_typed_pointers_are_refused() {
             railsim_set_inputs(sim, mis as *const railsim_inputs),
             RAILSIM_ERR_ALIGNMENT
         );
-        let mut blob = [0u8; 2048];
+        let mut blob = [0u8; 8192];
         assert_eq!(
             railsim_preset_blob(
                 blob.as_mut_ptr(),

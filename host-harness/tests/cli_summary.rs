@@ -37,11 +37,11 @@ fn the_summary_says_where_what_and_against_which_limit() {
     for (label, want) in [
         (
             "max |Y/Q|",
-            "0.441  (w3r at s 67.3 m, t 2.424 s)   limit Y/Q 0.8 (EN 14363, R >= 250 m): ok",
+            "0.532  (w3r at s 66.5 m, t 2.393 s)   limit Y/Q 0.8 (EN 14363, R >= 250 m): ok",
         ),
-        ("max dQ/Q", "0.323  (w3l at s 61.8 m"),
-        ("max |sum Y|", "21.6 kN  (ws4 at s 69.6 m"),
-        ("max Q", "70.7 kN  (w3r at s 62.6 m"),
+        ("max dQ/Q", "0.310  (w3l at s 61.8 m"),
+        ("max |sum Y|", "33.2 kN  (ws3 at s 66.0 m"),
+        ("max Q", "114.5 kN  (w3r at s 66.0 m"),
     ] {
         let line = text
             .lines()
@@ -56,7 +56,7 @@ fn the_summary_says_where_what_and_against_which_limit() {
     assert!(text.contains("carbody front, 0.4-10 Hz: ay rms"), "{text}");
     let (verbose, _) = railsim(&["run", scenario, "-v"]);
     assert!(
-        verbose.contains("21600 steps, 10800 output rows, hash 8ba0751c2e1eab41"),
+        verbose.contains("21600 steps, 10800 output rows, hash a7ac204650ff09e5"),
         "{verbose}"
     );
     assert!(verbose.contains("no output file"), "{verbose}");

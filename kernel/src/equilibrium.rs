@@ -675,7 +675,9 @@ mod tests {
                 },
                 defects: &[],
             },
-            dt: 5e-4,
+            // The quasi-static track on S1002 admits 0.285 ms (its flange's Hertz contact
+            // on the massless lateral rail).
+            dt: if v.track.mass[0] == 0.0 { 2.5e-4 } else { 5e-4 },
             start,
             min_speed: 30.0,
             body_sensor_height: 1.8,
@@ -703,11 +705,11 @@ mod tests {
     }
 
     /// In a constant curve with cant deficiency (R 1000 m, 100 mm cant, 30 m/s: 0.25 m/s²
-    /// unbalanced), the settled state is the steady state: one second of the dynamic run
-    /// from it moves nothing measurable. Measured (f64): 8 Newton iterations, 546
-    /// evaluations; wheelset y and AoA within 1e-16 m / rad, ΣY within 2e-8 N, on both
-    /// track models; f32 (16 iterations): within 2e-8 m / rad and 11 N of 5.2 kN (0.2 %,
-    /// the rounding of 60 kN wheel loads and 1e7 N/m springs in f32).
+    /// unbalanced), the settled state is the steady state: 2000 steps of the dynamic run
+    /// from it move nothing measurable. Measured on S1002/60E1 (f64, co-running): 9 Newton
+    /// iterations, 603 evaluations; wheelset y and AoA within 1.1e-16 m / rad, ΣY within
+    /// 1e-9 N; f32 (8 iterations): within 3e-8 m / rad and 0.39 N of 2.54 kN (the rounding
+    /// of 60 kN wheel loads and 1e7 N/m springs in f32).
     fn curve_run<T: Real>(massless: bool, tol: [f64; 3]) {
         let mut v = VehicleParams::manchester();
         if massless {
@@ -732,11 +734,12 @@ mod tests {
                 worst[2] = worst[2].max(d(o.sum_y[i], o0.sum_y[i]));
             }
         }
-        // Curving: the leading wheelset is 7.5 mm outwards (to the right in this left
-        // curve), against its flange, with 5.2 kN of ΣY.
-        assert!((y0 + 7.507e-3).abs() < 2e-6, "{y0:e}");
+        // Curving on S1002/60E1: the leading wheelset is 5.39 mm outwards (to the right in
+        // this left curve), its flange part in contact, with 2.54 kN of ΣY (on the former
+        // 0.15 cone: 7.5 mm and 5.2 kN).
+        assert!((y0 + 5.391e-3).abs() < 2e-6, "{y0:e}");
         assert!(
-            (o0.sum_y[0].to_f64() + 5170.0).abs() < 5.0,
+            (o0.sum_y[0].to_f64() + 2536.0).abs() < 5.0,
             "{}",
             o0.sum_y[0].to_f64()
         );

@@ -887,13 +887,14 @@ fn scenario_section_errors_point_at_the_key() {
 /// A run that blows up says where, what and why (issue 18): R 50 m without cant at
 /// 200 km/h (61.7 m/s² unbalanced) diverges; the error names the step, time, position and
 /// speed, the state by body and motion, and the curve's unbalanced lateral acceleration
-/// as the likely cause. Measured: ws1.roll_dot at step 27 364 (s = 304 m).
+/// as the likely cause. Measured on the 0.15 cone: ws1.roll_dot at step 27 364
+/// (s = 304 m); on S1002 the run does not diverge within 600 m.
 #[test]
 fn a_diverged_run_names_the_state_the_place_and_the_likely_cause() {
     let text = "name = \"r50\"\n[[track.sections]]\nkind = \"tangent\"\nlength = \"100 m\"\n\
                 [[track.sections]]\nkind = \"spiral\"\nlength = \"50 m\"\n\
                 [[track.sections]]\nkind = \"curve\"\nlength = \"500 m\"\nradius = \"50 m\"\n\
-                [vehicle]\npreset = \"manchester\"\n[solver]\ndt = \"0.2 ms\"\n\
+                [vehicle]\npreset = \"manchester\"\nconicity = 0.15\n[solver]\ndt = \"0.2 ms\"\n\
                 [run]\nspeed = \"200 km/h\"\ndistance = \"600 m\"\n";
     let path = Path::new("r50.toml");
     let sc = Scenario::parse(text, path).unwrap();

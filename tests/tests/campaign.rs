@@ -402,7 +402,9 @@ fn committed_campaign_fixtures_resolve_and_validate() {
 /// carry the start transient of a vehicle released inside the curve (Y/Q 2.75, a lifted
 /// wheel: ΔQ/Q 1, ΣY 370 kN), and the skip leaves out the worst of it but not all. The
 /// curving's Y/Q and ΔQ/Q lie within 0.3…0.7 and 0.1…0.5 (measured 0.441 and 0.144:
-/// the quasi-static curving of a coach at 0.4 m/s² unbalanced, ±~50 %).
+/// the quasi-static curving of a coach at 0.4 m/s² unbalanced, ±~50 %). On the 0.15 cone
+/// the numbers above were measured with: on the preset's S1002 the equilibrium start's
+/// whole-run max Y/Q is 0.1 % above the skipped one (0.30629 against 0.30591, measured).
 #[test]
 fn safety_maxima_after_the_skip_leave_out_the_start_transient() {
     let dir = tmp("skip");
@@ -420,6 +422,7 @@ skip = "30 m"
 "run.speed" = "60 km/h"
 "run.initial" = "{initial}"
 "irregularities.scale" = 0.0
+"vehicle.conicity" = 0.15
 "#,
             base.display()
         );

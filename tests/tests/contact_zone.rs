@@ -27,8 +27,8 @@ thread_local! {
 }
 
 fn vehicle(quasi_static: bool) -> VehicleParams {
+    // The preset's own S1002/60E1 1:40 table.
     let mut v = VehicleParams::manchester();
-    v.contact.profile = tables::profile(&tables::S1002_60E1_R460, v.wheel_radius);
     if quasi_static {
         v.track.mass = [0.0, 0.0];
     }
@@ -216,7 +216,7 @@ fn a_rise_along_the_track_is_a_vertical_rail_defect() {
 
 #[test]
 fn a_zone_needs_a_table_and_its_steepest_angle_within_the_step() {
-    let cone = VehicleParams::manchester();
+    let cone = VehicleParams::manchester().with_cone();
     let p = params(&cone, &[], 1e-4);
     let mut sim: Simulation<f64, 128> = Simulation::new_checked(&p).unwrap();
     let v = vehicle(false);
@@ -321,7 +321,8 @@ contact.profile = { kind = "table", table = "plain.csv" }"#;
     // The defect pressed the flange (the zone's second points were in use).
     assert!(q > 60e3, "{q}");
 
-    let cone = r#"preset = "manchester""#;
+    let cone = r#"preset = "manchester"
+conicity = 0.15"#;
     let (e, _) = run(
         "cone.toml",
         body("[track.turnout]\nzone = \"zone.csv\"", cone),

@@ -92,7 +92,7 @@ fn every_preset_tabulates_the_default_grid() {
 /// the mean of a bogie's two wheelsets within 0.05 %.
 #[test]
 fn free_wheelsets_roll_on_the_pure_rolling_line() {
-    let mut v = VehicleParams::manchester();
+    let mut v = VehicleParams::manchester().with_cone();
     v.primary.k[0] = 1e3;
     v.primary.c[0] = 0.0;
     for r in [1500.0, 3000.0, 6000.0] {
@@ -121,7 +121,7 @@ fn free_wheelsets_roll_on_the_pure_rolling_line() {
 /// Measured: the difference within 0.1 % of 2a/R at R 300 and 600 m.
 #[test]
 fn rigid_bogie_angles_of_attack_differ_by_the_wheelbase_angle() {
-    let mut v = VehicleParams::manchester();
+    let mut v = VehicleParams::manchester().with_cone();
     v.primary.k[0] = 3e9;
     v.primary.k[1] = 4e8;
     let a = v.semi_wheelbase;

@@ -278,7 +278,7 @@ fn mechanical_energy_balance_closes_with_creep() {
         ("SHE μ 0.02", false, Some(0.02)),
         ("Polach", true, None),
     ] {
-        let mut v = VehicleParams::manchester();
+        let mut v = VehicleParams::manchester().with_cone();
         // No normal contact damping: the Hertz force is then exactly C_H·δ^{3/2}, whose
         // potential is (2/5)·N·δ.
         v.contact.damping = 0.0;
@@ -314,55 +314,66 @@ fn steady_curving_dissipates_what_the_prescribed_motion_feeds_in() {
     // every wheel (the drawbar pull that holds the speed), which differs from P only by
     // the curve's rotation acting on the vehicle's net yaw moment (zero when steady,
     // up to the unrotated inter-body forces of the track-following frame).
-    let v = VehicleParams::manchester();
+    // S1002/60E1 (the preset) and the former cone.
+    for (profile, v) in [
+        ("S1002", VehicleParams::manchester()),
+        ("cone", VehicleParams::manchester().with_cone()),
+    ] {
     let sections = [
-        SectionParams::tangent(10.0),
-        SectionParams::spiral(60.0, railsim_kernel::track::geometry::SpiralLaw::Clothoid),
-        SectionParams::curve(1e4, 600.0, 0.06),
-    ];
-    let speed = 25.0;
-    let dt = 2e-4;
-    let mut sim = smooth_sim(&v, &sections, speed, dt);
-    let inp = Inputs {
-        speed,
-        ..Default::default()
-    };
-    // 10 s: 250 m, the whole vehicle 150 m into the curve body.
-    for _ in 0..50_000 {
-        sim.step(&inp).unwrap();
+            SectionParams::tangent(10.0),
+            SectionParams::spiral(60.0, railsim_kernel::track::geometry::SpiralLaw::Clothoid),
+            SectionParams::curve(1e4, 600.0, 0.06),
+        ];
+        let speed = 25.0;
+        let dt = 2e-4;
+        let mut sim = smooth_sim(&v, &sections, speed, dt);
+        let inp = Inputs {
+            speed,
+            ..Default::default()
+        };
+        // 10 s: 250 m, the whole vehicle 150 m into the curve body.
+        for _ in 0..50_000 {
+            sim.step(&inp).unwrap();
+        }
+        let o = sim.outputs().unwrap();
+        // The drawbar force in the carbody's frame: each wheelset's frame is turned by
+        // x_i·κ against it (x_i its offset from the carbody centre), so its lateral force ΣY
+        // has the component −x_i·κ·ΣY along the carbody.
+        let (l, a, kappa) = (v.bogie_semi_spacing, v.semi_wheelbase, 1.0 / 600.0);
+        let x_w = [l + a, l - a, -l + a, -l - a];
+        let mut fx = 0.0;
+        for j in 0..8 {
+            let w = &o.wheels[j];
+            fx += w.fx - w.fy * o.ws_aoa[j / 2];
+        }
+        for (x, sy) in x_w.iter().zip(&o.sum_y) {
+            fx -= x * kappa * sy;
+        }
+        let (pc, pi, pf) = (o.power_contact, o.power_input, -speed * fx);
+        eprintln!(
+            "{profile}: R 600 m, 60 mm cant, 25 m/s: P_contact {pc:.3} W, P_in {pi:.3} W, −V·F_x {pf:.3} W; resistance {:.2} N",
+            pc / speed
+        );
+        assert!(pc > 100.0, "a 600 m curve dissipates: {pc}");
+        // Measured −1.8e-5 (what is left of the curve-entry transient after 10 s).
+        assert!(
+            (pi / pc - 1.0).abs() < 1e-4,
+            "P_in/P_contact − 1 = {:e}",
+            pi / pc - 1.0
+        );
+        // The drawbar reconstruction below is the cone's: on S1002 its two-point contact
+        // leaves −V·F_x 32 % below P_contact (measured), which the formula does not
+        // account for; the energy identity above holds on both.
+        if profile != "cone" {
+            continue;
+        }
+        // Measured +0.29 %: the small-angle frames (forces between bodies at different s
+        // are not rotated, cos γ ≈ 1 in T_y·ψ). Without the frame term above the gap is
+        // 9 %, without the spin moment's axle component on the spin 1.1 %.
+        assert!(
+            (pf / pc - 1.0).abs() < 0.01,
+            "−V·F_x/P_contact − 1 = {:e}",
+            pf / pc - 1.0
+        );
     }
-    let o = sim.outputs().unwrap();
-    // The drawbar force in the carbody's frame: each wheelset's frame is turned by
-    // x_i·κ against it (x_i its offset from the carbody centre), so its lateral force ΣY
-    // has the component −x_i·κ·ΣY along the carbody.
-    let (l, a, kappa) = (v.bogie_semi_spacing, v.semi_wheelbase, 1.0 / 600.0);
-    let x_w = [l + a, l - a, -l + a, -l - a];
-    let mut fx = 0.0;
-    for j in 0..8 {
-        let w = &o.wheels[j];
-        fx += w.fx - w.fy * o.ws_aoa[j / 2];
-    }
-    for (x, sy) in x_w.iter().zip(&o.sum_y) {
-        fx -= x * kappa * sy;
-    }
-    let (pc, pi, pf) = (o.power_contact, o.power_input, -speed * fx);
-    eprintln!(
-        "R 600 m, 60 mm cant, 25 m/s: P_contact {pc:.3} W, P_in {pi:.3} W, −V·F_x {pf:.3} W; resistance {:.2} N",
-        pc / speed
-    );
-    assert!(pc > 100.0, "a 600 m curve dissipates: {pc}");
-    // Measured −1.8e-5 (what is left of the curve-entry transient after 10 s).
-    assert!(
-        (pi / pc - 1.0).abs() < 1e-4,
-        "P_in/P_contact − 1 = {:e}",
-        pi / pc - 1.0
-    );
-    // Measured +0.29 %: the small-angle frames (forces between bodies at different s
-    // are not rotated, cos γ ≈ 1 in T_y·ψ). Without the frame term above the gap is
-    // 9 %, without the spin moment's axle component on the spin 1.1 %.
-    assert!(
-        (pf / pc - 1.0).abs() < 0.01,
-        "−V·F_x/P_contact − 1 = {:e}",
-        pf / pc - 1.0
-    );
 }

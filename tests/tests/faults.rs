@@ -236,7 +236,7 @@ fn failed_yaw_dampers_let_the_high_speed_car_hunt() {
 /// last 2 s of 16 s of the reduced EMU at 300 km/h (declared lowest speed 200 km/h) from
 /// a 3 mm kick; every step accepted and every output finite.
 fn reduced_emu_run(dt: f64, faults: Faults) -> (f64, f64, f64) {
-    let v = VehicleParams::emu();
+    let v = VehicleParams::emu().with_cone();
     let speed = 300.0 / 3.6;
     let p = SimParams {
         min_speed: 200.0 / 3.6,
@@ -280,7 +280,7 @@ fn reduced_model_limit_covers_the_emu_at_200_kmh() {
     // h ≤ 1.10 ms). Now 1 ms (and anything up to the old limit) is rejected with the
     // largest admissible dt, and at that dt both cars, run at 300 km/h, stay finite and
     // agree with 0.25 ms.
-    let v = VehicleParams::emu();
+    let v = VehicleParams::emu().with_cone();
     let speed = 200.0 / 3.6;
     let build = |dt: f64| {
         let p = SimParams {
@@ -485,7 +485,7 @@ fn flange_climb_conditions_raise_the_nadal_flag() {
     // leading outer wheel climbs onto its flange (the tread unloads: Y/Q reaches
     // tan δ = tan 70° = 2.747, flange-only contact), far above Nadal's limit; the flags
     // say so and the simulation continues with finite outputs.
-    let mut v = VehicleParams::manchester();
+    let mut v = VehicleParams::manchester().with_cone();
     v.contact.friction = 0.6;
     let sections = [
         SectionParams::tangent(20.0),

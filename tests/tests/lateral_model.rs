@@ -211,7 +211,7 @@ fn free_wheelset_on_s1002_has_the_en15302_wavelength_of_its_table() {
 /// Time-averaged (ws1 y, ws1 aoa, ws1 ΣY, ws1 Q_out − Q_in, ΣY of bogie 1's two axles)
 /// over 8–10 s in a left curve.
 fn curve_stats(reduced: bool, r: f64, h: f64, speed: f64) -> [f64; 5] {
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone();
     let sections = [
         SectionParams::tangent(30.0),
         SectionParams::spiral(60.0, SpiralLaw::Clothoid),
@@ -265,7 +265,7 @@ fn steady_curving_matches_the_full_model_and_the_quasi_static_transfer() {
     // differ by roll, spin and vertical dynamics; what they share — creep, profile,
     // suspension in the plane — sets these quantities). Measured: y −0.7 %, aoa −6 %,
     // bogie ΣY +0.06 %, leading-axle ΣY 3.3 % of the bogie total.
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone();
     let (r, h, speed) = (1000.0, 0.1, 35.0);
     let red = curve_stats(true, r, h, speed);
     let full = curve_stats(false, r, h, speed);
@@ -368,7 +368,7 @@ fn time_step_limit_and_bad_input() {
     // it is now the lower of the two. Its own Jacobian at 10 m/s (eigenvalues of the
     // linearised reduced model, centred and 1.5 mm into the flange) admits 0.336 ms:
     // the sum is conservative by 24 %.
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone();
     let full_limit = match Simulation::<f64, 128>::new_checked(&params(&v, &[], 1.0, 10.0)) {
         Err(SimError::TimeStepTooLarge { max_dt }) => max_dt,
         other => panic!("{other:?}"),

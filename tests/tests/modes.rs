@@ -245,9 +245,12 @@ fn free_wheelsets_approach_the_kinematic_frequency() {
     // 0.5 % of V/λ (the time-domain test measured −0.07 % with γ = 0.15), and the
     // frequency proportional to V: f(4 m/s)/f(2 m/s) = 2 within 0.5 % (inertia adds
     // O(V²) terms).
+    // On the 0.15 cone (the closed form's). On the preset's S1002/60E1 the mode sits at
+    // −5.3 % (0.1902 Hz at 2 m/s): the table's slope at the centre is 0.134, not 0.15.
     let (mut setup, path) = manchester();
     {
         let v = &mut setup.vehicle;
+        *v = v.clone().with_cone();
         v.primary.k[0] = 1.0;
         v.primary.k[1] = 1.0;
         v.primary.c = [0.0, 0.0, v.primary.c[2]];

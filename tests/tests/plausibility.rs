@@ -63,6 +63,11 @@ macro_rules! c0 {
 
 /// Each field on the preset it exists on (bolster fields on UIC-Z, yaw-damper series
 /// stiffness on the EMU, everything else on Manchester).
+/// Manchester on its former cone: the cone's own envelopes (the preset runs on S1002).
+fn mc() -> VehicleParams {
+    VehicleParams::manchester().with_cone()
+}
+
 #[rustfmt::skip]
 fn cases() -> Vec<(fn() -> VehicleParams, Case)> {
     use env::*;
@@ -123,10 +128,10 @@ fn cases() -> Vec<(fn() -> VehicleParams, Case)> {
         c!(m, "contact.young", [contact.young], MODULUS, [1e9, 1e12]),
         c!(m, "contact.shear", [contact.shear], MODULUS, [1e9, 1e12]),
         c!(m, "contact.friction", [contact.friction], FRICTION, [0.01, 2.0]),
-        c!(m, "contact.profile.r0", [contact.profile.conical().r0], WHEEL_RADIUS, [0.1, 1.5]),
-        c!(m, "contact.profile.flange_clearance", [contact.profile.conical().flange_clearance],
+        c!(mc, "contact.profile.r0", [contact.profile.conical().r0], WHEEL_RADIUS, [0.1, 1.5]),
+        c!(mc, "contact.profile.flange_clearance", [contact.profile.conical().flange_clearance],
            FLANGE_CLEARANCE, [1e-4, 0.05]),
-        c!(m, "contact.profile.flange_radius_drop", [contact.profile.conical().flange_radius_drop],
+        c!(mc, "contact.profile.flange_radius_drop", [contact.profile.conical().flange_radius_drop],
            FLANGE_DROP, [0.0, 0.05]),
     ]
 }
@@ -139,7 +144,7 @@ impl ConicalMut for railsim_kernel::contact::profile::Profile<f64, 64> {
     fn conical(&mut self) -> &mut railsim_kernel::contact::profile::Conical<f64> {
         match self {
             railsim_kernel::contact::profile::Profile::Conical(c) => c,
-            _ => panic!("the presets have conical profiles"),
+            _ => panic!("a conical profile (mc)"),
         }
     }
 }

@@ -459,8 +459,8 @@ proptest! {
     fn mirrored_track_gives_mirrored_outputs(mut case in case()) {
         case.irregularities = None;
         case.f32 = false;
-        // The mirror envelope: 15…83.3 m/s and friction 0.3…0.6 (finding F3 below).
-        case.speed = 15.0 + ((case.speed - 10.0) * 100.0 * (68.3 / 73.3)).round() / 100.0;
+        // The mirror envelope: 15…55.6 m/s and friction 0.3…0.6 (findings F3 and F4 below).
+        case.speed = 15.0 + ((case.speed - 10.0) * 100.0 * (40.6 / 73.3)).round() / 100.0;
         case.friction = 0.3 + (case.friction - 0.1) * 0.6;
         let a = case.setup(false);
         let b = case.mirrored().setup(true);
@@ -479,7 +479,10 @@ proptest! {
 /// Below ~11 m/s at dt = 0.5 ms the Manchester vehicle amplifies the left/right rounding
 /// difference to 1e-3…0.8 of the range within 0.5 s (0.25 ms: 1e-10), although the
 /// stability estimate admits 0.76 ms (finding F3, `fuzz_regressions.rs`): outside the
-/// mirror envelope (15…83.3 m/s, friction 0.3…0.6).
+/// mirror envelope (15…55.6 m/s, friction 0.3…0.6). F4: on the presets' S1002/60E1 the
+/// Manchester vehicle at 66.9 m/s (240 km/h, below its 258 km/h non-linear critical speed)
+/// after a 9.8 mm alignment kink amplified the rounding to 6.1e-5 of w4r_q's range; the
+/// envelope ends at 200 km/h.
 const MIRROR_TOL: f64 = 1e-8;
 
 proptest! {

@@ -19,8 +19,11 @@ use railsim_kernel::track::stream::StreamParams;
 use railsim_kernel::vehicle::model::{self, Inputs};
 use railsim_kernel::vehicle::params::VehicleParams;
 
+/// The Manchester vehicle on its former 0.15 cone: the quasi-static track's 2 ms step is a
+/// cone's. On S1002/60E1 the flange's Hertz contact on the massless lateral rail relaxes
+/// at (k + k_H·sin²γ)/c and admits 0.285 ms (docs/design.md#quasi-static-track).
 fn vehicle(rail_mass: f64) -> VehicleParams {
-    let mut v = VehicleParams::manchester();
+    let mut v = VehicleParams::manchester().with_cone();
     v.track.mass = [rail_mass, rail_mass];
     v
 }

@@ -144,6 +144,13 @@ fn overrides_change_exactly_the_field_they_name() {
             scenario(&format!("preset = \"manchester\"\n{set}"), "0.4 ms")
         };
         let v = params_of(&text, &format!("ov-{i}.toml")).unwrap_or_else(|e| panic!("{set}: {e}"));
+        // A cone's field on the preset's S1002 table makes it the former 0.15 cone
+        // (`VehicleParams::with_cone`) with that one field changed.
+        let base = if path.starts_with("contact.profile.") {
+            base.clone().with_cone()
+        } else {
+            base.clone()
+        };
         for f in fields::FIELDS {
             let fields::Kind::Scalar { get, .. } = f.kind else {
                 continue;
@@ -404,4 +411,31 @@ fn a_campaign_varies_vehicle_fields_of_a_vehicle_file() {
         "{msg}"
     );
     assert!(!out.join("runs.csv").exists(), "a run started");
+}
+
+/// A preset's S1002/60E1 follows its wheel radius: `wheel.radius = "450 mm"` on the
+/// Manchester preset tabulates the pair at 450 mm (centred rolling radius within 0.1 mm of
+/// it; the 460 mm table's is 459.7 mm), and at the preset's own 460 mm the vehicle is the
+/// preset bit for bit (the kernel's constant table, not a new tabulation).
+#[test]
+fn a_preset_profile_follows_the_wheel_radius() {
+    use railsim_kernel::contact::profile::{Profile, WheelRailGeometry};
+    let centred = |v: &VehicleParams| match &v.contact.profile {
+        Profile::Table(t) => t.tread(0.0).radius,
+        Profile::Conical(_) => panic!("the preset's table"),
+    };
+    let v = params_of(
+        &scenario("preset = \"manchester\"\nwheel.radius = \"450 mm\"", "0.4 ms"),
+        "radius-450.toml",
+    )
+    .unwrap();
+    let r = centred(&v);
+    eprintln!("S1002/60E1 at 450 mm: centred rolling radius {:.4} mm", r * 1e3);
+    assert!((r - 0.45).abs() < 1e-4, "{r}");
+    let same = params_of(
+        &scenario("preset = \"manchester\"\nwheel.radius = \"460 mm\"", "0.4 ms"),
+        "radius-460.toml",
+    )
+    .unwrap();
+    assert_eq!(same, VehicleParams::manchester());
 }

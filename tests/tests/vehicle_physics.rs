@@ -432,7 +432,7 @@ fn bad_parameters_give_typed_errors() {
 /// y_rail_right) and per body (y, z), averaged over the last 2 s of a 10 s run.
 type Wheelsets = [(f64, f64, f64, f64, f64); 4];
 fn steady_curve(r: f64, h: f64, speed: f64) -> (Wheelsets, [(f64, f64); 3]) {
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone();
     let sections = [
         SectionParams::tangent(30.0),
         SectionParams::spiral(60.0, SpiralLaw::Clothoid),
@@ -484,7 +484,7 @@ fn steady_curve(r: f64, h: f64, speed: f64) -> (Wheelsets, [(f64, f64); 3]) {
 /// from the centreline at its own s: the versine offset is 15 mm at the bogie centres),
 /// and the contact points on the rail heads (the rails move by y_rail).
 fn curve_balance(r: f64, h: f64, speed: f64) -> (f64, f64, f64) {
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone();
     let (g, e) = (9.80665, 1.5);
     let (w, bodies) = steady_curve(r, h, speed);
     let phi = (h / e).asin();
@@ -522,7 +522,7 @@ fn steady_curving_zero_deficiency_and_load_transfer() {
     // R = 3000 m: this stiff bogie (primary yaw 63 MN·m/rad, γ = 0.15) would need about 8 mm
     // of outward shift on its leading axle at R = 1000 m (Wickens' rigid-truck estimate), i.e.
     // flange contact; at 3000 m it curves on the tread.
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone();
     let (g, e, r) = (9.80665, 1.5, 3000.0);
     let q0 = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * g / 8.0;
     // (1) Balanced cant at 30 m/s: no quasi-static load transfer from the cant deficiency.
@@ -553,8 +553,10 @@ fn steady_curving_zero_deficiency_and_load_transfer() {
 }
 
 /// A smooth transient: every wheelset offset 1 mm (cone-consistent roll), 0.4 s at 30 m/s.
+/// On the cone: a contact table is linear between rows, so its forces are not smooth and
+/// RK4's fourth order is lost across a row (measured on S1002: ratios 8.7 then 0.31).
 fn transient<T: Real>(dt: f64, t_end: f64) -> [f64; N] {
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone();
     let mut sim = build::<T>(&v, &[], &[], dt, 30.0);
     let mut x = [0.0f64; N];
     for i in 0..4 {
@@ -757,7 +759,7 @@ fn low_adhesion_zone_limits_the_creep_force() {
     // zone the tread force saturates at μ·Q ≈ 2.7 kN (SHE reaches μN for u ≥ 3), outside
     // (μ = 0.3) it is carried. Wheelset 1 is in the zone, wheelset 4 (21.6 m behind) not.
     use railsim_kernel::sim::AdhesionZone;
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone();
     let zones = [AdhesionZone {
         start: 5.0,
         end: 40.0,
@@ -843,7 +845,9 @@ fn presets_validate_balance_their_weight_and_run_stably() {
         }
         let tg = match v.contact.profile {
             railsim_kernel::contact::profile::Profile::Conical(c) => c.tan_gamma,
-            _ => unreachable!(),
+            // S1002/60E1 1:40: its equivalent conicity at 2 mm is 0.150
+            // (docs/contact-geometry.md); the roll only shapes the perturbation.
+            railsim_kernel::contact::profile::Profile::Table(_) => 0.15,
         };
         let mut x = *sim.state();
         for i in 0..4 {
@@ -1009,7 +1013,7 @@ fn bolster_pivot_and_secondary_act_in_parallel_on_the_bolster() {
 /// response's peak [m] and the largest difference between the two runs [m].
 fn cone_against_table(header: &str, row: impl Fn(f64, f64, f64, f64) -> String) -> (f64, f64) {
     use railsim_kernel::contact::profile::{Profile, Table};
-    let conical = VehicleParams::manchester();
+    let conical = VehicleParams::manchester().with_cone();
     let (r0, tg) = (conical.wheel_radius, 0.15f64);
     let mut csv = String::from(header);
     for k in -12..=12 {
@@ -1402,7 +1406,7 @@ fn polach_law_is_selectable_and_falls_with_slip() {
     // versus Shen–Hedrick–Elkins under a braking torque that makes wheelset 1 slide: the
     // Polach force is below μ₀·N and falls as the slip velocity grows (μ(w) = μ₀((1−A)e^{−Bw}
     // + A)), while SHE holds μN. Both runs are otherwise identical and stable.
-    let mut she = VehicleParams::manchester();
+    let mut she = VehicleParams::manchester().with_cone();
     she.contact.friction = 0.3;
     let mut polach = she.clone();
     polach.contact.polach = true;

@@ -159,10 +159,13 @@ fn bolster_mut(v: &mut VehicleParams) -> &mut Bolster {
     v.bolster.get_or_insert(UNSET_BOLSTER)
 }
 
-/// The conical profile (a table profile is replaced by an unset cone).
+/// The conical profile. A table profile (the presets' S1002/60E1) is replaced by the
+/// cone the presets had before it, [`VehicleParams::with_cone`] (tan γ 0.15, 70° flange
+/// at 7 mm, r₀ the wheel radius), so that `conicity = 0.2` on a preset changes the
+/// conicity and nothing else; a vehicle from scratch starts from an unset cone.
 pub fn conical_mut(v: &mut VehicleParams) -> &mut Conical {
     if let Profile::Table(_) = v.contact.profile {
-        v.contact.profile = Profile::Conical(unset_cone());
+        *v = v.clone().with_cone();
     }
     match &mut v.contact.profile {
         Profile::Conical(k) => k,
@@ -668,6 +671,7 @@ pub static FIELDS: &[Field] = &[
             options: &["conical", "table", "profiles"],
             get: |v| match v.contact.profile {
                 Profile::Conical(_) => "conical",
+                Profile::Table(_) if super::show::builtin_profiles(v).is_some() => "profiles",
                 Profile::Table(_) => "table",
             },
             // A table is set with its file ([`super::build`]); this only makes a cone.
@@ -854,7 +858,9 @@ mod tests {
 
     #[test]
     fn every_field_round_trips_through_its_setter() {
-        let mut v = VehicleParams::uic_z();
+        // On its cone, so that the cone's fields have values to round-trip.
+        let base = VehicleParams::uic_z().with_cone();
+        let mut v = base.clone();
         for f in FIELDS {
             if let Kind::Scalar { get, set, .. } = f.kind {
                 let x = get(&v);
@@ -863,7 +869,7 @@ mod tests {
                 set(&mut v, x);
             }
         }
-        assert_eq!(v, VehicleParams::uic_z());
+        assert_eq!(v, base);
     }
 
     #[test]

@@ -48,22 +48,22 @@ pub static PRESETS: &[Preset] = &[
     Preset {
         name: "manchester",
         make: VehicleParams::manchester,
-        about: "Manchester Benchmark passenger vehicle 1 (Iwnicki 1998); conical tread 0.15 with a 70 deg flange at 7 mm [assumed: the P8 profile is not published]",
+        about: "Manchester Benchmark passenger vehicle 1 (Iwnicki 1998) on S1002 wheels and 60E1 rails at 1:40 [assumed: the P8 profile is not published]",
     },
     Preset {
         name: "uic-z",
         make: VehicleParams::uic_z,
-        about: "UIC-Z passenger coach of the S3 curve-resistance study, with bolsters; suspension values typical Minden-Deutz/Goerlitz [assumed]",
+        about: "UIC-Z passenger coach of the S3 curve-resistance study, with bolsters, on S1002/60E1 1:40; suspension values typical Minden-Deutz/Goerlitz [assumed]",
     },
     Preset {
         name: "emu",
         make: VehicleParams::emu,
-        about: "high-speed EMU car of the S4 turnout study (masses, inertias, suspension from the study); heights, spacings, the 0.15 cone and the axlebox positioning stiffness (10 / 4 MN/m beside the coil springs) [assumed]",
+        about: "high-speed EMU car of the S4 turnout study (masses, inertias, suspension from the study); heights, spacings, S1002/60E1 1:40 for its worn LMA tread and the axlebox positioning stiffness (10 / 4 MN/m beside the coil springs) [assumed]",
     },
     Preset {
         name: "us-transit",
         make: VehicleParams::us_transit,
-        about: "US rail transit car of the S1 study: AAR 1:20 wheels, 0.32 in flange clearance, laterally soft rail; masses and suspension typical light rail [assumed]",
+        about: "US rail transit car of the S1 study: AAR 1:20 wheels (a 1:20 cone, which the new tread is), 0.32 in flange clearance, laterally soft rail; masses and suspension typical light rail [assumed]",
     },
 ];
 
@@ -94,7 +94,7 @@ struct Layer {
 /// Real profiles named in a vehicle (`contact.profile.kind = "profiles"`): turned into
 /// the kernel's contact table when the vehicle is finished (the rolling radius is
 /// `wheel.radius`, known only then).
-#[derive(Clone)]
+#[derive(Clone, PartialEq)]
 struct ProfilesSpec {
     layer: usize,
     wheel: String,
@@ -102,6 +102,26 @@ struct ProfilesSpec {
     inclination: String,
     gauge: f64,
     flange_back: f64,
+}
+
+impl ProfilesSpec {
+    /// The presets' pair: S1002 on 60E1 at 1:40, gauge 1435 mm, flange back 1360 mm.
+    fn presets(layer: usize) -> Self {
+        ProfilesSpec {
+            layer,
+            wheel: "S1002".into(),
+            rail: "60E1".into(),
+            inclination: "1:40".into(),
+            gauge: 1.435,
+            flange_back: 1.360,
+        }
+    }
+
+    /// A preset's real profiles as profiles to tabulate at the vehicle's final wheel
+    /// radius, so that `wheel.radius = "450 mm"` moves the contact geometry with it.
+    fn of_preset(v: &VehicleParams, layer: usize) -> Option<Self> {
+        show::builtin_profiles(v).map(|_| Self::presets(layer))
+    }
 }
 
 /// Applies layers onto a vehicle and remembers which layer set each field.
@@ -399,6 +419,24 @@ impl Builder {
             return Ok(());
         };
         let at = "contact.profile.kind";
+        // The presets' pair at a built-in radius is the kernel's constant table (the same
+        // bits: `tests/tests/contact_geometry.rs` regenerates them), without tabulating.
+        let default = ProfilesSpec {
+            layer: p.layer,
+            ..ProfilesSpec::presets(p.layer)
+        };
+        if p == default {
+            use railsim_kernel::contact::tables;
+            for (rows, r0) in [
+                (&tables::S1002_60E1_R460, 0.46),
+                (&tables::S1002_60E1_R430, 0.43),
+            ] {
+                if self.v.wheel_radius == r0 {
+                    self.v.contact.profile = tables::profile(rows, r0);
+                    return Ok(());
+                }
+            }
+        }
         let s = crate::profiles::command::setup(
             &p.wheel,
             &p.rail,
@@ -873,6 +911,7 @@ pub fn from_scenario(
     b.base_layer = if file_preset.is_some() { 1 } else { 0 };
     b.preset = preset.map(|p| p.name);
     b.v = base(preset);
+    b.profiles = ProfilesSpec::of_preset(&b.v, b.base_layer);
     if let Some(t) = &file_table {
         b.apply(1, t)?;
     }
@@ -903,6 +942,7 @@ pub fn load(path: &Path) -> Result<VehicleParams, ScenarioError> {
     let (preset, axle) = meta(&b, 0, &t, false)?;
     b.preset = preset.map(|p| p.name);
     b.v = base(preset);
+    b.profiles = ProfilesSpec::of_preset(&b.v, 0);
     b.apply(0, &t)?;
     b.finish(axle.map(|m| (0, m)))
 }

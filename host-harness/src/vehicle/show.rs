@@ -6,6 +6,7 @@
 use super::fields::{FIELDS, Field, Kind};
 use super::{PRESETS, Preset};
 use crate::units::{self, Dim};
+use railsim_kernel::contact::profile::Profile;
 use railsim_kernel::vehicle::characteristic::Characteristic;
 use railsim_kernel::vehicle::params::VehicleParams;
 use std::fmt::Write;
@@ -139,10 +140,35 @@ pub fn vehicle_file(v: &VehicleParams, title: &str, about: &str) -> String {
             let _ = writeln!(out, "{key}.points = {points}");
             continue;
         }
-        let line = format!("{key} = {text}");
+        let line = match builtin_profiles(v) {
+            Some(spec) if f.path == "contact.profile.kind" => format!("profile = {spec}"),
+            _ => format!("{key} = {text}"),
+        };
         let _ = writeln!(out, "{line:<44} # {}", f.doc);
     }
     out
+}
+
+/// The `contact.profile` value that makes `v`'s contact table again, if it is one of the
+/// kernel's built-in tables (the presets' S1002 on 60E1 1:40 at 460 or 430 mm): reading
+/// it tabulates the same profiles at the wheel radius, bit for bit
+/// (`tests/tests/contact_geometry.rs` regenerates the built-in tables).
+pub fn builtin_profiles(v: &VehicleParams) -> Option<&'static str> {
+    use railsim_kernel::contact::tables;
+    let built_in = [
+        (tables::S1002_60E1_R460, 0.46),
+        (tables::S1002_60E1_R430, 0.43),
+    ];
+    built_in
+        .iter()
+        .any(|(rows, r0)| {
+            v.wheel_radius == *r0
+                && matches!(v.contact.profile, Profile::Table(_))
+                && v.contact.profile == tables::profile(rows, *r0)
+        })
+        .then_some(
+            "{ kind = \"profiles\", wheel = \"S1002\", rail = \"60E1\", inclination = \"1:40\", gauge = \"1435 mm\", flange_back = \"1360 mm\" }",
+        )
 }
 
 /// The preset `p` as a vehicle file.

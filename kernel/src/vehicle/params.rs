@@ -7,12 +7,12 @@
 //! Where the datasheet disagrees or is silent, the choice is marked **[assumed]**:
 //! * primary vertical stiffness 1220 kN/m per axlebox (M2, the 3-D parameter set; M1's
 //!   2-D reduction has 1200);
-//! * wheel profile: the benchmark's P8 profile is NOT FOUND; a conical tread of equivalent
-//!   conicity 0.15 with a 70° flange at 7 mm clearance stands in **[assumed]**
-//!   ([`crate::contact::tables::manchester_cone`]). The real S1002/60E1 1:40 pair is
-//!   built in ([`crate::contact::tables`], `contact.profile.kind = "profiles"`) but not
-//!   yet the preset's: on it the vehicle's linearised yaw modes go unstable far below
-//!   the cone's critical speed (docs/contact-geometry.md);
+//! * wheel profile: the benchmark's P8 profile is NOT FOUND; the Manchester Contact
+//!   Benchmark's S1002 wheel on its 60E1 (UIC60) rail at 1:40, gauge 1435 mm, flange-back
+//!   spacing 1360 mm ([`crate::contact::tables::S1002_60E1_R460`]) stands in **[assumed]**:
+//!   the wheel the benchmark vehicles run on in Europe. UIC-Z and the EMU (r₀ 430 mm) run
+//!   on the same pair; the US transit car keeps a 1:20 cone, which is what a new AAR 1:20
+//!   tread is. [`VehicleParams::with_cone`] gives the 0.15 cone the presets had before;
 //! * rail head transverse radius 0.3 m (UIC60/BS113A crown, **[assumed]**), contact
 //!   points 2 × 0.75 m apart (datasheet §2, b = 0.75 m);
 //! * co-running track per wheel from the studies.md S2 table: rail–sleeper and
@@ -511,6 +511,18 @@ impl VehicleParams {
         Ok(())
     }
 
+    /// The vehicle on the cone its preset had before real profiles
+    /// ([`crate::contact::tables::manchester_cone`]: tan γ = 0.15, 70° flange at 7 mm)
+    /// at its own wheel radius: for closed-form checks, whose kinematics are exact on a
+    /// cone, and the reduced model's comparisons.
+    pub fn with_cone(mut self) -> Self {
+        self.contact.profile = Profile::Conical(Conical {
+            r0: self.wheel_radius,
+            ..crate::contact::tables::manchester_cone()
+        });
+        self
+    }
+
     /// Manchester Benchmark passenger vehicle 1 (see the module docs for the assumptions).
     pub fn manchester() -> Self {
         VehicleParams {
@@ -578,7 +590,10 @@ impl VehicleParams {
                 c: [0.105e6, 0.0966e6],
             },
             contact: ContactParams {
-                profile: Profile::Conical(crate::contact::tables::manchester_cone()),
+                profile: crate::contact::tables::profile(
+                    &crate::contact::tables::S1002_60E1_R460,
+                    0.46,
+                ),
                 rail_radius: 0.3,
                 b0: 0.75,
                 young: crate::contact::STEEL_E,
@@ -657,7 +672,7 @@ impl VehicleParams {
     /// High-speed EMU car of studies.md S4 (vehicle mass 33 760 kg, inertias, primary
     /// coil springs, secondary stiffness and damping, r₀ = 0.43 m, 17.5 m bogie centres,
     /// 2.5 m wheelbase, anti-yaw damping 2450 kN·s/m as a linear damper). **[assumed]**:
-    /// CG and suspension heights, lateral spacings, worn LMA tread as a 0.15 cone, and
+    /// CG and suspension heights, lateral spacings, S1002/60E1 1:40 for the LMA tread, and
     /// the axlebox positioning (rotary-arm node) in parallel with the coil springs —
     /// without it the preset hunted at 217 km/h (issue 22, docs/analysis.md).
     pub fn emu() -> Self {
@@ -716,10 +731,8 @@ impl VehicleParams {
             height: 0.8,
             series_stiffness: 20e6,
         };
-        v.contact.profile = Profile::Conical(Conical {
-            r0: 0.43,
-            ..crate::contact::tables::manchester_cone()
-        });
+        v.contact.profile =
+            crate::contact::tables::profile(&crate::contact::tables::S1002_60E1_R430, 0.43);
         v
     }
 
