@@ -62,7 +62,7 @@ fn the_summary_says_where_what_and_against_which_limit() {
     assert!(verbose.contains("no output file"), "{verbose}");
     let (json, _) = railsim(&["run", scenario, "--json"]);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(v["summary"]["hash"], "8ba0751c2e1eab41");
+    assert_eq!(v["summary"]["hash"], "a7ac204650ff09e5");
     let limits = v["limits"].as_array().unwrap();
     assert_eq!(limits.len(), 4);
     assert_eq!(limits[0]["peak"]["at"], "w3r");

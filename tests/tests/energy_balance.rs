@@ -319,7 +319,7 @@ fn steady_curving_dissipates_what_the_prescribed_motion_feeds_in() {
         ("S1002", VehicleParams::manchester()),
         ("cone", VehicleParams::manchester().with_cone()),
     ] {
-    let sections = [
+        let sections = [
             SectionParams::tangent(10.0),
             SectionParams::spiral(60.0, railsim_kernel::track::geometry::SpiralLaw::Clothoid),
             SectionParams::curve(1e4, 600.0, 0.06),

@@ -165,10 +165,11 @@ fn overrides_change_exactly_the_field_they_name() {
             }
         }
     }
-    // The wheel radius is the cone's rolling radius too (one number, not two).
+    // The wheel radius is the cone's rolling radius too (one number, not two); the
+    // preset's S1002 table follows it as well (`a_preset_profile_follows_the_wheel_radius`).
     let v = params_of(
         &scenario(
-            "preset = \"manchester\"\nwheel.radius = \"450 mm\"",
+            "preset = \"manchester\"\nconicity = 0.15\nwheel.radius = \"450 mm\"",
             "0.4 ms",
         ),
         "ov-r.toml",
@@ -415,7 +416,7 @@ fn a_campaign_varies_vehicle_fields_of_a_vehicle_file() {
 
 /// A preset's S1002/60E1 follows its wheel radius: `wheel.radius = "450 mm"` on the
 /// Manchester preset tabulates the pair at 450 mm (centred rolling radius within 0.1 mm of
-/// it; the 460 mm table's is 459.7 mm), and at the preset's own 460 mm the vehicle is the
+/// it: measured 450.049 mm), and at the preset's own 460 mm the vehicle is the
 /// preset bit for bit (the kernel's constant table, not a new tabulation).
 #[test]
 fn a_preset_profile_follows_the_wheel_radius() {
@@ -425,15 +426,24 @@ fn a_preset_profile_follows_the_wheel_radius() {
         Profile::Conical(_) => panic!("the preset's table"),
     };
     let v = params_of(
-        &scenario("preset = \"manchester\"\nwheel.radius = \"450 mm\"", "0.4 ms"),
+        &scenario(
+            "preset = \"manchester\"\nwheel.radius = \"450 mm\"",
+            "0.4 ms",
+        ),
         "radius-450.toml",
     )
     .unwrap();
     let r = centred(&v);
-    eprintln!("S1002/60E1 at 450 mm: centred rolling radius {:.4} mm", r * 1e3);
+    eprintln!(
+        "S1002/60E1 at 450 mm: centred rolling radius {:.4} mm",
+        r * 1e3
+    );
     assert!((r - 0.45).abs() < 1e-4, "{r}");
     let same = params_of(
-        &scenario("preset = \"manchester\"\nwheel.radius = \"460 mm\"", "0.4 ms"),
+        &scenario(
+            "preset = \"manchester\"\nwheel.radius = \"460 mm\"",
+            "0.4 ms",
+        ),
         "radius-460.toml",
     )
     .unwrap();
