@@ -2,13 +2,14 @@
 //! tangent or in a 1500 m curve (the benchmark's two cases), for instruction counting:
 //! `valgrind --tool=callgrind target/release/examples/steps f64 2000 [curve]` minus the
 //! same with 1000 steps gives instructions per step (deterministic, unlike time).
-//! A fourth argument `qs` runs the quasi-static track at dt = 2 ms instead; a fifth,
-//! `s1002`, the vehicle on the built-in S1002/60E1 1:40 two-point table instead of its
-//! cone (quasi-static then at 0.25 ms); a sixth, `zone`, that table also as a contact
-//! zone of 301 equal sections every 0.2 m over the whole run (the turnout lookup's cost:
-//! the same results bit for bit).
+//! A fourth argument `qs` runs the quasi-static track instead; a fifth, `cone`, the
+//! vehicle on the 0.15 cone it had before its S1002/60E1 1:40 table
+//! (`VehicleParams::with_cone`; `s1002`, the preset's own table, is the default). The
+//! quasi-static track runs at 2 ms on the cone and at 0.25 ms on S1002 (its flange's
+//! Hertz contact on the massless lateral rail admits 0.285 ms). A sixth, `zone`, the
+//! table also as a contact zone of 301 equal sections every 0.2 m over the whole run
+//! (the turnout lookup's cost: the same results bit for bit).
 use railsim_kernel::Real;
-use railsim_kernel::contact::tables;
 use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
 use railsim_kernel::vehicle::params::VehicleParams;
 
@@ -20,14 +21,12 @@ fn run<T: Real>(
     zone: bool,
 ) -> T {
     let mut v = VehicleParams::manchester();
-    if s1002 {
-        v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
+    if !s1002 {
+        v = v.with_cone();
     }
     if quasi_static {
         v.track.mass = [0.0, 0.0];
     }
-    // The quasi-static track at 2 ms, or at 0.25 ms with the S1002 table (its flange's
-    // Hertz contact on the massless lateral rail admits 0.285 ms).
     let dt = match (quasi_static, s1002) {
         (true, false) => 2e-3,
         (true, true) => 2.5e-4,
@@ -88,7 +87,7 @@ fn main() {
         _ => &[],
     };
     let qs = args.get(4).map(String::as_str) == Some("qs");
-    let s1002 = args.get(5).map(String::as_str) == Some("s1002");
+    let s1002 = args.get(5).map(String::as_str) != Some("cone");
     let zone = args.get(6).map(String::as_str) == Some("zone");
     match args.get(1).map(String::as_str) {
         Some("f32") => println!("{}", run::<f32>(n, sections, qs, s1002, zone)),

@@ -103,15 +103,16 @@ pub fn manchester_on_fra<T: Real>(
 
 /// [`manchester_on_fra`] on the quasi-static track: massless rails (lateral in
 /// equilibrium with its velocity in the creepage, vertical in series with the Hertz
-/// spring; [`crate::vehicle::params::TrackSupport`]), the same supports. The speed
-/// benchmarks run it at dt = 2 ms.
+/// spring; [`crate::vehicle::params::TrackSupport`]), the same supports, on the 0.15
+/// cone the preset had before its S1002 table ([`VehicleParams::with_cone`]): the 2 ms
+/// configuration the speed benchmarks run (on S1002 the track admits 0.285 ms).
 pub fn manchester_quasi_static_on_fra<T: Real>(
     class: u8,
     seed: u64,
     dt: f64,
     sections: &[crate::track::geometry::SectionParams],
 ) -> Option<(Simulation<'static, T, 128>, Inputs<T>)> {
-    let mut v = VehicleParams::manchester();
+    let mut v = VehicleParams::manchester().with_cone();
     v.track.mass = [0.0, 0.0];
     full_on_fra(&v, class, seed, dt, sections)
 }

@@ -35,6 +35,18 @@ fn sim(
     dt: f64,
     vmin: f64,
 ) -> Simulation<'static, f64, 128> {
+    sim_at(v, defects, fra, dt, vmin, 0.0)
+}
+
+/// [`sim`] with the carbody starting at `start` [m].
+fn sim_at(
+    v: &VehicleParams,
+    defects: &[DefectParams],
+    fra: Option<u8>,
+    dt: f64,
+    vmin: f64,
+    start: f64,
+) -> Simulation<'static, f64, 128> {
     let stream = match fra {
         Some(class) => common::preset_params(Preset::Fra(class), 0.25, 3),
         None => StreamParams {
@@ -52,7 +64,7 @@ fn sim(
             defects,
         },
         dt,
-        start: 0.0,
+        start,
         min_speed: vmin,
         body_sensor_height: 1.8,
         fade_in: if fra.is_some() { 20.0 } else { 0.0 },
@@ -159,6 +171,34 @@ fn t43_twist_dip_matches_the_co_running_limit() {
         assert!(model[c].0 < 0.01, "{}: rms {}", NAMES[c], model[c].0);
         let bound = if c == 4 { 0.10 } else { 0.02 };
         assert!(model[c].1.abs() < bound, "{}: max {}", NAMES[c], model[c].1);
+    }
+}
+
+/// T43 on the preset's S1002/60E1, where the flange part's Hertz contact on the massless
+/// lateral rail sets the step (0.285 ms admitted; run at 0.25 ms), against 1 kg co-running
+/// rails at 2 µs (the lightest the envelope admits: 5 kg ones strike the flange with their
+/// own inertia, +3 % on the leading wheel's Q at 47 m), over the 30–60 m of the dip
+/// where the leading wheelset flanges: within 1.5 % of each channel's range (RMS) and 2 %
+/// on the maxima. Measured: worst RMS 1.19 % (Q and ΔQ/Q; the lateral channels ≤ 0.35 %),
+/// worst maximum +1.8 % (ΣY), Q's maximum −0.02 %. Before
+/// the lateral balance took its normal forces exactly and a secant step, the
+/// quasi-static run lifted a wheel at 0.05 ms (ΔQ/Q 0.44 against 0.31).
+#[test]
+fn t43_on_s1002_matches_the_co_running_limit() {
+    let s1002 = |m: f64| {
+        let mut v = VehicleParams::manchester();
+        v.track.mass = [m, m];
+        v
+    };
+    let defects = railsim_harness::studies::s2_case("T43").unwrap();
+    let (v, start) = (100.0 / 3.6, 30.0);
+    let t = 30.0 / v;
+    let run = |m: f64, dt: f64| history(sim_at(&s1002(m), &defects, None, dt, v, start), dt, v, t);
+    let limit = compare(&run(0.0, 2.5e-4), &run(1.0, 2e-6));
+    report("T43 S1002 quasi-static 0.25 ms vs 1 kg rail", &limit);
+    for c in 0..7 {
+        assert!(limit[c].0 < 0.015, "{}: rms {}", NAMES[c], limit[c].0);
+        assert!(limit[c].1.abs() < 0.02, "{}: max {}", NAMES[c], limit[c].1);
     }
 }
 

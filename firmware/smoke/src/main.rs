@@ -43,7 +43,7 @@ fn run() -> Option<i32> {
     measured("stress vehicle f32", stress_vehicle)?;
     measured("stress lateral f32", stress_lateral)?;
     measured("stress quasi-static f32", stress_quasi_static)?;
-    measured("stress vehicle S1002 f32", stress_vehicle_s1002)?;
+    measured("stress vehicle cone f32", stress_vehicle_cone)?;
     measured("stress quasi-static S1002 f32", stress_quasi_static_s1002)?;
     measured("stress vehicle S1002 zone f32", stress_vehicle_s1002_zone)?;
     hprintln!(
@@ -89,27 +89,20 @@ fn stress_vehicle() -> Option<()> {
     let (mut sim, mut inp) =
         selftest::manchester_on_fra::<f32>(4, 7, 5e-4, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
-    report("stress vehicle f32 (dt 0.5 ms)", 600, || {
+    report("stress vehicle S1002 f32 (dt 0.5 ms)", 600, || {
         inp.friction = selftest::stress_friction(n);
         n += 1;
         sim.step(&inp).is_ok()
     })
 }
 
-/// The stress run on the built-in S1002/60E1 two-point table (flash) instead of the cone;
-/// `quasi_static`: massless rails at dt = 0.25 ms (the flange's Hertz contact on the
-/// massless lateral rail admits 0.285 ms, against the cone's 2 ms), else co-running at
-/// 0.5 ms.
-fn stress_s1002(name: &str, quasi_static: bool) -> Option<()> {
-    use railsim_kernel::contact::tables;
+/// The stress run on the preset's built-in S1002/60E1 two-point table (flash) and the
+/// quasi-static track: massless rails at dt = 0.25 ms (the flange's Hertz contact on the
+/// massless lateral rail admits 0.285 ms, against the cone's 2 ms).
+fn stress_s1002(name: &str) -> Option<()> {
     let mut v = railsim_kernel::vehicle::params::VehicleParams::manchester();
-    v.contact.profile = tables::profile(&tables::S1002_60E1_R460, 0.46);
-    let dt = if quasi_static {
-        v.track.mass = [0.0, 0.0];
-        2.5e-4
-    } else {
-        5e-4
-    };
+    v.track.mass = [0.0, 0.0];
+    let dt = 2.5e-4;
     let (mut sim, mut inp) =
         selftest::full_on_fra::<f32>(&v, 4, 7, dt, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
@@ -120,9 +113,19 @@ fn stress_s1002(name: &str, quasi_static: bool) -> Option<()> {
     })
 }
 
+/// The co-running stress run on the 0.15 cone the preset had before its S1002 table (the
+/// earlier budget's case).
 #[inline(never)]
-fn stress_vehicle_s1002() -> Option<()> {
-    stress_s1002("stress vehicle S1002 f32 (dt 0.5 ms)", false)
+fn stress_vehicle_cone() -> Option<()> {
+    let v = railsim_kernel::vehicle::params::VehicleParams::manchester().with_cone();
+    let (mut sim, mut inp) =
+        selftest::full_on_fra::<f32>(&v, 4, 7, 5e-4, &selftest::STRESS_SECTIONS)?;
+    let mut n = 0u32;
+    report("stress vehicle cone f32 (dt 0.5 ms)", 600, || {
+        inp.friction = selftest::stress_friction(n);
+        n += 1;
+        sim.step(&inp).is_ok()
+    })
 }
 
 /// The co-running S1002 stress run inside a contact zone (a turnout panel's lookup,
@@ -174,21 +177,25 @@ fn stress_vehicle_s1002_zone() -> Option<()> {
 
 #[inline(never)]
 fn stress_quasi_static_s1002() -> Option<()> {
-    stress_s1002("stress vehicle quasi-static S1002 f32 (dt 0.25 ms)", true)
+    stress_s1002("stress vehicle quasi-static S1002 f32 (dt 0.25 ms)")
 }
 
 /// The full model on the quasi-static track (massless rails) at dt = 1 ms, one step per
-/// 1 kHz frame: the same stress.
+/// 1 kHz frame: the same stress, on the 0.15 cone (the 1 ms step is a cone's).
 #[inline(never)]
 fn stress_quasi_static() -> Option<()> {
     let (mut sim, mut inp) =
         selftest::manchester_quasi_static_on_fra::<f32>(4, 7, 1e-3, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
-    report("stress vehicle quasi-static f32 (dt 1 ms)", 600, || {
-        inp.friction = selftest::stress_friction(n);
-        n += 1;
-        sim.step(&inp).is_ok()
-    })
+    report(
+        "stress vehicle quasi-static cone f32 (dt 1 ms)",
+        600,
+        || {
+            inp.friction = selftest::stress_friction(n);
+            n += 1;
+            sim.step(&inp).is_ok()
+        },
+    )
 }
 
 #[inline(never)]

@@ -1599,7 +1599,8 @@ impl<T: Real> Model<T> {
                 // One contact point's kinematics from its geometry (radius, sin γ, cos γ,
                 // position, rise and its rate with the wheel's motion) and its static
                 // approach `d0` [m].
-                let kin = |r: T, sg: T, cg: T, pos: T, rise: T, rise_rate: T, d0: T| {
+                #[allow(clippy::too_many_arguments)]
+                let kin = |r: T, sg: T, cg: T, pos: T, rise: T, slope: T, rise_rate: T, d0: T| {
                     // Lateral arm of the contact point from the wheelset centre [m]: the
                     // tread forces act there (below), so the yaw-rate slip uses it too.
                     let lever = self.b0 - pos;
@@ -1624,6 +1625,7 @@ impl<T: Real> Model<T> {
                         side,
                         dy,
                         ddy,
+                        ddelta_dy: cg * slope,
                         r,
                         sg,
                         cg,
@@ -1654,7 +1656,7 @@ impl<T: Real> Model<T> {
                     Some(_) => rise_slope * ddy + v * zone_rate,
                     None => rise_slope * ddy,
                 };
-                ck[j] = kin(r, sg, cg, pos, rise, rise_rate, self.delta0);
+                ck[j] = kin(r, sg, cg, pos, rise, rise_slope, rise_rate, self.delta0);
                 // The second (flange-part) point of a two-point table: its static
                 // approach is the vertical one δ₀/cos γ₀ on its own normal (its rise
                 // holds its gap, so it is clear of the rail at the centred wheelset).
@@ -1679,6 +1681,7 @@ impl<T: Real> Model<T> {
                             p.cos,
                             p.position,
                             rise2,
+                            slope2,
                             slope2 * ddy + v * rate2,
                             p.cos * self.delta0_v,
                         );
@@ -1702,6 +1705,7 @@ impl<T: Real> Model<T> {
                             p.cos,
                             p.position,
                             rise2,
+                            slope2,
                             slope2 * ddy,
                             p.cos * self.delta0_v,
                         );
@@ -1796,7 +1800,7 @@ impl<T: Real> Model<T> {
             let at = |c: &ContactKin<T>, v: T| {
                 let mut c = *c;
                 c.ddy -= c.side * v;
-                c.ddelta -= c.side * c.sg * v;
+                c.ddelta -= c.side * c.ddelta_dy * v;
                 c.xi_y -= c.cg * v * inv_ve;
                 c
             };
@@ -1807,29 +1811,100 @@ impl<T: Real> Model<T> {
                 let cg = ck[j].cg;
                 let mut slope = self.c_r[0] + cg * cg * f22t[j] * inv_ve + c_fl;
                 if TWO_POINT {
-                    // The second point's creep damping and, steep as a flange is, its
-                    // normal damping: the approach rate holds σ·sin γ·v, so N moves by
-                    // c_n·sin γ·v and its lateral part by c_n·sin²γ·v.
-                    let (cg2, sg2) = (ck2[j].cg, ck2[j].sg);
+                    // The second point's creep damping; its normal force below.
+                    let cg2 = ck2[j].cg;
                     f0 -= lateral(&ck2[j], &cfs2[j]);
                     slope += cg2 * cg2 * f22t2[j] * inv_ve;
-                    if cfs2[j].normal > T::ZERO {
-                        slope += ck2[j].c_n * sg2 * sg2;
+                    // The normal forces, exactly: the approach rate holds σ·sin γ·v, so
+                    // a point's N = max(0, n − c_n·σ·sin γ·v), n its value at v = 0
+                    // unclamped, and its lateral load on the rail σ·sin γ·N. The balance
+                    // is then piecewise linear and increasing in v; it is solved on the
+                    // set of points in contact at v, found in at most two passes from the
+                    // set at v = 0. Linearised at v = 0 instead (a point's c_n·sin²γ
+                    // counted only if it touched at v = 0, the tread's never), a flange
+                    // part's steep contact on the massless rail lifted T43's leading
+                    // wheel (ΔQ/Q 1.0) that a 1 kg rail keeps down (0.31).
+                    let pts = [&ck[j], &ck2[j]];
+                    let mut n = [T::ZERO; 2];
+                    for (p, c) in pts.iter().enumerate() {
+                        if c.delta > T::ZERO {
+                            n[p] = self.hertz.normal_force_with_root(c.delta, c.root)
+                                + c.c_n * c.ddelta;
+                        }
+                    }
+                    // f0 holds both points' clamped normal loads at v = 0: take them out.
+                    f0 -= ck[j].side * (ck[j].sg * cfs[j].normal + ck2[j].sg * cfs2[j].normal);
+                    let base = f0 - self.k_r[0] * x[rail(j & 7)];
+                    let mut active = [n[0] > T::ZERO, n[1] > T::ZERO];
+                    let mut v = T::ZERO;
+                    for _ in 0..3 {
+                        let (mut num, mut den) = (base, slope);
+                        for (p, c) in pts.iter().enumerate() {
+                            if active[p] {
+                                num += c.side * c.sg * n[p];
+                                den += c.c_n * c.sg * c.ddelta_dy;
+                            }
+                        }
+                        v = num / den;
+                        let now = [0, 1].map(|p| {
+                            let c = pts[p];
+                            c.delta > T::ZERO && n[p] - c.c_n * c.side * c.ddelta_dy * v > T::ZERO
+                        });
+                        if now == active {
+                            break;
+                        }
+                        active = now;
+                    }
+                    v_rail[j] = v;
+                } else {
+                    v_rail[j] = (f0 - self.k_r[0] * x[rail(j & 7)]) / slope;
+                }
+            }
+            // The creep law is linearised at v = 0 above. A two-point wheel's steep
+            // flange-part contact makes v large (the rail follows the flange), far
+            // beyond the tangent's range: one secant step on the balance, re-evaluated,
+            // corrects it. Measured on S2's T43 (S1002, quasi-static lateral rail, 100 kg
+            // vertical, dt 0.05 ms): max Y/Q, ΔQ/Q 0.554, 0.380 with the one Newton
+            // step, 0.540, 0.310 with the secant, and a 1 kg co-running rail at 2 µs
+            // 0.540, 0.310. On a cone the Newton step alone is within 1.4 % (Y/Q 0.435
+            // against 0.441) and the secant's 25 % more work is not spent.
+            let (ck_0, ck2_0) = (ck, ck2);
+            let mut r_0 = [T::ZERO; 8];
+            if TWO_POINT {
+                for j in 0..8 {
+                    let (f, _) = load(&ck[j], &cfs[j]);
+                    r_0[j] = self.k_r[0] * x[rail(j & 7)] - f + lateral(&ck2[j], &cfs2[j]);
+                }
+            }
+            for pass in 0..2 {
+                for j in 0..8 {
+                    ck[j] = at(&ck_0[j], v_rail[j]);
+                    if TWO_POINT {
+                        ck2[j] = at(&ck2_0[j], v_rail[j]);
                     }
                 }
-                v_rail[j] = (f0 - self.k_r[0] * x[rail(j & 7)]) / slope;
-                ck[j] = at(&ck[j], v_rail[j]);
-                if TWO_POINT {
-                    ck2[j] = at(&ck2[j], v_rail[j]);
+                for j in 0..8 {
+                    (cfs[j], _) = self.tread(&ck[j], mu_w[j], ve);
                 }
-            }
-            for j in 0..8 {
-                (cfs[j], _) = self.tread(&ck[j], mu_w[j], ve);
-            }
-            if TWO_POINT {
+                if !TWO_POINT {
+                    break;
+                }
                 for j in 0..8 {
                     if ck2[j].delta > T::ZERO {
                         (cfs2[j], _) = self.tread(&ck2[j], mu_w[j], ve);
+                    }
+                }
+                if pass == 1 {
+                    break;
+                }
+                // Secant through the residuals at 0 and at v: R(v) = c·v + k·y_r − F_r(v).
+                for j in 0..8 {
+                    let (f, _) = load(&ck[j], &cfs[j]);
+                    let r_v = self.c_r[0] * v_rail[j] + self.k_r[0] * x[rail(j & 7)] - f
+                        + lateral(&ck2[j], &cfs2[j]);
+                    let dr = r_v - r_0[j];
+                    if dr != T::ZERO {
+                        v_rail[j] -= r_v * v_rail[j] / dr;
                     }
                 }
             }
@@ -2064,6 +2139,9 @@ struct ContactKin<T: Real> {
     /// Wheel-to-rail lateral displacement towards the flange [m] and its rate [m/s].
     dy: T,
     ddy: T,
+    /// ∂(normal approach rate)/∂(ddy) [1]: cos γ × the rise's slope per Δy (a cone's
+    /// sin γ). A massless lateral rail's velocity enters the approach rate through it.
+    ddelta_dy: T,
     /// Rolling radius [m], sine and cosine of the contact angle, contact position [m].
     r: T,
     sg: T,
