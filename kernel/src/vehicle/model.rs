@@ -1804,13 +1804,18 @@ impl<T: Real> Model<T> {
                 c.xi_y -= c.cg * v * inv_ve;
                 c
             };
+            // On a table (one point or two) the balance below is solved exactly in the
+            // normal forces and with a secant step; on a cone by the Newton step alone.
+            // A table's second point that never touches then changes nothing, bit for
+            // bit (tests/tests/two_point_contact.rs).
+            let exact = TWO_POINT || matches!(self.profile, RunProfile::Table(_));
             // Wheel by wheel in two phases, so that the eight chains of divisions and
             // square roots overlap (the same operations per wheel).
             for j in 0..8 {
                 let (mut f0, c_fl) = load(&ck[j], &cfs[j]);
                 let cg = ck[j].cg;
                 let mut slope = self.c_r[0] + cg * cg * f22t[j] * inv_ve + c_fl;
-                if TWO_POINT {
+                if exact {
                     // The second point's creep damping; its normal force below.
                     let cg2 = ck2[j].cg;
                     f0 -= lateral(&ck2[j], &cfs2[j]);
@@ -1867,10 +1872,10 @@ impl<T: Real> Model<T> {
             // vertical, dt 0.05 ms): max Y/Q, ΔQ/Q 0.554, 0.380 with the one Newton
             // step, 0.540, 0.310 with the secant, and a 1 kg co-running rail at 2 µs
             // 0.540, 0.310. On a cone the Newton step alone is within 1.4 % (Y/Q 0.435
-            // against 0.441) and the secant's 25 % more work is not spent.
+            // against 0.441) and the secant's 25 % more work is not spent (`exact`).
             let (ck_0, ck2_0) = (ck, ck2);
             let mut r_0 = [T::ZERO; 8];
-            if TWO_POINT {
+            if exact {
                 for j in 0..8 {
                     let (f, _) = load(&ck[j], &cfs[j]);
                     r_0[j] = self.k_r[0] * x[rail(j & 7)] - f + lateral(&ck2[j], &cfs2[j]);
@@ -1886,12 +1891,14 @@ impl<T: Real> Model<T> {
                 for j in 0..8 {
                     (cfs[j], _) = self.tread(&ck[j], mu_w[j], ve);
                 }
-                if !TWO_POINT {
+                if !exact {
                     break;
                 }
-                for j in 0..8 {
-                    if ck2[j].delta > T::ZERO {
-                        (cfs2[j], _) = self.tread(&ck2[j], mu_w[j], ve);
+                if TWO_POINT {
+                    for j in 0..8 {
+                        if ck2[j].delta > T::ZERO {
+                            (cfs2[j], _) = self.tread(&ck2[j], mu_w[j], ve);
+                        }
                     }
                 }
                 if pass == 1 {
