@@ -86,10 +86,10 @@ fn csv_output_has_a_units_sidecar() {
     assert_eq!(w1l_q["unit"], "N");
     // A failed run (a step beyond the stability limit is refused before any step) leaves
     // no file and no sidecar.
-    let bad = format!(
-        "{}\n[solver]\ndt = \"5 ms\"\n",
-        std::fs::read_to_string(&path).unwrap()
-    );
+    let bad = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("dt = \"0.3 ms\"", "dt = \"5 ms\"");
+    assert!(bad.contains("dt = \"5 ms\""), "the fixture's step");
     let sc = Scenario::parse(&bad, &path).unwrap();
     let out2 = dir.join("failed.csv");
     assert!(runner::run::<f64>(&sc, &path, Some(&out2)).is_err());

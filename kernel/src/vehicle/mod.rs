@@ -17,3 +17,12 @@
 pub mod characteristic;
 pub mod model;
 pub mod params;
+
+// The parts of `model` by concept; their public items are re-exported from `model`.
+mod construction;
+mod inputs;
+mod kinematics;
+mod layout;
+mod outputs;
+mod stability;
+mod wheel_contact;

@@ -41,15 +41,19 @@
 //! * dissipated power P = −V_e·(T_x·ξx + T_y·ξy + M_z·ξsp) ≥ 0 at every contact (flange:
 //!   its T_x·ξx), integrated into the energy state; and the power the prescribed motion
 //!   feeds in ([`Eval::power_input`]), which closes the mechanical energy balance.
+//!
+//! Split by concept into sibling modules whose public items are re-exported here: the
+//! state layout (`layout.rs`), the inputs (`inputs.rs`) and outputs (`outputs.rs`), the
+//! construction (`construction.rs`), the body kinematics and spring–dampers
+//! (`kinematics.rs`), one wheel's contact (`wheel_contact.rs`) and the step-size limit
+//! (`stability.rs`); the equations of motion (`evaluate_impl`) stay here in one piece.
 
 use super::characteristic::{Characteristic, OptionalCharacteristic};
 use super::params::PROFILE_ROWS;
-use super::params::VehicleParams;
-use crate::contact::creep::{self, CreepInputs, CreepLaw};
-use crate::contact::hertz::{self, HertzConstants};
-use crate::contact::kalker::{self, KalkerCoefficients};
-use crate::contact::profile::Profile;
-use crate::contact::tabulated::{Lookup, PointAt, RunProfile};
+use crate::contact::creep::CreepLaw;
+use crate::contact::hertz::HertzConstants;
+use crate::contact::kalker::KalkerCoefficients;
+use crate::contact::tabulated::RunProfile;
 use crate::contact::zone::{Bracket, ZoneRows};
 use crate::distance::Distance;
 use crate::scalar::Real;
@@ -57,202 +61,20 @@ use crate::solver::System;
 use crate::track::geometry::GeometryPoint;
 use crate::track::{Track, TrackError};
 
+pub use super::construction::ModelError;
+pub use super::inputs::{Faults, Inputs};
+use super::kinematics::{Load, cross, point, preload_pair, preload_pairs};
+pub use super::layout::{
+    CARBODY, ENERGY, N, bogie, bolster, rail, state_envelope, wheelset, yaw_damper,
+};
+pub use super::outputs::{Eval, WheelOut};
+pub(crate) use super::stability::rails_on_creep_rate;
+use super::wheel_contact::{ContactForces, ContactKin, zone_contact};
+
 /// Standard gravity [m/s²].
 pub const G: f64 = 9.80665;
 /// Speed regularisation V_ε [m/s]: creepages divide by √(V² + V_ε²), so V → 0 stays finite.
 pub const V_EPS: f64 = 0.1;
-
-/// State length.
-pub const N: usize = 111;
-/// Carbody: y, z, φ, θ, ψ at 0..5, their rates at 5..10.
-pub const CARBODY: usize = 0;
-/// Bogie k (0 front, 1 rear): same layout as the carbody.
-pub const fn bogie(k: usize) -> usize {
-    10 + 10 * k
-}
-/// Wheelset i (0…3 from the front): y, z, φ, ψ at 0..4, rates at 4..8, spin perturbation ω at 8.
-pub const fn wheelset(i: usize) -> usize {
-    30 + 9 * i
-}
-/// Rail under wheel j = 2i (left) or 2i + 1 (right): y, z, ẏ, ż.
-pub const fn rail(j: usize) -> usize {
-    66 + 4 * j
-}
-/// Accumulated contact energy [J].
-pub const ENERGY: usize = 98;
-/// Internal displacement of yaw damper (bogie k, side 0 left / 1 right) when it has a
-/// series stiffness [m].
-pub const fn yaw_damper(k: usize, side: usize) -> usize {
-    99 + 2 * k + side
-}
-/// Bolster of bogie k: lateral y, yaw ψ (in the carbody frame at the bogie centre), and
-/// their rates (zero when the vehicle has no bolsters).
-pub const fn bolster(k: usize) -> usize {
-    103 + 4 * k
-}
-
-const _: () = assert!(bolster(1) + 4 == N && yaw_damper(1, 1) + 1 == bolster(0));
-
-/// The plausibility envelope of state entry `i` (layout above; see [`crate::envelope`]):
-/// what a restored state is checked against (`SimState::check`).
-pub const fn state_envelope(i: usize) -> crate::envelope::Envelope {
-    use crate::envelope::{
-        STATE_ANGLE as A, STATE_ANGULAR_RATE as W, STATE_DISPLACEMENT as D, STATE_ENERGY,
-        STATE_VELOCITY as V,
-    };
-    // A body (carbody, bogie): y, z, φ, θ, ψ, then their rates.
-    const BODY: [crate::envelope::Envelope; 10] = [D, D, A, A, A, V, V, W, W, W];
-    // A wheelset: y, z, φ, ψ, their rates, the spin perturbation.
-    const WHEELSET: [crate::envelope::Envelope; 9] = [D, D, A, A, V, V, W, W, W];
-    // A bolster: y, ψ, their rates.
-    const BOLSTER: [crate::envelope::Envelope; 4] = [D, A, V, W];
-    match i {
-        0..30 => BODY[i % 10],
-        30..66 => WHEELSET[(i - 30) % 9],
-        // Rails: y, z, ẏ, ż.
-        66..98 => {
-            if (i - 66) % 4 < 2 {
-                D
-            } else {
-                V
-            }
-        }
-        ENERGY => STATE_ENERGY,
-        // Yaw-damper internal displacements.
-        99..103 => D,
-        _ => BOLSTER[(i - 103) % 4],
-    }
-}
-
-/// Per-step inputs.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Inputs<T: Real> {
-    /// Speed V [m/s] (held over the step).
-    pub speed: T,
-    /// dV/dt [m/s²] (enters the spin equation as −I_y·V̇/r₀).
-    pub accel: T,
-    /// Traction (+) / braking (−) torque per wheelset [N·m].
-    pub torque: [T; 4],
-    /// Coefficient of friction per wheel (2i left, 2i + 1 right) [1]; `None` = the
-    /// vehicle's parameter (and the simulation's adhesion zones).
-    pub friction: Option<[T; 8]>,
-    /// External loads on the carbody (0) and the front (1) and rear (2) bogie frames,
-    /// e.g. active-suspension actuators: (lateral force [N], vertical force [N], roll,
-    /// pitch, yaw moment [N·m]) at the centre of mass, in the body's track-following frame
-    /// (+y left, +z up). An actuator between two bodies is a pair of opposite loads.
-    pub body_loads: [[T; 5]; 3],
-    /// Element failures (fault injection; default: none).
-    pub faults: Faults,
-}
-
-/// Failed suspension elements, injected through [`Inputs`] (a rig's fault scenarios:
-/// switch them on at any step, off again at any later one). Bit b of a mask is one
-/// element: an axlebox b = 2i + s of wheelset i, a bogie side b = 2k + s of bogie k
-/// (s = 0 left, 1 right, in the direction of travel). 0 = healthy. A failed element
-/// exerts no force at all; the rest of the vehicle carries what it carried.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct Faults {
-    /// Broken primary springs, bits 0–7: no stiffness in any direction and no share of
-    /// the static preload (the coil is gone: the corner drops onto the others).
-    pub primary_spring: u8,
-    /// Failed primary dampers (no damping in any direction), bits 0–7.
-    pub primary_damper: u8,
-    /// Failed secondary dampers (no damping in any direction, linear or not), bits 0–3.
-    pub secondary_damper: u8,
-    /// Failed yaw dampers (no force; a series stiffness's internal state is frozen),
-    /// bits 0–3.
-    pub yaw_damper: u8,
-}
-
-impl Faults {
-    /// No failure.
-    pub const NONE: Faults = Faults {
-        primary_spring: 0,
-        primary_damper: 0,
-        secondary_damper: 0,
-        yaw_damper: 0,
-    };
-
-    /// Only existing elements are named (bogie-side masks use bits 0–3).
-    pub const fn valid(&self) -> bool {
-        self.secondary_damper < 16 && self.yaw_damper < 16
-    }
-
-    /// Packed in one word (C ABI, FMU, snapshots): byte 0 `primary_spring`, 1
-    /// `primary_damper`, 2 `secondary_damper`, 3 `yaw_damper`.
-    pub const fn to_word(self) -> u32 {
-        u32::from_le_bytes([
-            self.primary_spring,
-            self.primary_damper,
-            self.secondary_damper,
-            self.yaw_damper,
-        ])
-    }
-
-    /// Inverse of [`Faults::to_word`] (check [`Faults::valid`] after).
-    pub const fn from_word(w: u32) -> Faults {
-        let [a, b, c, d] = w.to_le_bytes();
-        Faults {
-            primary_spring: a,
-            primary_damper: b,
-            secondary_damper: c,
-            yaw_damper: d,
-        }
-    }
-
-    /// The two bits (left, right) of the pair starting at bit `2n` of `mask`.
-    #[inline]
-    pub(crate) const fn pair(mask: u8, n: usize) -> u8 {
-        (mask >> ((2 * n) & 6)) & 3
-    }
-
-    /// Whether element `bit` of `mask` has failed.
-    #[inline]
-    pub(crate) const fn has(mask: u8, bit: usize) -> bool {
-        (mask >> (bit & 7)) & 1 == 1
-    }
-}
-
-/// Per-wheel results of one evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct WheelOut<T: Real> {
-    /// Vertical wheel–rail force Q [N] (tread + flange), positive in compression.
-    pub q: T,
-    /// Lateral force of the wheel on the rail Y [N], positive outward (towards the field side).
-    pub y: T,
-    /// Longitudinal and lateral tread creep forces on the wheel [N].
-    pub fx: T,
-    pub fy: T,
-    /// Wheel-to-rail lateral displacement towards the flange [m].
-    pub dy: T,
-    /// Normal penetration at the tread [m] (a two-point table: the deeper of its two
-    /// points).
-    pub penetration: T,
-    /// Dissipated power at this wheel's contacts [W].
-    pub power: T,
-    /// Spin moment of the rail on the wheel about the tread contact normal [N·m].
-    pub mz: T,
-    pub flange: bool,
-}
-
-/// Everything one evaluation can report (filled only when asked for).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Eval<T: Real> {
-    /// Wheels 0…7: (wheelset i, left) = 2i, (i, right) = 2i + 1.
-    pub wheels: [WheelOut<T>; 8],
-    /// Lateral force of the rails on each wheelset [N] (ΣY, + left).
-    pub axle_sum_y: [T; 4],
-    /// Total dissipated contact power [W].
-    pub power: T,
-    /// Power fed into the vehicle–track system at the contacts by the prescribed motion
-    /// [W]: the forward speed and the nominal wheel spin V/r₀ (a drive that holds them),
-    /// the curve's rotation and the irregularities moving under the wheels. The contact
-    /// forces' power on the state's own velocities is this less the dissipated `power`
-    /// (and the contact damping's c·δ̇²): in steady curving it equals `power`, and on a
-    /// smooth tangent E_mech(t) − E_mech(0) = ∫(power_input − power − dampers) dt.
-    pub power_input: T,
-}
 
 /// The validated vehicle: parameters rounded to `T` and derived constants.
 #[derive(Clone, Debug)]
@@ -368,422 +190,7 @@ pub struct Model<T: Real> {
     pub(crate) beta0: T,
 }
 
-/// Why a vehicle could not be built.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub enum ModelError {
-    Param(super::params::ParamError),
-    Contact(crate::contact::ContactError),
-}
-
-impl core::fmt::Display for ModelError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            ModelError::Param(e) => write!(f, "{e}"),
-            ModelError::Contact(e) => write!(f, "wheel-rail contact: {e}"),
-        }
-    }
-}
-
-impl core::error::Error for ModelError {}
-
-impl From<super::params::ParamError> for ModelError {
-    fn from(e: super::params::ParamError) -> Self {
-        ModelError::Param(e)
-    }
-}
-impl From<crate::contact::ContactError> for ModelError {
-    fn from(e: crate::contact::ContactError) -> Self {
-        ModelError::Contact(e)
-    }
-}
-
-/// Small-angle displacement of the body point r = (ξ, η, ζ) for body coordinates
-/// q = (y, z, φ, θ, ψ): u = (θζ − ψη, y + ψξ − φζ, z − θξ + φη).
-#[inline]
-fn point<T: Real>(q: &[T; 5], r: &[T; 3]) -> [T; 3] {
-    [
-        q[3] * r[2] - q[4] * r[1],
-        q[0] + q[4] * r[0] - q[2] * r[2],
-        q[1] - q[3] * r[0] + q[2] * r[1],
-    ]
-}
-
-/// Moment r × F.
-#[inline]
-fn cross<T: Real>(r: &[T; 3], f: &[T; 3]) -> [T; 3] {
-    [
-        r[1] * f[2] - r[2] * f[1],
-        r[2] * f[0] - r[0] * f[2],
-        r[0] * f[1] - r[1] * f[0],
-    ]
-}
-
-/// Body loads accumulated during an evaluation: force and moment in its own frame.
-#[derive(Clone, Copy, Default)]
-struct Load<T: Real> {
-    f: [T; 3],
-    m: [T; 3],
-}
-
-impl<T: Real> Load<T> {
-    /// A left/right pair of forces at (ξ, ±η, ζ): Σ r × f without two full cross products.
-    #[inline]
-    fn add_pair(&mut self, r: &[T; 3], fl: &[T; 3], fr: &[T; 3], sign: T) {
-        let (sx, sy, sz) = (
-            (fl[0] + fr[0]) * sign,
-            (fl[1] + fr[1]) * sign,
-            (fl[2] + fr[2]) * sign,
-        );
-        let (dx, dz) = ((fl[0] - fr[0]) * sign, (fl[2] - fr[2]) * sign);
-        self.f[0] += sx;
-        self.f[1] += sy;
-        self.f[2] += sz;
-        self.m[0] += r[1] * dz - r[2] * sy;
-        self.m[1] += r[2] * sx - r[0] * sz;
-        self.m[2] += r[0] * sy - r[1] * dx;
-    }
-    /// A lateral force `fy` at `r`: r × (0, fy, 0) = (−r_z·fy, 0, r_x·fy).
-    #[inline]
-    fn add_y(&mut self, r: &[T; 3], fy: T) {
-        self.f[1] += fy;
-        self.m[0] -= r[2] * fy;
-        self.m[2] += r[0] * fy;
-    }
-    /// A vertical force `fz` at `r`: r × (0, 0, fz) = (r_y·fz, −r_x·fz, 0).
-    #[inline]
-    fn add_z(&mut self, r: &[T; 3], fz: T) {
-        self.f[2] += fz;
-        self.m[0] += r[1] * fz;
-        self.m[1] -= r[0] * fz;
-    }
-    #[inline]
-    fn add(&mut self, r: &[T; 3], f: &[T; 3]) {
-        let m = cross(r, f);
-        for i in 0..3 {
-            self.f[i] += f[i];
-            self.m[i] += m[i];
-        }
-    }
-    /// [`Load::add`] with a yaw moment `mz` [N·m] added to r × f first.
-    #[inline]
-    fn add_with_yaw(&mut self, r: &[T; 3], f: &[T; 3], mz: T) {
-        let mut m = cross(r, f);
-        m[2] += mz;
-        for i in 0..3 {
-            self.f[i] += f[i];
-            self.m[i] += m[i];
-        }
-    }
-}
-
-/// A vertical spring preload exchanged between the upper body A and the lower body B
-/// as a collinear action–reaction pair: `fz_a` [N] upward on A, −`fz_a` on B, both at
-/// B's displaced attachment point — the upper body's weight is carried where it sits on
-/// the lower one. A lateral offset of A's centre of mass relative to that support then
-/// produces the gravity (P–Δ) moment m·g·Δy that destabilises a high body in roll, while
-/// a pure roll of A about its own centre of mass does not; and the vehicle's momentum
-/// balance stays exact.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn preload_pair<T: Real>(
-    la: &mut Load<T>,
-    qa: &[T; 5],
-    ra: &[T; 3],
-    lb: &mut Load<T>,
-    qb: &[T; 5],
-    rb: &[T; 3],
-    fz_a: T,
-) {
-    let y_support = point(qb, rb)[1] + rb[1];
-    // Arms from each body's centre of mass to the support point (lateral), nominal x.
-    let arm_a = [ra[0], y_support - qa[0], ra[2]];
-    let arm_b = [rb[0], y_support - qb[0], rb[2]];
-    la.add_z(&arm_a, fz_a);
-    lb.add_z(&arm_b, -fz_a);
-}
-
-/// [`preload_pair`] for the left/right pair at (ξ, ±η, ζ) (`ra`, `rb` given for the left
-/// side), each side carrying `fz_a`: the lateral support position is the same on both
-/// sides up to ±η, so the pair sums to 2·f_z with the roll arm (y_support − y_body) of
-/// the pair's centre — one point evaluation instead of two.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn preload_pairs<T: Real>(
-    la: &mut Load<T>,
-    qa: &[T; 5],
-    ra: &[T; 3],
-    lb: &mut Load<T>,
-    qb: &[T; 5],
-    rb: &[T; 3],
-    fz_a: T,
-) {
-    // point(q, r)[1] does not depend on η.
-    let y_centre = point(qb, rb)[1];
-    let f2 = fz_a + fz_a;
-    la.add_z(&[ra[0], y_centre - qa[0], ra[2]], f2);
-    lb.add_z(&[rb[0], y_centre - qb[0], rb[2]], -f2);
-}
-
-/// Relative frame of body B (at s_B) as seen from body A's frame (at s_A).
-#[derive(Clone, Copy, Default)]
-pub(crate) struct Rel<T: Real> {
-    /// Offsets added to B's (y, z, φ, θ, ψ) and their rates.
-    pub(crate) q: [T; 5],
-    pub(crate) v: [T; 5],
-}
-
 impl<T: Real> Model<T> {
-    /// Validates the parameters and derives the constants.
-    pub fn new_checked(p: &VehicleParams) -> Result<Self, ModelError> {
-        p.validate()?;
-        let r = T::from_f64;
-        let g = G;
-        let m_bl = p.bolster.map(|b| b.mass).unwrap_or(0.0);
-        // The bolsters' weight goes through the secondary springs with the carbody's.
-        let m_upper = p.carbody.mass + 2.0 * m_bl;
-        let m_total_above_ws = m_upper + 2.0 * p.bogie.mass;
-        let fp0 = m_total_above_ws * g / 8.0;
-        let fs0 = m_upper * g / 4.0;
-        let q0 = (m_total_above_ws + 4.0 * p.wheelset.mass) * g / 8.0;
-        let c = &p.contact;
-        let e_star = crate::contact::combined_modulus(c.young, c.poisson, c.young, c.poisson)?;
-        // Relative curvatures: wheel rolling radius in x, rail head (and a straight
-        // conical tread) in y.
-        let gamma0 = c.profile.nominal_contact_angle();
-        // The nominal rolling radius: the centred wheelset's. A cone's is the wheel
-        // radius; a table's is its row at Δy = 0 (S1002/60E1: 459.88 mm for the 460 mm tape
-        // circle), so that the centred wheelset rolls without creep at the nominal spin
-        // V/r₀ and state zero stays the static equilibrium on tangent.
-        let r_nominal = match &c.profile {
-            Profile::Table(t) => {
-                use crate::contact::profile::WheelRailGeometry;
-                t.tread(0.0).radius
-            }
-            Profile::Conical(_) => p.wheel_radius,
-        };
-        let (ac, bc) =
-            hertz::wheel_rail_curvatures(p.wheel_radius, gamma0, 0.0, 1.0 / c.rail_radius)?;
-        let h = hertz::hertz(ac, bc, e_star)?;
-        let (a, b) = h.semi_axes(q0);
-        let k = kalker::kalker(a, b, c.poisson)?;
-        // Static contact of the left wheel at state zero: the normal force N₀ at the
-        // nominal contact angle γ₀ and the spin creep force T₀ (ξsp = −sin γ₀/r₀) must give
-        // the vertical load Q₀ = N₀·cos γ₀ + T₀·sin γ₀; solved by a fixed 30-step
-        // fixed-point iteration (contracting: T₀ depends weakly on N₀). The resulting
-        // lateral force on each rail is carried by a rail preload, so state zero is the
-        // equilibrium also for the rails (they are measured from their spread position).
-        let (sg0, cg0) = (libm::sin(gamma0), libm::cos(gamma0));
-        let law64 = if c.polach {
-            CreepLaw::Polach(crate::contact::creep::PolachParams::open_rails(c.friction))
-        } else {
-            CreepLaw::ShenHedrickElkins
-        };
-        let mut n0 = q0 / cg0;
-        let mut t0 = 0.0;
-        for _ in 0..30 {
-            let (a0, b0_) = h.semi_axes(n0);
-            let ci = CreepInputs {
-                xi_x: 0.0,
-                xi_y: 0.0,
-                xi_sp: -sg0 / r_nominal,
-                normal_force: n0,
-                mu: c.friction,
-                a: a0,
-                b: b0_,
-                g_modulus: c.shear,
-                c11: k.c11,
-                c22: k.c22,
-                c23: k.c23,
-                speed: 1.0,
-            };
-            t0 = creep::creep_forces(law64, ci).fy;
-            n0 = (q0 - t0 * sg0) / cg0;
-        }
-        let delta0 = h.penetration(n0);
-        let rail_y0 = -n0 * sg0 + t0 * cg0;
-        if matches!(c.profile, Profile::Conical(_))
-            && c.profile.nominal_contact_angle().abs() >= c.profile.flange_angle()
-        {
-            return Err(ModelError::Param(super::params::ParamError {
-                field: "contact.profile",
-                kind: super::params::ParamErrorKind::Inconsistent,
-            }));
-        }
-        let law = if c.polach {
-            CreepLaw::Polach(crate::contact::creep::PolachParams::open_rails(
-                T::from_f64(c.friction),
-            ))
-        } else {
-            CreepLaw::ShenHedrickElkins
-        };
-        let (a_, l) = (p.semi_wheelbase, p.bogie_semi_spacing);
-        let dampers = p
-            .secondary_dampers
-            .map(|c| OptionalCharacteristic::new(c.map(|c| c.cast())));
-        Ok(Self {
-            m_b: r(p.bogie.mass),
-            m_w: r(p.wheelset.mass),
-            i_w: [r(p.wheelset.ixx), r(p.wheelset.iyy), r(p.wheelset.izz)],
-            r0: r(r_nominal),
-            b0: r(c.b0),
-            x_b: [r(l), r(-l)],
-            x_w: [r(l + a_), r(l - a_), r(-l + a_), r(-l - a_)],
-            x_wb: [r(a_), r(-a_), r(a_), r(-a_)],
-            d_b: [Distance::from_metres(l), Distance::from_metres(-l)],
-            d_w: [
-                Distance::from_metres(l + a_),
-                Distance::from_metres(l - a_),
-                Distance::from_metres(-l + a_),
-                Distance::from_metres(-l - a_),
-            ],
-            d_b_half: [
-                Distance::from_metres(0.5 * l),
-                Distance::from_metres(-0.5 * l),
-            ],
-            d_wb_half: [
-                Distance::from_metres(0.5 * a_),
-                Distance::from_metres(-0.5 * a_),
-                Distance::from_metres(0.5 * a_),
-                Distance::from_metres(-0.5 * a_),
-            ],
-            tread_trig: match &c.profile {
-                Profile::Conical(k) => {
-                    let g = libm::atan(k.tan_gamma);
-                    Some((r(libm::sin(g)), r(libm::cos(g))))
-                }
-                Profile::Table(_) => None,
-            },
-            flange_trig: match &c.profile {
-                Profile::Conical(k) => {
-                    Some((r(libm::sin(k.flange_angle)), r(libm::cos(k.flange_angle))))
-                }
-                Profile::Table(_) => None,
-            },
-            kp: [r(p.primary.k[0]), r(p.primary.k[1]), r(p.primary.k[2])],
-            cp: [r(p.primary.c[0]), r(p.primary.c[1]), r(p.primary.c[2])],
-            dp: r(p.primary.semi_spacing),
-            zeta_pb: r(p.primary.height - p.bogie.cg_height),
-            zeta_pw: r(p.primary.height - p.wheelset.cg_height),
-            ks: [
-                r(p.secondary.k[0]),
-                r(p.secondary.k[1]),
-                r(p.secondary.k[2]),
-            ],
-            cs: [
-                r(p.secondary.c[0]),
-                r(p.secondary.c[1]),
-                r(p.secondary.c[2]),
-            ],
-            ds: r(p.secondary.semi_spacing),
-            zeta_sc: r(p.secondary.height - p.carbody.cg_height),
-            zeta_sb: r(p.secondary.height - p.bogie.cg_height),
-            k_roll: r(p.anti_roll),
-            k_yaw: r(p.secondary_yaw),
-            c_yd: r(p.yaw_damper.c),
-            k_yd: r(p.yaw_damper.series_stiffness),
-            k_shear: r(p.interaxle.shear),
-            k_bend: r(p.interaxle.bending),
-            d_yd: r(p.yaw_damper.semi_spacing),
-            zeta_yc: r(p.yaw_damper.height - p.carbody.cg_height),
-            zeta_yb: r(p.yaw_damper.height - p.bogie.cg_height),
-            bump: p.bump_stop.cast(),
-            dampers_s: dampers,
-            m_r: [r(p.track.mass[0]), r(p.track.mass[1])],
-            k_r: [r(p.track.k[0]), r(p.track.k[1])],
-            c_r: [r(p.track.c[0]), r(p.track.c[1])],
-            fp0: r(fp0),
-            fs0: r(fs0),
-            q0: r(q0),
-            delta0: r(delta0),
-            rail_y0: r(rail_y0),
-            hertz: h.cast(),
-            a_pen: r(h.a1 * libm::cbrt(h.c_h)),
-            b_pen: r(h.b1 * libm::cbrt(h.c_h)),
-            sab_pen: r(libm::sqrt(h.a1 * h.b1) * libm::cbrt(h.c_h)),
-            kalker: k.cast(),
-            profile: RunProfile::new(&c.profile),
-            two_point: c.profile.has_second(),
-            flange_sin2: if c.profile.has_second() {
-                r(libm::pow(libm::sin(c.profile.flange_angle()), 2.0))
-            } else {
-                T::ZERO
-            },
-            delta0_v: r(delta0 / cg0),
-            law,
-            shear: r(c.shear),
-            mu: r(c.friction),
-            c_contact: r(c.damping),
-            k_flange: r(c.flange_stiffness),
-            c_flange: r(c.flange_damping),
-            g: r(g),
-            v_eps2: r(V_EPS * V_EPS),
-            inv_m: [
-                r(1.0 / p.carbody.mass),
-                r(1.0 / p.bogie.mass),
-                r(1.0 / p.wheelset.mass),
-            ],
-            inv_i_c: [
-                r(1.0 / p.carbody.ixx),
-                r(1.0 / p.carbody.iyy),
-                r(1.0 / p.carbody.izz),
-            ],
-            inv_i_b: [
-                r(1.0 / p.bogie.ixx),
-                r(1.0 / p.bogie.iyy),
-                r(1.0 / p.bogie.izz),
-            ],
-            inv_i_w: [
-                r(1.0 / p.wheelset.ixx),
-                r(1.0 / p.wheelset.iyy),
-                r(1.0 / p.wheelset.izz),
-            ],
-            inv_r0: r(1.0 / r_nominal),
-            has_bolster: p.bolster.is_some(),
-            bl: match p.bolster {
-                Some(b) => [
-                    r(1.0 / b.mass),
-                    r(1.0 / b.izz),
-                    r(b.pivot_k),
-                    r(b.pivot_c),
-                    r(b.yaw_k),
-                    r(b.yaw_c),
-                ],
-                None => [T::ZERO; 6],
-            },
-            inv_m_cz: r(1.0 / m_upper),
-            inv_m_r: [
-                r(if p.track.mass[0] > 0.0 {
-                    1.0 / p.track.mass[0]
-                } else {
-                    0.0
-                }),
-                r(if p.track.mass[1] > 0.0 {
-                    1.0 / p.track.mass[1]
-                } else {
-                    0.0
-                }),
-            ],
-            massless: [p.track.mass[0] == 0.0, p.track.mass[1] == 0.0],
-            inv_k_rv: r(1.0 / p.track.k[1]),
-            n0_cg0: r(n0 * cg0),
-            qs_start: r(1.0 / libm::sqrt(1.0 + cg0 * cg0 * (n0 / delta0) / p.track.k[1])),
-            beta0: r(cg0 * cg0 / p.track.k[1]),
-            inv_c_r: [
-                r(if p.track.c[0] > 0.0 {
-                    1.0 / p.track.c[0]
-                } else {
-                    0.0
-                }),
-                r(if p.track.c[1] > 0.0 {
-                    1.0 / p.track.c[1]
-                } else {
-                    0.0
-                }),
-            ],
-        })
-    }
-
     /// The friction coefficient parameter [1].
     pub fn friction(&self) -> T {
         self.mu
@@ -802,179 +209,6 @@ impl<T: Real> Model<T> {
     /// Longitudinal positions of the wheelsets relative to the carbody centre [m].
     pub fn wheelset_offsets(&self) -> [T; 4] {
         self.x_w
-    }
-
-    /// Largest admissible RK4 step [s] at speed `v` [m/s]: 2.785 over the fastest rate of
-    /// the stiffest elements (contact on the rail mass, rail supports, flange, primary
-    /// springs, and the first-order creep "dampers" f/V).
-    pub fn stability_limit(&self, v: T) -> T {
-        /// Wheel load [× Q₀] up to which the creep rates are covered.
-        const DYNAMIC_LOAD: f64 = 1.0;
-        let (a, b) = self.hertz.semi_axes(self.q0);
-        let kh = T::from_f64(1.5) * self.hertz.normal_force(self.delta0) / self.delta0;
-        let mut w2 = T::ZERO;
-        if self.massless[1] {
-            // Quasi-static rail: the wheelset bounces and rolls on two series springs
-            // k_s = k_H/(1 + β₀·k_H) (β₀ = cos²γ₀/k).
-            let ks = kh / (T::ONE + self.beta0 * kh);
-            w2 = w2.max(T::TWO * ks / self.m_w);
-            w2 = w2.max(T::TWO * ks * self.b0 * self.b0 / self.i_w[0]);
-        } else {
-            let inv_mr = if self.m_r[1] > T::ZERO {
-                T::ONE / self.m_r[1]
-            } else {
-                T::ZERO
-            };
-            w2 = w2.max((kh + self.k_r[1]) * inv_mr + kh / self.m_w);
-        }
-        // The flange's lateral stiffness on the rail: the cone's spring, or a two-point
-        // table's Hertz contact at its steepest angle, k_H·sin²γ (S1002/60E1: 68°, 0.86
-        // of k_H, twenty times the cone's 40 MN/m spring).
-        let k_flange = self.k_flange.max(kh * self.flange_sin2);
-        if self.m_r[0] > T::ZERO {
-            w2 = w2.max((k_flange + self.k_r[0]) / self.m_r[0]);
-        }
-        w2 = w2.max(T::TWO * self.kp[1] / self.m_w);
-        w2 = w2.max(T::TWO * self.kp[0] * self.dp * self.dp / self.i_w[2]);
-        w2 = w2.max(T::from_f64(4.0) * self.kp[2] / self.m_b);
-        w2 = w2.max(T::from_f64(4.0) * self.k_shear * self.inv_m[2]);
-        w2 = w2.max(
-            T::from_f64(4.0)
-                * (self.k_bend + self.k_shear * self.x_wb[0] * self.x_wb[0])
-                * self.inv_i_w[2],
-        );
-        w2 = w2.max(T::from_f64(4.0) * self.k_yd * self.d_yd * self.d_yd * self.inv_i_b[2]);
-        w2 = w2.max((self.bl[2] + T::TWO * self.ks[1]) * self.bl[0]);
-        let ve = (v * v + self.v_eps2).sqrt();
-        let gab = self.shear * a * b;
-        let f11 = gab * self.kalker.c11;
-        let f22 = gab * self.kalker.c22;
-        let mut lam = T::TWO * f22 / (ve * self.m_w);
-        // The spin perturbation against both wheels' longitudinal creep: 2·f11·r₀²/(V·I_y)
-        // (it was written with one wheel's f11: twice too slow, harmless at the 0.5 ms of
-        // the co-running track, unstable on the quasi-static track at 2 ms below
-        // 25 m/s; `railsim modes` gives 1599/s at 20 m/s for the Manchester vehicle).
-        lam = lam.max(T::TWO * f11 * self.r0 * self.r0 / (ve * self.i_w[1]));
-        lam = lam.max(T::TWO * f11 * self.b0 * self.b0 / (ve * self.i_w[2]));
-        // A massive rail's lateral velocity is in ξy: the same creep damping f22/V acts
-        // on the rail mass (100 kg against a 1.8 t wheelset: usually the fastest rate at
-        // low speed). At the dynamic load DYNAMIC_LOAD·Q₀ (f22 ∝ (ab) ∝ N^{2/3}): a wheel
-        // loaded to 1.9·Q₀ (a broken corner spring, fault injection) at 10 m/s went
-        // unstable at a dt the static-load limit accepted.
-        //
-        // The creep damper d = f22/V acts between rail and wheel, and the rail has its
-        // own damper c_r to the ground: the wheelset's two rails moving together against
-        // it are a two-body system with damping rates whose larger root is
-        // T/2 + √(T²/4 − D), T = (c_r + d)/m_r + 2d/m_w, D = (c_r/m_r)·(2d/m_w) (the
-        // wheelset's own suspension only slows it; the rails moving against each other
-        // give (c_r + d)/m_r, less). Taking d/m_r alone missed the rest: the US transit
-        // car at 50 ft/s has a rail eigenvalue of −6 071 1/s (`railsim modes`; the root
-        // here 6 320, h ≤ 0.441 ms), and at the 0.495 ms that d/m_r alone admitted, RK4
-        // left the symmetric steady state for a spurious one with Y/Q ±0.07 on every
-        // wheel (the S1 fixtures at 0.5 ms in a 1000 km curve).
-        if self.m_r[0] > T::ZERO && !self.massless[0] {
-            let overload = T::from_f64(libm::cbrt(DYNAMIC_LOAD * DYNAMIC_LOAD));
-            let d = overload * f22 / ve;
-            lam = lam.max(rails_on_creep_rate(
-                self.c_r[0] / self.m_r[0],
-                d / self.m_r[0],
-                T::TWO * d / self.m_w,
-            ));
-        }
-        // A massless lateral rail's position relaxes at most at (k_support + k_flange)/c
-        // (the creep and flange damping in its balance only slow it).
-        // With a two-point table's flange on it that is k_H·sin²γ/c, hundreds of µs:
-        // at 2 ms the Manchester vehicle on S1002 ran T43 with a lifted wheel that a
-        // 0.1 ms run did not have (ΔQ/Q 1.0 against 0.46).
-        if self.massless[0] {
-            lam = lam.max((self.k_r[0] + k_flange) * self.inv_c_r[0]);
-        }
-        let w = w2.sqrt().max(lam);
-        crate::solver::rk4_stability_limit(w)
-    }
-
-    /// Frame of B relative to A from their geometry `ga`, `gb` and the midpoint's `gm`,
-    /// `d` = s_B − s_A [m].
-    #[inline]
-    pub(crate) fn rel(
-        ga: &GeometryPoint<T>,
-        gb: &GeometryPoint<T>,
-        gm: &GeometryPoint<T>,
-        d: T,
-        v: T,
-    ) -> Rel<T> {
-        let dth = gb.heading - ga.heading;
-        // Simpson on the heading (exact for the clothoid's cubic heading).
-        let dy = d / T::from_f64(6.0) * (T::from_f64(4.0) * (gm.heading - ga.heading) + dth);
-        let dphi = gb.cant - ga.cant;
-        let mut r = Rel::default();
-        r.q[0] = dy;
-        r.q[2] = dphi;
-        r.q[4] = dth;
-        r.v[0] = v * (dth - d * ga.curvature);
-        r.v[2] = v * (gb.cant_rate - ga.cant_rate);
-        r.v[4] = v * (gb.curvature - ga.curvature);
-        r
-    }
-
-    /// Spring–damper between attachment `ra` on A and `rb` on B (B seen in A's frame):
-    /// returns the force on B.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn spring(
-        k: &[T; 3],
-        c: &[T; 3],
-        qa: &[T; 5],
-        va: &[T; 5],
-        ra: &[T; 3],
-        qb: &[T; 5],
-        vb: &[T; 5],
-        rb: &[T; 3],
-    ) -> [T; 3] {
-        let (ua, ub) = (point(qa, ra), point(qb, rb));
-        let (wa, wb) = (point(va, ra), point(vb, rb));
-        let mut f = [T::ZERO; 3];
-        for i in 0..3 {
-            f[i] = -(k[i] * (ub[i] - ua[i]) + c[i] * (wb[i] - wa[i]));
-        }
-        f
-    }
-
-    /// The left/right pair of spring–dampers at lateral ±η, attachments (ξ_a, ±η, ζ_a) on
-    /// A and (ξ_b, ±η, ζ_b) on B (B seen in A's frame): the forces on B, left then right.
-    /// Same result as two [`Model::spring`] calls, with the side-independent parts of the
-    /// point kinematics computed once.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn spring_pair(
-        k: &[T; 3],
-        c: &[T; 3],
-        qa: &[T; 5],
-        va: &[T; 5],
-        ra: &[T; 3],
-        qb: &[T; 5],
-        vb: &[T; 5],
-        rb: &[T; 3],
-    ) -> ([T; 3], [T; 3]) {
-        let eta = ra[1];
-        // Relative displacement (B − A) of the pair: common parts and ±η parts.
-        let rel = |a: &[T; 5], b: &[T; 5]| {
-            let cx = b[3] * rb[2] - a[3] * ra[2];
-            let sx = (b[4] - a[4]) * eta;
-            let y = (b[0] + b[4] * rb[0] - b[2] * rb[2]) - (a[0] + a[4] * ra[0] - a[2] * ra[2]);
-            let cz = (b[1] - b[3] * rb[0]) - (a[1] - a[3] * ra[0]);
-            let sz = (b[2] - a[2]) * eta;
-            ([cx - sx, y, cz + sz], [cx + sx, y, cz - sz])
-        };
-        let (dl, dr) = rel(qa, qb);
-        let (wl, wr) = rel(va, vb);
-        let mut fl = [T::ZERO; 3];
-        let mut fr = [T::ZERO; 3];
-        for i in 0..3 {
-            fl[i] = -(k[i] * dl[i] + c[i] * wl[i]);
-            fr[i] = -(k[i] * dr[i] + c[i] * wr[i]);
-        }
-        (fl, fr)
     }
 
     /// The derivative of the state, and optionally the per-wheel results. `dx` must be
@@ -1046,172 +280,6 @@ impl<T: Real> Model<T> {
         }
         f.zone = track.contact_zone().map(|z| z.rows());
         Ok(())
-    }
-
-    /// The flange's contact point and its lateral spring–damper force [N] (> 0) at the
-    /// wheel's displacement `dy` [m] towards the flange and rate `ddy` [m/s]; `None`
-    /// without flange contact or when the damper lifts it off.
-    #[inline]
-    fn flange_force(&self, dy: T, ddy: T) -> Option<(crate::contact::profile::ContactPoint<T>, T)> {
-        let (fp, fpen) = self.profile.flange(dy)?;
-        let lateral = (self.k_flange * fpen + self.c_flange * ddy).max(T::ZERO);
-        if lateral <= T::ZERO {
-            return None;
-        }
-        Some((fp, lateral))
-    }
-
-    /// Flange contact of one wheel (`side` +1 left, −1 right) at its lateral displacement
-    /// `dy` [m] towards the flange and rate `ddy` [m/s]: the lateral spring–damper force
-    /// on the rail, the normal force it implies, and the longitudinal creep force with its
-    /// creepage (yaw rate term `yaw_rate` [1/m], wheelset spin perturbation `spin`
-    /// [rad/s], 1/V and V [s/m, m/s], friction `mu`). `None` without contact. Shared by
-    /// the full and the reduced model.
-    #[inline]
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn flange_contact(
-        &self,
-        dy: T,
-        ddy: T,
-        side: T,
-        yaw_rate: T,
-        spin: T,
-        inv_ve: T,
-        ve: T,
-        mu: T,
-    ) -> Option<FlangeContact<T>> {
-        let (fp, lateral) = self.flange_force(dy, ddy)?;
-        let (sf, cos) = self
-            .flange_trig
-            .unwrap_or_else(|| (fp.angle.sin(), fp.angle.cos()));
-        let normal = lateral / sf;
-        let xi_x = -(fp.radius - self.r0) * self.inv_r0
-            - side * self.b0 * yaw_rate
-            - spin * fp.radius * inv_ve;
-        let (a, b) = self.hertz.semi_axes(normal);
-        let ff = creep::creep_forces(
-            self.law,
-            CreepInputs {
-                xi_x,
-                xi_y: T::ZERO,
-                xi_sp: T::ZERO,
-                normal_force: normal,
-                mu,
-                a,
-                b,
-                g_modulus: self.shear,
-                c11: self.kalker.c11,
-                c22: self.kalker.c22,
-                c23: self.kalker.c23,
-                speed: ve,
-            },
-        );
-        Some(FlangeContact {
-            lateral,
-            normal,
-            cos,
-            radius: fp.radius,
-            fx: ff.fx,
-            xi_x,
-        })
-    }
-
-    /// A tabulated first contact point at `dy` (and the lookup, for the second point).
-    /// Out of line: the conical step path stays as small as it was.
-    #[inline(never)]
-    fn table_contact(&self, dy: T) -> (PointAt<T>, Option<Lookup<'_, T>>) {
-        match &self.profile {
-            RunProfile::Table(t) => match t.lookup(dy) {
-                Some(l) => (t.first(&l, self.r0), Some(l)),
-                None => (PointAt::default(), None),
-            },
-            RunProfile::Conical(_) => (self.profile.first(dy, self.r0), None),
-        }
-    }
-
-    /// Two points of one wheel pressed into one quasi-static (massless) rail: both see
-    /// the rail's one deflection z = (cos γ₁·N₁ + cos γ₂·N₂)/k [m], so
-    /// δ_k = A_k − cos γ_k·z with the rigid-rail approaches A_k; solved for z by Newton
-    /// from the first point's own solution (`u1` = its √δ), where F(z) = z − Σ cos γ_k
-    /// N_k(z)/k ≤ 0: F is concave and increasing, so the iterates rise monotonically to
-    /// the root (at most 8 steps, usually 3: quadratic convergence from a start within
-    /// the second point's share of the load). Both points then get the single point's
-    /// first-order damping (see the caller) with their own contact stiffness.
-    #[inline(never)]
-    fn two_point_on_pad(&self, a1: T, u1: T, c1: &mut ContactKin<T>, c2: &mut ContactKin<T>) {
-        let a2 = c2.delta;
-        let (g1, g2) = (c1.cg, c2.cg);
-        let ch = self.hertz.c_h;
-        let mut z = g1 * ch * u1 * u1 * u1 * self.inv_k_rv;
-        for _ in 0..8 {
-            let d1 = (a1 - g1 * z).max(T::ZERO);
-            let d2 = (a2 - g2 * z).max(T::ZERO);
-            let (s1, s2) = (d1.sqrt(), d2.sqrt());
-            let f = z - (g1 * ch * d1 * s1 + g2 * ch * d2 * s2) * self.inv_k_rv;
-            let df = T::ONE + T::from_f64(1.5) * ch * (g1 * g1 * s1 + g2 * g2 * s2) * self.inv_k_rv;
-            let dz = f / df;
-            z -= dz;
-            // Converged to rounding (usually after 3 steps): the rest would not move it.
-            if dz.abs() <= T::EPSILON * z.abs() {
-                break;
-            }
-        }
-        for (c, a) in [(c1, a1), (c2, a2)] {
-            let d = (a - c.cg * z).max(T::ZERO);
-            let u = d.sqrt();
-            let kh = T::from_f64(1.5) * ch * u;
-            let beta = c.cg * c.cg * self.inv_k_rv;
-            let q = T::ONE / (T::ONE + beta * kh);
-            let rk = c.cg * kh * self.inv_k_rv;
-            c.delta = d;
-            c.root = u;
-            c.c_n = q * q * (self.c_contact + self.c_r[1] * rk * rk);
-        }
-    }
-
-    /// One wheel's tread contact from its kinematics: the normal force, the creep forces
-    /// and their power at friction `mu` and regularised speed `ve` [m/s], and the tangent
-    /// lateral creep coefficient −∂T_y/∂ξy = τ·G·a·b·C22 [N]. Inlined: it runs eight
-    /// times per evaluation (24 with massless lateral rails).
-    #[inline(always)]
-    fn tread(&self, c: &ContactKin<T>, mu: T, ve: T) -> (ContactForces<T>, T) {
-        // One √δ for both the Hertz force and the ellipse (N_e^{1/3} = c_h^{1/3}·√δ).
-        let sd = c.root;
-        let nf = if c.delta > T::ZERO {
-            let n = self.hertz.normal_force_with_root(c.delta, sd) + c.c_n * c.ddelta;
-            n.max(T::ZERO)
-        } else {
-            T::ZERO
-        };
-        let ci = CreepInputs {
-            xi_x: c.xi_x,
-            xi_y: c.xi_y,
-            xi_sp: c.xi_sp,
-            normal_force: nf,
-            mu,
-            a: self.a_pen * sd,
-            b: self.b_pen * sd,
-            g_modulus: self.shear,
-            c11: self.kalker.c11,
-            c22: self.kalker.c22,
-            c23: self.kalker.c23,
-            speed: ve,
-        };
-        let sab = self.sab_pen * sd;
-        // G, C11, C22, C23 were validated in new_checked; a, b > 0 whenever N > 0.
-        let cf = creep::creep_forces_validated(self.law, &ci, sab);
-        let forces = ContactForces {
-            normal: nf,
-            tx: cf.fx,
-            ty: cf.fy,
-            mz: cf.mz,
-            power: cf.power,
-        };
-        // The tangent lateral creep coefficient −∂T_y/∂ξy = τ·G·a·b·C22 [N].
-        (
-            forces,
-            cf.slope_y * self.shear * sab * sab * self.kalker.c22,
-        )
     }
 
     /// [`Model::evaluate`] with the track already read: the state-dependent dynamics.
@@ -1873,45 +941,52 @@ impl<T: Real> Model<T> {
             // step, 0.540, 0.310 with the secant, and a 1 kg co-running rail at 2 µs
             // 0.540, 0.310. On a cone the Newton step alone is within 1.4 % (Y/Q 0.435
             // against 0.441) and the secant's 25 % more work is not spent (`exact`).
-            let (ck_0, ck2_0) = (ck, ck2);
-            let mut r_0 = [T::ZERO; 8];
-            if exact {
+            if !exact {
+                // The cone: the Newton step alone, the contact re-evaluated in place (no
+                // copies: 1.7 k instructions a step less than through the loop below).
                 for j in 0..8 {
-                    let (f, _) = load(&ck[j], &cfs[j]);
-                    r_0[j] = self.k_r[0] * x[rail(j & 7)] - f + lateral(&ck2[j], &cfs2[j]);
-                }
-            }
-            for pass in 0..2 {
-                for j in 0..8 {
-                    ck[j] = at(&ck_0[j], v_rail[j]);
-                    if TWO_POINT {
-                        ck2[j] = at(&ck2_0[j], v_rail[j]);
-                    }
+                    ck[j] = at(&ck[j], v_rail[j]);
                 }
                 for j in 0..8 {
                     (cfs[j], _) = self.tread(&ck[j], mu_w[j], ve);
                 }
-                if !exact {
-                    break;
-                }
-                if TWO_POINT {
-                    for j in 0..8 {
-                        if ck2[j].delta > T::ZERO {
-                            (cfs2[j], _) = self.tread(&ck2[j], mu_w[j], ve);
-                        }
-                    }
-                }
-                if pass == 1 {
-                    break;
-                }
-                // Secant through the residuals at 0 and at v: R(v) = c·v + k·y_r − F_r(v).
+            } else {
+                let (ck_0, ck2_0) = (ck, ck2);
+                let mut r_0 = [T::ZERO; 8];
                 for j in 0..8 {
                     let (f, _) = load(&ck[j], &cfs[j]);
-                    let r_v = self.c_r[0] * v_rail[j] + self.k_r[0] * x[rail(j & 7)] - f
-                        + lateral(&ck2[j], &cfs2[j]);
-                    let dr = r_v - r_0[j];
-                    if dr != T::ZERO {
-                        v_rail[j] -= r_v * v_rail[j] / dr;
+                    r_0[j] = self.k_r[0] * x[rail(j & 7)] - f + lateral(&ck2[j], &cfs2[j]);
+                }
+                for pass in 0..2 {
+                    for j in 0..8 {
+                        ck[j] = at(&ck_0[j], v_rail[j]);
+                        if TWO_POINT {
+                            ck2[j] = at(&ck2_0[j], v_rail[j]);
+                        }
+                    }
+                    for j in 0..8 {
+                        (cfs[j], _) = self.tread(&ck[j], mu_w[j], ve);
+                    }
+                    if TWO_POINT {
+                        for j in 0..8 {
+                            if ck2[j].delta > T::ZERO {
+                                (cfs2[j], _) = self.tread(&ck2[j], mu_w[j], ve);
+                            }
+                        }
+                    }
+                    if pass == 1 {
+                        break;
+                    }
+                    // Secant through the residuals at 0 and at v:
+                    // R(v) = c·v + k·y_r − F_r(v).
+                    for j in 0..8 {
+                        let (f, _) = load(&ck[j], &cfs[j]);
+                        let r_v = self.c_r[0] * v_rail[j] + self.k_r[0] * x[rail(j & 7)] - f
+                            + lateral(&ck2[j], &cfs2[j]);
+                        let dr = r_v - r_0[j];
+                        if dr != T::ZERO {
+                            v_rail[j] -= r_v * v_rail[j] / dr;
+                        }
                     }
                 }
             }
@@ -2137,63 +1212,6 @@ impl<T: Real> Model<T> {
     }
 }
 
-/// One wheel's tread contact kinematics, between the two passes of
-/// [`Model::evaluate_forced`].
-#[derive(Clone, Copy, Debug, Default)]
-struct ContactKin<T: Real> {
-    /// +1 left, −1 right.
-    side: T,
-    /// Wheel-to-rail lateral displacement towards the flange [m] and its rate [m/s].
-    dy: T,
-    ddy: T,
-    /// ∂(normal approach rate)/∂(ddy) [1]: cos γ × the rise's slope per Δy (a cone's
-    /// sin γ). A massless lateral rail's velocity enters the approach rate through it.
-    ddelta_dy: T,
-    /// Rolling radius [m], sine and cosine of the contact angle, contact position [m].
-    r: T,
-    sg: T,
-    cg: T,
-    pos: T,
-    /// Normal approach [m] and its rate [m/s] (a quasi-static rail: the penetration and
-    /// the rigid-rail approach rate).
-    delta: T,
-    ddelta: T,
-    /// √δ [m^½] (0 without contact) and the normal damping on `ddelta` [N·s/m].
-    root: T,
-    c_n: T,
-    /// Longitudinal, lateral [1] and spin [1/m] creepages.
-    xi_x: T,
-    xi_y: T,
-    xi_sp: T,
-}
-
-/// One wheel's tread forces: normal N [N], creep forces on the wheel [N], spin moment
-/// [N·m], dissipated power [W].
-#[derive(Clone, Copy, Debug, Default)]
-struct ContactForces<T: Real> {
-    normal: T,
-    tx: T,
-    ty: T,
-    /// Spin moment about the contact normal [N·m].
-    mz: T,
-    power: T,
-}
-
-/// A flange contact ([`Model::flange_contact`]).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct FlangeContact<T: Real> {
-    /// Lateral force between flange and rail [N] (≥ 0, pushing the wheel off the rail).
-    pub(crate) lateral: T,
-    /// Normal force [N] and cosine of the flange angle.
-    pub(crate) normal: T,
-    pub(crate) cos: T,
-    /// Rolling radius at the flange contact [m].
-    pub(crate) radius: T,
-    /// Longitudinal creep force on the wheel [N] and its creepage [1].
-    pub(crate) fx: T,
-    pub(crate) xi_x: T,
-}
-
 /// The time-only part of the vehicle's right-hand side: the track seen by each body
 /// ([`Model::forcing`]).
 #[derive(Clone, Copy, Debug, Default)]
@@ -2244,27 +1262,4 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
         Ok(())
     }
-}
-
-/// A wheel's rows in a contact zone and its first point (with its rise's rate along s),
-/// out of line: the plain step path stays as it was (callgrind).
-#[inline(never)]
-fn zone_contact<'a, T: Real>(
-    z: &ZoneRows<'a, T>,
-    at: &Bracket<T>,
-    side: usize,
-    dy: T,
-) -> Option<(crate::contact::zone::ZoneLookup<'a, T>, PointAt<T>, T)> {
-    let l = z.lookup(at, side, dy)?;
-    let (p, rate) = l.first();
-    Some((l, p, rate))
-}
-
-/// The faster damping rate [1/s] of a wheelset's two rails moving together against it
-/// through the creep damper (see [`Model::stability_limit`]): the larger root of
-/// s² − T·s + D = 0 with T = `rail` + `creep` + `wheel` and D = `rail`·`wheel`, where
-/// `rail` = c_r/m_r, `creep` = d/m_r and `wheel` = 2d/m_w [1/s], d = f22/V.
-pub(crate) fn rails_on_creep_rate<T: Real>(rail: T, creep: T, wheel: T) -> T {
-    let half = (rail + creep + wheel) * T::HALF;
-    half + (half * half - rail * wheel).sqrt()
 }

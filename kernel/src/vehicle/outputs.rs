@@ -1,0 +1,44 @@
+//! What one evaluation of the vehicle model (`Model::evaluate`) can report: the per-wheel
+//! contact results, the wheelsets' lateral forces and the contact power balance.
+
+use crate::scalar::Real;
+
+/// Per-wheel results of one evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WheelOut<T: Real> {
+    /// Vertical wheel–rail force Q [N] (tread + flange), positive in compression.
+    pub q: T,
+    /// Lateral force of the wheel on the rail Y [N], positive outward (towards the field side).
+    pub y: T,
+    /// Longitudinal and lateral tread creep forces on the wheel [N].
+    pub fx: T,
+    pub fy: T,
+    /// Wheel-to-rail lateral displacement towards the flange [m].
+    pub dy: T,
+    /// Normal penetration at the tread [m] (a two-point table: the deeper of its two
+    /// points).
+    pub penetration: T,
+    /// Dissipated power at this wheel's contacts [W].
+    pub power: T,
+    /// Spin moment of the rail on the wheel about the tread contact normal [N·m].
+    pub mz: T,
+    pub flange: bool,
+}
+
+/// Everything one evaluation can report (filled only when asked for).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Eval<T: Real> {
+    /// Wheels 0…7: (wheelset i, left) = 2i, (i, right) = 2i + 1.
+    pub wheels: [WheelOut<T>; 8],
+    /// Lateral force of the rails on each wheelset [N] (ΣY, + left).
+    pub axle_sum_y: [T; 4],
+    /// Total dissipated contact power [W].
+    pub power: T,
+    /// Power fed into the vehicle–track system at the contacts by the prescribed motion
+    /// [W]: the forward speed and the nominal wheel spin V/r₀ (a drive that holds them),
+    /// the curve's rotation and the irregularities moving under the wheels. The contact
+    /// forces' power on the state's own velocities is this less the dissipated `power`
+    /// (and the contact damping's c·δ̇²): in steady curving it equals `power`, and on a
+    /// smooth tangent E_mech(t) − E_mech(0) = ∫(power_input − power − dampers) dt.
+    pub power_input: T,
+}

@@ -1,0 +1,113 @@
+//! The full model's largest admissible RK4 step: the fastest rates of its stiffest
+//! elements (contact, rail supports, flange, primary springs) and of the first-order
+//! creep "dampers" f/V.
+
+use super::model::Model;
+use crate::scalar::Real;
+
+impl<T: Real> Model<T> {
+    /// Largest admissible RK4 step [s] at speed `v` [m/s]: 2.785 over the fastest rate of
+    /// the stiffest elements (contact on the rail mass, rail supports, flange, primary
+    /// springs, and the first-order creep "dampers" f/V).
+    pub fn stability_limit(&self, v: T) -> T {
+        /// Wheel load [× Q₀] up to which the creep rates are covered.
+        const DYNAMIC_LOAD: f64 = 1.0;
+        let (a, b) = self.hertz.semi_axes(self.q0);
+        let kh = T::from_f64(1.5) * self.hertz.normal_force(self.delta0) / self.delta0;
+        let mut w2 = T::ZERO;
+        if self.massless[1] {
+            // Quasi-static rail: the wheelset bounces and rolls on two series springs
+            // k_s = k_H/(1 + β₀·k_H) (β₀ = cos²γ₀/k).
+            let ks = kh / (T::ONE + self.beta0 * kh);
+            w2 = w2.max(T::TWO * ks / self.m_w);
+            w2 = w2.max(T::TWO * ks * self.b0 * self.b0 / self.i_w[0]);
+        } else {
+            let inv_mr = if self.m_r[1] > T::ZERO {
+                T::ONE / self.m_r[1]
+            } else {
+                T::ZERO
+            };
+            w2 = w2.max((kh + self.k_r[1]) * inv_mr + kh / self.m_w);
+        }
+        // The flange's lateral stiffness on the rail: the cone's spring, or a two-point
+        // table's Hertz contact at its steepest angle, k_H·sin²γ (S1002/60E1: 68°, 0.86
+        // of k_H, twenty times the cone's 40 MN/m spring).
+        let k_flange = self.k_flange.max(kh * self.flange_sin2);
+        if self.m_r[0] > T::ZERO {
+            w2 = w2.max((k_flange + self.k_r[0]) / self.m_r[0]);
+        }
+        w2 = w2.max(T::TWO * self.kp[1] / self.m_w);
+        w2 = w2.max(T::TWO * self.kp[0] * self.dp * self.dp / self.i_w[2]);
+        w2 = w2.max(T::from_f64(4.0) * self.kp[2] / self.m_b);
+        w2 = w2.max(T::from_f64(4.0) * self.k_shear * self.inv_m[2]);
+        w2 = w2.max(
+            T::from_f64(4.0)
+                * (self.k_bend + self.k_shear * self.x_wb[0] * self.x_wb[0])
+                * self.inv_i_w[2],
+        );
+        w2 = w2.max(T::from_f64(4.0) * self.k_yd * self.d_yd * self.d_yd * self.inv_i_b[2]);
+        w2 = w2.max((self.bl[2] + T::TWO * self.ks[1]) * self.bl[0]);
+        let ve = (v * v + self.v_eps2).sqrt();
+        let gab = self.shear * a * b;
+        // Known gap (issue 14): a two-point table puts a second creep contact on each
+        // wheel where the flange part touches, up to twice the creep damping on the rail,
+        // which this estimate counts once. Measured on S3's curve B (UIC-Z on S1002,
+        // R 400 m, 80 km/h, ERRI high): admitted up to 0.48 ms, the runs are right at
+        // 0.3 ms and lift wheels from 0.33 ms (ΔQ/Q 1.0, Q up to 270 kN at 0.4 ms).
+        // Counting both points gives 0.265 ms there, and 0.37 ms instead of 0.5 ms for
+        // Manchester at 30 m/s: the fixtures on S1002 run at ≤ 0.3 ms meanwhile.
+        let f11 = gab * self.kalker.c11;
+        let f22 = gab * self.kalker.c22;
+        let mut lam = T::TWO * f22 / (ve * self.m_w);
+        // The spin perturbation against both wheels' longitudinal creep: 2·f11·r₀²/(V·I_y)
+        // (it was written with one wheel's f11: twice too slow, harmless at the 0.5 ms of
+        // the co-running track, unstable on the quasi-static track at 2 ms below
+        // 25 m/s; `railsim modes` gives 1599/s at 20 m/s for the Manchester vehicle).
+        lam = lam.max(T::TWO * f11 * self.r0 * self.r0 / (ve * self.i_w[1]));
+        lam = lam.max(T::TWO * f11 * self.b0 * self.b0 / (ve * self.i_w[2]));
+        // A massive rail's lateral velocity is in ξy: the same creep damping f22/V acts
+        // on the rail mass (100 kg against a 1.8 t wheelset: usually the fastest rate at
+        // low speed). At the dynamic load DYNAMIC_LOAD·Q₀ (f22 ∝ (ab) ∝ N^{2/3}): a wheel
+        // loaded to 1.9·Q₀ (a broken corner spring, fault injection) at 10 m/s went
+        // unstable at a dt the static-load limit accepted.
+        //
+        // The creep damper d = f22/V acts between rail and wheel, and the rail has its
+        // own damper c_r to the ground: the wheelset's two rails moving together against
+        // it are a two-body system with damping rates whose larger root is
+        // T/2 + √(T²/4 − D), T = (c_r + d)/m_r + 2d/m_w, D = (c_r/m_r)·(2d/m_w) (the
+        // wheelset's own suspension only slows it; the rails moving against each other
+        // give (c_r + d)/m_r, less). Taking d/m_r alone missed the rest: the US transit
+        // car at 50 ft/s has a rail eigenvalue of −6 071 1/s (`railsim modes`; the root
+        // here 6 320, h ≤ 0.441 ms), and at the 0.495 ms that d/m_r alone admitted, RK4
+        // left the symmetric steady state for a spurious one with Y/Q ±0.07 on every
+        // wheel (the S1 fixtures at 0.5 ms in a 1000 km curve).
+        if self.m_r[0] > T::ZERO && !self.massless[0] {
+            let overload = T::from_f64(libm::cbrt(DYNAMIC_LOAD * DYNAMIC_LOAD));
+            let d = overload * f22 / ve;
+            lam = lam.max(rails_on_creep_rate(
+                self.c_r[0] / self.m_r[0],
+                d / self.m_r[0],
+                T::TWO * d / self.m_w,
+            ));
+        }
+        // A massless lateral rail's position relaxes at most at (k_support + k_flange)/c
+        // (the creep and flange damping in its balance only slow it).
+        // With a two-point table's flange on it that is k_H·sin²γ/c, hundreds of µs:
+        // at 2 ms the Manchester vehicle on S1002 ran T43 with a lifted wheel that a
+        // 0.1 ms run did not have (ΔQ/Q 1.0 against 0.46).
+        if self.massless[0] {
+            lam = lam.max((self.k_r[0] + k_flange) * self.inv_c_r[0]);
+        }
+        let w = w2.sqrt().max(lam);
+        crate::solver::rk4_stability_limit(w)
+    }
+}
+
+/// The faster damping rate [1/s] of a wheelset's two rails moving together against it
+/// through the creep damper (see [`Model::stability_limit`]): the larger root of
+/// s² − T·s + D = 0 with T = `rail` + `creep` + `wheel` and D = `rail`·`wheel`, where
+/// `rail` = c_r/m_r, `creep` = d/m_r and `wheel` = 2d/m_w [1/s], d = f22/V.
+pub(crate) fn rails_on_creep_rate<T: Real>(rail: T, creep: T, wheel: T) -> T {
+    let half = (rail + creep + wheel) * T::HALF;
+    half + (half * half - rail * wheel).sqrt()
+}
