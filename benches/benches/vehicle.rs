@@ -1,4 +1,6 @@
-//! Full-vehicle step benchmarks: Manchester vehicle, FRA class 6 irregularities on all
+//! Full-vehicle step benchmarks: Manchester vehicle on its former 0.15 cone (the steps
+//! below are a cone's: on the preset's S1002 co-running admits 0.37 ms at 30 m/s and the
+//! quasi-static track 0.285 ms), FRA class 6 irregularities on all
 //! four channels, 30 m/s on tangent and in a 1500 m curve, f64 and f32: on the co-running
 //! track (100 kg rails) at dt = 0.5 ms (the accuracy check in
 //! `tests/tests/vehicle_accuracy.rs` shows this step is accurate), and on the quasi-static
@@ -19,7 +21,7 @@ fn bench_one<T: Real>(c: &mut Criterion, name: &str, sections: &[SectionParams])
     let (mut sim, inp) = if name.starts_with("qs_") {
         railsim_kernel::selftest::manchester_quasi_static_on_fra::<T>(6, 3, DT_QS, sections)
     } else {
-        railsim_kernel::selftest::manchester_on_fra::<T>(6, 3, DT, sections)
+        railsim_kernel::selftest::manchester_cone_on_fra::<T>(6, 3, DT, sections)
     }
     .unwrap();
     // Settle into the scenario first.

@@ -28,7 +28,7 @@ fn at(v: f64) -> Inputs<f64> {
 
 fn main() {
     let (mut sim, cruise) =
-        railsim_kernel::selftest::manchester_on_fra::<f64>(6, 3, 5e-4, &[]).expect("valid");
+        railsim_kernel::selftest::manchester_cone_on_fra::<f64>(6, 3, 5e-4, &[]).expect("valid");
     for _ in 0..200 {
         sim.step(&cruise).expect("step");
     }

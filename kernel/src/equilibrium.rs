@@ -675,9 +675,10 @@ mod tests {
                 },
                 defects: &[],
             },
-            // The quasi-static track on S1002 admits 0.285 ms (its flange's Hertz contact
-            // on the massless lateral rail).
-            dt: if v.track.mass[0] == 0.0 { 2.5e-4 } else { 5e-4 },
+            // S1002 admits 0.285 ms on the quasi-static track (its flange's Hertz contact
+            // on the massless lateral rail) and 0.37 ms co-running at 30 m/s (both creep
+            // points on the 100 kg rail).
+            dt: 2.5e-4,
             start,
             min_speed: 30.0,
             body_sensor_height: 1.8,
@@ -705,7 +706,7 @@ mod tests {
     }
 
     /// In a constant curve with cant deficiency (R 1000 m, 100 mm cant, 30 m/s: 0.25 m/s²
-    /// unbalanced), the settled state is the steady state: 2000 steps of the dynamic run
+    /// unbalanced), the settled state is the steady state: 2000 steps (0.5 s) of the dynamic run
     /// from it move nothing measurable. Measured on S1002/60E1 (f64, co-running): 9 Newton
     /// iterations, 603 evaluations; wheelset y and AoA within 1.1e-16 m / rad, ΣY within
     /// 1e-9 N; f32 (8 iterations): within 3e-8 m / rad and 0.39 N of 2.54 kN (the rounding

@@ -101,6 +101,25 @@ pub fn manchester_on_fra<T: Real>(
     full_on_fra(&VehicleParams::manchester(), class, seed, dt, sections)
 }
 
+/// [`manchester_on_fra`] on the 0.15 cone the preset had before its S1002 table
+/// ([`VehicleParams::with_cone`]): the co-running 0.5 ms configuration the speed benchmarks
+/// and `tests/tests/vehicle_accuracy.rs` use (S1002, with both creep points on the
+/// 100 kg rails, admits 0.37 ms at 30 m/s).
+pub fn manchester_cone_on_fra<T: Real>(
+    class: u8,
+    seed: u64,
+    dt: f64,
+    sections: &[crate::track::geometry::SectionParams],
+) -> Option<(Simulation<'static, T, 128>, Inputs<T>)> {
+    full_on_fra(
+        &VehicleParams::manchester().with_cone(),
+        class,
+        seed,
+        dt,
+        sections,
+    )
+}
+
 /// [`manchester_on_fra`] on the quasi-static track: massless rails (lateral in
 /// equilibrium with its velocity in the creepage, vertical in series with the Hertz
 /// spring; [`crate::vehicle::params::TrackSupport`]), the same supports, on the 0.15

@@ -171,6 +171,7 @@ trace_channels = ["ws1_y"]
 [set]
 "run.distance" = "12 m"
 "run.fade_in" = "2 m"
+"solver.dt" = "0.25 ms"
 [[grid]]
 name = "curve"
 levels = [
@@ -245,9 +246,9 @@ fn study_outputs_figures_tables_parquet_and_merge() {
     // Traces: t, s, the chosen and the plotted channels.
     let (th, tr) = csv_rows(&campaign::trace_path(&a, 5));
     assert_eq!(th, ["t", "s", "ws1_y", "ws1_aoa"]);
-    // Run 5 = group 2 (D, 90 km/h), realisation 1: 12 m at 25 m/s in the base's 0.3 ms
-    // steps = 1600 steps, every 2nd output.
-    assert_eq!(tr.len(), 800);
+    // Run 5 = group 2 (D, 90 km/h), realisation 1: 12 m at 25 m/s in 0.25 ms steps (the
+    // S1002 preset admits 0.295 ms at 90 km/h) = 1920 steps, every 2nd output.
+    assert_eq!(tr.len(), 960);
 
     // groups.csv: se = sd/√n.
     let (gh, g) = csv_rows(&a.join("groups.csv"));

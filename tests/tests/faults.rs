@@ -44,8 +44,9 @@ fn params<'a>(
 }
 
 /// The time step of the full-model runs [s]: within the stability limit at the declared
-/// 20 m/s for every preset (0.47 ms for the Manchester vehicle's rails there).
-const DT: f64 = 4e-4;
+/// 20 m/s for every preset (0.259 ms for the Manchester vehicle's rails on S1002 there,
+/// both creep points counted; 0.47 ms on the cone).
+const DT: f64 = 2.5e-4;
 
 /// Steps in `seconds` of simulated time at [`DT`].
 fn steps_in(seconds: f64) -> usize {

@@ -58,7 +58,8 @@ fn channels<T: Real>(s: &Simulation<T, 128>) -> Option<[f64; N_CHANNELS]> {
 /// f32 outputs overflow before the state does).
 #[test]
 fn f1_extreme_body_load_gives_infinite_outputs_after_an_accepted_step() {
-    let v = VehicleParams::manchester();
+    // On the cone the finding was made on (S1002 admits 0.37 ms at 30 m/s, not 0.5 ms).
+    let v = VehicleParams::manchester().with_cone();
     let mut sim = Simulation::<f32, 128>::new_checked(&params(&v)).unwrap();
     let cruise = Inputs {
         speed: 30.0,

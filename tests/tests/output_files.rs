@@ -88,7 +88,7 @@ fn csv_output_has_a_units_sidecar() {
     // no file and no sidecar.
     let bad = std::fs::read_to_string(&path)
         .unwrap()
-        .replace("dt = \"0.3 ms\"", "dt = \"5 ms\"");
+        .replace("dt = \"0.25 ms\"", "dt = \"5 ms\"");
     assert!(bad.contains("dt = \"5 ms\""), "the fixture's step");
     let sc = Scenario::parse(&bad, &path).unwrap();
     let out2 = dir.join("failed.csv");

@@ -300,7 +300,7 @@ fn sim_out(field: &'static str, value: f64, envelope: Envelope) -> SimError {
 
 #[test]
 fn sim_params_envelopes_both_models() {
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone(); // envelopes, not the profile: the cone's steps
     let full = |p: &SimParams<'_>| Simulation::<f64, 128>::new_checked(p).err();
     let lat = |p: &SimParams<'_>| LateralSimulation::<f64, 128>::new_checked(p).err();
     let base = sim_params(&v, &[]);
@@ -371,7 +371,7 @@ fn fingerprint<T: Real>(state: &[T], steps: u64, t: T, s: i64, ch: &[T; N_CHANNE
 }
 
 fn speed_bound_for<T: Real>() {
-    let v = VehicleParams::manchester();
+    let v = VehicleParams::manchester().with_cone(); // envelopes, not the profile: the cone's steps
     let p = sim_params(&v, &[]);
     let at = |speed: f64| Inputs {
         speed: T::from_f64(speed),

@@ -146,8 +146,15 @@ impl Case {
             s += &format!("[irregularities]\nspectrum = \"{spec}\"\nscale = {scale}\n");
         }
         s += &format!(
-            "[solver]\ndt = \"0.25 ms\"\n[vehicle]\npreset = \"{}\"\nfriction = {}\n[run]\nspeed = \"{} m/s\"\n\
+            "[solver]\ndt = \"{}\"\n[vehicle]\npreset = \"{}\"\nfriction = {}\n[run]\nspeed = \"{} m/s\"\n\
              start = \"{} m\"\ndistance = \"{} m\"\nprecision = \"{}\"\n",
+            // Below 25 m/s the presets' S1002 (both creep points on the 100 kg rails)
+            // admits less than 0.25 ms: 0.126 ms for UIC-Z at 10 m/s.
+            if self.speed < 25.0 {
+                "0.1 ms"
+            } else {
+                "0.25 ms"
+            },
             self.preset,
             self.friction,
             self.speed,
@@ -166,9 +173,9 @@ impl Case {
     }
 }
 
-/// Simulated time of every run [s] (2000 steps of 0.25 ms: the presets' stability limits
-/// fall to 0.47 ms at the low end of the speed envelope, so the default 0.5 ms is not
-/// admissible everywhere).
+/// Simulated time of every run [s] (2000 steps of 0.25 ms, 5000 of 0.1 ms below 25 m/s:
+/// the presets' stability limits fall to 0.126 ms at the low end of the speed envelope,
+/// so the default 0.5 ms is not admissible everywhere).
 const RUN_S: f64 = 0.5;
 
 /// Curves for speed V: radius log-uniform in [max(150 m, V²/(`max_au` + g·0.15/e)), 5 km],

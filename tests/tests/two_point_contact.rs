@@ -194,7 +194,7 @@ fn a_second_point_that_never_touches_changes_nothing() {
         one.contact.friction = 0.3;
         let mut clear = clear;
         clear.contact.friction = 0.3;
-        let (mut a, mut b) = (sim(&clear, &dip, 2e-4), sim(&one, &dip, 2e-4));
+        let (mut a, mut b) = (sim(&clear, &dip, 1.5e-4), sim(&one, &dip, 1.5e-4));
         let inp = Inputs {
             speed: 25.0,
             ..Default::default()
@@ -293,7 +293,7 @@ fn the_centred_wheelset_on_s1002_is_in_equilibrium_at_state_zero() {
         speed: 100.0 / 3.6,
         ..Default::default()
     };
-    let mut s = sim(&v, &[], 2e-4);
+    let mut s = sim(&v, &[], 1.5e-4);
     let r = s.settle(
         &inp,
         &Settings::default(),
@@ -302,7 +302,7 @@ fn the_centred_wheelset_on_s1002_is_in_equilibrium_at_state_zero() {
     assert_eq!(r.unwrap().iterations, 0);
     assert!(s.state().iter().all(|&x| x == 0.0));
     let tangent = [SectionParams::tangent(2000.0)];
-    let p = sim_params(&v, &tangent, 2e-4);
+    let p = sim_params(&v, &tangent, 1.5e-4);
     let mut s32 = railsim_kernel::sim::Simulation::<f32, 128>::new_checked(&p).unwrap();
     let inp32 = Inputs {
         speed: (100.0f64 / 3.6) as f32,

@@ -1,11 +1,13 @@
-//! Which time step is accurate: the full vehicle on FRA class 6 irregularities at
+//! Which time step is accurate: the full vehicle (on its former 0.15 cone, the benchmark's
+//! configuration) on FRA class 6 irregularities at
 //! 30 m/s for 3 s, statistics of the safety outputs at dt = 0.5, 0.2, 0.1 ms against a
 //! 0.05 ms reference. The benchmark (`benches/vehicle.rs`) runs at the step this test
 //! accepts: RMS of Q and ΣY within 0.5 % and their maxima within 2 % of the reference.
 
 /// (rms Q, max Q, rms ΣY, max |ΣY|, max |Y/Q|) of wheelset 1, sampled at 1 kHz.
 fn stats(dt: f64) -> [f64; 5] {
-    let (mut sim, inp) = railsim_kernel::selftest::manchester_on_fra::<f64>(6, 3, dt, &[]).unwrap();
+    let (mut sim, inp) =
+        railsim_kernel::selftest::manchester_cone_on_fra::<f64>(6, 3, dt, &[]).unwrap();
     let every = (1e-3 / dt).round() as usize;
     let (mut sq, mut mq, mut sy, mut my, mut myq, mut n) = (0.0, 0.0f64, 0.0, 0.0f64, 0.0f64, 0.0);
     for k in 1..=(3.0 / dt).round() as usize {

@@ -64,7 +64,7 @@ fn every_preset_round_trips_through_vehicle_show_bit_for_bit() {
             }
         }
         // The same simulation: a preset scenario and the file scenario hash alike.
-        let dt = if p.name == "emu" { "0.2 ms" } else { "0.4 ms" };
+        let dt = if p.name == "emu" { "0.2 ms" } else { "0.25 ms" };
         let a = hash_of(
             &scenario(&format!("preset = \"{}\"", p.name), dt),
             &format!("{}-a.toml", p.name),
@@ -87,7 +87,7 @@ fn every_preset_round_trips_through_vehicle_show_bit_for_bit() {
 #[test]
 fn overrides_change_exactly_the_field_they_name() {
     let base = params_of(
-        &scenario("preset = \"manchester\"", "0.4 ms"),
+        &scenario("preset = \"manchester\"", "0.25 ms"),
         "ov-base.toml",
     )
     .unwrap();
@@ -138,10 +138,10 @@ fn overrides_change_exactly_the_field_they_name() {
     ];
     for (i, (set, path, want)) in cases.iter().enumerate() {
         let text = if set.starts_with('[') {
-            scenario("preset = \"manchester\"", "0.4 ms")
+            scenario("preset = \"manchester\"", "0.25 ms")
                 .replace("[solver]", &format!("{set}\n[solver]"))
         } else {
-            scenario(&format!("preset = \"manchester\"\n{set}"), "0.4 ms")
+            scenario(&format!("preset = \"manchester\"\n{set}"), "0.25 ms")
         };
         let v = params_of(&text, &format!("ov-{i}.toml")).unwrap_or_else(|e| panic!("{set}: {e}"));
         // A cone's field on the preset's S1002 table makes it the former 0.15 cone
@@ -170,7 +170,7 @@ fn overrides_change_exactly_the_field_they_name() {
     let v = params_of(
         &scenario(
             "preset = \"manchester\"\nconicity = 0.15\nwheel.radius = \"450 mm\"",
-            "0.4 ms",
+            "0.25 ms",
         ),
         "ov-r.toml",
     )
@@ -181,7 +181,7 @@ fn overrides_change_exactly_the_field_they_name() {
     }
     // The axle load scales the carbody (shorthand kept from earlier versions).
     let v = params_of(
-        &scenario("preset = \"manchester\"\naxle_load = \"15 t\"", "0.4 ms"),
+        &scenario("preset = \"manchester\"\naxle_load = \"15 t\"", "0.25 ms"),
         "ov-al.toml",
     )
     .unwrap();
@@ -232,7 +232,7 @@ fn broken_vehicle_files_give_their_documented_errors() {
 fn a_scenario_names_the_vehicle_file_that_broke() {
     // The error is in the vehicle file, at its line, although the scenario was loaded.
     let msg = params_of(
-        &scenario("file = \"../../../bad-in-file-vehicle.toml\"", "0.4 ms"),
+        &scenario("file = \"../../../bad-in-file-vehicle.toml\"", "0.25 ms"),
         "names-file.toml",
     )
     .unwrap_err();
@@ -244,7 +244,7 @@ fn a_scenario_names_the_vehicle_file_that_broke() {
     )
     .unwrap();
     let msg = params_of(
-        &scenario("file = \"broken-coach.toml\"", "0.4 ms"),
+        &scenario("file = \"broken-coach.toml\"", "0.25 ms"),
         "names-file2.toml",
     )
     .unwrap_err();
@@ -257,7 +257,7 @@ fn a_scenario_names_the_vehicle_file_that_broke() {
     let msg = params_of(
         &scenario(
             "file = \"broken-coach.toml\"\nprimary.stiffness.z = \"1 MN\"",
-            "0.4 ms",
+            "0.25 ms",
         ),
         "names-file3.toml",
     )
@@ -267,7 +267,7 @@ fn a_scenario_names_the_vehicle_file_that_broke() {
     assert!(msg.contains("unknown stiffness unit 'MN'"), "{msg}");
     // A preset in both places is ambiguous.
     let msg = params_of(
-        &scenario("file = \"broken-coach.toml\"\npreset = \"emu\"", "0.4 ms"),
+        &scenario("file = \"broken-coach.toml\"\npreset = \"emu\"", "0.25 ms"),
         "names-file4.toml",
     )
     .unwrap_err();
@@ -428,7 +428,7 @@ fn a_preset_profile_follows_the_wheel_radius() {
     let v = params_of(
         &scenario(
             "preset = \"manchester\"\nwheel.radius = \"450 mm\"",
-            "0.4 ms",
+            "0.25 ms",
         ),
         "radius-450.toml",
     )
@@ -442,7 +442,7 @@ fn a_preset_profile_follows_the_wheel_radius() {
     let same = params_of(
         &scenario(
             "preset = \"manchester\"\nwheel.radius = \"460 mm\"",
-            "0.4 ms",
+            "0.25 ms",
         ),
         "radius-460.toml",
     )

@@ -1451,7 +1451,7 @@ fn external_body_loads_are_carried_to_the_rails() {
     // Σ Q exceeds the weight by exactly 20 kN and the contact lateral forces sum to
     // −8 kN — Newton on the whole vehicle; 0.5 % covers the residual transient.
     let v = VehicleParams::manchester();
-    let mut sim = build::<f64>(&v, &[], &[], 5e-4, 30.0);
+    let mut sim = build::<f64>(&v, &[], &[], 2.5e-4, 30.0);
     let weight = (v.carbody.mass + 2.0 * v.bogie.mass + 4.0 * v.wheelset.mass) * 9.80665;
     let mut loads = [[0.0; 5]; 3];
     loads[0][1] = -20e3;
@@ -1461,7 +1461,7 @@ fn external_body_loads_are_carried_to_the_rails() {
         body_loads: loads,
         ..Default::default()
     };
-    for _ in 0..16000 {
+    for _ in 0..32000 {
         sim.step(&inp).unwrap();
     }
     let o = sim.outputs().unwrap();
@@ -1481,7 +1481,7 @@ fn restore_brings_back_the_outputs_of_the_snapshot() {
     // A snapshot carries the last step's inputs: outputs() right after restore equals
     // outputs() at the snapshot, bit for bit, even after steps with other inputs.
     let v = VehicleParams::manchester();
-    let mut sim = build::<f64>(&v, &[], &[], 4e-4, 20.0);
+    let mut sim = build::<f64>(&v, &[], &[], 2.5e-4, 20.0);
     let a = Inputs {
         speed: 30.0,
         torque: [2e3; 4],

@@ -86,10 +86,12 @@ fn lateral_f64() -> Option<()> {
 /// μ = 0.05 alternating with 0.4, FRA 4; worst step over 600.
 #[inline(never)]
 fn stress_vehicle() -> Option<()> {
+    // Three steps per 1 kHz frame: S1002 with both creep points on the 100 kg rails
+    // admits 0.37 ms at 30 m/s (the cone 0.76 ms).
     let (mut sim, mut inp) =
-        selftest::manchester_on_fra::<f32>(4, 7, 5e-4, &selftest::STRESS_SECTIONS)?;
+        selftest::manchester_on_fra::<f32>(4, 7, 1e-3 / 3.0, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
-    report("stress vehicle S1002 f32 (dt 0.5 ms)", 600, || {
+    report("stress vehicle S1002 f32 (dt 0.33 ms)", 600, || {
         inp.friction = selftest::stress_friction(n);
         n += 1;
         sim.step(&inp).is_ok()
@@ -165,10 +167,10 @@ fn stress_vehicle_s1002_zone() -> Option<()> {
     let positions: [f32; SECTIONS] = core::array::from_fn(|k| -100.0 + 50.0 * k as f32);
     let zone = ContactZone::new_checked(0.0, &positions, &rows, ROWS).ok()?;
     let (mut sim, mut inp) =
-        selftest::full_on_fra::<f32>(&v, 4, 7, 5e-4, &selftest::STRESS_SECTIONS)?;
+        selftest::full_on_fra::<f32>(&v, 4, 7, 1e-3 / 3.0, &selftest::STRESS_SECTIONS)?;
     sim.set_contact_zone(Some(zone)).ok()?;
     let mut n = 0u32;
-    report("stress vehicle S1002 zone f32 (dt 0.5 ms)", 600, || {
+    report("stress vehicle S1002 zone f32 (dt 0.33 ms)", 600, || {
         inp.friction = selftest::stress_friction(n);
         n += 1;
         sim.step(&inp).is_ok()

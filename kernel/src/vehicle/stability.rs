@@ -49,15 +49,15 @@ impl<T: Real> Model<T> {
         w2 = w2.max((self.bl[2] + T::TWO * self.ks[1]) * self.bl[0]);
         let ve = (v * v + self.v_eps2).sqrt();
         let gab = self.shear * a * b;
-        // Known gap (issue 14): a two-point table puts a second creep contact on each
-        // wheel where the flange part touches, up to twice the creep damping on the rail,
-        // which this estimate counts once. Measured on S3's curve B (UIC-Z on S1002,
-        // R 400 m, 80 km/h, ERRI high): admitted up to 0.48 ms, the runs are right at
-        // 0.3 ms and lift wheels from 0.33 ms (ΔQ/Q 1.0, Q up to 270 kN at 0.4 ms).
-        // Counting both points gives 0.265 ms there, and 0.37 ms instead of 0.5 ms for
-        // Manchester at 30 m/s: the fixtures on S1002 run at ≤ 0.3 ms meanwhile.
-        let f11 = gab * self.kalker.c11;
-        let f22 = gab * self.kalker.c22;
+        // A two-point table puts a second creep contact on each wheel where the flange
+        // part touches: up to twice the creep damping on the wheelset and on the rail.
+        // Counted once, S3's curve B (UIC-Z on S1002, R 400 m, 80 km/h, ERRI high) was
+        // admitted up to 0.48 ms; its runs are right at 0.3 ms (Q 79…96 kN, ΔQ/Q ≤ 0.24
+        // at 0.3, 0.2, 0.1 and 0.05 ms alike) and lift wheels from 0.33 ms (ΔQ/Q 1.0, Q
+        // 270 kN at 0.4 ms). Counted twice: 0.265 ms there.
+        let points = if self.two_point { T::TWO } else { T::ONE };
+        let f11 = points * gab * self.kalker.c11;
+        let f22 = points * gab * self.kalker.c22;
         let mut lam = T::TWO * f22 / (ve * self.m_w);
         // The spin perturbation against both wheels' longitudinal creep: 2·f11·r₀²/(V·I_y)
         // (it was written with one wheel's f11: twice too slow, harmless at the 0.5 ms of
