@@ -47,9 +47,10 @@ fn stream(p: Preset) -> StreamParams {
     }
 }
 
-/// Runs 5000 steps (0.5 s) at V so that the vehicle is in motion when the fuzzer takes
-/// over. dt = 0.1 ms: the stability limit at the declared 5 m/s is 0.157 ms (kernel at
-/// 09cadaf).
+/// Runs 5000 steps (0.25 s) at V so that the vehicle is in motion when the fuzzer takes
+/// over. dt = 0.05 ms: the stability limit at the declared 5 m/s is 0.069 ms on the
+/// preset's S1002 (both creep contacts of its two-point wheels counted; 0.157 ms on the
+/// former cone).
 fn settled<T: Real, S: Sim<T>>(mut s: S) -> S {
     let inp = to_t::<T>(&Inputs {
         speed: V,
@@ -90,7 +91,7 @@ fn prepared() -> &'static Prepared {
                     }),
                     defects: &[],
                 },
-                dt: 1e-4,
+                dt: 5e-5,
                 start: 0.0,
                 min_speed: 5.0,
                 body_sensor_height: 1.8,
