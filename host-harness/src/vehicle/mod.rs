@@ -421,21 +421,12 @@ impl Builder {
         let at = "contact.profile.kind";
         // The presets' pair at a built-in radius is the kernel's constant table (the same
         // bits: `tests/tests/contact_geometry.rs` regenerates them), without tabulating.
-        let default = ProfilesSpec {
-            layer: p.layer,
-            ..ProfilesSpec::presets(p.layer)
-        };
-        if p == default {
-            use railsim_kernel::contact::tables;
-            for (rows, r0) in [
-                (&tables::S1002_60E1_R460, 0.46),
-                (&tables::S1002_60E1_R430, 0.43),
-            ] {
-                if self.v.wheel_radius == r0 {
-                    self.v.contact.profile = tables::profile(rows, r0);
-                    return Ok(());
-                }
-            }
+        use railsim_kernel::contact::tables;
+        if p == ProfilesSpec::presets(p.layer)
+            && let Some(rows) = tables::built_in(self.v.wheel_radius)
+        {
+            self.v.contact.profile = tables::profile(rows, self.v.wheel_radius);
+            return Ok(());
         }
         let s = crate::profiles::command::setup(
             &p.wheel,

@@ -155,17 +155,9 @@ pub fn vehicle_file(v: &VehicleParams, title: &str, about: &str) -> String {
 /// (`tests/tests/contact_geometry.rs` regenerates the built-in tables).
 pub fn builtin_profiles(v: &VehicleParams) -> Option<&'static str> {
     use railsim_kernel::contact::tables;
-    let built_in = [
-        (tables::S1002_60E1_R460, 0.46),
-        (tables::S1002_60E1_R430, 0.43),
-    ];
-    built_in
-        .iter()
-        .any(|(rows, r0)| {
-            v.wheel_radius == *r0
-                && matches!(v.contact.profile, Profile::Table(_))
-                && v.contact.profile == tables::profile(rows, *r0)
-        })
+    let r0 = v.wheel_radius;
+    (matches!(v.contact.profile, Profile::Table(_))
+        && tables::built_in(r0).is_some_and(|rows| v.contact.profile == tables::profile(rows, r0)))
         .then_some(
             "{ kind = \"profiles\", wheel = \"S1002\", rail = \"60E1\", inclination = \"1:40\", gauge = \"1435 mm\", flange_back = \"1360 mm\" }",
         )

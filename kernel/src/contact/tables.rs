@@ -51,6 +51,19 @@ pub fn profile(rows: &[[f64; 9]], r0: f64) -> Profile<f64, PROFILE_ROWS> {
     }
 }
 
+/// The built-in tables with their nominal rolling radius r₀ [m]: the one list the presets,
+/// `vehicle show` and the vehicle builder consult.
+pub const BUILT_IN: [(&[[f64; 9]; 63], f64); 2] =
+    [(&S1002_60E1_R460, 0.46), (&S1002_60E1_R430, 0.43)];
+
+/// The built-in table tabulated at wheel radius `r0` [m], if there is one.
+pub fn built_in(r0: f64) -> Option<&'static [[f64; 9]; 63]> {
+    BUILT_IN
+        .iter()
+        .find(|(_, r)| *r == r0)
+        .map(|(rows, _)| *rows)
+}
+
 /// The cone the S1002/60E1 presets had before the table: tan γ = 0.15 (**assumed**
 /// equivalent conicity), a 70° flange at 7 mm clearance, r₀ = 460 mm. For closed-form
 /// checks (a cone's kinematics are known exactly) and comparisons with the table.
