@@ -952,10 +952,19 @@ impl<T: Real> Model<T> {
                 }
             } else {
                 let (ck_0, ck2_0) = (ck, ck2);
+                // The balance's residual R = lead − F_r, lead = k·y_r (+ c·v), both points'
+                // loads at the contacts given.
+                let residual = |lead: T,
+                                c: &ContactKin<T>,
+                                f: &ContactForces<T>,
+                                c2: &ContactKin<T>,
+                                f2: &ContactForces<T>| {
+                    lead - load(c, f).0 + lateral(c2, f2)
+                };
                 let mut r_0 = [T::ZERO; 8];
                 for j in 0..8 {
-                    let (f, _) = load(&ck[j], &cfs[j]);
-                    r_0[j] = self.k_r[0] * x[rail(j & 7)] - f + lateral(&ck2[j], &cfs2[j]);
+                    let lead = self.k_r[0] * x[rail(j & 7)];
+                    r_0[j] = residual(lead, &ck[j], &cfs[j], &ck2[j], &cfs2[j]);
                 }
                 for pass in 0..2 {
                     for j in 0..8 {
@@ -980,9 +989,8 @@ impl<T: Real> Model<T> {
                     // Secant through the residuals at 0 and at v:
                     // R(v) = c·v + k·y_r − F_r(v).
                     for j in 0..8 {
-                        let (f, _) = load(&ck[j], &cfs[j]);
-                        let r_v = self.c_r[0] * v_rail[j] + self.k_r[0] * x[rail(j & 7)] - f
-                            + lateral(&ck2[j], &cfs2[j]);
+                        let lead = self.c_r[0] * v_rail[j] + self.k_r[0] * x[rail(j & 7)];
+                        let r_v = residual(lead, &ck[j], &cfs[j], &ck2[j], &cfs2[j]);
                         let dr = r_v - r_0[j];
                         if dr != T::ZERO {
                             v_rail[j] -= r_v * v_rail[j] / dr;
