@@ -21,7 +21,7 @@
 #define RAILSIM_VEHICLE_US_TRANSIT 3
 
 // Number of output channels.
-#define RAILSIM_N_CHANNELS 98
+#define RAILSIM_N_CHANNELS 138
 
 // The smallest time step [s] `railsim_create_*` accept (the kernel's
 // `envelope::MIN_DT`): positive and normal in f32 too. Smaller → `RAILSIM_ERR_ARGUMENT`.
@@ -32,9 +32,10 @@
 
 // Numbers per row of a contact zone: Δy [m], then of the first (tread) and the second
 // (flange) contact point each: rolling radius r [m], sin γ, cos γ, contact position on
-// the wheel [m], rise [m] (the kernel's `contact::zone::ROW_LEN`; `railsim_zone_row`
-// makes a row from angles).
-#define RAILSIM_ZONE_ROW_LEN 11
+// the wheel [m], rise [m]; then the rail body under each point (1 the running rail, 2 …
+// the rails beside it towards the gauge side; 0 for no second point) (the kernel's
+// `contact::zone::ROW_LEN`; `railsim_zone_row` makes a row from angles).
+#define RAILSIM_ZONE_ROW_LEN 13
 
 // Most sections of one contact zone.
 #define RAILSIM_ZONE_MAX_SECTIONS 8192
@@ -245,7 +246,7 @@ enum railsim_status railsim_drop(struct railsim_sim *sim);
 
 // Bytes of zone memory (`railsim_set_zone`'s `zone_mem`) a zone of `n_sections`
 // sections and `rows_per_side` rows per section and side needs in a simulation of
-// `precision`: (n_sections + n_sections × 2 × rows_per_side × 11) × 4 (f32) or × 8
+// `precision`: (n_sections + n_sections × 2 × rows_per_side × 13) × 4 (f32) or × 8
 // (f64). 0 for an unknown precision or sizes outside 2 ..= `RAILSIM_ZONE_MAX_SECTIONS`
 // / 2 ..= `RAILSIM_ZONE_MAX_ROWS`.
 size_t railsim_zone_size(uint32_t precision, size_t n_sections, size_t rows_per_side);
@@ -255,19 +256,24 @@ size_t railsim_zone_align(void);
 
 // Writes the zone row of Δy `dy` [m] into `out` (`out_len` ≥ `RAILSIM_ZONE_ROW_LEN`
 // doubles) from its points given by angles, as the zone CSV has them: `first` = {r [m],
-// γ [rad], contact position on the wheel [m], rise [m]} of the tread point, `second`
-// the same of the flange point, or NULL for none (the row's second point is then the
-// first one with the rise −1 m, the kernel's `NO_SECOND_RISE`: never pressed in). The
-// sines and cosines are the kernel's (`contact::zone::encode_row`), so a zone built
-// with this function is bit for bit the one `railsim run` builds from the same CSV.
-// Non-finite values: `RAILSIM_ERR_ARGUMENT`.
+// γ [rad], contact position on the wheel [m], rise [m]} of the tread point on rail body
+// `first_body`, `second` the same of the flange point on `second_body`, or NULL for
+// none (the row's second point is then the first one with the rise −1 m, the kernel's
+// `NO_SECOND_RISE`: never pressed in, and body 0; `second_body` is not read). Rail
+// bodies: 1 the running rail (a plain rail's), 2 ..= 9 the rails beside it towards the
+// gauge side (the switch rail, the crossing nose). The sines and cosines are the
+// kernel's (`contact::zone::encode_row`), so a zone built with this function is bit for
+// bit the one `railsim run` builds from the same CSV. Non-finite values or a body out
+// of range: `RAILSIM_ERR_ARGUMENT`.
 //
 // # Safety
 // `first` NULL or readable for 4 doubles; `second` NULL or readable for 4 doubles;
 // `out` NULL or writable for `out_len` doubles.
 enum railsim_status railsim_zone_row(double dy,
                                      const double *first,
+                                     uint8_t first_body,
                                      const double *second,
+                                     uint8_t second_body,
                                      double *out,
                                      size_t out_len);
 
@@ -472,14 +478,14 @@ enum railsim_status railsim_settle(struct railsim_sim *sim,
 // `sim` as in [`railsim_drop`]; `out` NULL or writable.
 enum railsim_status railsim_output(struct railsim_sim *sim, uint32_t index, double *out);
 
-// All 98 channels into `buf` (`len` ≥ `RAILSIM_N_CHANNELS` doubles, aligned for
+// All 138 channels into `buf` (`len` ≥ `RAILSIM_N_CHANNELS` doubles, aligned for
 // `double`: a misaligned `buf` is `RAILSIM_ERR_ALIGNMENT`).
 //
 // # Safety
 // `sim` as in [`railsim_drop`]; `buf` NULL or writable for `len` doubles.
 enum railsim_status railsim_outputs(struct railsim_sim *sim, double *buf, size_t len);
 
-// Folds the 98 current output channels into the FNV-1a 64 state `*hash` (start with
+// Folds the 138 current output channels into the FNV-1a 64 state `*hash` (start with
 // `RAILSIM_FNV_OFFSET`): canonical bits of each value in the simulation's precision
 // (f32 bits for an f32 simulation), exactly as `railsim_kernel::scalar::Fnv1a::write_real`
 // over `Outputs::write_channels`, so a C run and a Rust run can be compared bit for bit.

@@ -9,7 +9,7 @@
 //!   outputs exactly). One set of functions serves both; the handle records which it is.
 //! * **Time** is an integer step count: [`railsim_step`] takes N steps,
 //!   [`railsim_advance_to`] accepts only a `t_next` on the step grid.
-//! * **Outputs** are the kernel's 98 channels in `CHANNELS` order
+//! * **Outputs** are the kernel's 138 channels in `CHANNELS` order
 //!   ([`railsim_channel_name`], [`railsim_channel_unit`]); they are computed once per step
 //!   on first read and cached.
 //! * **Robustness**: a null pointer, a pointer not aligned for its type (`double*`,
@@ -146,7 +146,7 @@ pub const RAILSIM_VEHICLE_EMU: u32 = 2;
 pub const RAILSIM_VEHICLE_US_TRANSIT: u32 = 3;
 
 /// Number of output channels.
-pub const RAILSIM_N_CHANNELS: u32 = 98;
+pub const RAILSIM_N_CHANNELS: u32 = 138;
 const _: () = assert!(RAILSIM_N_CHANNELS as usize == N_CHANNELS);
 
 /// The smallest time step [s] `railsim_create_*` accept (the kernel's
@@ -641,9 +641,10 @@ pub unsafe extern "C" fn railsim_drop(sim: *mut railsim_sim) -> railsim_status {
 
 /// Numbers per row of a contact zone: Δy [m], then of the first (tread) and the second
 /// (flange) contact point each: rolling radius r [m], sin γ, cos γ, contact position on
-/// the wheel [m], rise [m] (the kernel's `contact::zone::ROW_LEN`; `railsim_zone_row`
-/// makes a row from angles).
-pub const RAILSIM_ZONE_ROW_LEN: u32 = 11;
+/// the wheel [m], rise [m]; then the rail body under each point (1 the running rail, 2 …
+/// the rails beside it towards the gauge side; 0 for no second point) (the kernel's
+/// `contact::zone::ROW_LEN`; `railsim_zone_row` makes a row from angles).
+pub const RAILSIM_ZONE_ROW_LEN: u32 = 13;
 const _: () = assert!(RAILSIM_ZONE_ROW_LEN as usize == zone::ROW_LEN);
 /// Most sections of one contact zone.
 pub const RAILSIM_ZONE_MAX_SECTIONS: u32 = 8192;
@@ -693,7 +694,7 @@ fn zone_bytes<T>(n: usize, rows_per_side: usize) -> Option<usize> {
 
 /// Bytes of zone memory (`railsim_set_zone`'s `zone_mem`) a zone of `n_sections`
 /// sections and `rows_per_side` rows per section and side needs in a simulation of
-/// `precision`: (n_sections + n_sections × 2 × rows_per_side × 11) × 4 (f32) or × 8
+/// `precision`: (n_sections + n_sections × 2 × rows_per_side × 13) × 4 (f32) or × 8
 /// (f64). 0 for an unknown precision or sizes outside 2 ..= `RAILSIM_ZONE_MAX_SECTIONS`
 /// / 2 ..= `RAILSIM_ZONE_MAX_ROWS`.
 #[unsafe(no_mangle)]
@@ -721,14 +722,14 @@ pub extern "C" fn railsim_zone_align() -> usize {
     ZONE_ALIGN
 }
 
-/// A point of a zone row from 4 doubles: r, γ, position, rise.
+/// A point of a zone row from 4 doubles (r, γ, position, rise) and its rail body.
 ///
 /// # Safety
 /// `p` is non-null, aligned and readable for 4 doubles.
-unsafe fn zone_point(p: *const f64) -> Result<ZonePoint, railsim_status> {
+unsafe fn zone_point(p: *const f64, body: u8) -> Result<ZonePoint, railsim_status> {
     // SAFETY: the function's contract.
     let v = unsafe { core::slice::from_raw_parts(p, 4) };
-    if !v.iter().all(|x| x.is_finite()) {
+    if !v.iter().all(|x| x.is_finite()) || !(1..=zone::MAX_BODY).contains(&body) {
         return Err(RAILSIM_ERR_ARGUMENT);
     }
     Ok(ZonePoint {
@@ -736,17 +737,21 @@ unsafe fn zone_point(p: *const f64) -> Result<ZonePoint, railsim_status> {
         angle: v[1],
         position: v[2],
         rise: v[3],
+        body,
     })
 }
 
 /// Writes the zone row of Δy `dy` [m] into `out` (`out_len` ≥ `RAILSIM_ZONE_ROW_LEN`
 /// doubles) from its points given by angles, as the zone CSV has them: `first` = {r [m],
-/// γ [rad], contact position on the wheel [m], rise [m]} of the tread point, `second`
-/// the same of the flange point, or NULL for none (the row's second point is then the
-/// first one with the rise −1 m, the kernel's `NO_SECOND_RISE`: never pressed in). The
-/// sines and cosines are the kernel's (`contact::zone::encode_row`), so a zone built
-/// with this function is bit for bit the one `railsim run` builds from the same CSV.
-/// Non-finite values: `RAILSIM_ERR_ARGUMENT`.
+/// γ [rad], contact position on the wheel [m], rise [m]} of the tread point on rail body
+/// `first_body`, `second` the same of the flange point on `second_body`, or NULL for
+/// none (the row's second point is then the first one with the rise −1 m, the kernel's
+/// `NO_SECOND_RISE`: never pressed in, and body 0; `second_body` is not read). Rail
+/// bodies: 1 the running rail (a plain rail's), 2 ..= 9 the rails beside it towards the
+/// gauge side (the switch rail, the crossing nose). The sines and cosines are the
+/// kernel's (`contact::zone::encode_row`), so a zone built with this function is bit for
+/// bit the one `railsim run` builds from the same CSV. Non-finite values or a body out
+/// of range: `RAILSIM_ERR_ARGUMENT`.
 ///
 /// # Safety
 /// `first` NULL or readable for 4 doubles; `second` NULL or readable for 4 doubles;
@@ -755,7 +760,9 @@ unsafe fn zone_point(p: *const f64) -> Result<ZonePoint, railsim_status> {
 pub unsafe extern "C" fn railsim_zone_row(
     dy: f64,
     first: *const f64,
+    first_body: u8,
     second: *const f64,
+    second_body: u8,
     out: *mut f64,
     out_len: usize,
 ) -> railsim_status {
@@ -772,12 +779,12 @@ pub unsafe extern "C" fn railsim_zone_row(
             return Err(RAILSIM_ERR_ARGUMENT);
         }
         // SAFETY: non-null and aligned (checked), 4 readable doubles by contract.
-        let a = unsafe { zone_point(first) }?;
+        let a = unsafe { zone_point(first, first_body) }?;
         let b = if second.is_null() {
             None
         } else {
             // SAFETY: as above.
-            Some(unsafe { zone_point(second) }?)
+            Some(unsafe { zone_point(second, second_body) }?)
         };
         let row = zone::encode_row::<f64>(dy, a, b);
         // SAFETY: non-null, aligned (checked), `out_len` ≥ ROW_LEN writable doubles.
@@ -1633,7 +1640,7 @@ pub unsafe extern "C" fn railsim_output(
     })
 }
 
-/// All 98 channels into `buf` (`len` ≥ `RAILSIM_N_CHANNELS` doubles, aligned for
+/// All 138 channels into `buf` (`len` ≥ `RAILSIM_N_CHANNELS` doubles, aligned for
 /// `double`: a misaligned `buf` is `RAILSIM_ERR_ALIGNMENT`).
 ///
 /// # Safety
@@ -1672,7 +1679,7 @@ fn fnv(mut h: u64, v: u64) -> u64 {
     h
 }
 
-/// Folds the 98 current output channels into the FNV-1a 64 state `*hash` (start with
+/// Folds the 138 current output channels into the FNV-1a 64 state `*hash` (start with
 /// `RAILSIM_FNV_OFFSET`): canonical bits of each value in the simulation's precision
 /// (f32 bits for an f32 simulation), exactly as `railsim_kernel::scalar::Fnv1a::write_real`
 /// over `Outputs::write_channels`, so a C run and a Rust run can be compared bit for bit.
@@ -2003,7 +2010,7 @@ pub use scalar::Fnv1a;
 /// The fixed run of `tests/c/example.c`, computed directly on the kernel (no C ABI), so
 /// that the C programs on the host and on the MCU can be checked against Rust:
 /// `selftest::manchester_on_fra` (Manchester vehicle, FRA 6, seed 42, dt = 0.2 ms) with
-/// [`reference_inputs`], [`REFERENCE_STEPS`] steps, FNV-1a over the 98 output channels
+/// [`reference_inputs`], [`REFERENCE_STEPS`] steps, FNV-1a over the 138 output channels
 /// after every step (as [`railsim_output_hash`]).
 pub fn reference_hash<T: Real>() -> Option<u64> {
     let (mut sim, _) = railsim_kernel::selftest::manchester_on_fra::<T>(6, 42, 2e-4, &[])?;

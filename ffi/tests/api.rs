@@ -104,7 +104,7 @@ fn sizes_and_names() {
         let u = unsafe { CStr::from_ptr(railsim_channel_unit(i as u32)) };
         assert_eq!((n.to_str().unwrap(), u.to_str().unwrap()), (c.0, c.1));
     }
-    assert!(railsim_channel_name(98).is_null());
+    assert!(railsim_channel_name(RAILSIM_N_CHANNELS).is_null());
     assert!(railsim_channel_unit(u32::MAX).is_null());
     let name = |c: i32| {
         unsafe { CStr::from_ptr(railsim_error_name(c)) }
@@ -130,9 +130,9 @@ fn fnv_matches_the_kernel() {
     let sim = m.sim();
     unsafe { railsim_set_speed(sim, 30.0) };
     unsafe { railsim_step(sim, 3) };
-    let mut buf = [0.0f64; 98];
+    let mut buf = [0.0f64; RAILSIM_N_CHANNELS as usize];
     assert_eq!(
-        unsafe { railsim_outputs(sim, buf.as_mut_ptr(), 98) },
+        unsafe { railsim_outputs(sim, buf.as_mut_ptr(), RAILSIM_N_CHANNELS as usize) },
         RAILSIM_OK
     );
     let mut f = Fnv1a::new();
@@ -313,7 +313,7 @@ fn garbage_inputs_and_times_change_nothing() {
             assert_eq!(unsafe { railsim_advance_to(sim, t) }, RAILSIM_OK); // zero steps
             let mut x = 0.0;
             assert_eq!(
-                unsafe { railsim_output(sim, 98, &mut x) },
+                unsafe { railsim_output(sim, RAILSIM_N_CHANNELS, &mut x) },
                 RAILSIM_ERR_INDEX
             );
             let mut b = [0.0; 97];
@@ -395,7 +395,7 @@ fn misaligned_typed_pointers_are_refused() {
     let before = hash_now(sim);
     unsafe {
         assert_eq!(
-            railsim_outputs(sim, mis as *mut f64, 98),
+            railsim_outputs(sim, mis as *mut f64, RAILSIM_N_CHANNELS as usize),
             RAILSIM_ERR_ALIGNMENT
         );
         assert_eq!(
@@ -650,21 +650,22 @@ impl Zone {
                     let q = r.second.unwrap();
                     let a = [r.radius, r.angle, r.position, r.rise.unwrap() + h];
                     let b = [q.radius, q.angle, q.position, q.rise + h];
-                    let mut row = [0.0; 11];
+                    let mut row = [0.0; 13];
                     let st = unsafe {
-                        railsim_zone_row(r.dy, a.as_ptr(), b.as_ptr(), row.as_mut_ptr(), 11)
+                        railsim_zone_row(r.dy, a.as_ptr(), 1, b.as_ptr(), 2, row.as_mut_ptr(), 13)
                     };
                     assert_eq!(st, RAILSIM_OK);
-                    let point = |p: [f64; 4]| railsim_kernel::contact::zone::ZonePoint {
+                    let point = |p: [f64; 4], body| railsim_kernel::contact::zone::ZonePoint {
                         radius: p[0],
                         angle: p[1],
                         position: p[2],
                         rise: p[3],
+                        body,
                     };
                     let want = railsim_kernel::contact::zone::encode_row::<f64>(
                         r.dy,
-                        point(a),
-                        Some(point(b)),
+                        point(a, 1),
+                        Some(point(b, 2)),
                     );
                     assert_eq!(row.map(f64::to_bits), want.map(f64::to_bits));
                     rows.extend_from_slice(&row);
@@ -991,7 +992,10 @@ fn zones_need_a_table_and_a_stable_step() {
     let qs = blob_of(&v, 2.5e-4);
     assert_eq!(create(&mut m, &qs), RAILSIM_OK);
     let mut steep = Zone::at(5.0, |_| 0.0);
-    for r in steep.rows.chunks_exact_mut(11) {
+    for r in steep
+        .rows
+        .chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN)
+    {
         r[7] = libm::sin(89f64.to_radians());
         r[8] = libm::cos(89f64.to_radians());
     }
@@ -1079,22 +1083,25 @@ fn create_with_a_zone_in_one_step() {
 
 #[test]
 fn zone_sizes_and_rows() {
-    // The committed uk-crossing zone: 142 sections of 63 rows per side.
-    assert_eq!(railsim_zone_size(RAILSIM_F32, 142, 63), 787_816);
-    assert_eq!(railsim_zone_size(RAILSIM_F64, 142, 63), 1_575_632);
+    // The committed uk-crossing zone: 142 sections of 63 rows per side,
+    // 142 + 142 × 2 × 63 × 13 = 232 738 numbers.
+    assert_eq!(railsim_zone_size(RAILSIM_F32, 142, 63), 930_952);
+    assert_eq!(railsim_zone_size(RAILSIM_F64, 142, 63), 1_861_904);
     assert_eq!(railsim_zone_size(16, 142, 63), 0);
     assert_eq!(railsim_zone_size(RAILSIM_F64, 1, 63), 0);
     assert_eq!(railsim_zone_size(RAILSIM_F64, 8193, 63), 0);
     assert_eq!(railsim_zone_size(RAILSIM_F64, 2, 1025), 0);
     assert_eq!(
         railsim_zone_size(RAILSIM_F64, 8192, 1024),
-        8 * (8192 + 8192 * 2 * 1024 * 11)
+        8 * (8192 + 8192 * 2 * 1024 * 13)
     );
     assert!(railsim_zone_align().is_power_of_two() && railsim_zone_align() >= 8);
     // A row without its second point: the kernel's (rise −1 m).
     let a = [0.46, 0.05, 0.001, -2e-4];
-    let mut row = [0.0; 12];
-    let st = unsafe { railsim_zone_row(0.002, a.as_ptr(), std::ptr::null(), row.as_mut_ptr(), 12) };
+    let mut row = [0.0; 14];
+    let null = std::ptr::null();
+    // (`second_body` is not read without a second point.)
+    let st = unsafe { railsim_zone_row(0.002, a.as_ptr(), 3, null, 77, row.as_mut_ptr(), 14) };
     assert_eq!(st, RAILSIM_OK);
     let want = railsim_kernel::contact::zone::encode_row::<f64>(
         0.002,
@@ -1103,30 +1110,67 @@ fn zone_sizes_and_rows() {
             angle: a[1],
             position: a[2],
             rise: a[3],
+            body: 3,
         },
         None,
     );
-    assert_eq!(row[..11], want);
-    assert_eq!(row[10], -1.0);
+    assert_eq!(row[..13], want);
+    assert_eq!((row[10], row[11], row[12]), (-1.0, 3.0, 0.0));
+    // Rail bodies out of range.
+    for (b1, b2) in [(0, 1), (10, 1), (1, 0), (1, 10)] {
+        let st =
+            unsafe { railsim_zone_row(0.0, a.as_ptr(), b1, a.as_ptr(), b2, row.as_mut_ptr(), 13) };
+        assert_eq!(st, RAILSIM_ERR_ARGUMENT, "{b1} {b2}");
+    }
     assert_eq!(
-        unsafe { railsim_zone_row(0.0, a.as_ptr(), std::ptr::null(), row.as_mut_ptr(), 10) },
+        unsafe {
+            railsim_zone_row(
+                0.0,
+                a.as_ptr(),
+                1,
+                std::ptr::null(),
+                0,
+                row.as_mut_ptr(),
+                12,
+            )
+        },
         RAILSIM_ERR_BUFFER_SIZE
     );
     assert_eq!(
-        unsafe { railsim_zone_row(f64::NAN, a.as_ptr(), std::ptr::null(), row.as_mut_ptr(), 11) },
+        unsafe {
+            railsim_zone_row(
+                f64::NAN,
+                a.as_ptr(),
+                1,
+                std::ptr::null(),
+                0,
+                row.as_mut_ptr(),
+                13,
+            )
+        },
         RAILSIM_ERR_ARGUMENT
     );
     let nan = [0.46, f64::NAN, 0.0, 0.0];
     assert_eq!(
-        unsafe { railsim_zone_row(0.0, a.as_ptr(), nan.as_ptr(), row.as_mut_ptr(), 11) },
+        unsafe { railsim_zone_row(0.0, a.as_ptr(), 1, nan.as_ptr(), 1, row.as_mut_ptr(), 13) },
         RAILSIM_ERR_ARGUMENT
     );
     assert_eq!(
-        unsafe { railsim_zone_row(0.0, std::ptr::null(), a.as_ptr(), row.as_mut_ptr(), 11) },
+        unsafe {
+            railsim_zone_row(
+                0.0,
+                std::ptr::null(),
+                1,
+                a.as_ptr(),
+                1,
+                row.as_mut_ptr(),
+                13,
+            )
+        },
         RAILSIM_ERR_NULL
     );
     assert_eq!(
-        unsafe { railsim_zone_row(0.0, a.as_ptr(), a.as_ptr(), std::ptr::null_mut(), 11) },
+        unsafe { railsim_zone_row(0.0, a.as_ptr(), 1, a.as_ptr(), 1, std::ptr::null_mut(), 13) },
         RAILSIM_ERR_NULL
     );
 }
@@ -1601,7 +1645,10 @@ fn a_zone_and_a_support_profile_are_checked_together() {
         m
     };
     let mut z = Zone::at(5.0, |_| 0.0);
-    for r in z.rows.chunks_exact_mut(11) {
+    for r in z
+        .rows
+        .chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN)
+    {
         r[7] = libm::sin(80f64.to_radians());
         r[8] = libm::cos(80f64.to_radians());
     }

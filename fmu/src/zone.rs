@@ -2,22 +2,18 @@
 //! writes and a scenario's `[track.turnout] zone` names, read into the kernel's run-time
 //! data ([`railsim_kernel::contact::zone`]), for the FMU's `zone` parameter.
 //!
-//! The format is the host's (`railsim_harness::profiles::turnout::ZoneTable::parse_csv`,
-//! which this reads the same way and to the same numbers; the FMU cannot use the harness,
-//! which depends on it): `#` comment lines, one of them `# origin = <m>` (the track
-//! position of the sections' s = 0), the header `s,side,dy,r,gamma,pos,rise,r2,gamma2,
-//! pos2,rise2`, then per section (s increasing) the left wheel's rows, then the right
-//! wheel's, each its own Δy increasing; SI units (m, rad); an absent second point is four
-//! empty fields.
+//! The format and its reader are the kernel's (`railsim_kernel::contact::zone_csv`),
+//! which the host reads with too.
 //!
 //! Memory: the simulation borrows its zone for `'static` (`Simulation<'static, …>`, which
 //! the FMU's states clone). A zone read here is therefore kept for the life of the process,
 //! once per distinct file content (a cache keyed by the text's FNV-1a hash, as the
 //! harness keeps its zones): instances that load the same zone share one copy, and no
 //! borrow can outlive its data. The cost is the zone's size per distinct zone (the
-//! committed uk-crossing zone: 1.6 MB in f64).
+//! committed uk-crossing zone: 1.9 MB in f64).
 
-use railsim_kernel::contact::zone::{ContactZone, ZonePoint, encode_row};
+use railsim_kernel::contact::zone::{ContactZone, encode_row};
+use railsim_kernel::contact::zone_csv::ZoneCsvReader;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::{Mutex, OnceLock};
@@ -43,107 +39,26 @@ pub(crate) fn fnv(text: &str) -> u64 {
 }
 
 impl ZoneData {
-    /// Reads the zone CSV (module docs) and validates it as the kernel will; errors name
-    /// the line and the reason.
+    /// Reads the zone CSV (the kernel's reader, `railsim_kernel::contact::zone_csv`) and
+    /// validates it as the kernel will; errors name the line and the reason.
     pub fn parse_csv(text: &str) -> Result<ZoneData, String> {
-        let mut origin = None;
-        let mut header = false;
+        let mut reader = ZoneCsvReader::new();
         let mut positions: Vec<f64> = Vec::new();
         let mut rows: Vec<f64> = Vec::new();
-        // Rows of the current section per side, and of the first section.
-        let mut count = [0usize; 2];
-        let mut per_side = None;
-        let close = |count: [usize; 2], per_side: &mut Option<usize>, k: usize| {
-            let n = *per_side.get_or_insert(count[0]);
-            if count != [n, n] {
-                return Err(format!(
-                    "section {k}: {} left and {} right rows, expected {n} each",
-                    count[0], count[1]
-                ));
-            }
-            Ok(())
-        };
-        for (i, line) in text.lines().enumerate() {
-            let ln = i + 1;
-            let t = line.trim();
-            if t.is_empty() {
-                continue;
-            }
-            if let Some(c) = t.strip_prefix('#') {
-                if let Some(v) = c.trim().strip_prefix("origin") {
-                    let v = v.trim().trim_start_matches('=').trim();
-                    origin = Some(v.parse::<f64>().map_err(|_| {
-                        format!("line {ln}: origin: '{v}' is not a number of metres")
-                    })?);
+        for line in text.lines() {
+            if let Some(r) = reader.line(line).map_err(|e| e.to_string())? {
+                if r.new_section {
+                    positions.push(r.s);
                 }
-                continue;
+                rows.extend_from_slice(&encode_row::<f64>(r.dy, r.first, r.second));
             }
-            if !header {
-                if t.replace(' ', "") != "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2" {
-                    return Err(format!(
-                        "line {ln}: header must be s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2"
-                    ));
-                }
-                header = true;
-                continue;
-            }
-            let f: Vec<&str> = t.split(',').map(str::trim).collect();
-            if f.len() != 11 {
-                return Err(format!("line {ln}: {} fields, expected 11", f.len()));
-            }
-            let num = |j: usize, name: &str| -> Result<f64, String> {
-                f[j].parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| format!("line {ln}: {name}: '{}' is not a finite number", f[j]))
-            };
-            let s = num(0, "s")?;
-            let side = match f[1] {
-                "left" => 0,
-                "right" => 1,
-                other => return Err(format!("line {ln}: side: '{other}' is not left or right")),
-            };
-            let point = |j: usize, names: [&str; 4]| -> Result<ZonePoint, String> {
-                Ok(ZonePoint {
-                    radius: num(j, names[0])?,
-                    angle: num(j + 1, names[1])?,
-                    position: num(j + 2, names[2])?,
-                    rise: num(j + 3, names[3])?,
-                })
-            };
-            let first = point(3, ["r", "gamma", "pos", "rise"])?;
-            let second = if f[7..].iter().all(|x| x.is_empty()) {
-                None
-            } else {
-                Some(point(7, ["r2", "gamma2", "pos2", "rise2"])?)
-            };
-            if positions.last() != Some(&s) {
-                if let Some(&p) = positions.last() {
-                    if s <= p {
-                        return Err(format!("line {ln}: s = {s} m does not follow {p} m"));
-                    }
-                    close(count, &mut per_side, positions.len() - 1)?;
-                }
-                positions.push(s);
-                count = [0, 0];
-            }
-            if side == 0 && count[1] > 0 {
-                return Err(format!(
-                    "line {ln}: a left row after the section's right rows"
-                ));
-            }
-            count[side] += 1;
-            rows.extend_from_slice(&encode_row::<f64>(num(2, "dy")?, first, second));
         }
-        let origin = origin.ok_or("no `# origin = <m>` line")?;
-        if !positions.is_empty() {
-            close(count, &mut per_side, positions.len() - 1)?;
-        }
+        let shape = reader.finish().map_err(|e| e.to_string())?;
         let z = ZoneData {
-            origin,
+            origin: shape.origin,
             positions,
             rows,
-            rows_per_side: per_side.unwrap_or(0),
+            rows_per_side: shape.rows_per_side,
             hash: fnv(text),
         };
         z.check()?;
@@ -180,17 +95,18 @@ pub fn load(path: &Path) -> Result<&'static ZoneData, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use railsim_kernel::contact::zone::ROW_LEN;
 
     const TWO: &str = "# railsim turnout test\n# origin = 10.0\n\
-        s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2\n\
-        0.0,left,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01\n\
-        0.0,left,0.001,0.46,0.03,0.0,0.0,,,,\n\
-        0.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01\n\
-        0.0,right,0.001,0.46,0.03,0.0,0.0,,,,\n\
-        1.0,left,-0.001,0.46,0.02,0.0,0.0001,0.47,1.0,0.05,-0.01\n\
-        1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,\n\
-        1.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01\n\
-        1.0,right,0.001,0.46,0.03,0.0,0.0,,,,\n";
+        s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2\n\
+        0.0,left,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,2\n\
+        0.0,left,0.001,0.46,0.03,0.0,0.0,,,,,2,\n\
+        0.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1\n\
+        0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,\n\
+        1.0,left,-0.001,0.46,0.02,0.0,0.0001,0.47,1.0,0.05,-0.01,1,1\n\
+        1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,\n\
+        1.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1\n\
+        1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,\n";
 
     #[test]
     fn reads_the_zone_csv() {
@@ -198,10 +114,12 @@ mod tests {
         assert_eq!(z.origin, 10.0);
         assert_eq!(z.positions, [0.0, 1.0]);
         assert_eq!(z.rows_per_side, 2);
-        assert_eq!(z.rows.len(), 2 * 2 * 2 * 11);
-        // Row 1 (left, Δy 1 mm) has no second point: the kernel's absent point.
-        assert_eq!(z.rows[11 + 10], -1.0);
-        assert_eq!(z.rows[4 * 11 + 5], 0.0001);
+        assert_eq!(z.rows.len(), 2 * 2 * 2 * ROW_LEN);
+        // Row 1 (left, Δy 1 mm) has no second point: the kernel's absent point, body 0;
+        // its first point is on body 2.
+        assert_eq!(z.rows[ROW_LEN + 10], -1.0);
+        assert_eq!((z.rows[ROW_LEN + 11], z.rows[ROW_LEN + 12]), (2.0, 0.0));
+        assert_eq!(z.rows[4 * ROW_LEN + 5], 0.0001);
     }
 
     #[test]
@@ -211,22 +129,8 @@ mod tests {
             assert_ne!(t, TWO, "{from}");
             ZoneData::parse_csv(&t).unwrap_err()
         };
-        assert!(bad("# origin = 10.0\n", "").contains("origin"));
-        assert!(bad("s,side", "x,side").contains("line 3: header"));
-        assert!(bad("0.0,left,-0.001,0.46", "0.0,left,-0.001,nan").contains("line 4: r"));
-        assert!(bad("0.0,right,0.001", "0.0,middle,0.001").contains("line 7: side"));
-        assert!(bad("1.0,left,-0.001", "-1.0,left,-0.001").contains("line 8: s = -1"));
-        assert!(
-            bad(
-                "0.0,left,0.001,0.46,0.03,0.0,0.0,,,,",
-                "0.0,left,0.001,0.46,0.03,0.0,0.0,,,"
-            )
-            .contains("10 fields")
-        );
-        // Fewer right rows in section 0: its counts.
-        let e = bad("0.0,right,0.001,0.46,0.03,0.0,0.0,,,,\n", "");
-        assert!(e.contains("section 0"), "{e}");
-        // The kernel's own checks: a radius of 0.
+        // The reader's errors (tested in the kernel) and the kernel's own checks.
+        assert!(bad("s,side", "x,side").starts_with("line 3: header"));
         let e = bad("1.0,right,0.001,0.46", "1.0,right,0.001,0.0");
         assert!(e.contains("contact zone"), "{e}");
     }

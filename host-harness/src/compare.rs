@@ -15,8 +15,9 @@
 //!   and of the power in a few Welch PSD bands, divided by the channel's total f64 power
 //!   (at least the square of the unit floor).
 //!   These are what a study reports, and they must agree even when trajectories diverge.
-//! * flag channels (0/1: flange contact, wheel lift, Nadal): the fraction of samples where
-//!   the two precisions disagree.
+//! * flag channels (0/1: flange contact, wheel lift, Nadal) and the other whole-valued
+//!   ones (contact count, rail body): the fraction of samples where the two precisions
+//!   disagree.
 //!
 //! Track-only scenarios compare the `railsim track` record (10 value columns) the same way,
 //! with bands in wavelength.
@@ -238,8 +239,13 @@ fn unit_of(name: &str) -> &'static str {
     }
 }
 
+/// A channel of a few whole values (a flag, a contact count, a rail body): compared by
+/// the fraction of samples that disagree.
 fn is_flag(name: &str) -> bool {
-    name.ends_with("_flange") || matches!(name, "wheel_lift" | "flange_contact" | "nadal_exceeded")
+    ["_flange", "_contacts", "_body", "_body2"]
+        .iter()
+        .any(|e| name.ends_with(e))
+        || matches!(name, "wheel_lift" | "flange_contact" | "nadal_exceeded")
 }
 
 /// Percentile q ∈ [0, 1] of sorted `v` (nearest rank).

@@ -25,7 +25,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Run a vehicle scenario: write the 98 output channels (CSV) and print a summary.
+    /// Run a vehicle scenario: write the 138 output channels (CSV) and print a summary.
     Run {
         scenario: PathBuf,
         /// Kernel precision (overrides [run].precision; default f64).

@@ -1,5 +1,5 @@
 //! `railsim run`: a vehicle scenario through the kernel's [`Simulation`], in either
-//! precision, streaming the 98 output channels to a file (CSV or Parquet, atomically) and
+//! precision, streaming the 138 output channels to a file (CSV or Parquet, atomically) and
 //! summarising what a test engineer looks at first.
 //!
 //! The work is split in two so that `run`, `golden`, `compare`, the determinism tests and
@@ -7,6 +7,7 @@
 //! scenario into validated SI parameters once (every error names the file and field), and
 //! [`execute`] runs it in precision `T` with [`RunOptions`] saying what to keep.
 
+use crate::analysis::transfers::{Transfer, Transfers};
 use crate::output::RowWriter;
 use crate::scenario::{Scenario, ScenarioError, SpeedMode};
 use crate::trackgen::TrackInput;
@@ -45,6 +46,10 @@ pub struct Summary {
     /// Per turnout panel (`[track.turnout]`), the safety maxima of the wheels while
     /// they are in it: the crossing's impact Q, the switch's ΣY.
     pub panels: Vec<PanelMaxima>,
+    /// In a turnout: every wheel's contact transfers between rail bodies, in time order
+    /// (at most [`crate::analysis::transfers::MAX_TRANSFERS`]; `transfers_dropped` more).
+    pub transfers: Vec<Transfer>,
+    pub transfers_dropped: usize,
 }
 
 /// One turnout panel's safety maxima (SI): over the output samples, the wheels of the
@@ -62,6 +67,10 @@ pub struct PanelMaxima {
     pub max_q_n: f64,
     /// Where each occurs (wheel or wheelset, carbody s, t).
     pub peaks: crate::analysis::peaks::Peaks,
+    /// The largest contact point jump [m] of a transfer in the panel (0 without one), and
+    /// that transfer.
+    pub max_abs_cp_jump_m: f64,
+    pub largest_transfer: Option<Transfer>,
 }
 
 /// A turnout panel's extent along the track, for its maxima.
@@ -575,6 +584,10 @@ fn drive<T: Real>(
     let (mut ay_front, mut az_front) = (Vec::new(), Vec::new());
     let offsets = sim.wheelset_offsets().map(|x| x.to_f64());
     let mut panel_peaks = vec![crate::analysis::peaks::Peaks::default(); setup.panels.len()];
+    let mut transfers = setup.turnout.as_ref().map(|z| {
+        let t = &z.table;
+        Transfers::new(t.positions.iter().map(|p| p + t.origin).collect())
+    });
     let mut k: u64 = 0;
     loop {
         let on_distance = profile.is_some() && !setup.timed;
@@ -625,6 +638,10 @@ fn drive<T: Real>(
         say += o.body_ay[0].to_f64().powi(2);
         saz += o.body_az[0].to_f64().powi(2);
         out.peaks.observe(&o);
+        if let Some(tr) = &mut transfers {
+            let s_c = o.s.to_f64();
+            tr.observe(o.t.to_f64(), offsets.map(|x| s_c + x), &o);
+        }
         if !setup.panels.is_empty() {
             let s_c = o.s.to_f64();
             for (p, e) in panel_peaks.iter_mut().zip(&setup.panels) {
@@ -664,6 +681,14 @@ fn drive<T: Real>(
         0.0
     };
     s.hash = format!("{:016x}", h.finish());
+    (s.transfers, s.transfers_dropped) = transfers.map(Transfers::finish).unwrap_or_default();
+    let largest = |e: &PanelExtent| {
+        s.transfers
+            .iter()
+            .filter(|t| (e.from_m..=e.to_m).contains(&t.at_m))
+            .max_by(|a, b| a.jump_m.abs().total_cmp(&b.jump_m.abs()))
+            .cloned()
+    };
     s.panels = setup
         .panels
         .iter()
@@ -677,6 +702,8 @@ fn drive<T: Real>(
             max_abs_sum_y_n: p.sum_y.value,
             max_q_n: p.q.value,
             peaks: p,
+            max_abs_cp_jump_m: largest(e).map_or(0.0, |t| t.jump_m.abs()),
+            largest_transfer: largest(e),
         })
         .collect();
     out.comfort =

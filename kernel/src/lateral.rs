@@ -37,6 +37,7 @@
 use crate::contact::creep::{self, CreepInputs};
 use crate::contact::profile::Profile;
 use crate::contact::tabulated::RunProfile;
+use crate::contact::zone::BODY_RUNNING;
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::sim::{Outputs, SimError, SimParams};
@@ -501,7 +502,15 @@ impl<T: Real> LateralModel<T> {
                     dx[ro + 1] = (fry - m.k_r[0] * yr - m.c_r[0] * vyr) * m.inv_m_r[0];
                 }
                 if let Some(e) = out.as_deref_mut() {
+                    // Always on the running rail (no zones here): the tread, and the
+                    // flange spring when it touches.
+                    let on = u8::from(q > T::ZERO);
+                    let flanged = u8::from(flange);
                     e.wheels[j] = WheelOut {
+                        contacts: on + flanged,
+                        bodies: [BODY_RUNNING * on, BODY_RUNNING * flanged],
+                        cp_wheel: pos,
+                        cp_rail: dy - pos,
                         q,
                         y: -side * fyw,
                         fx,

@@ -197,7 +197,7 @@ pub struct Outputs<T: Real> {
 }
 
 /// Number of output channels.
-pub const N_CHANNELS: usize = 98;
+pub const N_CHANNELS: usize = 138;
 
 /// Output channels: (name, SI unit, meaning), in the order of [`Outputs::write_channels`].
 pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
@@ -619,6 +619,207 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     ("wheel_lift", "1", "any wheel lifted (0/1)"),
     ("flange_contact", "1", "any flange contact (0/1)"),
     ("nadal_exceeded", "1", "any Y/Q above Nadal's limit (0/1)"),
+    // Appended (issue 15), so that the channels before keep their indices.
+    (
+        "w1l_contacts",
+        "1",
+        "contact points carrying load (0, 1, 2), wheelset 1 left",
+    ),
+    (
+        "w1l_body",
+        "1",
+        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 1 left",
+    ),
+    (
+        "w1l_body2",
+        "1",
+        "rail body under the other contact (0 none), wheelset 1 left",
+    ),
+    (
+        "w1l_cp_wheel",
+        "m",
+        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 1 left",
+    ),
+    (
+        "w1l_cp_rail",
+        "m",
+        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 1 left",
+    ),
+    (
+        "w1r_contacts",
+        "1",
+        "contact points carrying load (0, 1, 2), wheelset 1 right",
+    ),
+    (
+        "w1r_body",
+        "1",
+        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 1 right",
+    ),
+    (
+        "w1r_body2",
+        "1",
+        "rail body under the other contact (0 none), wheelset 1 right",
+    ),
+    (
+        "w1r_cp_wheel",
+        "m",
+        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 1 right",
+    ),
+    (
+        "w1r_cp_rail",
+        "m",
+        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 1 right",
+    ),
+    (
+        "w2l_contacts",
+        "1",
+        "contact points carrying load (0, 1, 2), wheelset 2 left",
+    ),
+    (
+        "w2l_body",
+        "1",
+        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 2 left",
+    ),
+    (
+        "w2l_body2",
+        "1",
+        "rail body under the other contact (0 none), wheelset 2 left",
+    ),
+    (
+        "w2l_cp_wheel",
+        "m",
+        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 2 left",
+    ),
+    (
+        "w2l_cp_rail",
+        "m",
+        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 2 left",
+    ),
+    (
+        "w2r_contacts",
+        "1",
+        "contact points carrying load (0, 1, 2), wheelset 2 right",
+    ),
+    (
+        "w2r_body",
+        "1",
+        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 2 right",
+    ),
+    (
+        "w2r_body2",
+        "1",
+        "rail body under the other contact (0 none), wheelset 2 right",
+    ),
+    (
+        "w2r_cp_wheel",
+        "m",
+        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 2 right",
+    ),
+    (
+        "w2r_cp_rail",
+        "m",
+        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 2 right",
+    ),
+    (
+        "w3l_contacts",
+        "1",
+        "contact points carrying load (0, 1, 2), wheelset 3 left",
+    ),
+    (
+        "w3l_body",
+        "1",
+        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 3 left",
+    ),
+    (
+        "w3l_body2",
+        "1",
+        "rail body under the other contact (0 none), wheelset 3 left",
+    ),
+    (
+        "w3l_cp_wheel",
+        "m",
+        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 3 left",
+    ),
+    (
+        "w3l_cp_rail",
+        "m",
+        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 3 left",
+    ),
+    (
+        "w3r_contacts",
+        "1",
+        "contact points carrying load (0, 1, 2), wheelset 3 right",
+    ),
+    (
+        "w3r_body",
+        "1",
+        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 3 right",
+    ),
+    (
+        "w3r_body2",
+        "1",
+        "rail body under the other contact (0 none), wheelset 3 right",
+    ),
+    (
+        "w3r_cp_wheel",
+        "m",
+        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 3 right",
+    ),
+    (
+        "w3r_cp_rail",
+        "m",
+        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 3 right",
+    ),
+    (
+        "w4l_contacts",
+        "1",
+        "contact points carrying load (0, 1, 2), wheelset 4 left",
+    ),
+    (
+        "w4l_body",
+        "1",
+        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 4 left",
+    ),
+    (
+        "w4l_body2",
+        "1",
+        "rail body under the other contact (0 none), wheelset 4 left",
+    ),
+    (
+        "w4l_cp_wheel",
+        "m",
+        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 4 left",
+    ),
+    (
+        "w4l_cp_rail",
+        "m",
+        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 4 left",
+    ),
+    (
+        "w4r_contacts",
+        "1",
+        "contact points carrying load (0, 1, 2), wheelset 4 right",
+    ),
+    (
+        "w4r_body",
+        "1",
+        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 4 right",
+    ),
+    (
+        "w4r_body2",
+        "1",
+        "rail body under the other contact (0 none), wheelset 4 right",
+    ),
+    (
+        "w4r_cp_wheel",
+        "m",
+        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 4 right",
+    ),
+    (
+        "w4r_cp_rail",
+        "m",
+        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 4 right",
+    ),
 ];
 
 impl<T: Real> Outputs<T> {
@@ -667,6 +868,13 @@ impl<T: Real> Outputs<T> {
         put(flag(self.wheel_lift));
         put(flag(self.flange_contact));
         put(flag(self.nadal_exceeded));
+        for w in &self.wheels {
+            put(T::from_f64(f64::from(w.contacts)));
+            put(T::from_f64(f64::from(w.bodies[0])));
+            put(T::from_f64(f64::from(w.bodies[1])));
+            put(w.cp_wheel);
+            put(w.cp_rail);
+        }
     }
 }
 

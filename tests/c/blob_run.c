@@ -107,14 +107,15 @@ static int read_zone(const char *path, zone_csv *z) {
             continue;
         }
         if (!header) {
+            /* With the rail bodies (13 columns) or without (11: all on the running rail). */
             if (strncmp(t, "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2", 47) != 0)
                 return zone_fail(path, ln, "not the zone CSV header");
-            header = 1;
+            header = strncmp(t + 47, ",body,body2", 11) == 0 ? 13 : 11;
             continue;
         }
-        char *fld[12];
-        if (split(t, fld, 11) != 11) return zone_fail(path, ln, "expected 11 fields");
-        double v[11];
+        char *fld[14];
+        if (split(t, fld, header) != header) return zone_fail(path, ln, "wrong field count");
+        double v[13];
         int side, second = 1;
         if (!number(fld[0], &v[0])) return zone_fail(path, ln, "s not a number");
         if (strcmp(fld[1], "left") == 0)
@@ -162,8 +163,19 @@ static int read_zone(const char *path, zone_csv *z) {
             z->rows = realloc(z->rows, cap_rows * RAILSIM_ZONE_ROW_LEN * sizeof(double));
             if (!z->rows) return zone_fail(path, ln, "out of memory");
         }
+        /* The rail bodies: 1 (the running rail) without the columns; body2 empty without a
+         * second point. railsim_zone_row checks their range. */
+        double body = 1.0, body2 = second ? 1.0 : 0.0;
+        if (header == 13) {
+            if (!number(fld[11], &body)) return zone_fail(path, ln, "body not a number");
+            if (second && !number(fld[12], &body2)) return zone_fail(path, ln, "body2 not a number");
+            if (body < 0 || body > 255 || body != (int)body || body2 < 0 || body2 > 255 ||
+                body2 != (int)body2)
+                return zone_fail(path, ln, "a rail body is not a whole number");
+        }
         /* r, gamma, pos, rise of each point: the kernel's row (sin, cos of the angles). */
-        railsim_status s = railsim_zone_row(v[2], &v[3], second ? &v[7] : NULL,
+        railsim_status s = railsim_zone_row(v[2], &v[3], (uint8_t)body, second ? &v[7] : NULL,
+                                            (uint8_t)body2,
                                             z->rows + z->n_rows * RAILSIM_ZONE_ROW_LEN,
                                             RAILSIM_ZONE_ROW_LEN);
         if (s != RAILSIM_OK) return zone_fail(path, ln, railsim_error_name((int32_t)s));

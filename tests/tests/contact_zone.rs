@@ -79,12 +79,14 @@ fn zone_rows<T: Real>(
                     angle: r.angle,
                     position: r.position,
                     rise: r.rise.unwrap() + h,
+                    body: 1,
                 };
                 let second = ZonePoint {
                     radius: q.radius,
                     angle: q.angle,
                     position: q.position,
                     rise: q.rise + h,
+                    body: 1,
                 };
                 out.extend_from_slice(&encode_row::<T>(r.dy, first, Some(second)));
             }
@@ -236,7 +238,7 @@ fn a_zone_needs_a_table_and_its_steepest_angle_within_the_step() {
     let pq = params(&vq, &[], 2.5e-4);
     let mut qs: Simulation<f64, 128> = Simulation::new_checked(&pq).unwrap();
     let mut steep = rows.clone();
-    for r in steep.chunks_exact_mut(11) {
+    for r in steep.chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN) {
         r[7] = libm::sin(89f64.to_radians());
         r[8] = libm::cos(89f64.to_radians());
     }
@@ -271,11 +273,11 @@ fn a_scenario_turnout_of_plain_sections_is_plain_track() {
         (0..t.len()).map(|i| t.row(i).unwrap()).collect()
     };
     // The right wheel's rows are the left's (the kernel mirrors one table).
-    let zone = ZoneTable {
-        origin: 40.0,
-        positions: vec![-2.0, 0.0, 0.7, 5.0],
-        sections: vec![[rows.clone(), rows.clone()]; 4],
-    };
+    let zone = ZoneTable::on_running_rail(
+        40.0,
+        vec![-2.0, 0.0, 0.7, 5.0],
+        vec![[rows.clone(), rows.clone()]; 4],
+    );
     std::fs::write(dir.join("zone.csv"), zone.csv(&["test".into()])).unwrap();
     std::fs::write(dir.join("plain.csv"), kernel_csv(&rows, &[])).unwrap();
     let body = |turnout: &str, vehicle: &str| {
@@ -380,6 +382,10 @@ fn s2_t11_through_the_uk_crossing() {
     .unwrap();
     assert_eq!(committed.positions, zone.positions);
     assert_eq!(committed.origin, zone.origin);
+    assert!(
+        committed.bodies == zone.bodies,
+        "rail bodies: rebuild fixtures/turnouts"
+    );
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs());
     let same_rows = |x: &[railsim_kernel::contact::profile::TableRow],
                      y: &[railsim_kernel::contact::profile::TableRow]| {
@@ -495,7 +501,7 @@ fn a_zone_and_a_support_profile_are_checked_together_in_either_order() {
     let positions = [0.0, 1.0];
     let (rows, n) = zone_rows::<f64>(&vq, &positions, |_, _| 0.0);
     let mut steep = rows.clone();
-    for r in steep.chunks_exact_mut(11) {
+    for r in steep.chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN) {
         r[7] = libm::sin(80f64.to_radians());
         r[8] = libm::cos(80f64.to_radians());
     }

@@ -58,10 +58,12 @@ fn a_golden_records_what_produced_it() {
     assert_eq!(t["precision"].as_str(), Some("f32"));
     // dt of the scenario is 0.2 ms, exactly as written in the file.
     assert_eq!(t["dt_s"].as_float(), Some(2e-4));
-    // 98 channels per row.
+    // Every channel of every row.
     assert_eq!(
         t["samples"].as_integer(),
-        t["rows"].as_integer().map(|r| r * 98)
+        t["rows"]
+            .as_integer()
+            .map(|r| r * railsim_kernel::sim::N_CHANNELS as i64)
     );
     let csv = std::fs::read_to_string(fixtures().join("golden/s2-manchester-t43.f32.csv")).unwrap();
     let rows = csv.lines().count() - 1;

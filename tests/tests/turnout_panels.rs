@@ -81,6 +81,10 @@ fn the_switch_panel_from_its_design() {
     .unwrap();
     assert_eq!(committed.positions, z.positions);
     assert_eq!(committed.origin, 55.0);
+    assert!(
+        committed.bodies == z.bodies,
+        "rail bodies: rebuild fixtures/turnouts (README)"
+    );
     for (k, (a, c)) in committed.sections.iter().zip(&z.sections).enumerate() {
         assert!(
             same_rows(&a[0], &c[0]) && same_rows(&a[1], &c[1]),
@@ -172,6 +176,9 @@ fn the_switch_panel_from_its_design() {
             same_rows(&a[0], &c[1]) && same_rows(&a[1], &c[0]),
             "section {k}: the right-hand switch is not the left-hand one mirrored"
         );
+    }
+    for (a, c) in z.bodies.iter().zip(&r.zone.bodies) {
+        assert!(a[0] == c[1] && a[1] == c[0], "rail bodies not mirrored");
     }
 }
 
@@ -278,6 +285,11 @@ fn s2_t11_through_the_switch() {
     let mirrored = ZoneTable {
         sections: z
             .sections
+            .iter()
+            .map(|[l, r]| [r.clone(), l.clone()])
+            .collect(),
+        bodies: z
+            .bodies
             .iter()
             .map(|[l, r]| [r.clone(), l.clone()])
             .collect(),
@@ -428,6 +440,10 @@ fn s4_chn60_turnout() {
             ZoneTable::parse_csv(&std::fs::read_to_string(t.join(zone)).unwrap()).unwrap();
         assert_eq!(committed.positions, b.zone.positions, "{zone}");
         assert_eq!(committed.origin, at);
+        assert!(
+            committed.bodies == b.zone.bodies,
+            "{zone}: rail bodies: rebuild (README)"
+        );
         for (k, (a, c)) in committed.sections.iter().zip(&b.zone.sections).enumerate() {
             assert!(
                 same_rows(&a[0], &c[0]) && same_rows(&a[1], &c[1]),
@@ -649,4 +665,118 @@ fn the_s2_check_rail_is_never_reached() {
         // T53 4.56 mm.
         assert!(worst < -0.0035, "{case}: {worst}");
     }
+}
+
+/// The per-wheel contact outputs and the contact transfers of S2's T11 through the whole
+/// turnout (f64): the leading wheel's main contact passes from the stock rail (body 1) to
+/// the switch rail (2) where the blade is as wide as its jump, and from the wing rail
+/// to the crossing nose with the jump the zone's own geometry has there; the channels
+/// say the same (docs/turnouts.md, "Contact outputs").
+#[test]
+fn contact_outputs_through_the_s2_turnout() {
+    let p = fixtures().join("scenarios/s2-manchester-t11-turnout.toml");
+    let sc = Scenario::load(&p).unwrap();
+    let ch = [
+        "w1l_contacts",
+        "w1l_body",
+        "w1l_body2",
+        "w1l_cp_rail",
+        "w1l_q",
+    ];
+    let (s, tr) = runner::run_with_traces::<f64>(&sc, &p, None, &ch).unwrap();
+    let w1l: Vec<_> = s.transfers.iter().filter(|t| t.wheel == "w1l").collect();
+    for t in &w1l {
+        eprintln!(
+            "w1l at {:.3} m: body {} -> {}, cp_rail {:+.2} -> {:+.2} mm (jump {:+.2} mm)",
+            t.at_m,
+            t.from,
+            t.to,
+            t.cp_before_m * 1e3,
+            t.cp_after_m * 1e3,
+            t.jump_m * 1e3
+        );
+    }
+    let bodies: Vec<(u8, u8)> = w1l.iter().map(|t| (t.from, t.to)).collect();
+    assert_eq!(bodies, [(1, 2), (2, 1), (1, 2), (2, 1)]);
+    assert_eq!(s.transfers_dropped, 0);
+
+    // The switch: where the centred wheel transfers (4.31 … 4.44 m past the toe,
+    // the_switch_panel_from_its_design) and by the blade's width there, 38.0 … 40.2 mm
+    // (the contact on each rail head moves by at most 0.5 mm across one 62.5 mm section
+    // interval next to the transfer: the stock rail's 28.76 → 29.55 mm, so ± 0.5 mm).
+    let sw = w1l[0];
+    assert!((59.31..=59.44).contains(&sw.at_m), "{}", sw.at_m);
+    assert!((37.5e-3..=40.7e-3).contains(&-sw.jump_m), "{}", sw.jump_m);
+    // The panel's end: the stock rail leaves the wheel's reach, the switch rail is the
+    // running rail again, the contact stays (measured 0.07 mm).
+    let end = w1l[1];
+    assert!((59.5..62.375).contains(&end.at_m), "{}", end.at_m);
+    assert!(end.jump_m.abs() < 0.2e-3, "{}", end.jump_m);
+
+    // The crossing: the committed zone's centred (Δy = 0) main point changes body across
+    // one section interval; the run's transfer lies in it and jumps as the geometry does
+    // (the run's |Δy| stays below 0.3 mm there and cp_rail changes by at most 0.8 mm per
+    // mm of Δy: ± 0.5 mm).
+    let z = &setup_zone(&p);
+    let mid = z.rows_per_side() / 2;
+    let at0 = |k: usize| {
+        let r = &z.sections[k][0][mid];
+        assert!(r.dy.abs() < 1e-12);
+        (r.dy - r.position, z.bodies[k][0][mid][0])
+    };
+    let k = (1..z.positions.len())
+        .find(|&k| z.origin + z.positions[k] > 79.5 && at0(k - 1).1 == 1 && at0(k).1 == 2)
+        .unwrap();
+    let (lo, hi) = (z.origin + z.positions[k - 1], z.origin + z.positions[k]);
+    let static_jump = at0(k).0 - at0(k - 1).0;
+    let cr = w1l[2];
+    eprintln!(
+        "nose: centred geometry {:.3} … {:.3} m, jump {:+.2} mm",
+        lo,
+        hi,
+        static_jump * 1e3
+    );
+    assert!(
+        (lo..=hi).contains(&cr.at_m),
+        "{} not in {lo} … {hi}",
+        cr.at_m
+    );
+    assert!(
+        (cr.jump_m - static_jump).abs() < 0.5e-3,
+        "{} {static_jump}",
+        cr.jump_m
+    );
+    // The panels' largest jumps are these.
+    assert_eq!(s.panels[0].max_abs_cp_jump_m, sw.jump_m.abs());
+    assert_eq!(s.panels[1].max_abs_cp_jump_m, cr.jump_m.abs());
+
+    // The channels: one point (the tread) on the plain track before the switch, never
+    // more than two, a body exactly where there is contact, body 2 only inside the panels.
+    let ws1 = |s_c: f64| s_c + 10.78;
+    for i in 0..tr[0].len() {
+        let (x, n, b, b2) = (ws1(tr[0][i]), tr[1][i], tr[2][i], tr[3][i]);
+        assert!(n == 0.0 || n == 1.0 || n == 2.0, "{n}");
+        assert_eq!(b == 0.0, n == 0.0, "at {x} m");
+        assert_eq!(b2 == 0.0, n < 2.0, "at {x} m");
+        if x < 54.7 {
+            assert_eq!((n, b), (1.0, 1.0), "at {x} m");
+        }
+        if b == 2.0 {
+            assert!(
+                (55.0..62.4).contains(&x) || (79.0..82.3).contains(&x),
+                "at {x} m"
+            );
+        }
+    }
+}
+
+/// The joined zone of a scenario's turnout (its panels at their places).
+fn setup_zone(p: &Path) -> ZoneTable {
+    let sc = Scenario::load(p).unwrap();
+    runner::Setup::new(&sc, p)
+        .unwrap()
+        .turnout
+        .unwrap()
+        .table
+        .clone()
 }

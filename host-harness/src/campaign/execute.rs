@@ -182,8 +182,14 @@ fn measure(c: &Campaign, p: &RunPlan, setup: &Setup, out: &Path) -> anyhow::Resu
     }
     for k in 0..c.n_panels {
         match o.summary.panels.get(k) {
-            Some(p) => m.extend([p.max_abs_yq, p.max_dqq, p.max_abs_sum_y_n, p.max_q_n]),
-            None => m.extend([f64::NAN; 4]),
+            Some(p) => m.extend([
+                p.max_abs_yq,
+                p.max_dqq,
+                p.max_abs_sum_y_n,
+                p.max_q_n,
+                p.max_abs_cp_jump_m,
+            ]),
+            None => m.extend([f64::NAN; super::PANEL_METRICS.len()]),
         }
     }
     Ok(m)

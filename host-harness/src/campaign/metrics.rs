@@ -108,6 +108,13 @@ pub(super) fn skip_channels() -> Vec<String> {
     v
 }
 
-/// Per turnout panel: the safety maxima of the wheels while they are in it
-/// ([`crate::runner::PanelMaxima`]), as `panelK_…` columns (K from 1, in track order).
-pub const PANEL_METRICS: [&str; 4] = ["max_abs_yq", "max_dqq", "max_abs_sum_y_n", "max_q_n"];
+/// Per turnout panel: the safety maxima of the wheels while they are in it and the
+/// largest contact point jump of a transfer there ([`crate::runner::PanelMaxima`]), as
+/// `panelK_…` columns (K from 1, in track order).
+pub const PANEL_METRICS: [&str; 5] = [
+    "max_abs_yq",
+    "max_dqq",
+    "max_abs_sum_y_n",
+    "max_q_n",
+    "max_abs_cp_jump_m",
+];

@@ -185,6 +185,33 @@ pub fn run_cmd(
                 p.max_dqq,
                 at(&p.peaks.dqq)
             );
+            if let Some(t) = &p.largest_transfer {
+                say!(
+                    "    largest contact point jump {:.1} mm: {} at {:.2} m, rail body {} -> {}, contact on the rail {:+.1} -> {:+.1} mm",
+                    t.jump_m.abs() * 1e3,
+                    t.wheel,
+                    t.at_m,
+                    t.from,
+                    t.to,
+                    t.cp_before_m * 1e3,
+                    t.cp_after_m * 1e3
+                );
+            }
+        }
+        if !s.transfers.is_empty() {
+            say!(
+                "  contact transfers between rail bodies: {} (in the --json summary){}",
+                s.transfers.len() + s.transfers_dropped,
+                if s.transfers_dropped > 0 {
+                    format!(
+                        ", {} beyond the first {} not listed",
+                        s.transfers_dropped,
+                        s.transfers.len()
+                    )
+                } else {
+                    String::new()
+                }
+            );
         }
     }
     Ok(())

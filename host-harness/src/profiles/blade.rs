@@ -49,6 +49,7 @@
 //! which state each number's origin, and docs/turnouts.md for where the wheel's load
 //! passes onto the blade with them (measured).
 
+use super::bodies::BodyMap;
 use super::geometry::gauge_point;
 use super::points::{Profile, Side};
 use super::slices::{NO_RAIL_DEPTH, Slices};
@@ -186,8 +187,10 @@ impl Design {
 }
 
 /// The cross-section at x [m] from the actual toe: `plain` with the blade and the
-/// running rail as the design has them there (module docs).
-pub fn section(plain: &Profile, d: &Design, x: f64) -> Result<Profile, String> {
+/// running rail as the design has them there (module docs), and its rail bodies: the
+/// running (stock) rail from the blade's back towards the field side, the blade on the
+/// gauge side of it, one body where only one of them is in reach.
+pub fn section(plain: &Profile, d: &Design, x: f64) -> Result<(Profile, BodyMap), String> {
     let off = d.offset(x);
     let (y_min, y_max) = plain.y_range();
     let y_g = gauge_point(plain, d.gauge_depth).ok_or_else(|| {
@@ -207,10 +210,11 @@ pub fn section(plain: &Profile, d: &Design, x: f64) -> Result<Profile, String> {
             .collect()
     };
     let mut pts: Vec<(f64, f64)> = Vec::with_capacity(2 * plain.points.len() + 4);
+    let mut bodies = BodyMap::single();
     if x < 0.0 {
         // No blade yet: the running rail alone (the plain rail itself where off = 0).
         if off == 0.0 {
-            return Ok(plain.clone());
+            return Ok((plain.clone(), BodyMap::single()));
         }
         pts = stock(&|_| true);
     } else {
@@ -236,6 +240,7 @@ pub fn section(plain: &Profile, d: &Design, x: f64) -> Result<Profile, String> {
                     .fold(f64::INFINITY, f64::min);
                 let zg = top + d.gauge_depth;
                 pts.push((y_b, zg));
+                bodies = BodyMap::split_at(y_b);
                 pts.extend(
                     plain
                         .points
@@ -253,23 +258,26 @@ pub fn section(plain: &Profile, d: &Design, x: f64) -> Result<Profile, String> {
             if first > y_max {
                 pts.push((first, NO_RAIL_DEPTH));
                 pts.extend(stock(&|_| true));
+                bodies = BodyMap::split_at(0.5 * (y_max + first));
             } else {
                 let z = plain.z_at(y_max - off).ok_or("running rail outside")?;
                 pts.push((y_max, z));
                 pts.extend(stock(&|y| y > y_max));
+                bodies = BodyMap::split_at(y_max);
             }
         } else if h == 0.0 {
             // The blade at full width and height, the running rail out of reach: the
             // plain rail, bit for bit.
-            return Ok(plain.clone());
+            return Ok((plain.clone(), BodyMap::single()));
         }
     }
     pts.dedup();
-    Ok(Profile {
+    let p = Profile {
         points: pts,
         side: Side::Rail,
         label: format!("{} with the blade at x = {x:.4} m", plain.label),
-    })
+    };
+    Ok((p, bodies))
 }
 
 /// The panel's cross-sections from `start` [m] (≤ 0, before the toe) to the first one at
@@ -286,7 +294,9 @@ pub fn slices(plain: &Profile, d: &Design, start: f64, label: &str) -> Result<Sl
         ));
     }
     let mut positions = vec![start];
-    let mut profiles = vec![section(plain, d, start)?];
+    let (first, first_bodies) = section(plain, d, start)?;
+    let mut profiles = vec![first];
+    let mut bodies = vec![first_bodies];
     // The theoretical and the actual toe are sections of their own.
     let mut marks = vec![-d.x0(), 0.0];
     let mut x = start;
@@ -315,10 +325,11 @@ pub fn slices(plain: &Profile, d: &Design, start: f64, label: &str) -> Result<Sl
         if next <= x {
             continue;
         }
-        let p = section(plain, d, next)?;
+        let (p, b) = section(plain, d, next)?;
         let done = next > 0.0 && p.points == plain.points;
         positions.push(next);
         profiles.push(p);
+        bodies.push(b);
         x = next;
         if done {
             break;
@@ -331,6 +342,7 @@ pub fn slices(plain: &Profile, d: &Design, start: f64, label: &str) -> Result<Sl
     Ok(Slices {
         positions,
         profiles,
+        bodies,
         label: label.to_string(),
         files: vec![std::path::PathBuf::new(); n],
         lines: vec![0; n],
@@ -404,7 +416,9 @@ mod tests {
         // x = 2 m: width 20 mm, lowering 5 mm. Blade y −30 … −10 mm at z = 5 mm (its
         // gauge face from 5 mm down: the box's, lowered), a step up at its back to the
         // stock rail, whose top spans −10 … +50 mm.
-        let s = section(&p, &d, 2.0).unwrap();
+        let (s, bodies) = section(&p, &d, 2.0).unwrap();
+        // The blade (y < −10 mm) is body 2, the stock rail from its back on body 1.
+        assert_eq!((bodies.at(-0.0101), bodies.at(-0.0099)), (2, 1));
         let want = [
             (-0.030, 0.025),
             (-0.030, 0.005),
@@ -423,11 +437,15 @@ mod tests {
             );
         }
         // Before the toe with no width: the plain rail.
-        assert_eq!(section(&p, &d, -0.5).unwrap().points, p.points);
-        // Width 140 mm: stock innermost at −30 + 140 = 110 mm > reach: the plain rail.
-        assert_eq!(section(&p, &d, 14.0).unwrap().points, p.points);
-        // Width 80 mm: full blade, gap to the stock rail at +50 mm.
-        let g = section(&p, &d, 8.0).unwrap();
+        assert_eq!(section(&p, &d, -0.5).unwrap().0.points, p.points);
+        // Width 140 mm: stock innermost at −30 + 140 = 110 mm > reach: the plain rail,
+        // one body.
+        let (plain, one) = section(&p, &d, 14.0).unwrap();
+        assert_eq!((plain.points, one), (p.points.clone(), BodyMap::single()));
+        // Width 80 mm: full blade (to +30 mm), a gap to the stock rail at +50 mm; the
+        // bodies meet halfway across it.
+        let (g, gb) = section(&p, &d, 8.0).unwrap();
+        assert_eq!((gb.at(0.0399), gb.at(0.0401)), (2, 1));
         assert!(g.points.contains(&(0.030, NO_RAIL_DEPTH)));
         assert!(
             g.points

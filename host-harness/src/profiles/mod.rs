@@ -8,6 +8,7 @@
 //! repository, Apache-2.0: its README and licence are beside them).
 
 pub mod blade;
+pub mod bodies;
 pub mod command;
 pub mod conicity;
 pub mod geometry;

@@ -154,6 +154,7 @@
 
 use std::path::{Path, PathBuf};
 
+use super::bodies::BodyMap;
 #[cfg(test)]
 use super::points::parse_plain;
 use super::points::{Profile, Side, from_points, plain_points};
@@ -183,6 +184,8 @@ pub struct Slices {
     /// The slices' rail profiles (frame of [`Profile`]), labelled with their file name
     /// as written in the `.slcs` file.
     pub profiles: Vec<Profile>,
+    /// Each slice's rail bodies (for a slice file: [`BodyMap::from_surface`]).
+    pub bodies: Vec<BodyMap>,
     /// The `.slcs` file's name (or the label given to [`parse`]).
     pub label: String,
     /// The slice files as read (the `.slcs` folder joined with the quoted names).
@@ -421,6 +424,7 @@ pub fn parse_with_unit(
     }
     Ok(Slices {
         positions,
+        bodies: profiles.iter().map(BodyMap::from_surface).collect(),
         profiles,
         label: label.to_string(),
         files,
@@ -1342,6 +1346,7 @@ mod tests {
         };
         let sl = Slices {
             positions: vec![0.0, 1.0],
+            bodies: vec![BodyMap::single(); 2],
             profiles: vec![narrow.clone(), wide.clone()],
             label: "t".into(),
             files: vec![],

@@ -91,6 +91,65 @@ pub fn centred_height(rows: &[Row]) -> f64 {
 /// Δy, rise z − lever·φ) with the rises measured from the axle height `centred` [m] (a
 /// turnout zone's: the plain track's, one datum along the zone).
 pub fn wheel_rows(rows: &[Row], n: usize, lever: f64, centred: f64, side: usize) -> Vec<TableRow> {
+    let (picked, two_point) = sampled(rows, n, side);
+    picked
+        .into_iter()
+        .map(|r| {
+            let (dy, rise, p) = if side == 0 {
+                (r.y, r.z - centred + lever * r.roll, &r.left)
+            } else {
+                (-r.y, r.z - centred - lever * r.roll, &r.right)
+            };
+            match r.branches[side].filter(|_| two_point) {
+                Some(b) => TableRow {
+                    dy,
+                    radius: b.tread.radius,
+                    angle: b.tread.angle,
+                    position: b.tread.pos_wheel,
+                    semi_axes: None,
+                    rise: Some(rise - b.tread.gap),
+                    second: Some(SecondPoint {
+                        radius: b.flange.radius,
+                        angle: b.flange.angle,
+                        position: b.flange.pos_wheel,
+                        rise: rise - b.flange.gap,
+                    }),
+                },
+                None => TableRow {
+                    dy,
+                    radius: p.radius,
+                    angle: p.angle,
+                    position: p.pos_wheel,
+                    semi_axes: None,
+                    rise: Some(rise),
+                    second: None,
+                },
+            }
+        })
+        .collect()
+}
+
+/// Where on the rail the points of [`wheel_rows`]' rows lie: per row the first point's
+/// and the second's (if any) lateral position in the rail profile's frame [m] (y
+/// towards the field side).
+pub fn wheel_rail_positions(rows: &[Row], n: usize, side: usize) -> Vec<(f64, Option<f64>)> {
+    let (picked, two_point) = sampled(rows, n, side);
+    picked
+        .into_iter()
+        .map(|r| {
+            let p = if side == 0 { &r.left } else { &r.right };
+            match r.branches[side].filter(|_| two_point) {
+                Some(b) => (b.tread.y_rail, Some(b.flange.y_rail)),
+                None => (p.y_rail, None),
+            }
+        })
+        .collect()
+}
+
+/// The geometry rows a wheel's table is made of (`n` ≤ [`PROFILE_ROWS`] equally spaced
+/// indices, both ends kept, in increasing Δy of wheel `side`) and whether its rows have
+/// two points.
+fn sampled(rows: &[Row], n: usize, side: usize) -> (Vec<&Row>, bool) {
     // An odd count keeps the middle row (the centred wheelset, on a symmetric grid) as a
     // node: no interpolation across the small contact jump near the centre.
     let n = n.clamp(2, PROFILE_ROWS).min(rows.len());
@@ -100,49 +159,19 @@ pub fn wheel_rows(rows: &[Row], n: usize, lever: f64, centred: f64, side: usize)
         n
     };
     let two_point = rows.iter().all(|r| r.branches[side].is_some());
-    let one = |k: usize| {
-        let i = if n == 1 {
+    let index = |k: usize| {
+        if n == 1 {
             0
         } else {
             k * (rows.len() - 1) / (n - 1)
-        };
-        let r = &rows[i];
-        let (dy, rise, p) = if side == 0 {
-            (r.y, r.z - centred + lever * r.roll, &r.left)
-        } else {
-            (-r.y, r.z - centred - lever * r.roll, &r.right)
-        };
-        match r.branches[side].filter(|_| two_point) {
-            Some(b) => TableRow {
-                dy,
-                radius: b.tread.radius,
-                angle: b.tread.angle,
-                position: b.tread.pos_wheel,
-                semi_axes: None,
-                rise: Some(rise - b.tread.gap),
-                second: Some(SecondPoint {
-                    radius: b.flange.radius,
-                    angle: b.flange.angle,
-                    position: b.flange.pos_wheel,
-                    rise: rise - b.flange.gap,
-                }),
-            },
-            None => TableRow {
-                dy,
-                radius: p.radius,
-                angle: p.angle,
-                position: p.pos_wheel,
-                semi_axes: None,
-                rise: Some(rise),
-                second: None,
-            },
         }
     };
-    if side == 0 {
-        (0..n).map(one).collect()
+    let picked: Vec<&Row> = if side == 0 {
+        (0..n).map(|k| &rows[index(k)]).collect()
     } else {
-        (0..n).rev().map(one).collect()
-    }
+        (0..n).rev().map(|k| &rows[index(k)]).collect()
+    };
+    (picked, two_point)
 }
 
 /// Kernel table rows as the CSV `Table::parse_csv` reads (with the second point's

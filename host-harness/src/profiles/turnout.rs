@@ -23,17 +23,20 @@
 //! the flange part's; across the transfer the tread's one point moves from the wing rail
 //! to the nose, and the rise, the height of the wheel, stays continuous).
 //!
-//! Zone CSV (written by `railsim turnout`, read by scenarios): `#` comment lines, one of
-//! them `# origin = <m>` (the track position of the sections' s = 0), then the header
-//! `s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2` and per section (s increasing) the
-//! left wheel's rows then the right wheel's, each its own Δy increasing (outwards
-//! positive, as the kernel's tables); SI units (m, rad); an empty second point is "none".
+//! Zone CSV (written by `railsim turnout`, read by scenarios, the FMU and rigs): the
+//! kernel's format and reader, `railsim_kernel::contact::zone_csv`. The rail body under
+//! each point comes from the section's [`BodyMap`] (which rail of a two-rail side the
+//! point lies on).
 
+use super::bodies::BodyMap;
 use super::geometry::{self, Coincident, Mounting, Row};
 use super::points::Profile;
 use super::slices::Slices;
 use railsim_kernel::contact::profile::{SecondPoint, TableRow};
-use railsim_kernel::contact::zone::{ContactZone, NO_SECOND_RISE, ROW_LEN, ZonePoint, encode_row};
+use railsim_kernel::contact::zone::{
+    BODY_RUNNING, ContactZone, NO_SECOND_RISE, ROW_LEN, ZonePoint, encode_row,
+};
+use railsim_kernel::contact::zone_csv::{self, ZoneCsvReader};
 use railsim_kernel::vehicle::params::PROFILE_ROWS;
 use rayon::prelude::*;
 use std::fmt::Write;
@@ -71,6 +74,9 @@ pub struct ZoneTable {
     pub positions: Vec<f64>,
     /// Per section: left and right wheel rows (Δy increasing, same grid everywhere).
     pub sections: Vec<[Vec<TableRow>; 2]>,
+    /// Per section, side and row: the rail bodies under its first and second point
+    /// ([`super::bodies`]; 0 for no second point).
+    pub bodies: Vec<[Vec<[u8; 2]>; 2]>,
 }
 
 /// The left and right wheels' rows of a geometry, rises from `centred` [m] (the plain
@@ -78,6 +84,17 @@ pub struct ZoneTable {
 /// contact point. The kernel's own tables' rows ([`super::table::wheel_rows`]).
 fn side_rows(rows: &[Row], centred: f64, lever: f64) -> [Vec<TableRow>; 2] {
     [0, 1].map(|side| super::table::wheel_rows(rows, PROFILE_ROWS, lever, centred, side))
+}
+
+/// The rail bodies under the points of [`side_rows`]' rows, each side's from its rail's
+/// map.
+fn side_bodies(rows: &[Row], maps: [&BodyMap; 2]) -> [Vec<[u8; 2]>; 2] {
+    [0, 1].map(|side| {
+        super::table::wheel_rail_positions(rows, PROFILE_ROWS, side)
+            .into_iter()
+            .map(|(y1, y2)| [maps[side].at(y1), y2.map_or(0, |y| maps[side].at(y))])
+            .collect()
+    })
 }
 
 /// The y grid of the kernel's tables: ±[`super::command::KERNEL_RANGE`], three times
@@ -130,24 +147,32 @@ pub fn build(
         &ys,
     )?;
     let centred = super::table::centred_height(&plain_rows);
-    let sections: Result<Vec<[Vec<TableRow>; 2]>, String> = (lo..=hi)
+    let plain_body = BodyMap::single();
+    type Section = ([Vec<TableRow>; 2], [Vec<[u8; 2]>; 2]);
+    let sections: Result<Vec<Section>, String> = (lo..=hi)
         .into_par_iter()
         .map(|k| {
             let rail = &slices.profiles[k];
-            let (l, r) = match side {
-                CrossingSide::Left => (rail, opposite),
-                CrossingSide::Right => (opposite, rail),
+            let bodies = slices
+                .bodies
+                .get(k)
+                .ok_or("a slice without its rail bodies")?;
+            let ((l, r), maps) = match side {
+                CrossingSide::Left => ((rail, opposite), [bodies, &plain_body]),
+                CrossingSide::Right => ((opposite, rail), [&plain_body, bodies]),
             };
             let rows =
                 geometry::compute_placed(wheel, wheel, (l, rail_origin), (r, rail_origin), m, &ys)
                     .map_err(|e| format!("slice {} (s = {} m): {e}", k + 1, slices.positions[k]))?;
-            Ok(side_rows(&rows, centred, lever))
+            Ok((side_rows(&rows, centred, lever), side_bodies(&rows, maps)))
         })
         .collect();
+    let (sections, bodies) = sections?.into_iter().unzip();
     Ok(ZoneTable {
         origin,
         positions: slices.positions[lo..=hi].to_vec(),
-        sections: sections?,
+        sections,
+        bodies,
     })
 }
 
@@ -183,16 +208,45 @@ fn zone_mounting(m: &Mounting) -> Mounting {
     }
 }
 
-fn point(r: &TableRow) -> ZonePoint {
+fn point(r: &TableRow, body: u8) -> ZonePoint {
     ZonePoint {
         radius: r.radius,
         angle: r.angle,
         position: r.position,
         rise: r.rise.unwrap_or(0.0),
+        body,
     }
 }
 
 impl ZoneTable {
+    /// A zone whose every point lies on the running rail (one rail body per side).
+    pub fn on_running_rail(
+        origin: f64,
+        positions: Vec<f64>,
+        sections: Vec<[Vec<TableRow>; 2]>,
+    ) -> ZoneTable {
+        let labels = |rows: &Vec<TableRow>| {
+            rows.iter()
+                .map(|r| {
+                    [
+                        BODY_RUNNING,
+                        if r.second.is_some() { BODY_RUNNING } else { 0 },
+                    ]
+                })
+                .collect()
+        };
+        let bodies = sections
+            .iter()
+            .map(|[l, r]| [labels(l), labels(r)])
+            .collect();
+        ZoneTable {
+            origin,
+            positions,
+            sections,
+            bodies,
+        }
+    }
+
     /// Rows per section and side.
     pub fn rows_per_side(&self) -> usize {
         self.sections.first().map_or(0, |s| s[0].len())
@@ -203,16 +257,17 @@ impl ZoneTable {
     pub fn run_data<T: railsim_kernel::Real>(&self) -> (Vec<T>, Vec<T>) {
         let pos = self.positions.iter().map(|&p| T::from_f64(p)).collect();
         let mut rows = Vec::with_capacity(self.sections.len() * 2 * self.rows_per_side() * ROW_LEN);
-        for sec in &self.sections {
-            for side in sec {
-                for r in side {
+        for (sec, bodies) in self.sections.iter().zip(&self.bodies) {
+            for (side, b) in sec.iter().zip(bodies) {
+                for (r, b) in side.iter().zip(b) {
                     let second = r.second.map(|q| ZonePoint {
                         radius: q.radius,
                         angle: q.angle,
                         position: q.position,
                         rise: q.rise,
+                        body: b[1],
                     });
-                    rows.extend_from_slice(&encode_row::<T>(r.dy, point(r), second));
+                    rows.extend_from_slice(&encode_row::<T>(r.dy, point(r, b[0]), second));
                 }
             }
         }
@@ -221,23 +276,37 @@ impl ZoneTable {
 
     /// Validates the run-time data as the kernel will (its error, with its place).
     pub fn check(&self) -> Result<(), String> {
+        let rows: Vec<[usize; 2]> = self
+            .sections
+            .iter()
+            .map(|s| [s[0].len(), s[1].len()])
+            .collect();
+        let bodies: Vec<[usize; 2]> = self
+            .bodies
+            .iter()
+            .map(|s| [s[0].len(), s[1].len()])
+            .collect();
+        if rows != bodies {
+            return Err("contact zone: its rail bodies do not match its rows".into());
+        }
         let (pos, rows) = self.run_data::<f64>();
         ContactZone::new_checked(self.origin, &pos, &rows, self.rows_per_side())
             .map(|_| ())
             .map_err(|e| e.to_string())
     }
 
-    /// The zone CSV (module docs); `comment` lines first.
+    /// The zone CSV (`railsim_kernel::contact::zone_csv`); `comment` lines first.
     pub fn csv(&self, comment: &[String]) -> String {
         let mut s = String::new();
         for c in comment {
             let _ = writeln!(s, "# {c}");
         }
         let _ = writeln!(s, "# origin = {:?}", self.origin);
-        s.push_str("s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2\n");
-        for (p, sec) in self.positions.iter().zip(&self.sections) {
-            for (side, rows) in ["left", "right"].iter().zip(sec) {
-                for r in rows {
+        s.push_str(zone_csv::HEADER);
+        s.push('\n');
+        for ((p, sec), bodies) in self.positions.iter().zip(&self.sections).zip(&self.bodies) {
+            for ((side, rows), bodies) in ["left", "right"].iter().zip(sec).zip(bodies) {
+                for (r, b) in rows.iter().zip(bodies) {
                     let _ = write!(
                         s,
                         "{p:?},{side},{:?},{:?},{:?},{:?},{:?}",
@@ -251,11 +320,13 @@ impl ZoneTable {
                         Some(q) => {
                             let _ = writeln!(
                                 s,
-                                ",{:?},{:?},{:?},{:?}",
-                                q.radius, q.angle, q.position, q.rise
+                                ",{:?},{:?},{:?},{:?},{},{}",
+                                q.radius, q.angle, q.position, q.rise, b[0], b[1]
                             );
                         }
-                        None => s.push_str(",,,,\n"),
+                        None => {
+                            let _ = writeln!(s, ",,,,,{},", b[0]);
+                        }
                     }
                 }
             }
@@ -263,106 +334,47 @@ impl ZoneTable {
         s
     }
 
-    /// Reads the zone CSV; errors name the line and the reason.
+    /// Reads the zone CSV (the kernel's reader); errors name the line and the reason.
     pub fn parse_csv(text: &str) -> Result<ZoneTable, String> {
-        let mut origin = None;
-        let mut header = false;
+        let mut reader = ZoneCsvReader::new();
         let mut positions: Vec<f64> = Vec::new();
         let mut sections: Vec<[Vec<TableRow>; 2]> = Vec::new();
-        for (i, line) in text.lines().enumerate() {
-            let ln = i + 1;
-            let t = line.trim();
-            if t.is_empty() {
+        let mut bodies: Vec<[Vec<[u8; 2]>; 2]> = Vec::new();
+        for line in text.lines() {
+            let Some(r) = reader.line(line).map_err(|e| e.to_string())? else {
                 continue;
-            }
-            if let Some(c) = t.strip_prefix('#') {
-                if let Some(v) = c.trim().strip_prefix("origin") {
-                    let v = v.trim().trim_start_matches('=').trim();
-                    origin = Some(v.parse::<f64>().map_err(|_| {
-                        format!("line {ln}: origin: '{v}' is not a number of metres")
-                    })?);
-                }
-                continue;
-            }
-            if !header {
-                if t.replace(' ', "") != "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2" {
-                    return Err(format!(
-                        "line {ln}: header must be s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2"
-                    ));
-                }
-                header = true;
-                continue;
-            }
-            let f: Vec<&str> = t.split(',').map(str::trim).collect();
-            if f.len() != 11 {
-                return Err(format!("line {ln}: {} fields, expected 11", f.len()));
-            }
-            let num = |j: usize, name: &str| -> Result<f64, String> {
-                f[j].parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| format!("line {ln}: {name}: '{}' is not a finite number", f[j]))
             };
-            let s = num(0, "s")?;
-            let side = match f[1] {
-                "left" => 0,
-                "right" => 1,
-                other => return Err(format!("line {ln}: side: '{other}' is not left or right")),
-            };
-            let second = if f[7..].iter().all(|x| x.is_empty()) {
-                None
-            } else {
-                Some(SecondPoint {
-                    radius: num(7, "r2")?,
-                    angle: num(8, "gamma2")?,
-                    position: num(9, "pos2")?,
-                    rise: num(10, "rise2")?,
-                })
-            };
-            let row = TableRow {
-                dy: num(2, "dy")?,
-                radius: num(3, "r")?,
-                angle: num(4, "gamma")?,
-                position: num(5, "pos")?,
-                semi_axes: None,
-                rise: Some(num(6, "rise")?),
-                second,
-            };
-            if positions.last() != Some(&s) {
-                if positions.last().is_some_and(|&p| s <= p) {
-                    return Err(format!(
-                        "line {ln}: s = {s} m does not follow {} m",
-                        positions[positions.len() - 1]
-                    ));
-                }
-                positions.push(s);
+            if r.new_section {
+                positions.push(r.s);
                 sections.push([Vec::new(), Vec::new()]);
+                bodies.push([Vec::new(), Vec::new()]);
             }
-            let sec = sections.last_mut().ok_or("no section")?;
-            if side == 0 && !sec[1].is_empty() {
-                return Err(format!(
-                    "line {ln}: a left row after the section's right rows"
-                ));
-            }
-            sec[side].push(row);
+            let (Some(sec), Some(b)) = (sections.last_mut(), bodies.last_mut()) else {
+                return Err("no section".into());
+            };
+            sec[r.side].push(TableRow {
+                dy: r.dy,
+                radius: r.first.radius,
+                angle: r.first.angle,
+                position: r.first.position,
+                semi_axes: None,
+                rise: Some(r.first.rise),
+                second: r.second.map(|q| SecondPoint {
+                    radius: q.radius,
+                    angle: q.angle,
+                    position: q.position,
+                    rise: q.rise,
+                }),
+            });
+            b[r.side].push([r.first.body, r.second.map_or(0, |q| q.body)]);
         }
-        let origin = origin.ok_or("no `# origin = <m>` line")?;
+        let shape = reader.finish().map_err(|e| e.to_string())?;
         let z = ZoneTable {
-            origin,
+            origin: shape.origin,
             positions,
             sections,
+            bodies,
         };
-        let n = z.rows_per_side();
-        for (k, sec) in z.sections.iter().enumerate() {
-            if sec[0].len() != n || sec[1].len() != n {
-                return Err(format!(
-                    "section {k} (s = {} m): {} left and {} right rows, expected {n} each",
-                    z.positions[k],
-                    sec[0].len(),
-                    sec[1].len()
-                ));
-            }
-        }
         z.check()?;
         Ok(z)
     }
@@ -382,6 +394,7 @@ impl ZoneTable {
             origin: first.origin,
             positions: Vec::new(),
             sections: Vec::new(),
+            bodies: Vec::new(),
         };
         for (i, z) in panels.iter().enumerate() {
             if z.positions.is_empty() {
@@ -406,6 +419,7 @@ impl ZoneTable {
             }
             out.positions.extend(z.positions.iter().map(|p| p + shift));
             out.sections.extend(z.sections.iter().cloned());
+            out.bodies.extend(z.bodies.iter().cloned());
         }
         Ok(out)
     }

@@ -407,11 +407,11 @@ mod tests {
                 })
                 .collect()
         };
-        let zone = ZoneTable {
-            origin: 10.0,
-            positions: positions.clone(),
-            sections: positions.iter().map(|&s| [rows(s), rows(s)]).collect(),
-        };
+        let zone = ZoneTable::on_running_rail(
+            10.0,
+            positions.clone(),
+            positions.iter().map(|&s| [rows(s), rows(s)]).collect(),
+        );
         let plain = rows(0.0);
         let profiles: Vec<Profile> = positions
             .iter()
@@ -425,6 +425,7 @@ mod tests {
             wheel: rail(vec![(-0.06, 0.028), (0.0, 0.0), (0.06, -0.003)]),
             slices: slices::Slices {
                 positions,
+                bodies: vec![crate::profiles::bodies::BodyMap::single(); n],
                 profiles,
                 label: "synthetic".into(),
                 files: vec![PathBuf::new(); n],

@@ -17,7 +17,8 @@
 //! * [`creep`]: linear Kalker (DYTSI form), Shen–Hedrick–Elkins 1983 and Polach 2005
 //!   (datasheet §5b), and the dissipated power.
 //! * [`profile`]: conical profile with an idealised flange, or a Δy table (CSV).
-//! * [`zone`]: contact geometry that changes along the track (turnout panels), borrowed.
+//! * [`zone`]: contact geometry that changes along the track (turnout panels), borrowed;
+//!   [`zone_csv`] reads its text form.
 //!
 //! Sources: datasheet.md §4 (materials of CONTACT's Manchester contact benchmark), §5
 //! (Kalker, SHE, Polach), §7 (AAR 1:20 conicity); K. L. Johnson, *Contact Mechanics*, CUP
@@ -36,6 +37,7 @@ pub mod profile;
 pub mod tables;
 pub mod tabulated;
 pub mod zone;
+pub mod zone_csv;
 
 use crate::scalar::Real;
 use creep::CreepInputs;

@@ -25,22 +25,38 @@
 //! Memory: a zone **borrows** its data (positions and rows, in the run-time scalar), so
 //! it lives where the caller keeps it (flash on a microcontroller) and the simulation's
 //! own size does not grow: n_sections × 2 × n_rows × [`ROW_LEN`] numbers (the 148
-//! sections of the 56E1 1:9.25 crossing panel at 63 rows: 205 128 numbers, 820 KB in
+//! sections of the 56E1 1:9.25 crossing panel at 63 rows: 242 424 numbers, 970 KB in
 //! f32). Work per wheel and stage: a bounded binary search over the sections
 //! (⌈log₂ n⌉ ≤ 13 steps) once per wheelset and forcing, then O(1) in Δy (equally spaced
 //! rows, the same grid in every section).
 //!
 //! Row layout ([`ROW_LEN`] numbers): Δy [m], then per point (first = tread part, second
-//! = flange part) r [m], sin γ, cos γ, contact position on the wheel [m], rise [m]. A row
-//! without a second point has its second rise at [`NO_SECOND_RISE`] (never pressed in).
-//! [`encode_row`] builds a row from angles as the kernel's own tables are built.
+//! = flange part) r [m], sin γ, cos γ, contact position on the wheel [m], rise [m], and
+//! last the rail body under each point ([`ZonePoint::body`], as a whole number: the
+//! geometry never reads it, the outputs do). A row without a second point has its second
+//! rise at [`NO_SECOND_RISE`] (never pressed in) and its second body 0. [`encode_row`]
+//! builds a row from angles as the kernel's own tables are built.
+//!
+//! **Rail bodies.** Where a wheel can touch two rails on one side (the stock rail and the
+//! switch rail, the wing rail and the crossing nose) the host says which rail each
+//! point's contact lies on, numbered from the field side: [`BODY_RUNNING`] (1) the
+//! running rail — the only rail of a plain cross-section, the stock rail, the wing rail —
+//! and 2, 3, … the rails beside it towards the gauge side (the switch rail, the nose).
+//! The outputs report it for the point nearest in (s, Δy) ([`ZoneRows::bodies`]): a
+//! label has no in-between.
 
 use super::tabulated::{PointAt, interpolate_point};
 use crate::distance::Distance;
 use crate::scalar::Real;
 
-/// Numbers per row: Δy, then (r, sin γ, cos γ, position, rise) of two points.
-pub const ROW_LEN: usize = 11;
+/// Numbers per row: Δy, then (r, sin γ, cos γ, position, rise) of two points, then the
+/// two points' rail bodies.
+pub const ROW_LEN: usize = 13;
+/// The rail body of a plain cross-section's rail, and of the running rail (stock rail,
+/// wing rail) where a section has more than one: see the module docs.
+pub const BODY_RUNNING: u8 = 1;
+/// Largest rail-body number.
+pub const MAX_BODY: u8 = 9;
 /// Most sections of one zone (bounds the binary search: 13 steps).
 pub const MAX_SECTIONS: usize = 8192;
 /// Most rows per section and side.
@@ -69,6 +85,9 @@ pub enum ZoneError {
     /// A value is not finite, a radius not > 0, a cos γ not > 0, or a (sin γ, cos γ) not
     /// on the unit circle (to 1e-4).
     BadRow { section: u32, side: u8, row: u32 },
+    /// A rail body is not a whole number in 1 ..= [`MAX_BODY`] (the second point's: in
+    /// 0 ..= [`MAX_BODY`], 0 for no second point).
+    BadBody { section: u32, side: u8, row: u32 },
 }
 
 impl core::fmt::Display for ZoneError {
@@ -80,7 +99,7 @@ impl core::fmt::Display for ZoneError {
                 "contact zone: needs 2 ..= {MAX_SECTIONS} sections of 2 ..= {MAX_ROWS} rows"
             ),
             ZoneError::WrongLength => f.write_str(
-                "contact zone: the rows do not hold sections x 2 sides x rows x 11 numbers",
+                "contact zone: the rows do not hold sections x 2 sides x rows x 13 numbers",
             ),
             ZoneError::BadPosition { section } => {
                 write!(
@@ -110,6 +129,15 @@ impl core::fmt::Display for ZoneError {
                 "contact zone: section {section}, {} side, row {row}: not finite, radius or cos(gamma) not > 0, or sin/cos not on the unit circle",
                 side(s)
             ),
+            ZoneError::BadBody {
+                section,
+                side: s,
+                row,
+            } => write!(
+                f,
+                "contact zone: section {section}, {} side, row {row}: a rail body is not a whole number in 1 ..= {MAX_BODY} (0 for no second point)",
+                side(s)
+            ),
         }
     }
 }
@@ -117,13 +145,28 @@ impl core::fmt::Display for ZoneError {
 impl core::error::Error for ZoneError {}
 
 /// One contact point of a row, as angles: rolling radius [m], contact angle γ [rad],
-/// contact position on the wheel [m], rise [m].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// contact position on the wheel [m], rise [m], and the rail body it lies on (module
+/// docs; [`BODY_RUNNING`] on a plain cross-section).
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ZonePoint {
     pub radius: f64,
     pub angle: f64,
     pub position: f64,
     pub rise: f64,
+    pub body: u8,
+}
+
+impl Default for ZonePoint {
+    /// All zero on the running rail.
+    fn default() -> Self {
+        ZonePoint {
+            radius: 0.0,
+            angle: 0.0,
+            position: 0.0,
+            rise: 0.0,
+            body: BODY_RUNNING,
+        }
+    }
 }
 
 /// A row in the run-time form, rounded to `T` from f64 (the sines and cosines taken in
@@ -135,6 +178,7 @@ pub fn encode_row<T: Real>(dy: f64, first: ZonePoint, second: Option<ZonePoint>)
         angle: first.angle,
         position: first.position,
         rise: NO_SECOND_RISE,
+        body: 0,
     });
     [
         r(dy),
@@ -148,6 +192,8 @@ pub fn encode_row<T: Real>(dy: f64, first: ZonePoint, second: Option<ZonePoint>)
         r(libm::cos(s.angle)),
         r(s.position),
         r(s.rise),
+        r(f64::from(first.body)),
+        r(f64::from(s.body)),
     ]
 }
 
@@ -270,6 +316,17 @@ impl<'a, T: Real> ContactZone<'a, T> {
                     if !ok {
                         return Err(bad);
                     }
+                }
+                let body = |j: usize, lo: f64| {
+                    let b = row[j].to_f64();
+                    b >= lo && b <= f64::from(MAX_BODY) && libm::floor(b) == b
+                };
+                if !(body(11, 1.0) && body(12, 0.0)) {
+                    return Err(ZoneError::BadBody {
+                        section,
+                        side,
+                        row: i as u32,
+                    });
                 }
                 let (s1, s2) = (row[2].to_f64(), row[7].to_f64());
                 max_sin2 = max_sin2.max(s1 * s1).max(s2 * s2);
@@ -412,6 +469,27 @@ impl<'a, T: Real> ZoneRows<'a, T> {
     }
 }
 
+impl<T: Real> ZoneRows<'_, T> {
+    /// The rail bodies under wheel `side`'s two points at Δy [m] between the sections of
+    /// `at` (module docs): the nearest section's and the nearest row's, as a label has no
+    /// in-between (ties to the later one); 0 for an absent second point. For the outputs:
+    /// the step never reads them.
+    pub fn bodies(&self, at: &Bracket<T>, side: usize, dy: T) -> [u8; 2] {
+        let n = self.n_rows as usize;
+        let k = at.section as usize + usize::from(at.w >= T::HALF);
+        let base = (2 * k + side.min(1)) * n;
+        let Some(dy0) = self.rows.get(base * ROW_LEN) else {
+            return [BODY_RUNNING, 0];
+        };
+        // The nearest row of the (checked, equally spaced) grid, clamped to it; `as`
+        // saturates (a negative or NaN index is row 0).
+        let i = ((dy - *dy0) * self.inv_step + T::HALF).to_f64() as usize;
+        let o = (base + i.min(n - 1)) * ROW_LEN;
+        let label = |j: usize| self.rows.get(o + j).map_or(0, |b| b.to_f64() as u8);
+        [label(11), label(12)]
+    }
+}
+
 impl<T: Real> ZoneLookup<'_, T> {
     /// The point starting at column `c` (1: first, 6: second) of the two rows,
     /// interpolated in s, and the rate of its rise along s [1].
@@ -497,12 +575,14 @@ mod tests {
                 angle: r.angle,
                 position: r.position,
                 rise: r.rise.unwrap() + lift,
+                body: BODY_RUNNING,
             };
             let second = ZonePoint {
                 radius: s.radius,
                 angle: s.angle,
                 position: s.position,
                 rise: s.rise + lift,
+                body: 2,
             };
             v.extend_from_slice(&encode_row::<f64>(r.dy, first, Some(second)));
         }
@@ -632,6 +712,19 @@ mod tests {
                 row: 7
             })
         );
+        for (col, value) in [(11, 0.0), (11, 1.5), (12, 10.0), (12, -1.0)] {
+            let mut d = data.clone();
+            d[(2 * 21 + 3) * ROW_LEN + col] = value; // section 1, left, row 3
+            assert_eq!(
+                ContactZone::new_checked(0.0, &pos, &d, 21),
+                Err(ZoneError::BadBody {
+                    section: 1,
+                    side: 0,
+                    row: 3
+                }),
+                "column {col} = {value}"
+            );
+        }
         let mut d = data;
         d[2 * ROW_LEN + 1] = f64::NAN;
         assert_eq!(
@@ -647,6 +740,50 @@ mod tests {
         let z = ContactZone::new_checked(0.0, &pos, &d4, 21).unwrap();
         let s = libm::sin(1.01);
         assert!((z.max_sin2() - s * s).abs() < 1e-15);
+    }
+
+    /// The labels of the nearest section and row: section 1's right side carries body 3
+    /// on its first point in rows 10 and up; a row without a second point has body 0.
+    #[test]
+    fn bodies_are_the_nearest_rows() {
+        let rows = plain_rows();
+        let side = encode(&rows, 0.0);
+        let mut labelled = side.clone();
+        for i in 10..21 {
+            labelled[i * ROW_LEN + 11] = 3.0;
+        }
+        let mut single = encode_row::<f64>(
+            rows[0].dy,
+            ZonePoint {
+                radius: 0.46,
+                ..ZonePoint::default()
+            },
+            None,
+        );
+        assert_eq!(
+            (single[10], single[11], single[12]),
+            (NO_SECOND_RISE, 1.0, 0.0)
+        );
+        single[0] = side[0];
+        let mut data = std::vec::Vec::new();
+        data.extend_from_slice(&side);
+        data.extend_from_slice(&side);
+        data.extend_from_slice(&side);
+        data.extend_from_slice(&labelled);
+        data[..ROW_LEN].copy_from_slice(&single);
+        let pos = [0.0, 1.0];
+        let z = ContactZone::new_checked(0.0, &pos, &data, 21).unwrap();
+        let at = |s: f64| z.locate(Distance::from_metres(s)).unwrap();
+        // Rows are 1 mm apart from −10 mm: row 10 is Δy = 0, nearest from −0.5 mm.
+        assert_eq!(z.rows().bodies(&at(0.6), 1, -0.0004), [3, 2]);
+        assert_eq!(z.rows().bodies(&at(0.6), 1, -0.0006), [1, 2]);
+        assert_eq!(z.rows().bodies(&at(0.4), 1, 0.005), [1, 2]);
+        assert_eq!(z.rows().bodies(&at(0.5), 1, 0.005), [3, 2]);
+        assert_eq!(z.rows().bodies(&at(0.6), 0, 0.005), [1, 2]);
+        // Clamped to the grid; section 0's left row 0 has no second point.
+        assert_eq!(z.rows().bodies(&at(0.6), 1, 1.0), [3, 2]);
+        assert_eq!(z.rows().bodies(&at(0.1), 0, -1.0), [1, 0]);
+        assert_eq!(z.rows().bodies(&at(0.1), 0, f64::NAN), [1, 0]);
     }
 
     fn encode_side2(side: &[f64]) -> std::vec::Vec<f64> {

@@ -54,7 +54,7 @@ use crate::contact::creep::CreepLaw;
 use crate::contact::hertz::HertzConstants;
 use crate::contact::kalker::KalkerCoefficients;
 use crate::contact::tabulated::RunProfile;
-use crate::contact::zone::{Bracket, ZoneRows};
+use crate::contact::zone::{BODY_RUNNING, Bracket, ZoneRows};
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::System;
@@ -1165,6 +1165,8 @@ impl<T: Real> Model<T> {
                 let mut fy = -side * nf * c.sg + ty * c.cg;
                 let mut fz = nf * c.cg + side * ty * c.sg;
                 let mut flange = false;
+                // The flange spring's normal force [N] (outputs only).
+                let mut n_spring = T::ZERO;
                 // What the prescribed motion feeds in (outputs only): the parts of the
                 // approach rate and of the creepages that do not come from the state's
                 // velocities — forward speed and nominal spin (r ≠ r₀, ψ), the curve's
@@ -1191,6 +1193,7 @@ impl<T: Real> Model<T> {
                     self.flange_contact(c.dy, c.ddy, side, yaw_rate, spin, inv_ve, ve, mu_w[j])
                 {
                     flange = true;
+                    n_spring = fc.normal;
                     if out.is_some() {
                         let xi_x = -(fc.radius - self.r0) * self.inv_r0 - side * self.b0 * kappa;
                         p_in += fc.lateral * ddy_p - ve * fc.fx * xi_x;
@@ -1266,7 +1269,26 @@ impl<T: Real> Model<T> {
                         (frz - sup.at(j).k[1] * zr - sup.at(j).c[1] * vzr) * self.inv_m_r[1];
                 }
                 if let Some(e) = out.as_deref_mut() {
+                    // The points carrying load: the tread's, and the second point's or
+                    // the flange spring's; the main one is the more loaded (the tread's
+                    // on a tie).
+                    let n2 = if TWO_POINT { cfs2[j].normal } else { n_spring };
+                    let (on1, on2) = (nf > T::ZERO, n2 > T::ZERO);
+                    let labels = match (TWO_POINT, &fc.zone, &fc.zone_at[i]) {
+                        (true, Some(z), Some(at)) => z.bodies(at, wi, c.dy),
+                        _ => [BODY_RUNNING; 2],
+                    };
+                    let on = |pressed: bool, body: u8| if pressed { body } else { 0 };
+                    let (bodies, cp) = if TWO_POINT && n2 > nf {
+                        ([on(on2, labels[1]), on(on1, labels[0])], ck2[j].pos)
+                    } else {
+                        ([on(on1, labels[0]), on(on2, labels[1])], c.pos)
+                    };
                     e.wheels[j] = WheelOut {
+                        contacts: u8::from(on1) + u8::from(on2),
+                        bodies,
+                        cp_wheel: cp,
+                        cp_rail: c.dy - cp,
                         q: fz,
                         y: -side * fy,
                         fx,

@@ -1,0 +1,403 @@
+//! The **zone CSV**: the text form of a [contact zone](super::zone) that `railsim turnout`
+//! writes and scenarios, the FMU's `zone` parameter and rigs read. One reader for all of
+//! them, here beside the row layout it fills: line by line, without allocation (the
+//! caller keeps the rows where it wants them: a `Vec` on a host, a flash image on a rig).
+//!
+//! ```text
+//! # any comment lines; one of them gives the track position of the sections' s = 0:
+//! # origin = 80.0
+//! s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2
+//! -0.99474,left,-0.01,0.4597,0.0117,-0.0167,0.0,0.4712,1.05,0.031,-0.009,1,1
+//! ...
+//! ```
+//!
+//! * Per section (s [m] strictly increasing) the left wheel's rows, then the right
+//!   wheel's, each with its own Δy [m] (outwards positive, the same grid in every section
+//!   and side, checked by [`super::zone::ContactZone::new_checked`]); every section has
+//!   the same number of rows per side.
+//! * Per point: rolling radius r [m], contact angle γ [rad], contact position on the
+//!   wheel [m], rise [m]; an absent second point is its four fields empty.
+//! * `body`, `body2`: the rail body under each point ([`super::zone`]'s numbering: 1 the
+//!   running rail, 2 … the rails beside it towards the gauge side); `body2` empty (or 0)
+//!   with no second point. Files written before the bodies existed have the 11-column
+//!   header without them: every point is then on the running rail.
+//!
+//! Errors give the line (1-based) and the reason ([`ZoneCsvError`]).
+
+use super::zone::{BODY_RUNNING, MAX_BODY, ZonePoint};
+
+/// The header, with the rail bodies.
+pub const HEADER: &str = "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2";
+/// The header of files without the rail bodies (all on the running rail).
+pub const HEADER_WITHOUT_BODIES: &str = "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2";
+
+/// One data line: section position [m], side (0 left, 1 right), Δy [m], its points.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CsvRow {
+    pub s: f64,
+    pub side: usize,
+    pub dy: f64,
+    pub first: ZonePoint,
+    pub second: Option<ZonePoint>,
+    /// The first row of a new section.
+    pub new_section: bool,
+}
+
+/// The zone's shape once every line is read.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CsvShape {
+    /// Track position of s = 0 [m].
+    pub origin: f64,
+    pub sections: usize,
+    pub rows_per_side: usize,
+}
+
+/// What is wrong with a zone CSV.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CsvErrorKind {
+    /// The `# origin =` value is not a number.
+    OriginNotNumber,
+    /// No `# origin = <m>` line.
+    NoOrigin,
+    /// The first line that is not a comment is not one of the two headers.
+    Header,
+    /// A data line with the wrong number of fields.
+    Fields { found: usize, expected: usize },
+    /// A field that is not a finite number (its column name).
+    NotNumber { field: &'static str },
+    /// `side` is neither `left` nor `right`.
+    Side,
+    /// A rail body that is not a whole number in range (its column name).
+    Body { field: &'static str },
+    /// A section's s [m] not after the one before.
+    NotIncreasing { s: f64, previous: f64 },
+    /// A left row after the section's right rows.
+    LeftAfterRight,
+    /// Section `section` (at `s` [m]) has `left` and `right` rows, not `expected` each.
+    RowCounts {
+        section: usize,
+        s: f64,
+        left: usize,
+        right: usize,
+        expected: usize,
+    },
+}
+
+/// A zone CSV error: the line (1-based; for [`CsvErrorKind::NoOrigin`] and a last
+/// section's [`CsvErrorKind::RowCounts`], the line after the last) and what.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ZoneCsvError {
+    pub line: usize,
+    pub kind: CsvErrorKind,
+}
+
+impl core::fmt::Display for ZoneCsvError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        use CsvErrorKind as K;
+        match self.kind {
+            K::NoOrigin => return f.write_str("no `# origin = <m>` line"),
+            K::RowCounts {
+                section,
+                s,
+                left,
+                right,
+                expected,
+            } => {
+                return write!(
+                    f,
+                    "section {section} (s = {s} m): {left} left and {right} right rows, expected {expected} each"
+                );
+            }
+            _ => write!(f, "line {}: ", self.line)?,
+        }
+        match self.kind {
+            K::OriginNotNumber => f.write_str("origin: not a number of metres"),
+            K::Header => write!(f, "header must be {HEADER} (or without ,body,body2)"),
+            K::Fields { found, expected } => write!(f, "{found} fields, expected {expected}"),
+            K::NotNumber { field } => write!(f, "{field}: not a finite number"),
+            K::Side => f.write_str("side: not left or right"),
+            K::Body { field } => write!(
+                f,
+                "{field}: not a rail body (a whole number 1 ..= {MAX_BODY}; body2 0 or empty without a second point)"
+            ),
+            K::NotIncreasing { s, previous } => {
+                write!(f, "s = {s} m does not follow {previous} m")
+            }
+            K::LeftAfterRight => f.write_str("a left row after the section's right rows"),
+            K::NoOrigin | K::RowCounts { .. } => Ok(()),
+        }
+    }
+}
+
+impl core::error::Error for ZoneCsvError {}
+
+/// Reads a zone CSV line by line ([`ZoneCsvReader::line`], then [`ZoneCsvReader::finish`]).
+#[derive(Clone, Debug, Default)]
+pub struct ZoneCsvReader {
+    line: usize,
+    /// `Some(with bodies)` once the header is read.
+    header: Option<bool>,
+    origin: Option<f64>,
+    last_s: Option<f64>,
+    sections: usize,
+    count: [usize; 2],
+    per_side: Option<usize>,
+}
+
+impl ZoneCsvReader {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The next line (without its line end): `Some` row for a data line, `None` for a
+    /// comment, a blank line or the header.
+    pub fn line(&mut self, text: &str) -> Result<Option<CsvRow>, ZoneCsvError> {
+        self.line += 1;
+        let line = self.line;
+        let err = |kind| ZoneCsvError { line, kind };
+        let t = text.trim();
+        if t.is_empty() {
+            return Ok(None);
+        }
+        if let Some(c) = t.strip_prefix('#') {
+            if let Some(v) = c.trim().strip_prefix("origin") {
+                let v = v.trim().trim_start_matches('=').trim();
+                let o = v.parse::<f64>().ok().filter(|o| o.is_finite());
+                self.origin = Some(o.ok_or(err(CsvErrorKind::OriginNotNumber))?);
+            }
+            return Ok(None);
+        }
+        let Some(with_bodies) = self.header else {
+            let same = |h: &str| t.split(',').map(str::trim).eq(h.split(','));
+            self.header = Some(match (same(HEADER), same(HEADER_WITHOUT_BODIES)) {
+                (true, _) => true,
+                (_, true) => false,
+                _ => return Err(err(CsvErrorKind::Header)),
+            });
+            return Ok(None);
+        };
+        let expected = if with_bodies { 13 } else { 11 };
+        let mut f = [""; 13];
+        let mut found = 0;
+        for (k, v) in t.split(',').enumerate() {
+            if let Some(slot) = f.get_mut(k) {
+                *slot = v.trim();
+            }
+            found = k + 1;
+        }
+        if found != expected {
+            return Err(err(CsvErrorKind::Fields { found, expected }));
+        }
+        let num = |j: usize, field: &'static str| {
+            f[j].parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or(err(CsvErrorKind::NotNumber { field }))
+        };
+        let body = |j: usize, field: &'static str, lo: u8| -> Result<u8, ZoneCsvError> {
+            if !with_bodies {
+                return Ok(if lo == 0 { 0 } else { BODY_RUNNING });
+            }
+            if lo == 0 && f[j].is_empty() {
+                return Ok(0);
+            }
+            f[j].parse::<u8>()
+                .ok()
+                .filter(|b| (lo..=MAX_BODY).contains(b))
+                .ok_or(err(CsvErrorKind::Body { field }))
+        };
+        let s = num(0, "s")?;
+        let side = match f[1] {
+            "left" => 0,
+            "right" => 1,
+            _ => return Err(err(CsvErrorKind::Side)),
+        };
+        let first = ZonePoint {
+            radius: num(3, "r")?,
+            angle: num(4, "gamma")?,
+            position: num(5, "pos")?,
+            rise: num(6, "rise")?,
+            body: body(11, "body", 1)?,
+        };
+        let second = if f[7..11].iter().all(|x| x.is_empty()) {
+            if with_bodies && body(12, "body2", 0)? != 0 {
+                return Err(err(CsvErrorKind::Body { field: "body2" }));
+            }
+            None
+        } else {
+            let b = body(12, "body2", 1)?;
+            Some(ZonePoint {
+                radius: num(7, "r2")?,
+                angle: num(8, "gamma2")?,
+                position: num(9, "pos2")?,
+                rise: num(10, "rise2")?,
+                body: b,
+            })
+        };
+        let dy = num(2, "dy")?;
+        let new_section = self.last_s != Some(s);
+        if new_section {
+            if let Some(previous) = self.last_s {
+                if s <= previous {
+                    return Err(err(CsvErrorKind::NotIncreasing { s, previous }));
+                }
+                self.close(previous)?;
+            }
+            self.last_s = Some(s);
+            self.sections += 1;
+            self.count = [0, 0];
+        }
+        if side == 0 && self.count[1] > 0 {
+            return Err(err(CsvErrorKind::LeftAfterRight));
+        }
+        self.count[side] += 1;
+        Ok(Some(CsvRow {
+            s,
+            side,
+            dy,
+            first,
+            second,
+            new_section,
+        }))
+    }
+
+    /// The section just read, at `s` [m], against the first one's row counts.
+    fn close(&mut self, s: f64) -> Result<(), ZoneCsvError> {
+        let n = *self.per_side.get_or_insert(self.count[0]);
+        if self.count != [n, n] {
+            return Err(ZoneCsvError {
+                line: self.line,
+                kind: CsvErrorKind::RowCounts {
+                    section: self.sections - 1,
+                    s,
+                    left: self.count[0],
+                    right: self.count[1],
+                    expected: n,
+                },
+            });
+        }
+        Ok(())
+    }
+
+    /// After the last line: the origin and the shape (the last section's counts checked).
+    pub fn finish(mut self) -> Result<CsvShape, ZoneCsvError> {
+        if let Some(s) = self.last_s {
+            self.line += 1;
+            self.close(s)?;
+        }
+        let origin = self.origin.ok_or(ZoneCsvError {
+            line: self.line + 1,
+            kind: CsvErrorKind::NoOrigin,
+        })?;
+        Ok(CsvShape {
+            origin,
+            sections: self.sections,
+            rows_per_side: self.per_side.unwrap_or(0),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::string::{String, ToString};
+    use std::vec::Vec;
+
+    const TWO: &str = "# railsim turnout test\n# origin = 10.0\n\
+        s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2\n\
+        0.0,left,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,2\n\
+        0.0,left,0.001,0.46,0.03,0.0,0.0,,,,,2,\n\
+        0.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1\n\
+        0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,0\n\
+        1.0,left,-0.001,0.46,0.02,0.0,0.0001,0.47,1.0,0.05,-0.01,1,1\n\
+        1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,\n\
+        1.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1\n\
+        1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,\n";
+
+    fn read(text: &str) -> Result<(CsvShape, Vec<CsvRow>), String> {
+        let mut r = ZoneCsvReader::new();
+        let mut rows = Vec::new();
+        for l in text.lines() {
+            if let Some(row) = r.line(l).map_err(|e| e.to_string())? {
+                rows.push(row);
+            }
+        }
+        Ok((r.finish().map_err(|e| e.to_string())?, rows))
+    }
+
+    #[test]
+    fn reads_rows_bodies_and_shape() {
+        let (shape, rows) = read(TWO).unwrap();
+        assert_eq!(
+            shape,
+            CsvShape {
+                origin: 10.0,
+                sections: 2,
+                rows_per_side: 2
+            }
+        );
+        assert_eq!(rows.len(), 8);
+        assert_eq!((rows[0].first.body, rows[0].second.unwrap().body), (1, 2));
+        assert_eq!((rows[1].first.body, rows[1].second), (2, None));
+        assert_eq!(rows[4].first.rise, 0.0001);
+        let starts: Vec<bool> = rows.iter().map(|r| r.new_section).collect();
+        assert_eq!(
+            starts,
+            [true, false, false, false, true, false, false, false]
+        );
+        // The older 11-column form: every point on the running rail.
+        let mut old = String::new();
+        for l in TWO.lines() {
+            let cut = if l.starts_with('#') {
+                l
+            } else {
+                &l[..l.rfind(',').and_then(|k| l[..k].rfind(',')).unwrap()]
+            };
+            old.push_str(cut);
+            old.push('\n');
+        }
+        let (_, rows) = read(&old).unwrap();
+        assert!(rows.iter().all(|r| r.first.body == BODY_RUNNING));
+        assert_eq!(rows[0].second.unwrap().body, BODY_RUNNING);
+    }
+
+    #[test]
+    fn refuses_bad_zones_with_their_line() {
+        let bad = |from: &str, to: &str| {
+            let t = TWO.replacen(from, to, 1);
+            assert_ne!(t, TWO, "{from}");
+            read(&t).unwrap_err()
+        };
+        assert_eq!(bad("# origin = 10.0\n", ""), "no `# origin = <m>` line");
+        assert!(bad("origin = 10.0", "origin = ten").starts_with("line 2: origin"));
+        assert!(bad("s,side", "x,side").starts_with("line 3: header"));
+        assert!(bad("0.0,left,-0.001,0.46", "0.0,left,-0.001,nan").starts_with("line 4: r:"));
+        assert!(bad("0.0,right,0.001", "0.0,middle,0.001").starts_with("line 7: side"));
+        assert!(bad("1.0,left,-0.001", "-1.0,left,-0.001").starts_with("line 8: s = -1"));
+        assert_eq!(
+            bad(",,,,,2,\n", ",,,,2,\n"),
+            "line 5: 12 fields, expected 13"
+        );
+        assert!(bad(",,,,,2,\n", ",,,,,0,\n").starts_with("line 5: body:"));
+        assert!(bad(",,,,,2,\n", ",,,,,2,3\n").starts_with("line 5: body2:"));
+        assert!(bad("-0.01,1,2\n", "-0.01,1,\n").starts_with("line 4: body2:"));
+        assert!(bad("-0.01,1,2\n", "-0.01,1,10\n").starts_with("line 4: body2:"));
+        // A section short of a right row: its counts, with its s.
+        let e = bad("0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,0\n", "");
+        assert_eq!(
+            e,
+            "section 0 (s = 0 m): 2 left and 1 right rows, expected 2 each"
+        );
+        let e = bad("1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,\n", "");
+        assert_eq!(
+            e,
+            "section 1 (s = 1 m): 2 left and 1 right rows, expected 2 each"
+        );
+        let e = bad(
+            "1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,\n",
+            "1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,\n1.0,right,0.0,0.46,0.03,0.0,0.0,,,,,1,\n1.0,left,0.002,0.46,0.03,0.0,0.0,,,,,1,\n",
+        );
+        assert_eq!(e, "line 11: a left row after the section's right rows");
+    }
+}
