@@ -8,7 +8,9 @@
 //! quasi-static track runs at 2 ms on the cone and at 0.25 ms on S1002 (its flange's
 //! Hertz contact on the massless lateral rail admits 0.285 ms). A sixth, `zone`, the
 //! table also as a contact zone of 301 equal sections every 0.2 m over the whole run
-//! (the turnout lookup's cost: the same results bit for bit).
+//! (the turnout lookup's cost: the same results bit for bit). A seventh, `outputs`, also
+//! takes every step's outputs (`Simulation::outputs` and `write_channels`), as a rig
+//! reading every channel each step does.
 use railsim_kernel::Real;
 use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
 use railsim_kernel::vehicle::params::VehicleParams;
@@ -19,6 +21,7 @@ fn run<T: Real>(
     quasi_static: bool,
     s1002: bool,
     zone: bool,
+    outputs: bool,
 ) -> T {
     let mut v = VehicleParams::manchester();
     if !s1002 {
@@ -44,10 +47,16 @@ fn run<T: Real>(
         .expect("zone");
         sim.set_contact_zone(Some(z)).expect("zone");
     }
+    let mut ch = [T::ZERO; railsim_kernel::sim::N_CHANNELS];
+    let mut acc = T::ZERO;
     for _ in 0..n {
         sim.step(&inp).expect("step");
+        if outputs {
+            sim.outputs().expect("outputs").write_channels(&mut ch);
+            acc += ch[12];
+        }
     }
-    sim.state()[0]
+    sim.state()[0] + acc
 }
 
 /// 301 sections every 0.2 m, each the vehicle's table on both sides.
@@ -92,8 +101,9 @@ fn main() {
     let qs = args.get(4).map(String::as_str) == Some("qs");
     let s1002 = args.get(5).map(String::as_str) != Some("cone");
     let zone = args.get(6).map(String::as_str) == Some("zone");
+    let outputs = args.get(7).map(String::as_str) == Some("outputs");
     match args.get(1).map(String::as_str) {
-        Some("f32") => println!("{}", run::<f32>(n, sections, qs, s1002, zone)),
-        _ => println!("{}", run::<f64>(n, sections, qs, s1002, zone)),
+        Some("f32") => println!("{}", run::<f32>(n, sections, qs, s1002, zone, outputs)),
+        _ => println!("{}", run::<f64>(n, sections, qs, s1002, zone, outputs)),
     }
 }
