@@ -6,7 +6,8 @@
 //!
 //! Laid out by role: the inputs ([`scenario`], [`vehicle`], [`profiles`], [`units`],
 //! [`locate`], [`curves`], [`studies`]); a run ([`runner`], [`trackgen`], [`output`]);
-//! the analyses of runs and of the vehicle ([`analysis`]); figures ([`plot`]); campaigns
+//! the analyses of a run's signals ([`analysis`]) and of the vehicle itself
+//! ([`dynamics`], on [`states`], the kernel's states named); figures ([`plot`]); campaigns
 //! of many runs ([`campaign`]); the checks of the kernel ([`golden`], [`compare`],
 //! [`soak`], [`bench`](mod@bench)); exports for other tools ([`param_blob`],
 //! [`fmu_export`]).
@@ -16,6 +17,7 @@ pub mod bench;
 pub mod campaign;
 pub mod compare;
 pub mod curves;
+pub mod dynamics;
 pub mod fmu_export;
 pub mod golden;
 pub mod locate;
@@ -26,6 +28,7 @@ pub mod profiles;
 pub mod runner;
 pub mod scenario;
 pub mod soak;
+pub mod states;
 pub mod studies;
 pub mod trackgen;
 pub mod units;

@@ -77,7 +77,7 @@ enum Cmd {
         #[arg(long)]
         to: Option<String>,
         /// Ramp-down rate in km/h per second (the ramp is also run at half of it).
-        #[arg(long, default_value_t = railsim_harness::analysis::critical::RAMP_RATE * 3.6)]
+        #[arg(long, default_value_t = railsim_harness::dynamics::critical::RAMP_RATE * 3.6)]
         rate: f64,
         #[arg(long)]
         json: bool,

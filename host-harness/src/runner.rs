@@ -727,13 +727,13 @@ pub fn step_error(
     let railsim_kernel::sim::SimError::NonFinite { index } = e else {
         return anyhow::anyhow!("step {k} (t = {t:.6} s, s = {at:.1} m): {e}");
     };
-    let what = crate::analysis::modes::layout()
+    let what = crate::states::layout()
         .get(*index)
         .map(|i| {
             let kind = match i.kind {
-                crate::analysis::modes::Kind::Position => "displacement",
-                crate::analysis::modes::Kind::Rate => "velocity",
-                crate::analysis::modes::Kind::Energy => "energy",
+                crate::states::Kind::Position => "displacement",
+                crate::states::Kind::Rate => "velocity",
+                crate::states::Kind::Energy => "energy",
             };
             format!("{} ({} {kind})", i.name, i.motion)
         })

@@ -1,7 +1,7 @@
 //! Quasi-static curving (`railsim curving`, the kernel's equilibrium) against closed forms
 //! and against the dynamic run, and the equilibrium start of a scenario.
 
-use railsim_harness::analysis::curving::{self, Case, SpeedOf};
+use railsim_harness::dynamics::curving::{self, Case, SpeedOf};
 use railsim_harness::runner;
 use railsim_harness::scenario::Scenario;
 use railsim_kernel::vehicle::model::Inputs;

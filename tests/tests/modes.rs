@@ -4,8 +4,8 @@
 //! limit, and the linear and non-linear critical speeds.
 
 use nalgebra::{Complex, DMatrix};
-use railsim_harness::analysis::critical;
-use railsim_harness::analysis::modes::{self, Mode};
+use railsim_harness::dynamics::critical;
+use railsim_harness::dynamics::modes::{self, Mode};
 use railsim_harness::runner::Setup;
 use railsim_harness::scenario::Scenario;
 use std::f64::consts::PI;

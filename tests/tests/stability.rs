@@ -7,7 +7,7 @@
 //! flange to flange at 300 km/h from a 2 mm kick (max |ws1_y| 13.9 mm over the last
 //! 500 m, Y/Q 2.75); its linear critical speed was 217.4 km/h.
 
-use railsim_harness::analysis::modes::{self, Mode};
+use railsim_harness::dynamics::modes::{self, Mode};
 use railsim_harness::runner::{Setup, Speed};
 use railsim_harness::scenario::Scenario;
 use railsim_harness::vehicle::PRESETS;

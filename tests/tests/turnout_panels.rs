@@ -753,8 +753,9 @@ fn contact_outputs_through_the_s2_turnout() {
     // The channels: one point (the tread) on the plain track before the switch, never
     // more than two, a body exactly where there is contact, body 2 only inside the panels.
     let ws1 = |s_c: f64| s_c + 10.78;
-    for i in 0..tr[0].len() {
-        let (x, n, b, b2) = (ws1(tr[0][i]), tr[1][i], tr[2][i], tr[3][i]);
+    let rows = tr[0].iter().zip(&tr[1]).zip(&tr[2]).zip(&tr[3]);
+    for (((&s_c, &n), &b), &b2) in rows {
+        let x = ws1(s_c);
         assert!(n == 0.0 || n == 1.0 || n == 2.0, "{n}");
         assert_eq!(b == 0.0, n == 0.0, "at {x} m");
         assert_eq!(b2 == 0.0, n < 2.0, "at {x} m");

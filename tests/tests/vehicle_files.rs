@@ -314,7 +314,7 @@ fn bounce_frequencies_of_vehicle_check_match_the_linear_modes() {
         "{}",
         d.carbody_bounce_hz
     );
-    use railsim_harness::analysis::modes;
+    use railsim_harness::dynamics::modes;
     let v = 100.0 / 3.6;
     let lin = modes::linearise(&modes::smooth_setup(&setup, v), &path, v, modes::REL_STEP).unwrap();
     let ms = modes::modes_of(&lin, &setup.vehicle).unwrap();

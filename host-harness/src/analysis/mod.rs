@@ -1,5 +1,6 @@
-//! Analyses: of a run's output signals (spectra, filters, statistics, where the maxima
-//! occur) and of the vehicle itself (linear modes, critical speed, quasi-static curving).
+//! Analyses of a run's output signals: spectra, filters, statistics, where the maxima
+//! occur, contact transfers. They depend on no other part of the harness (the run and
+//! the plots use them); the analyses of the vehicle itself are in [`crate::dynamics`].
 //!
 //! - [`welch`]: Welch / periodogram PSD on rustfft (scipy's convention);
 //! - [`dsp`]: Butterworth band-pass, 2 m sliding windows, STFT (EN 14363-style metrics);
@@ -7,14 +8,8 @@
 //! - [`peaks`]: where a run's safety maxima occur, their limits, carbody comfort;
 //! - [`transfers`]: where a wheel's contact passes between rail bodies in a turnout, and
 //!   the contact point's jump there;
-//! - [`modes`]: `railsim modes`, the linearised vehicle's eigenvalues and mode shapes;
-//! - [`critical`]: `railsim critical-speed`, linear and non-linear hunting limits;
-//! - [`curving`]: `railsim curving`, the steady state in constant curves.
 
-pub mod critical;
-pub mod curving;
 pub mod dsp;
-pub mod modes;
 pub mod peaks;
 pub mod stats;
 pub mod transfers;

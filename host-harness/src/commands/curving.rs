@@ -16,7 +16,7 @@ pub fn curving_cmd(
     plots: Option<PathBuf>,
     json: bool,
 ) -> anyhow::Result<ExitCode> {
-    use railsim_harness::analysis::curving;
+    use railsim_harness::dynamics::curving;
     let grid = curving::Grid::parse(
         &radius,
         &cant,

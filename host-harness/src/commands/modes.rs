@@ -31,9 +31,9 @@ pub fn modes_cmd(scenario: &Path, speed: Option<&str>, json: bool) -> anyhow::Re
             return Err(InputError("the scenario has a speed profile: give --speed".into()).into());
         }
     };
-    let r = railsim_harness::analysis::modes::modes(&setup, scenario, v)?;
+    let r = railsim_harness::dynamics::modes::modes(&setup, scenario, v)?;
     if json {
-        say!("{}", railsim_harness::analysis::modes::modes_json(&r));
+        say!("{}", railsim_harness::dynamics::modes::modes_json(&r));
         return Ok(ExitCode::SUCCESS);
     }
     say!(
@@ -96,7 +96,7 @@ pub fn critical_cmd(
     rate: f64,
     json: bool,
 ) -> anyhow::Result<ExitCode> {
-    use railsim_harness::analysis::critical;
+    use railsim_harness::dynamics::critical;
     if !(rate.is_finite() && rate > 0.0) {
         return Err(InputError("--rate must be > 0 (km/h per second)".into()).into());
     }
