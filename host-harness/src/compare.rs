@@ -23,7 +23,7 @@
 //! with bands in wavelength.
 
 use crate::analysis::welch;
-use crate::golden::InputError;
+use crate::input::InputError;
 use crate::runner::{self, RunOptions, Setup};
 use crate::scenario::Scenario;
 use crate::trackgen::{self, TrackInput};

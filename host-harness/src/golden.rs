@@ -19,6 +19,7 @@
 //! the files and the CLI then exits non-zero so that a person reviews and commits them.
 //! With the environment variable `CI` set, `update` refuses and writes nothing.
 
+pub use crate::input::{InputError, exit_code, fnv1a_bytes};
 use crate::runner::{self, RunOptions, Setup};
 use crate::scenario::{Precision, Scenario, ScenarioError};
 use crate::trackgen::{self, TrackInput};
@@ -46,40 +47,6 @@ pub const RUN_CSV_CHANNELS: [&str; 15] = [
     "body_az_front",
     "energy_contact",
 ];
-
-/// Bad command-line input (exit code 2), e.g. `update` under `CI`, no scenarios found.
-#[derive(Debug)]
-pub struct InputError(pub String);
-
-impl std::fmt::Display for InputError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-impl std::error::Error for InputError {}
-
-/// The `railsim` exit status of an error: 2 for bad input (an [`InputError`] or a
-/// [`crate::scenario::ScenarioError`]: a file, field or argument the user can fix), 1 for
-/// anything else. `main` uses it, and so can tests of the library's commands.
-pub fn exit_code(e: &anyhow::Error) -> u8 {
-    if e.downcast_ref::<crate::scenario::ScenarioError>().is_some()
-        || e.downcast_ref::<InputError>().is_some()
-    {
-        2
-    } else {
-        1
-    }
-}
-
-/// FNV-1a 64 over bytes (the scenario file's hash).
-pub fn fnv1a_bytes(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= *b as u64;
-        h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-    h
-}
 
 /// What a scenario produces in one precision: everything a golden file records.
 #[derive(Clone, Debug, serde::Serialize)]

@@ -5,6 +5,7 @@
 //! (see [`crate::units`]); errors carry the file, line, column and field path.
 
 use crate::curves;
+pub use crate::input::{MAX_INPUT_BYTES, ScenarioError, read_input};
 use crate::studies;
 use crate::units::{Angle, Length, Speed, Time};
 use railsim_kernel::track::defects::{DefectParams, JointShape, Target};
@@ -12,7 +13,7 @@ use railsim_kernel::track::geometry::{DEFAULT_RAIL_CENTRES, SectionParams, Spira
 use railsim_kernel::track::spectrum::{Channel, FRA_LAMBDA_MAX, Preset, RationalPsd};
 use railsim_kernel::track::stream::StreamParams;
 use serde::Deserialize;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A whole scenario file.
 #[derive(Debug, Deserialize, Default)]
@@ -520,52 +521,6 @@ impl Default for RunSpec {
 }
 fn default_distance() -> Length {
     Length(1000.0)
-}
-
-/// A scenario error: file, position, field path, reason.
-#[derive(Debug)]
-pub struct ScenarioError {
-    pub file: PathBuf,
-    pub line: Option<usize>,
-    pub column: Option<usize>,
-    pub field: String,
-    pub reason: String,
-}
-
-impl std::fmt::Display for ScenarioError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}", self.file.display())?;
-        if let (Some(l), Some(c)) = (self.line, self.column) {
-            write!(f, ":{l}:{c}")?;
-        }
-        if !self.field.is_empty() {
-            write!(f, ": field `{}`", self.field)?;
-        }
-        write!(f, ": {}", self.reason)
-    }
-}
-
-impl std::error::Error for ScenarioError {}
-
-/// The largest input file the harness reads (scenario, campaign, vehicle file, profile
-/// table) [bytes]: 16 MiB, some thousand times the largest real one. Checked while
-/// reading, before parsing: a 50 MB file of unknown keys cost 1.3 GB of memory to parse.
-pub const MAX_INPUT_BYTES: u64 = 16 << 20;
-
-/// Reads a UTF-8 input file of at most [`MAX_INPUT_BYTES`] (reading stops one byte past
-/// the limit: a larger file is an error, whatever its size).
-pub fn read_input(path: &Path) -> std::io::Result<String> {
-    use std::io::Read;
-    let f = std::fs::File::open(path)?;
-    let mut text = String::new();
-    f.take(MAX_INPUT_BYTES + 1).read_to_string(&mut text)?;
-    if text.len() as u64 > MAX_INPUT_BYTES {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::InvalidData,
-            "larger than 16 MiB, the limit for input files",
-        ));
-    }
-    Ok(text)
 }
 
 impl Scenario {

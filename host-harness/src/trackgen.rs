@@ -38,7 +38,7 @@ impl TrackInput {
     pub fn from_scenario(
         sc: &crate::scenario::Scenario,
         path: &std::path::Path,
-    ) -> Result<TrackInput, crate::scenario::ScenarioError> {
+    ) -> Result<TrackInput, crate::input::ScenarioError> {
         Ok(TrackInput {
             sections: sc.sections(path)?,
             rail_centres: sc.track.rail_centres.0,
@@ -53,7 +53,7 @@ impl TrackInput {
         &self,
         file: &std::path::Path,
         start: f64,
-    ) -> Result<(), crate::scenario::ScenarioError> {
+    ) -> Result<(), crate::input::ScenarioError> {
         use railsim_kernel::track::TrackError;
         let p = TrackParams {
             sections: &self.sections,
@@ -74,7 +74,7 @@ impl TrackInput {
             TrackError::Defect(d) => format!("defects[{}]", d.index),
             TrackError::Stream(_) => "irregularities".to_string(),
         };
-        Err(crate::scenario::ScenarioError {
+        Err(crate::input::ScenarioError {
             file: file.into(),
             line: None,
             column: None,
@@ -196,10 +196,10 @@ pub fn sample_count(
     file: &std::path::Path,
     distance: f64,
     dx: f64,
-) -> Result<usize, crate::scenario::ScenarioError> {
+) -> Result<usize, crate::input::ScenarioError> {
     let n = (distance / dx).floor();
     if !(n.is_finite() && (2.0..=1e9).contains(&n)) {
-        return Err(crate::scenario::ScenarioError {
+        return Err(crate::input::ScenarioError {
             file: file.into(),
             line: None,
             column: None,

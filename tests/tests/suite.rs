@@ -22,6 +22,7 @@ mod faults;
 mod fuzz_regressions;
 mod golden;
 mod golden_tamper;
+mod harness_layout;
 mod harness_run;
 mod lateral_model;
 mod memory;

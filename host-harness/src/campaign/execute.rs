@@ -321,7 +321,7 @@ pub(super) fn write_outputs(
 /// Parsed `k/n` of `--shard`.
 pub fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
     let bad = || {
-        crate::golden::InputError(format!(
+        crate::input::InputError(format!(
             "--shard '{s}': expected k/n with integers 0 <= k < n (e.g. 0/4)"
         ))
     };

@@ -39,7 +39,7 @@ pub fn source_hash(campaign: &[u8], base: &[u8], vehicle: Option<&[u8]>) -> Stri
         b.extend_from_slice(&(part.len() as u64).to_le_bytes());
         b.extend_from_slice(part);
     }
-    format!("{:016x}", crate::golden::fnv1a_bytes(&b))
+    format!("{:016x}", crate::input::fnv1a_bytes(&b))
 }
 
 /// The resolved closed-form comparison (kept in the manifest so a merge can write it).

@@ -16,7 +16,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<Report> {
 /// As [`merge`]; also copies the shards' traces; `plots = false` skips the figures.
 pub fn merge_with(dirs: &[PathBuf], out: &Path, plots: bool) -> anyhow::Result<Report> {
     let t0 = std::time::Instant::now();
-    let ierr = |m: String| anyhow::Error::from(crate::golden::InputError(m));
+    let ierr = |m: String| anyhow::Error::from(crate::input::InputError(m));
     if dirs.is_empty() {
         return Err(ierr("campaign merge: give the shard directories".into()));
     }

@@ -26,7 +26,7 @@ use super::execute::{self, Report};
 use super::manifest::write_atomic;
 use super::resolve::Campaign;
 use super::slurm::{self, PLAN_FILE, PlanFile};
-use crate::golden::InputError;
+use crate::input::InputError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;

@@ -88,7 +88,7 @@ pub fn realisation_seed(campaign_seed: u64, r: u32) -> u64 {
 impl Campaign {
     /// Reads and resolves a campaign file: errors name the file and field (exit 2).
     pub fn load(file: &Path) -> anyhow::Result<Campaign> {
-        let text = crate::scenario::read_input(file)
+        let text = crate::input::read_input(file)
             .map_err(|e| cerr(file, "", format!("cannot read: {e}")))?;
         let spec: CampaignSpec = serde_path_to_error::deserialize(toml::Deserializer::new(&text))
             .map_err(|e| {
@@ -108,7 +108,7 @@ impl Campaign {
 
     fn resolve(file: &Path, text: &str, spec: CampaignSpec) -> anyhow::Result<Campaign> {
         let base = file.parent().unwrap_or(Path::new(".")).join(&spec.base);
-        let btext = crate::scenario::read_input(&base).map_err(|e| {
+        let btext = crate::input::read_input(&base).map_err(|e| {
             cerr(
                 file,
                 "base",

@@ -22,7 +22,7 @@
 
 use super::manifest::write_atomic;
 use super::resolve::Campaign;
-use crate::golden::InputError;
+use crate::input::InputError;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

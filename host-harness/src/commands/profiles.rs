@@ -72,7 +72,7 @@ pub fn turnout_cmd(
     (plot, sections): (Option<&Path>, Option<&str>),
 ) -> anyhow::Result<ExitCode> {
     use railsim_harness::profiles::turnout::CrossingSide;
-    use railsim_harness::profiles::{table as pt, turnout_command as tc};
+    use railsim_harness::profiles::{table as pt, turnout_command as tc, turnout_plots as tp};
     let side = match side {
         "left" => CrossingSide::Left,
         "right" => CrossingSide::Right,
@@ -107,12 +107,12 @@ pub fn turnout_cmd(
     // `--sections` is read before the build and checked against the panel after it,
     // before anything is written.
     let sections = sections
-        .map(tc::parse_sections)
+        .map(tp::parse_sections)
         .transpose()
         .map_err(InputError)?;
     let b = tc::build(&r).map_err(InputError)?;
     if let Some(list) = &sections {
-        tc::check_sections(list, &b.zone.positions).map_err(InputError)?;
+        tp::check_sections(list, &b.zone.positions).map_err(InputError)?;
     }
     // Both files are whole before either replaces anything.
     let zone_csv = b.zone.csv(&b.head);
@@ -122,7 +122,7 @@ pub fn turnout_cmd(
     for l in &b.head {
         say!("{l}");
     }
-    let h = tc::carrying_height(&b.zone, if side == CrossingSide::Left { 0 } else { 1 }, 0.0);
+    let h = tp::carrying_height(&b.zone, if side == CrossingSide::Left { 0 } else { 1 }, 0.0);
     let (lo, hi) = h
         .iter()
         .fold((f64::MAX, f64::MIN), |(a, c), &x| (a.min(x), c.max(x)));
@@ -137,7 +137,7 @@ pub fn turnout_cmd(
         table.display()
     );
     if let Some(p) = plot {
-        for f in tc::plots(&b, side, p, sections.as_deref())? {
+        for f in tp::plots(&b, side, p, sections.as_deref())? {
             say!("plot: {}", f.display());
         }
     }

@@ -352,7 +352,7 @@ pub fn vehicle(name_or_file: &str) -> Result<VehicleParams> {
         None => {
             let path = std::path::Path::new(name_or_file);
             if !path.exists() {
-                return Err(crate::golden::InputError(format!(
+                return Err(crate::input::InputError(format!(
                     "--vehicle: '{name_or_file}' is neither a preset ({}) nor a file",
                     crate::vehicle::PRESETS
                         .iter()

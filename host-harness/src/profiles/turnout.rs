@@ -454,7 +454,7 @@ impl LoadedZone {
     /// Reads and validates the zone CSV at `path`.
     pub fn load(path: &std::path::Path) -> Result<LoadedZone, String> {
         let text =
-            crate::scenario::read_input(path).map_err(|e| format!("{}: {e}", path.display()))?;
+            crate::input::read_input(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let table = ZoneTable::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
         // FNV-1a of the text.
         let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
@@ -484,7 +484,7 @@ impl LoadedZone {
     /// The run-time positions and rows in `T`, made once per zone and precision and kept
     /// for the process's life (a simulation borrows them for `'static`).
     pub fn run_data<T: railsim_kernel::Real>(&self) -> &'static (Vec<T>, Vec<T>) {
-        crate::runner::kept_for_process(vec![self.hash], || self.table.run_data::<T>())
+        crate::kept::kept_for_process(vec![self.hash], || self.table.run_data::<T>())
     }
 
     /// The kernel's zone over the run-time data, at the table's origin.

@@ -76,7 +76,7 @@ pub fn read_design(
     m: &Mounting,
     reach_from_centre: f64,
 ) -> Result<ReadDesign, String> {
-    let text = crate::scenario::read_input(path)
+    let text = crate::input::read_input(path)
         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
     let f: DesignFile = toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     let at = |what: &str| format!("{}: {what}", path.display());
@@ -274,10 +274,6 @@ pub fn build(r: &Request) -> Result<Built, String> {
     })
 }
 
-pub use super::turnout_plots::{
-    MAX_SECTIONS, carrying_height, check_sections, heads, nearest, parse_sections, plots,
-};
-
 /// The default rail origin (CONTACT's placement of the S&C benchmark data) [m].
 pub fn default_rail_origin() -> f64 {
     CONTACT_RAIL_ORIGIN
@@ -285,6 +281,7 @@ pub fn default_rail_origin() -> f64 {
 
 #[cfg(test)]
 mod tests {
+    use super::super::turnout_plots::*;
     use super::*;
     use crate::plot;
     use crate::profiles::points::Side;

@@ -212,7 +212,7 @@ fn plot_sections(b: &Built, sections: Option<&[f64]>, path: &Path) -> anyhow::Re
     );
     let wanted: Vec<(f64, bool)> = match sections {
         Some(list) => {
-            check_sections(list, s).map_err(crate::golden::InputError)?;
+            check_sections(list, s).map_err(crate::input::InputError)?;
             list.iter().map(|&x| (x, true)).collect()
         }
         None => (0..5)

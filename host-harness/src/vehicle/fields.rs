@@ -671,7 +671,7 @@ pub static FIELDS: &[Field] = &[
             options: &["conical", "table", "profiles"],
             get: |v| match v.contact.profile {
                 Profile::Conical(_) => "conical",
-                Profile::Table(_) if super::show::builtin_profiles(v).is_some() => "profiles",
+                Profile::Table(_) if builtin_profiles(v).is_some() => "profiles",
                 Profile::Table(_) => "table",
             },
             // A table is set with its file ([`super::build`]); this only makes a cone.
@@ -850,6 +850,20 @@ pub fn suggest(path: &str) -> Option<&'static str> {
         .map(|f| (distance(path, f.path), f.path))
         .min()?;
     (best.0 <= (path.len() / 3).max(2)).then_some(best.1)
+}
+
+/// The `contact.profile` value that makes `v`'s contact table again, if it is one of the
+/// kernel's built-in tables (the presets' S1002 on 60E1 1:40 at 460 or 430 mm): reading
+/// it tabulates the same profiles at the wheel radius, bit for bit
+/// (`tests/tests/contact_geometry.rs` regenerates the built-in tables).
+pub fn builtin_profiles(v: &VehicleParams) -> Option<&'static str> {
+    use railsim_kernel::contact::tables;
+    let r0 = v.wheel_radius;
+    (matches!(v.contact.profile, Profile::Table(_))
+        && tables::built_in(r0).is_some_and(|rows| v.contact.profile == tables::profile(rows, r0)))
+        .then_some(
+            "{ kind = \"profiles\", wheel = \"S1002\", rail = \"60E1\", inclination = \"1:40\", gauge = \"1435 mm\", flange_back = \"1360 mm\" }",
+        )
 }
 
 #[cfg(test)]

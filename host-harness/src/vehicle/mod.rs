@@ -26,8 +26,8 @@ pub mod check;
 pub mod fields;
 pub mod show;
 
+use crate::input::ScenarioError;
 use crate::locate;
-use crate::scenario::ScenarioError;
 use crate::units;
 use fields::{FIELDS, Field, Kind};
 use railsim_kernel::contact::profile::{Profile, Table};
@@ -120,7 +120,7 @@ impl ProfilesSpec {
     /// A preset's real profiles as profiles to tabulate at the vehicle's final wheel
     /// radius, so that `wheel.radius = "450 mm"` moves the contact geometry with it.
     fn of_preset(v: &VehicleParams, layer: usize) -> Option<Self> {
-        show::builtin_profiles(v).map(|_| Self::presets(layer))
+        fields::builtin_profiles(v).map(|_| Self::presets(layer))
     }
 }
 
@@ -307,7 +307,7 @@ impl Builder {
                 }
                 let dir = self.layers[layer].file.parent().unwrap_or(Path::new("."));
                 let csv = dir.join(file);
-                let text = crate::scenario::read_input(&csv).map_err(|e| {
+                let text = crate::input::read_input(&csv).map_err(|e| {
                     self.err(
                         layer,
                         "contact.profile.table",
@@ -796,7 +796,7 @@ fn base(preset: Option<&Preset>) -> VehicleParams {
 
 /// Reads and parses a TOML file (syntax errors with line and column).
 fn read_table(path: &Path) -> Result<(toml::Table, String), ScenarioError> {
-    let text = crate::scenario::read_input(path).map_err(|e| ScenarioError {
+    let text = crate::input::read_input(path).map_err(|e| ScenarioError {
         file: path.into(),
         line: None,
         column: None,

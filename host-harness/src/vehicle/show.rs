@@ -3,10 +3,9 @@
 //! most readable unit whose text reads back exactly, else in SI), and the field
 //! reference of `docs/vehicle.md`, generated from [`super::fields::FIELDS`].
 
-use super::fields::{FIELDS, Field, Kind};
+use super::fields::{FIELDS, Field, Kind, builtin_profiles};
 use super::{PRESETS, Preset};
 use crate::units::{self, Dim};
-use railsim_kernel::contact::profile::Profile;
 use railsim_kernel::vehicle::characteristic::Characteristic;
 use railsim_kernel::vehicle::params::VehicleParams;
 use std::fmt::Write;
@@ -147,20 +146,6 @@ pub fn vehicle_file(v: &VehicleParams, title: &str, about: &str) -> String {
         let _ = writeln!(out, "{line:<44} # {}", f.doc);
     }
     out
-}
-
-/// The `contact.profile` value that makes `v`'s contact table again, if it is one of the
-/// kernel's built-in tables (the presets' S1002 on 60E1 1:40 at 460 or 430 mm): reading
-/// it tabulates the same profiles at the wheel radius, bit for bit
-/// (`tests/tests/contact_geometry.rs` regenerates the built-in tables).
-pub fn builtin_profiles(v: &VehicleParams) -> Option<&'static str> {
-    use railsim_kernel::contact::tables;
-    let r0 = v.wheel_radius;
-    (matches!(v.contact.profile, Profile::Table(_))
-        && tables::built_in(r0).is_some_and(|rows| v.contact.profile == tables::profile(rows, r0)))
-        .then_some(
-            "{ kind = \"profiles\", wheel = \"S1002\", rail = \"60E1\", inclination = \"1:40\", gauge = \"1435 mm\", flange_back = \"1360 mm\" }",
-        )
 }
 
 /// The preset `p` as a vehicle file.

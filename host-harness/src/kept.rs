@@ -1,0 +1,29 @@
+//! Run-time arrays kept for the life of the process: what a simulation borrows for
+//! `'static` (a turnout's zone rows, a support profile) is made once per content and
+//! precision and shared by every run that uses it (a campaign's runs, an FMU's
+//! instances).
+
+/// `make()`'s value for `key` (and the value's type), made once and kept for the process's
+/// life: the run-time arrays a simulation borrows for `'static` (a turnout's zone rows,
+/// a support profile), shared by every run of a campaign that uses them.
+pub fn kept_for_process<V: std::any::Any + Send + Sync>(
+    key: Vec<u64>,
+    make: impl FnOnce() -> V,
+) -> &'static V {
+    use std::any::{Any, TypeId};
+    use std::collections::HashMap;
+    use std::sync::{Mutex, OnceLock};
+    type Cache = Mutex<HashMap<(Vec<u64>, TypeId), &'static (dyn Any + Send + Sync)>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let mut m = CACHE
+        .get_or_init(Default::default)
+        .lock()
+        .unwrap_or_else(|p| p.into_inner());
+    let k = (key, TypeId::of::<V>());
+    if let Some(v) = m.get(&k).and_then(|a| a.downcast_ref::<V>()) {
+        return v;
+    }
+    let v: &'static V = Box::leak(Box::new(make()));
+    m.insert(k, v);
+    v
+}
