@@ -263,9 +263,13 @@ impl Setup {
                 let dir = path.parent().unwrap_or(Path::new("."));
                 let list = t.panel_list().map_err(|e| err(path, "track.turnout", e))?;
                 let mut panels = Vec::with_capacity(list.len());
-                for (zone, at, field) in &list {
+                for p in &list {
+                    let (zone, at, field) = (&p.zone, &p.at, &p.field);
                     let mut z = crate::profiles::turnout::LoadedZone::load(&dir.join(zone))
                         .map_err(|e| err(path, &format!("{field}.zone"), e))?;
+                    if p.mirror {
+                        z = z.mirrored();
+                    }
                     if let Some(at) = at {
                         if !railsim_kernel::Distance::representable(at.0) {
                             return Err(err(

@@ -263,6 +263,10 @@ pub struct TurnoutSpec {
     /// Track position of the zone's s = 0 (default: the CSV's `origin`).
     #[serde(default)]
     pub at: Option<Length>,
+    /// The zone mirrored: its left and right rails swapped (a turnout of the other hand,
+    /// or the diverging route through the same panel).
+    #[serde(default)]
+    pub mirror: bool,
     /// Or the turnout's panels, each a zone CSV at its position.
     #[serde(default)]
     pub panels: Vec<PanelSpec>,
@@ -276,21 +280,44 @@ pub struct PanelSpec {
     /// Track position of the panel's s = 0 (default: its CSV's `origin`).
     #[serde(default)]
     pub at: Option<Length>,
+    /// The panel mirrored (left and right rails swapped).
+    #[serde(default)]
+    pub mirror: bool,
+}
+
+/// One panel as [`TurnoutSpec::panel_list`] gives it.
+#[derive(Debug, Clone)]
+pub struct PanelPlace {
+    pub zone: String,
+    pub at: Option<Length>,
+    pub mirror: bool,
+    /// The field's name, for errors.
+    pub field: String,
 }
 
 impl TurnoutSpec {
-    /// The panels as (zone file, position, field name for errors): the one `zone` or
-    /// the `panels`; an error if neither or both are given.
-    pub fn panel_list(&self) -> Result<Vec<(String, Option<Length>, String)>, String> {
+    /// The panels: the one `zone` or the `panels`; an error if neither or both are
+    /// given.
+    pub fn panel_list(&self) -> Result<Vec<PanelPlace>, String> {
         match (&self.zone, self.panels.is_empty()) {
-            (Some(z), true) => Ok(vec![(z.clone(), self.at, "track.turnout".into())]),
-            (None, false) if self.at.is_none() => Ok(self
+            (Some(z), true) => Ok(vec![PanelPlace {
+                zone: z.clone(),
+                at: self.at,
+                mirror: self.mirror,
+                field: "track.turnout".into(),
+            }]),
+            (None, false) if self.at.is_none() && !self.mirror => Ok(self
                 .panels
                 .iter()
                 .enumerate()
-                .map(|(i, p)| (p.zone.clone(), p.at, format!("track.turnout.panels[{i}]")))
+                .map(|(i, p)| PanelPlace {
+                    zone: p.zone.clone(),
+                    at: p.at,
+                    mirror: p.mirror,
+                    field: format!("track.turnout.panels[{i}]"),
+                })
                 .collect()),
-            (None, false) => Err("`at` belongs to each panel, not to `panels`".into()),
+            (None, false) => Err("`at` and `mirror` belong to each panel, not to `panels`".into()),
             (Some(_), false) => Err("give `zone` or `panels`, not both".into()),
             (None, true) => Err("give `zone` (one CSV) or `panels`".into()),
         }

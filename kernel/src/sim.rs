@@ -628,22 +628,22 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     (
         "w1l_body",
         "1",
-        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 1 left",
+        "rail body under the tread point: 0 no load, 1 running rail, 2 switch rail or nose, wheelset 1 left",
     ),
     (
         "w1l_body2",
         "1",
-        "rail body under the other contact (0 none), wheelset 1 left",
+        "rail body under the flange point (0 no load), wheelset 1 left",
     ),
     (
         "w1l_cp_wheel",
         "m",
-        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 1 left",
+        "tread point position on the wheel from the tape circle, + towards the flange, wheelset 1 left",
     ),
     (
         "w1l_cp_rail",
         "m",
-        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 1 left",
+        "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 1 left",
     ),
     (
         "w1r_contacts",
@@ -653,22 +653,22 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     (
         "w1r_body",
         "1",
-        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 1 right",
+        "rail body under the tread point: 0 no load, 1 running rail, 2 switch rail or nose, wheelset 1 right",
     ),
     (
         "w1r_body2",
         "1",
-        "rail body under the other contact (0 none), wheelset 1 right",
+        "rail body under the flange point (0 no load), wheelset 1 right",
     ),
     (
         "w1r_cp_wheel",
         "m",
-        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 1 right",
+        "tread point position on the wheel from the tape circle, + towards the flange, wheelset 1 right",
     ),
     (
         "w1r_cp_rail",
         "m",
-        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 1 right",
+        "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 1 right",
     ),
     (
         "w2l_contacts",
@@ -678,22 +678,22 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     (
         "w2l_body",
         "1",
-        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 2 left",
+        "rail body under the tread point: 0 no load, 1 running rail, 2 switch rail or nose, wheelset 2 left",
     ),
     (
         "w2l_body2",
         "1",
-        "rail body under the other contact (0 none), wheelset 2 left",
+        "rail body under the flange point (0 no load), wheelset 2 left",
     ),
     (
         "w2l_cp_wheel",
         "m",
-        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 2 left",
+        "tread point position on the wheel from the tape circle, + towards the flange, wheelset 2 left",
     ),
     (
         "w2l_cp_rail",
         "m",
-        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 2 left",
+        "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 2 left",
     ),
     (
         "w2r_contacts",
@@ -703,22 +703,22 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     (
         "w2r_body",
         "1",
-        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 2 right",
+        "rail body under the tread point: 0 no load, 1 running rail, 2 switch rail or nose, wheelset 2 right",
     ),
     (
         "w2r_body2",
         "1",
-        "rail body under the other contact (0 none), wheelset 2 right",
+        "rail body under the flange point (0 no load), wheelset 2 right",
     ),
     (
         "w2r_cp_wheel",
         "m",
-        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 2 right",
+        "tread point position on the wheel from the tape circle, + towards the flange, wheelset 2 right",
     ),
     (
         "w2r_cp_rail",
         "m",
-        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 2 right",
+        "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 2 right",
     ),
     (
         "w3l_contacts",
@@ -728,22 +728,22 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     (
         "w3l_body",
         "1",
-        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 3 left",
+        "rail body under the tread point: 0 no load, 1 running rail, 2 switch rail or nose, wheelset 3 left",
     ),
     (
         "w3l_body2",
         "1",
-        "rail body under the other contact (0 none), wheelset 3 left",
+        "rail body under the flange point (0 no load), wheelset 3 left",
     ),
     (
         "w3l_cp_wheel",
         "m",
-        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 3 left",
+        "tread point position on the wheel from the tape circle, + towards the flange, wheelset 3 left",
     ),
     (
         "w3l_cp_rail",
         "m",
-        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 3 left",
+        "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 3 left",
     ),
     (
         "w3r_contacts",
@@ -753,22 +753,22 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     (
         "w3r_body",
         "1",
-        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 3 right",
+        "rail body under the tread point: 0 no load, 1 running rail, 2 switch rail or nose, wheelset 3 right",
     ),
     (
         "w3r_body2",
         "1",
-        "rail body under the other contact (0 none), wheelset 3 right",
+        "rail body under the flange point (0 no load), wheelset 3 right",
     ),
     (
         "w3r_cp_wheel",
         "m",
-        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 3 right",
+        "tread point position on the wheel from the tape circle, + towards the flange, wheelset 3 right",
     ),
     (
         "w3r_cp_rail",
         "m",
-        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 3 right",
+        "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 3 right",
     ),
     (
         "w4l_contacts",
@@ -778,22 +778,22 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     (
         "w4l_body",
         "1",
-        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 4 left",
+        "rail body under the tread point: 0 no load, 1 running rail, 2 switch rail or nose, wheelset 4 left",
     ),
     (
         "w4l_body2",
         "1",
-        "rail body under the other contact (0 none), wheelset 4 left",
+        "rail body under the flange point (0 no load), wheelset 4 left",
     ),
     (
         "w4l_cp_wheel",
         "m",
-        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 4 left",
+        "tread point position on the wheel from the tape circle, + towards the flange, wheelset 4 left",
     ),
     (
         "w4l_cp_rail",
         "m",
-        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 4 left",
+        "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 4 left",
     ),
     (
         "w4r_contacts",
@@ -803,22 +803,22 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
     (
         "w4r_body",
         "1",
-        "rail body under the main contact: 0 none, 1 running rail, 2 switch rail or nose, wheelset 4 right",
+        "rail body under the tread point: 0 no load, 1 running rail, 2 switch rail or nose, wheelset 4 right",
     ),
     (
         "w4r_body2",
         "1",
-        "rail body under the other contact (0 none), wheelset 4 right",
+        "rail body under the flange point (0 no load), wheelset 4 right",
     ),
     (
         "w4r_cp_wheel",
         "m",
-        "main contact position on the wheel from the tape circle, + towards the flange, wheelset 4 right",
+        "tread point position on the wheel from the tape circle, + towards the flange, wheelset 4 right",
     ),
     (
         "w4r_cp_rail",
         "m",
-        "main contact position on the rail from the centred tape circle, + towards the field side, wheelset 4 right",
+        "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 4 right",
     ),
 ];
 

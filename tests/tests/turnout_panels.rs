@@ -276,28 +276,11 @@ fn s2_t11_through_the_switch() {
     assert!((7.0e3..8.5e3).contains(&peak(&fine, 3, lo, hi)));
     assert!((2.5e-3..3.2e-3).contains(&peak(&fine, 4, lo, hi)));
 
-    // The same panel on the right (its rows mirrored, the_switch_panel_from_its_design
-    // checks the geometry): the right wheel sees what the left one did, the wheelset
-    // moves the other way.
-    let z = railsim_harness::profiles::turnout::LoadedZone::load(&left)
-        .unwrap()
-        .table;
-    let mirrored = ZoneTable {
-        sections: z
-            .sections
-            .iter()
-            .map(|[l, r]| [r.clone(), l.clone()])
-            .collect(),
-        bodies: z
-            .bodies
-            .iter()
-            .map(|[l, r]| [r.clone(), l.clone()])
-            .collect(),
-        ..z
-    };
-    let right = dir.join("right.csv");
-    std::fs::write(&right, mirrored.csv(&[])).unwrap();
-    let m = run(&dir, "sw-right", &turnout(&right), 100.0, 0.05, &ch);
+    // The same panel on the right (`mirror = true`: its rows mirrored,
+    // the_switch_panel_from_its_design checks the geometry): the right wheel sees what
+    // the left one did, the wheelset moves the other way.
+    let mirrored = format!("{}\nmirror = true", turnout(&left));
+    let m = run(&dir, "sw-right", &mirrored, 100.0, 0.05, &ch);
     let (ql, qr) = (q(&fine), peak(&m, 2, lo, hi));
     let (yl, yr) = (
         fine[4].iter().copied().fold(f64::MIN, f64::max),
@@ -338,7 +321,14 @@ fn turnout_panels_refused() {
                 "at = \"55 m\"\npanels = [{{ zone = \"{}\" }}]",
                 sw.display()
             ),
-            "belongs to each panel",
+            "belong to each panel",
+        ),
+        (
+            format!(
+                "mirror = true\npanels = [{{ zone = \"{}\" }}]",
+                sw.display()
+            ),
+            "`at` and `mirror` belong to each panel",
         ),
         (String::new(), "give `zone`"),
         (
@@ -668,7 +658,7 @@ fn the_s2_check_rail_is_never_reached() {
 }
 
 /// The per-wheel contact outputs and the contact transfers of S2's T11 through the whole
-/// turnout (f64): the leading wheel's main contact passes from the stock rail (body 1) to
+/// turnout (f64): the leading wheel's tread contact passes from the stock rail (body 1) to
 /// the switch rail (2) where the blade is as wide as its jump, and from the wing rail
 /// to the crossing nose with the jump the zone's own geometry has there; the channels
 /// say the same (docs/turnouts.md, "Contact outputs").
@@ -713,7 +703,7 @@ fn contact_outputs_through_the_s2_turnout() {
     assert!((59.5..62.375).contains(&end.at_m), "{}", end.at_m);
     assert!(end.jump_m.abs() < 0.2e-3, "{}", end.jump_m);
 
-    // The crossing: the committed zone's centred (Δy = 0) main point changes body across
+    // The crossing: the committed zone's centred (Δy = 0) tread point changes body across
     // one section interval; the run's transfer lies in it and jumps as the geometry does
     // (the run's |Δy| stays below 0.3 mm there and cp_rail changes by at most 0.8 mm per
     // mm of Δy: ± 0.5 mm).
@@ -751,14 +741,18 @@ fn contact_outputs_through_the_s2_turnout() {
     assert_eq!(s.panels[1].max_abs_cp_jump_m, cr.jump_m.abs());
 
     // The channels: one point (the tread) on the plain track before the switch, never
-    // more than two, a body exactly where there is contact, body 2 only inside the panels.
+    // more than two, a body for each loaded point, body 2 only inside the panels.
     let ws1 = |s_c: f64| s_c + 10.78;
     let rows = tr[0].iter().zip(&tr[1]).zip(&tr[2]).zip(&tr[3]);
     for (((&s_c, &n), &b), &b2) in rows {
         let x = ws1(s_c);
         assert!(n == 0.0 || n == 1.0 || n == 2.0, "{n}");
-        assert_eq!(b == 0.0, n == 0.0, "at {x} m");
-        assert_eq!(b2 == 0.0, n < 2.0, "at {x} m");
+        // Each loaded point has its body.
+        assert_eq!(
+            n,
+            f64::from(u8::from(b != 0.0) + u8::from(b2 != 0.0)),
+            "at {x} m"
+        );
         if x < 54.7 {
             assert_eq!((n, b), (1.0, 1.0), "at {x} m");
         }
@@ -780,4 +774,99 @@ fn setup_zone(p: &Path) -> ZoneTable {
         .unwrap()
         .table
         .clone()
+}
+
+/// S2's turnout on its diverging route (`fixtures/scenarios/s2-manchester-t11-diverging.toml`:
+/// the switch panel mirrored onto the right rail, R 245 m to the left, uncanted, 45 km/h;
+/// the crossing left out, as its file says): the outer (right) wheels take the curved
+/// switch rail, the left ones none; past the switch, where the whole vehicle is in the
+/// curve, the leading wheelset is where the independent quasi-static curving solver
+/// (`railsim curving`) puts it; the switch raises the leading outer wheel's Y/Q over the
+/// same route without it.
+#[test]
+fn s2_t11_on_the_diverging_route() {
+    let p = fixtures().join("scenarios/s2-manchester-t11-diverging.toml");
+    let sc = Scenario::load(&p).unwrap();
+    let ch = ["ws1_y", "ws1_aoa", "w1r_y"];
+    let (s, tr) = runner::run_with_traces::<f64>(&sc, &p, None, &ch).unwrap();
+    // The mirrored panel's transfers are all on the right.
+    assert!(
+        s.transfers.iter().all(|t| t.wheel.ends_with('r')),
+        "{:?}",
+        s.transfers
+    );
+    let w1r = s.transfers.iter().find(|t| t.wheel == "w1r").unwrap();
+    eprintln!(
+        "w1r at {:.3} m: body {} -> {}, jump {:+.2} mm; switch panel max |Y/Q| {:.3}",
+        w1r.at_m,
+        w1r.from,
+        w1r.to,
+        w1r.jump_m * 1e3,
+        s.panels[0].max_abs_yq
+    );
+    assert_eq!((w1r.from, w1r.to), (1, 2));
+    assert!((55.0..62.4).contains(&w1r.at_m), "{}", w1r.at_m);
+
+    // Carbody s 66.5 … 70 m: every wheelset in the curve (55.5 … 80.88 m), the leading
+    // one 11 m past the curve's start and past the switch panel. The quasi-static curving
+    // solver (`railsim curving`: R 245 m, no cant, 45 km/h, the scenario's vehicle) gives
+    // the steady state (measured 4.814 mm outwards, 9.145 mrad, the outer wheel's Y
+    // 26.796 kN). The run is not wholly settled (its rear wheelset is in the switch
+    // panel): its leading wheelset stays within 0.02 mm and 0.01 mrad over the window, Y
+    // within ±0.2 kN; so 0.05 mm, 0.1 mrad and 1 kN.
+    let setup = runner::Setup::new(&sc, &p).unwrap();
+    let case = railsim_harness::dynamics::curving::Case {
+        radius: 245.0,
+        cant: 0.0,
+        speed: railsim_harness::dynamics::curving::SpeedOf::Speed(45.0 / 3.6),
+    };
+    let e = railsim_kernel::track::geometry::DEFAULT_RAIL_CENTRES;
+    let q = &railsim_harness::dynamics::curving::table(&setup.vehicle, &[case], e).unwrap()[0];
+    let ws = &q.wheelsets[0];
+    let mean = |k: usize| {
+        let v: Vec<f64> = tr[0]
+            .iter()
+            .zip(&tr[k])
+            .filter(|(s, _)| (66.5..=70.0).contains(*s))
+            .map(|(_, v)| *v)
+            .collect();
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    // Left curve: outwards is −y, the right wheel is the outer one.
+    let (y, aoa, yr) = (-mean(1), -mean(2), mean(3));
+    eprintln!(
+        "in the curve: ws1 y {:.3} mm (steady {:.3}), aoa {:.3} mrad ({:.3}), w1r Y {:.3} kN ({:.3})",
+        y * 1e3,
+        ws.y_mm,
+        aoa * 1e3,
+        ws.aoa_mrad,
+        yr / 1e3,
+        ws.y_outer_kn
+    );
+    assert!((ws.y_mm - 4.814).abs() < 0.01 && ws.flange_outer, "{ws:?}");
+    assert!((y * 1e3 - ws.y_mm).abs() < 0.05, "{y}");
+    assert!((aoa * 1e3 - ws.aoa_mrad).abs() < 0.1, "{aoa}");
+    assert!((yr / 1e3 - ws.y_outer_kn).abs() < 1.0, "{yr}");
+
+    // The same route without the switch: the switch's blade raises the leading outer
+    // wheel's Y/Q where its flange meets it (measured 0.714 against 0.416).
+    let text = std::fs::read_to_string(&p).unwrap();
+    let (head, rest) = text.split_once("[track.turnout]").unwrap();
+    let (_, tail) = rest.split_once("\n]\n").unwrap();
+    let plain = format!("{head}{tail}").replace(
+        "../turnouts/",
+        &format!("{}/", fixtures().join("turnouts").display()),
+    );
+    let dir = std::env::temp_dir().join(format!("railsim-diverging-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let pp = dir.join("plain.toml");
+    std::fs::write(&pp, plain).unwrap();
+    let sp = runner::run::<f64>(&Scenario::load(&pp).unwrap(), &pp, None).unwrap();
+    eprintln!(
+        "max |Y/Q|: {:.3} through the switch, {:.3} on the plain curve",
+        s.panels[0].max_abs_yq, sp.max_abs_yq
+    );
+    // At least 30 % more (measured 72 %): where the outer flange meets the blade.
+    assert!(s.panels[0].max_abs_yq > 1.3 * sp.max_abs_yq);
+    let _ = std::fs::remove_dir_all(&dir);
 }

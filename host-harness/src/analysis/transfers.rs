@@ -1,13 +1,16 @@
-//! **Contact transfers** in a turnout: where a wheel's main contact passes from one rail
+//! **Contact transfers** in a turnout: where a wheel's tread contact passes from one rail
 //! body to another (the stock rail to the switch rail, the wing rail to the crossing
 //! nose), and how far its point on the rail jumps there — the "contact point jump" of
 //! turnout studies, the jump of the contact position on the rail at the load transfer.
 //!
-//! Per wheel, from the output samples: the main contact's rail body (`wNs_body`, the
-//! kernel's numbering in `railsim_kernel::contact::zone`) and its position on the rail
-//! (`wNs_cp_rail`, + towards the field side). A **transfer** is a change of body between
-//! two samples in contact (a wheel that flies over the flangeway and lands on the nose
-//! makes one transfer; samples without contact are skipped).
+//! Per wheel, from the output samples: the rail body under the tread point (`wNs_body`,
+//! the kernel's numbering in `railsim_kernel::contact::zone`; 0 while the tread carries
+//! no load) and its position on the rail (`wNs_cp_rail`, + towards the field side). A
+//! **transfer** is a change of that body between two samples with the tread in contact
+//! (a wheel that flies over the flangeway and lands on the nose makes one transfer;
+//! samples without tread contact are skipped). The flange point is not followed: a
+//! flange pressing the switch rail's gauge face while the tread still runs on the stock
+//! rail is not a transfer.
 //!
 //! **Its jump** is measured across the zone's section interval where the body changes:
 //! the kernel interpolates the geometry linearly between two sections, so a contact on
@@ -25,12 +28,14 @@ use railsim_kernel::sim::Outputs;
 use std::collections::VecDeque;
 
 /// How far back [m] each wheel's samples are kept for a transfer's "before" value: more
-/// than a section interval plus a flight over a crossing's flangeway.
+/// than a section interval plus a flight over a crossing's flangeway (S4's leading wheel
+/// flies 3.5 m across its switch's transfer); a tread without load for longer (the
+/// flange alone in a curve) makes no transfer when it touches again.
 const HISTORY_M: f64 = 5.0;
 /// Transfers recorded per run at most (a run that keeps flipping is reported by count).
 pub const MAX_TRANSFERS: usize = 256;
 
-/// One transfer of a wheel's main contact.
+/// One transfer of a wheel's tread contact.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Transfer {
     /// The wheel: `w1l` … `w4r`.
@@ -41,7 +46,7 @@ pub struct Transfer {
     /// The rail bodies before and after.
     pub from: u8,
     pub to: u8,
-    /// The main contact's position on the rail [m] before and after the section interval
+    /// The tread contact's position on the rail [m] before and after the section interval
     /// (module docs), and their difference.
     pub cp_before_m: f64,
     pub cp_after_m: f64,
@@ -107,10 +112,15 @@ impl Transfers {
                     i += 1;
                 }
             }
+            // Only what lies within HISTORY_M behind counts: a tread that carried no load
+            // for longer (the flange alone in a curve) starts afresh.
+            let h = &mut self.history[j];
+            while h.front().is_some_and(|x| x.0 < s - HISTORY_M) {
+                h.pop_front();
+            }
             if body == 0 {
                 continue;
             }
-            let h = &mut self.history[j];
             let last = h.back().map(|b| b.1);
             if let Some(from) = last.filter(|&b| b != body) {
                 let interval = self.interval(s);
@@ -140,11 +150,7 @@ impl Transfers {
                     _ => self.record(transfer),
                 }
             }
-            let h = &mut self.history[j];
-            h.push_back((s, body, cp));
-            while h.front().is_some_and(|x| x.0 < s - HISTORY_M) {
-                h.pop_front();
-            }
+            self.history[j].push_back((s, body, cp));
         }
     }
 
@@ -228,6 +234,9 @@ mod tests {
         at(&mut tr, 2.1, 0, 0.015);
         at(&mut tr, 2.2, 2, -0.01);
         at(&mut tr, 2.3, 2, -0.012);
+        // The tread without load for more than HISTORY_M, then on body 1: no transfer.
+        at(&mut tr, 2.4, 0, 0.0);
+        at(&mut tr, 7.4, 1, 0.02);
         let (t, _) = tr.finish();
         assert_eq!(t.len(), 1);
         assert_eq!((t[0].wheel.as_str(), t[0].from, t[0].to), ("w2r", 1, 2));

@@ -247,6 +247,24 @@ impl ZoneTable {
         }
     }
 
+    /// The same zone with its left and right rails swapped: each side's rows are its own
+    /// wheel's (Δy outwards), so swapping them mirrors the track about its centreline (a
+    /// left-hand panel becomes the right-hand one: the_switch_panel_from_its_design
+    /// checks that a switch built on the right is this to 1e-12).
+    pub fn mirrored(&self) -> ZoneTable {
+        let swap = |v: &[Vec<TableRow>; 2]| [v[1].clone(), v[0].clone()];
+        ZoneTable {
+            origin: self.origin,
+            positions: self.positions.clone(),
+            sections: self.sections.iter().map(swap).collect(),
+            bodies: self
+                .bodies
+                .iter()
+                .map(|b| [b[1].clone(), b[0].clone()])
+                .collect(),
+        }
+    }
+
     /// Rows per section and side.
     pub fn rows_per_side(&self) -> usize {
         self.sections.first().map_or(0, |s| s[0].len())
@@ -461,6 +479,15 @@ impl LoadedZone {
             (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
         });
         Ok(LoadedZone { table, hash })
+    }
+
+    /// The zone mirrored ([`ZoneTable::mirrored`]); its hash marks the mirroring, so the
+    /// run-time data of the two are kept apart.
+    pub fn mirrored(self) -> LoadedZone {
+        LoadedZone {
+            table: self.table.mirrored(),
+            hash: (self.hash ^ 0x6d69_7272_6f72).wrapping_mul(0x100_0000_01b3),
+        }
     }
 
     /// One zone of a turnout's panels, in order along the track (each at its own

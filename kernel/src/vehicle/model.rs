@@ -1270,8 +1270,7 @@ impl<T: Real> Model<T> {
                 }
                 if let Some(e) = out.as_deref_mut() {
                     // The points carrying load: the tread's, and the second point's or
-                    // the flange spring's; the main one is the more loaded (the tread's
-                    // on a tie).
+                    // the flange spring's, each on its rail body.
                     let n2 = if TWO_POINT { cfs2[j].normal } else { n_spring };
                     let (on1, on2) = (nf > T::ZERO, n2 > T::ZERO);
                     let labels = match (TWO_POINT, &fc.zone, &fc.zone_at[i]) {
@@ -1279,16 +1278,11 @@ impl<T: Real> Model<T> {
                         _ => [BODY_RUNNING; 2],
                     };
                     let on = |pressed: bool, body: u8| if pressed { body } else { 0 };
-                    let (bodies, cp) = if TWO_POINT && n2 > nf {
-                        ([on(on2, labels[1]), on(on1, labels[0])], ck2[j].pos)
-                    } else {
-                        ([on(on1, labels[0]), on(on2, labels[1])], c.pos)
-                    };
                     e.wheels[j] = WheelOut {
                         contacts: u8::from(on1) + u8::from(on2),
-                        bodies,
-                        cp_wheel: cp,
-                        cp_rail: c.dy - cp,
+                        bodies: [on(on1, labels[0]), on(on2, labels[1])],
+                        cp_wheel: c.pos,
+                        cp_rail: c.dy - c.pos,
                         q: fz,
                         y: -side * fy,
                         fx,

@@ -27,16 +27,16 @@ pub struct WheelOut<T: Real> {
     /// and flange parts both pressed in; the tread and the flange spring of a cone or a
     /// one-point table).
     pub contacts: u8,
-    /// The rail body under the main contact (the more loaded point) and under the other
-    /// one, 0 where there is none: 1 the running rail, 2 … the rails beside it towards
-    /// the gauge side in a contact zone (the switch rail, the crossing nose; numbering of
-    /// [`crate::contact::zone`]).
+    /// The rail body under the tread point and under the flange point (a two-point
+    /// wheel's flange part, or the flange spring), 0 where that point carries no load: 1
+    /// the running rail, 2 … the rails beside it towards the gauge side in a contact zone
+    /// (the switch rail, the crossing nose; numbering of [`crate::contact::zone`]).
     pub bodies: [u8; 2],
-    /// The main contact's position on the wheel from the tape circle, + towards the flange
-    /// [m] (with the flange spring: the tread point's, the spring's point is not
-    /// tabulated). Its jumps are the contact point's jumps.
+    /// The tread point's position on the wheel from the tape circle, + towards the flange
+    /// [m] (its place also while it carries no load). Its jumps are the contact point's
+    /// jumps: where the tread passes from one rail to the other.
     pub cp_wheel: T,
-    /// The main contact's position on the rail [m]: from where the centred wheel's tape
+    /// The tread point's position on the rail [m]: from where the centred wheel's tape
     /// circle stands over the rail, + towards the field side (Δy − `cp_wheel`).
     pub cp_rail: T,
 }
