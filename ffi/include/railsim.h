@@ -21,7 +21,7 @@
 #define RAILSIM_VEHICLE_US_TRANSIT 3
 
 // Number of output channels.
-#define RAILSIM_N_CHANNELS 138
+#define RAILSIM_N_CHANNELS 146
 
 // The smallest time step [s] `railsim_create_*` accept (the kernel's
 // `envelope::MIN_DT`): positive and normal in f32 too. Smaller → `RAILSIM_ERR_ARGUMENT`.
@@ -33,9 +33,13 @@
 // Numbers per row of a contact zone: Δy [m], then of the first (tread) and the second
 // (flange) contact point each: rolling radius r [m], sin γ, cos γ, contact position on
 // the wheel [m], rise [m]; then the rail body under each point (1 the running rail, 2 …
-// the rails beside it towards the gauge side; 0 for no second point) (the kernel's
-// `contact::zone::ROW_LEN`; `railsim_zone_row` makes a row from angles).
-#define RAILSIM_ZONE_ROW_LEN 13
+// the rails beside it towards the gauge side; 0 for no second point), and the side's
+// check-rail gap [m] (the kernel's `contact::zone::ROW_LEN`; `railsim_zone_row` makes a
+// row from angles).
+#define RAILSIM_ZONE_ROW_LEN 14
+
+// The check-rail gap [m] of a side without a check rail (`railsim_zone_row`).
+#define RAILSIM_NO_CHECK_RAIL 1.0
 
 // Most sections of one contact zone.
 #define RAILSIM_ZONE_MAX_SECTIONS 8192
@@ -246,7 +250,7 @@ enum railsim_status railsim_drop(struct railsim_sim *sim);
 
 // Bytes of zone memory (`railsim_set_zone`'s `zone_mem`) a zone of `n_sections`
 // sections and `rows_per_side` rows per section and side needs in a simulation of
-// `precision`: (n_sections + n_sections × 2 × rows_per_side × 13) × 4 (f32) or × 8
+// `precision`: (n_sections + n_sections × 2 × rows_per_side × 14) × 4 (f32) or × 8
 // (f64). 0 for an unknown precision or sizes outside 2 ..= `RAILSIM_ZONE_MAX_SECTIONS`
 // / 2 ..= `RAILSIM_ZONE_MAX_ROWS`.
 size_t railsim_zone_size(uint32_t precision, size_t n_sections, size_t rows_per_side);
@@ -261,10 +265,13 @@ size_t railsim_zone_align(void);
 // none (the row's second point is then the first one with the rise −1 m, the kernel's
 // `NO_SECOND_RISE`: never pressed in, and body 0; `second_body` is not read). Rail
 // bodies: 1 the running rail (a plain rail's), 2 ..= 9 the rails beside it towards the
-// gauge side (the switch rail, the crossing nose). The sines and cosines are the
-// kernel's (`contact::zone::encode_row`), so a zone built with this function is bit for
-// bit the one `railsim run` builds from the same CSV. Non-finite values or a body out
-// of range: `RAILSIM_ERR_ARGUMENT`.
+// gauge side (the switch rail, the crossing nose). `check_gap` [m]: how far the wheel may
+// move inwards from the centred wheelset before its flange back touches a check rail on
+// this side, the same in every row of a section's side; `RAILSIM_NO_CHECK_RAIL` for none.
+// The sines and cosines are the kernel's (`contact::zone::encode_row`), so a zone built
+// with this function is bit for bit the one `railsim run` builds from the same CSV.
+// Non-finite values, a body out of range or a gap outside 0 ..= 1 m:
+// `RAILSIM_ERR_ARGUMENT`.
 //
 // # Safety
 // `first` NULL or readable for 4 doubles; `second` NULL or readable for 4 doubles;
@@ -274,6 +281,7 @@ enum railsim_status railsim_zone_row(double dy,
                                      uint8_t first_body,
                                      const double *second,
                                      uint8_t second_body,
+                                     double check_gap,
                                      double *out,
                                      size_t out_len);
 
@@ -478,14 +486,14 @@ enum railsim_status railsim_settle(struct railsim_sim *sim,
 // `sim` as in [`railsim_drop`]; `out` NULL or writable.
 enum railsim_status railsim_output(struct railsim_sim *sim, uint32_t index, double *out);
 
-// All 138 channels into `buf` (`len` ≥ `RAILSIM_N_CHANNELS` doubles, aligned for
+// All 146 channels into `buf` (`len` ≥ `RAILSIM_N_CHANNELS` doubles, aligned for
 // `double`: a misaligned `buf` is `RAILSIM_ERR_ALIGNMENT`).
 //
 // # Safety
 // `sim` as in [`railsim_drop`]; `buf` NULL or writable for `len` doubles.
 enum railsim_status railsim_outputs(struct railsim_sim *sim, double *buf, size_t len);
 
-// Folds the 138 current output channels into the FNV-1a 64 state `*hash` (start with
+// Folds the 146 current output channels into the FNV-1a 64 state `*hash` (start with
 // `RAILSIM_FNV_OFFSET`): canonical bits of each value in the simulation's precision
 // (f32 bits for an f32 simulation), exactly as `railsim_kernel::scalar::Fnv1a::write_real`
 // over `Outputs::write_channels`, so a C run and a Rust run can be compared bit for bit.

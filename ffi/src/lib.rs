@@ -9,7 +9,7 @@
 //!   outputs exactly). One set of functions serves both; the handle records which it is.
 //! * **Time** is an integer step count: [`railsim_step`] takes N steps,
 //!   [`railsim_advance_to`] accepts only a `t_next` on the step grid.
-//! * **Outputs** are the kernel's 138 channels in `CHANNELS` order
+//! * **Outputs** are the kernel's 146 channels in `CHANNELS` order
 //!   ([`railsim_channel_name`], [`railsim_channel_unit`]); they are computed once per step
 //!   on first read and cached.
 //! * **Robustness**: a null pointer, a pointer not aligned for its type (`double*`,
@@ -146,7 +146,7 @@ pub const RAILSIM_VEHICLE_EMU: u32 = 2;
 pub const RAILSIM_VEHICLE_US_TRANSIT: u32 = 3;
 
 /// Number of output channels.
-pub const RAILSIM_N_CHANNELS: u32 = 138;
+pub const RAILSIM_N_CHANNELS: u32 = 146;
 const _: () = assert!(RAILSIM_N_CHANNELS as usize == N_CHANNELS);
 
 /// The smallest time step [s] `railsim_create_*` accept (the kernel's
@@ -642,9 +642,13 @@ pub unsafe extern "C" fn railsim_drop(sim: *mut railsim_sim) -> railsim_status {
 /// Numbers per row of a contact zone: Δy [m], then of the first (tread) and the second
 /// (flange) contact point each: rolling radius r [m], sin γ, cos γ, contact position on
 /// the wheel [m], rise [m]; then the rail body under each point (1 the running rail, 2 …
-/// the rails beside it towards the gauge side; 0 for no second point) (the kernel's
-/// `contact::zone::ROW_LEN`; `railsim_zone_row` makes a row from angles).
-pub const RAILSIM_ZONE_ROW_LEN: u32 = 13;
+/// the rails beside it towards the gauge side; 0 for no second point), and the side's
+/// check-rail gap [m] (the kernel's `contact::zone::ROW_LEN`; `railsim_zone_row` makes a
+/// row from angles).
+pub const RAILSIM_ZONE_ROW_LEN: u32 = 14;
+/// The check-rail gap [m] of a side without a check rail (`railsim_zone_row`).
+pub const RAILSIM_NO_CHECK_RAIL: f64 = 1.0;
+const _: () = assert!(RAILSIM_NO_CHECK_RAIL == zone::NO_CHECK_RAIL);
 const _: () = assert!(RAILSIM_ZONE_ROW_LEN as usize == zone::ROW_LEN);
 /// Most sections of one contact zone.
 pub const RAILSIM_ZONE_MAX_SECTIONS: u32 = 8192;
@@ -694,7 +698,7 @@ fn zone_bytes<T>(n: usize, rows_per_side: usize) -> Option<usize> {
 
 /// Bytes of zone memory (`railsim_set_zone`'s `zone_mem`) a zone of `n_sections`
 /// sections and `rows_per_side` rows per section and side needs in a simulation of
-/// `precision`: (n_sections + n_sections × 2 × rows_per_side × 13) × 4 (f32) or × 8
+/// `precision`: (n_sections + n_sections × 2 × rows_per_side × 14) × 4 (f32) or × 8
 /// (f64). 0 for an unknown precision or sizes outside 2 ..= `RAILSIM_ZONE_MAX_SECTIONS`
 /// / 2 ..= `RAILSIM_ZONE_MAX_ROWS`.
 #[unsafe(no_mangle)]
@@ -748,10 +752,13 @@ unsafe fn zone_point(p: *const f64, body: u8) -> Result<ZonePoint, railsim_statu
 /// none (the row's second point is then the first one with the rise −1 m, the kernel's
 /// `NO_SECOND_RISE`: never pressed in, and body 0; `second_body` is not read). Rail
 /// bodies: 1 the running rail (a plain rail's), 2 ..= 9 the rails beside it towards the
-/// gauge side (the switch rail, the crossing nose). The sines and cosines are the
-/// kernel's (`contact::zone::encode_row`), so a zone built with this function is bit for
-/// bit the one `railsim run` builds from the same CSV. Non-finite values or a body out
-/// of range: `RAILSIM_ERR_ARGUMENT`.
+/// gauge side (the switch rail, the crossing nose). `check_gap` [m]: how far the wheel may
+/// move inwards from the centred wheelset before its flange back touches a check rail on
+/// this side, the same in every row of a section's side; `RAILSIM_NO_CHECK_RAIL` for none.
+/// The sines and cosines are the kernel's (`contact::zone::encode_row`), so a zone built
+/// with this function is bit for bit the one `railsim run` builds from the same CSV.
+/// Non-finite values, a body out of range or a gap outside 0 ..= 1 m:
+/// `RAILSIM_ERR_ARGUMENT`.
 ///
 /// # Safety
 /// `first` NULL or readable for 4 doubles; `second` NULL or readable for 4 doubles;
@@ -763,6 +770,7 @@ pub unsafe extern "C" fn railsim_zone_row(
     first_body: u8,
     second: *const f64,
     second_body: u8,
+    check_gap: f64,
     out: *mut f64,
     out_len: usize,
 ) -> railsim_status {
@@ -775,7 +783,7 @@ pub unsafe extern "C" fn railsim_zone_row(
         if out_len < zone::ROW_LEN {
             return Err(RAILSIM_ERR_BUFFER_SIZE);
         }
-        if !dy.is_finite() {
+        if !dy.is_finite() || !(0.0..=zone::NO_CHECK_RAIL).contains(&check_gap) {
             return Err(RAILSIM_ERR_ARGUMENT);
         }
         // SAFETY: non-null and aligned (checked), 4 readable doubles by contract.
@@ -786,7 +794,7 @@ pub unsafe extern "C" fn railsim_zone_row(
             // SAFETY: as above.
             Some(unsafe { zone_point(second, second_body) }?)
         };
-        let row = zone::encode_row::<f64>(dy, a, b);
+        let row = zone::encode_row_checked::<f64>(dy, a, b, check_gap);
         // SAFETY: non-null, aligned (checked), `out_len` ≥ ROW_LEN writable doubles.
         let o = unsafe { core::slice::from_raw_parts_mut(out, zone::ROW_LEN) };
         o.copy_from_slice(&row);
@@ -1640,7 +1648,7 @@ pub unsafe extern "C" fn railsim_output(
     })
 }
 
-/// All 138 channels into `buf` (`len` ≥ `RAILSIM_N_CHANNELS` doubles, aligned for
+/// All 146 channels into `buf` (`len` ≥ `RAILSIM_N_CHANNELS` doubles, aligned for
 /// `double`: a misaligned `buf` is `RAILSIM_ERR_ALIGNMENT`).
 ///
 /// # Safety
@@ -1679,7 +1687,7 @@ fn fnv(mut h: u64, v: u64) -> u64 {
     h
 }
 
-/// Folds the 138 current output channels into the FNV-1a 64 state `*hash` (start with
+/// Folds the 146 current output channels into the FNV-1a 64 state `*hash` (start with
 /// `RAILSIM_FNV_OFFSET`): canonical bits of each value in the simulation's precision
 /// (f32 bits for an f32 simulation), exactly as `railsim_kernel::scalar::Fnv1a::write_real`
 /// over `Outputs::write_channels`, so a C run and a Rust run can be compared bit for bit.
@@ -2010,7 +2018,7 @@ pub use scalar::Fnv1a;
 /// The fixed run of `tests/c/example.c`, computed directly on the kernel (no C ABI), so
 /// that the C programs on the host and on the MCU can be checked against Rust:
 /// `selftest::manchester_on_fra` (Manchester vehicle, FRA 6, seed 42, dt = 0.2 ms) with
-/// [`reference_inputs`], [`REFERENCE_STEPS`] steps, FNV-1a over the 138 output channels
+/// [`reference_inputs`], [`REFERENCE_STEPS`] steps, FNV-1a over the 146 output channels
 /// after every step (as [`railsim_output_hash`]).
 pub fn reference_hash<T: Real>() -> Option<u64> {
     let (mut sim, _) = railsim_kernel::selftest::manchester_on_fra::<T>(6, 42, 2e-4, &[])?;

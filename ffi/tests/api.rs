@@ -650,9 +650,18 @@ impl Zone {
                     let q = r.second.unwrap();
                     let a = [r.radius, r.angle, r.position, r.rise.unwrap() + h];
                     let b = [q.radius, q.angle, q.position, q.rise + h];
-                    let mut row = [0.0; 13];
+                    let mut row = [0.0; 14];
                     let st = unsafe {
-                        railsim_zone_row(r.dy, a.as_ptr(), 1, b.as_ptr(), 2, row.as_mut_ptr(), 13)
+                        railsim_zone_row(
+                            r.dy,
+                            a.as_ptr(),
+                            1,
+                            b.as_ptr(),
+                            2,
+                            1.0,
+                            row.as_mut_ptr(),
+                            14,
+                        )
                     };
                     assert_eq!(st, RAILSIM_OK);
                     let point = |p: [f64; 4], body| railsim_kernel::contact::zone::ZonePoint {
@@ -1084,26 +1093,27 @@ fn create_with_a_zone_in_one_step() {
 #[test]
 fn zone_sizes_and_rows() {
     // The committed uk-crossing zone: 142 sections of 63 rows per side,
-    // 142 + 142 × 2 × 63 × 13 = 232 738 numbers.
-    assert_eq!(railsim_zone_size(RAILSIM_F32, 142, 63), 930_952);
-    assert_eq!(railsim_zone_size(RAILSIM_F64, 142, 63), 1_861_904);
+    // 142 + 142 × 2 × 63 × 14 = 250 630 numbers.
+    assert_eq!(railsim_zone_size(RAILSIM_F32, 142, 63), 1_002_520);
+    assert_eq!(railsim_zone_size(RAILSIM_F64, 142, 63), 2_005_040);
     assert_eq!(railsim_zone_size(16, 142, 63), 0);
     assert_eq!(railsim_zone_size(RAILSIM_F64, 1, 63), 0);
     assert_eq!(railsim_zone_size(RAILSIM_F64, 8193, 63), 0);
     assert_eq!(railsim_zone_size(RAILSIM_F64, 2, 1025), 0);
     assert_eq!(
         railsim_zone_size(RAILSIM_F64, 8192, 1024),
-        8 * (8192 + 8192 * 2 * 1024 * 13)
+        8 * (8192 + 8192 * 2 * 1024 * 14)
     );
     assert!(railsim_zone_align().is_power_of_two() && railsim_zone_align() >= 8);
     // A row without its second point: the kernel's (rise −1 m).
     let a = [0.46, 0.05, 0.001, -2e-4];
-    let mut row = [0.0; 14];
+    let mut row = [0.0; 15];
     let null = std::ptr::null();
     // (`second_body` is not read without a second point.)
-    let st = unsafe { railsim_zone_row(0.002, a.as_ptr(), 3, null, 77, row.as_mut_ptr(), 14) };
+    let st =
+        unsafe { railsim_zone_row(0.002, a.as_ptr(), 3, null, 77, 0.004, row.as_mut_ptr(), 15) };
     assert_eq!(st, RAILSIM_OK);
-    let want = railsim_kernel::contact::zone::encode_row::<f64>(
+    let want = railsim_kernel::contact::zone::encode_row_checked::<f64>(
         0.002,
         railsim_kernel::contact::zone::ZonePoint {
             radius: a[0],
@@ -1113,13 +1123,27 @@ fn zone_sizes_and_rows() {
             body: 3,
         },
         None,
+        0.004,
     );
-    assert_eq!(row[..13], want);
-    assert_eq!((row[10], row[11], row[12]), (-1.0, 3.0, 0.0));
+    assert_eq!(row[..14], want);
+    assert_eq!(
+        (row[10], row[11], row[12], row[13]),
+        (-1.0, 3.0, 0.0, 0.004)
+    );
     // Rail bodies out of range.
     for (b1, b2) in [(0, 1), (10, 1), (1, 0), (1, 10)] {
-        let st =
-            unsafe { railsim_zone_row(0.0, a.as_ptr(), b1, a.as_ptr(), b2, row.as_mut_ptr(), 13) };
+        let st = unsafe {
+            railsim_zone_row(
+                0.0,
+                a.as_ptr(),
+                b1,
+                a.as_ptr(),
+                b2,
+                1.0,
+                row.as_mut_ptr(),
+                14,
+            )
+        };
         assert_eq!(st, RAILSIM_ERR_ARGUMENT, "{b1} {b2}");
     }
     assert_eq!(
@@ -1130,8 +1154,9 @@ fn zone_sizes_and_rows() {
                 1,
                 std::ptr::null(),
                 0,
+                1.0,
                 row.as_mut_ptr(),
-                12,
+                13,
             )
         },
         RAILSIM_ERR_BUFFER_SIZE
@@ -1144,15 +1169,27 @@ fn zone_sizes_and_rows() {
                 1,
                 std::ptr::null(),
                 0,
+                1.0,
                 row.as_mut_ptr(),
-                13,
+                14,
             )
         },
         RAILSIM_ERR_ARGUMENT
     );
     let nan = [0.46, f64::NAN, 0.0, 0.0];
     assert_eq!(
-        unsafe { railsim_zone_row(0.0, a.as_ptr(), 1, nan.as_ptr(), 1, row.as_mut_ptr(), 13) },
+        unsafe {
+            railsim_zone_row(
+                0.0,
+                a.as_ptr(),
+                1,
+                nan.as_ptr(),
+                1,
+                1.0,
+                row.as_mut_ptr(),
+                14,
+            )
+        },
         RAILSIM_ERR_ARGUMENT
     );
     assert_eq!(
@@ -1163,14 +1200,26 @@ fn zone_sizes_and_rows() {
                 1,
                 a.as_ptr(),
                 1,
+                1.0,
                 row.as_mut_ptr(),
-                13,
+                14,
             )
         },
         RAILSIM_ERR_NULL
     );
     assert_eq!(
-        unsafe { railsim_zone_row(0.0, a.as_ptr(), 1, a.as_ptr(), 1, std::ptr::null_mut(), 13) },
+        unsafe {
+            railsim_zone_row(
+                0.0,
+                a.as_ptr(),
+                1,
+                a.as_ptr(),
+                1,
+                1.0,
+                std::ptr::null_mut(),
+                14,
+            )
+        },
         RAILSIM_ERR_NULL
     );
 }

@@ -10,9 +10,9 @@
 //! once per distinct file content (a cache keyed by the text's FNV-1a hash, as the
 //! harness keeps its zones): instances that load the same zone share one copy, and no
 //! borrow can outlive its data. The cost is the zone's size per distinct zone (the
-//! committed uk-crossing zone: 1.9 MB in f64).
+//! committed uk-crossing zone: 2.0 MB in f64).
 
-use railsim_kernel::contact::zone::{ContactZone, encode_row};
+use railsim_kernel::contact::zone::{ContactZone, encode_row_checked};
 use railsim_kernel::contact::zone_csv::ZoneCsvReader;
 use std::collections::HashMap;
 use std::path::Path;
@@ -50,7 +50,9 @@ impl ZoneData {
                 if r.new_section {
                     positions.push(r.s);
                 }
-                rows.extend_from_slice(&encode_row::<f64>(r.dy, r.first, r.second));
+                rows.extend_from_slice(&encode_row_checked::<f64>(
+                    r.dy, r.first, r.second, r.check,
+                ));
             }
         }
         let shape = reader.finish().map_err(|e| e.to_string())?;
@@ -98,15 +100,15 @@ mod tests {
     use railsim_kernel::contact::zone::ROW_LEN;
 
     const TWO: &str = "# railsim turnout test\n# origin = 10.0\n\
-        s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2\n\
-        0.0,left,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,2\n\
-        0.0,left,0.001,0.46,0.03,0.0,0.0,,,,,2,\n\
-        0.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1\n\
-        0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,\n\
-        1.0,left,-0.001,0.46,0.02,0.0,0.0001,0.47,1.0,0.05,-0.01,1,1\n\
-        1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,\n\
-        1.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1\n\
-        1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,\n";
+        s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2,check\n\
+        0.0,left,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,2,1.0\n\
+        0.0,left,0.001,0.46,0.03,0.0,0.0,,,,,2,,1.0\n\
+        0.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1,0.004\n\
+        0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,,0.004\n\
+        1.0,left,-0.001,0.46,0.02,0.0,0.0001,0.47,1.0,0.05,-0.01,1,1,1.0\n\
+        1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,,1.0\n\
+        1.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1,1.0\n\
+        1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,,1.0\n";
 
     #[test]
     fn reads_the_zone_csv() {
@@ -119,6 +121,8 @@ mod tests {
         // its first point is on body 2.
         assert_eq!(z.rows[ROW_LEN + 10], -1.0);
         assert_eq!((z.rows[ROW_LEN + 11], z.rows[ROW_LEN + 12]), (2.0, 0.0));
+        // The right side of section 0 has a check rail 4 mm away.
+        assert_eq!((z.rows[13], z.rows[2 * ROW_LEN + 13]), (1.0, 0.004));
         assert_eq!(z.rows[4 * ROW_LEN + 5], 0.0001);
     }
 

@@ -18,7 +18,7 @@
 //!   crafted one byte for byte (nothing silently dropped or rewritten), its step counter
 //!   is at most 2⁵³ and its time finite and ≥ 0;
 //! * after it every step either succeeds — the step counter up by exactly one, the
-//!   time not going back, all 138 outputs finite — or returns `ERR_STEP` and changes
+//!   time not going back, all 146 outputs finite — or returns `ERR_STEP` and changes
 //!   nothing (the snapshot before and after identical).
 #![no_main]
 #![allow(clippy::undocumented_unsafe_blocks)] // every call is the ABI contract

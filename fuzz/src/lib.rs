@@ -5,7 +5,7 @@
 //! The invariants (issue 7, "Bad input, found by machines"):
 //! * nothing panics;
 //! * after a step that returned `Ok`, the state is finite, `outputs()` is `Ok` and
-//!   every one of the 138
+//!   every one of the 146
 //!   channels is finite — checked while every accepted input so far lies in the rig
 //!   envelope ([`in_envelope`]); beyond it (a 4e12 N·m roll moment, f64::MAX torque) the
 //!   kernel accepts steps whose outputs overflow (finding F1 in the README's Hardening

@@ -12,7 +12,7 @@
 //!   for a human to read in a diff (not compared: the hash covers every sample).
 //!
 //! A scenario with a `[vehicle]` is a vehicle run (the hash is the one `railsim run`
-//! prints, over all 138 channels); a scenario without one is a track-only scenario, and its
+//! prints, over all 146 channels); a scenario without one is a track-only scenario, and its
 //! golden pins the `railsim track` record (the 10 value columns over `run.distance`).
 //!
 //! `check` re-runs and compares (hash, sample count, scenario hash); `update` rewrites

@@ -25,7 +25,7 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Cmd {
-    /// Run a vehicle scenario: write the 138 output channels (CSV) and print a summary.
+    /// Run a vehicle scenario: write the 146 output channels (CSV) and print a summary.
     Run {
         scenario: PathBuf,
         /// Kernel precision (overrides [run].precision; default f64).
@@ -128,6 +128,11 @@ enum Cmd {
         /// rail (fixtures/turnouts/*.toml; docs/turnouts.md).
         #[arg(long)]
         design: Option<PathBuf>,
+        /// With --slices: the check rail beside the opposite rail (its own `.slcs`, e.g.
+        /// fixtures/profiles/uk_check_rail.slcs): its gap to the flange back goes into the
+        /// zone.
+        #[arg(long, requires = "slices")]
+        check_rail: Option<PathBuf>,
         /// Wheel: `S1002` (built in) or a profile file (.prw, or `y z` in mm).
         #[arg(long, default_value = "S1002")]
         wheel: String,
@@ -375,6 +380,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Cmd::Turnout {
             slices,
             design,
+            check_rail,
             wheel,
             side,
             at,
@@ -387,7 +393,7 @@ fn run(cli: Cli) -> anyhow::Result<ExitCode> {
             plot,
             sections,
         } => commands::profiles::turnout_cmd(
-            (slices.as_deref(), design.as_deref()),
+            (slices.as_deref(), design.as_deref(), check_rail.as_deref()),
             &wheel,
             &side,
             (&at, &rail_origin, &flange_back, &r0, &flange_part_angle),

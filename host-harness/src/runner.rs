@@ -1,5 +1,5 @@
 //! `railsim run`: a vehicle scenario through the kernel's [`Simulation`], in either
-//! precision, streaming the 138 output channels to a file (CSV or Parquet, atomically) and
+//! precision, streaming the 146 output channels to a file (CSV or Parquet, atomically) and
 //! summarising what a test engineer looks at first.
 //!
 //! The work is split in two so that `run`, `golden`, `compare`, the determinism tests and

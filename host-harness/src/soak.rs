@@ -15,7 +15,7 @@
 //!   n × (the per-step increment the kernel adds, Distance(f32(V)·f32(dt))) exactly, in
 //!   integers, and differs from the nominal n·V·dt (f64) by no more than the f32 rounding
 //!   of V·dt plus half a Q32.32 unit per step;
-//! * **finite outputs throughout**: every step accepted, all 138 channels finite at every
+//! * **finite outputs throughout**: every step accepted, all 146 channels finite at every
 //!   `check_every`-th step;
 //! * **reproducibility**: a final hash (FNV-1a over the canonical bits of the state, the
 //!   step counter and the position) equal between two runs (`--twice`: two threads).

@@ -508,6 +508,7 @@ impl<T: Real> LateralModel<T> {
                     let flanged = u8::from(flange);
                     e.wheels[j] = WheelOut {
                         contacts: on + flanged,
+                        check_y: T::ZERO,
                         bodies: [BODY_RUNNING * on, BODY_RUNNING * flanged],
                         cp_wheel: pos,
                         cp_rail: dy - pos,

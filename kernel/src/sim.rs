@@ -197,7 +197,7 @@ pub struct Outputs<T: Real> {
 }
 
 /// Number of output channels.
-pub const N_CHANNELS: usize = 138;
+pub const N_CHANNELS: usize = 146;
 
 /// Output channels: (name, SI unit, meaning), in the order of [`Outputs::write_channels`].
 pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
@@ -820,6 +820,46 @@ pub const CHANNELS: [(&str, &str, &str); N_CHANNELS] = [
         "m",
         "tread point position on the rail from the centred tape circle, + towards the field side, wheelset 4 right",
     ),
+    (
+        "w1l_check_y",
+        "N",
+        "lateral force of a check rail on the flange back, outwards, wheelset 1 left",
+    ),
+    (
+        "w1r_check_y",
+        "N",
+        "lateral force of a check rail on the flange back, outwards, wheelset 1 right",
+    ),
+    (
+        "w2l_check_y",
+        "N",
+        "lateral force of a check rail on the flange back, outwards, wheelset 2 left",
+    ),
+    (
+        "w2r_check_y",
+        "N",
+        "lateral force of a check rail on the flange back, outwards, wheelset 2 right",
+    ),
+    (
+        "w3l_check_y",
+        "N",
+        "lateral force of a check rail on the flange back, outwards, wheelset 3 left",
+    ),
+    (
+        "w3r_check_y",
+        "N",
+        "lateral force of a check rail on the flange back, outwards, wheelset 3 right",
+    ),
+    (
+        "w4l_check_y",
+        "N",
+        "lateral force of a check rail on the flange back, outwards, wheelset 4 left",
+    ),
+    (
+        "w4r_check_y",
+        "N",
+        "lateral force of a check rail on the flange back, outwards, wheelset 4 right",
+    ),
 ];
 
 impl<T: Real> Outputs<T> {
@@ -874,6 +914,9 @@ impl<T: Real> Outputs<T> {
             put(T::from_f64(f64::from(w.bodies[1])));
             put(w.cp_wheel);
             put(w.cp_rail);
+        }
+        for w in &self.wheels {
+            put(w.check_y);
         }
     }
 }

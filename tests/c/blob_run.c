@@ -110,12 +110,14 @@ static int read_zone(const char *path, zone_csv *z) {
             /* With the rail bodies (13 columns) or without (11: all on the running rail). */
             if (strncmp(t, "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2", 47) != 0)
                 return zone_fail(path, ln, "not the zone CSV header");
-            header = strncmp(t + 47, ",body,body2", 11) == 0 ? 13 : 11;
+            header = strncmp(t + 47, ",body,body2,check", 17) == 0 ? 14
+                     : strncmp(t + 47, ",body,body2", 11) == 0 ? 13
+                                                                : 11;
             continue;
         }
-        char *fld[14];
+        char *fld[15];
         if (split(t, fld, header) != header) return zone_fail(path, ln, "wrong field count");
-        double v[13];
+        double v[14];
         int side, second = 1;
         if (!number(fld[0], &v[0])) return zone_fail(path, ln, "s not a number");
         if (strcmp(fld[1], "left") == 0)
@@ -165,8 +167,10 @@ static int read_zone(const char *path, zone_csv *z) {
         }
         /* The rail bodies: 1 (the running rail) without the columns; body2 empty without a
          * second point. railsim_zone_row checks their range. */
-        double body = 1.0, body2 = second ? 1.0 : 0.0;
-        if (header == 13) {
+        double body = 1.0, body2 = second ? 1.0 : 0.0, check = RAILSIM_NO_CHECK_RAIL;
+        if (header == 14 && !number(fld[13], &check))
+            return zone_fail(path, ln, "check not a number");
+        if (header >= 13) {
             if (!number(fld[11], &body)) return zone_fail(path, ln, "body not a number");
             if (second && !number(fld[12], &body2)) return zone_fail(path, ln, "body2 not a number");
             if (body < 0 || body > 255 || body != (int)body || body2 < 0 || body2 > 255 ||
@@ -175,7 +179,7 @@ static int read_zone(const char *path, zone_csv *z) {
         }
         /* r, gamma, pos, rise of each point: the kernel's row (sin, cos of the angles). */
         railsim_status s = railsim_zone_row(v[2], &v[3], (uint8_t)body, second ? &v[7] : NULL,
-                                            (uint8_t)body2,
+                                            (uint8_t)body2, check,
                                             z->rows + z->n_rows * RAILSIM_ZONE_ROW_LEN,
                                             RAILSIM_ZONE_ROW_LEN);
         if (s != RAILSIM_OK) return zone_fail(path, ln, railsim_error_name((int32_t)s));

@@ -68,7 +68,7 @@ static uint64_t hash_now(railsim_sim *sim) {
     return h;
 }
 
-/* Manchester vehicle, FRA 6, seed 42, 400 steps of 0.2 ms; FNV-1a over the 138 outputs
+/* Manchester vehicle, FRA 6, seed 42, 400 steps of 0.2 ms; FNV-1a over the 146 outputs
  * after every step. Steps 1-200 one by one; then a snapshot, 37 steps at another speed,
  * a restore; steps 201-400 by advance_to(k dt). */
 static uint64_t run(uint32_t precision) {

@@ -359,6 +359,7 @@ fn s2_t11_through_the_uk_crossing() {
     let wheel = points::load(&data.join("MBench_S1002_v3.prw"), points::Side::Wheel, 1e-3).unwrap();
     let sl = slices::load(&data.join("uk_crossing.slcs")).unwrap();
     let opposite = sl.profiles[0].clone();
+    let check = slices::load(&data.join("uk_check_rail.slcs")).unwrap();
     let m = turnout::zone_default_mounting();
     let origin = turnout::CONTACT_RAIL_ORIGIN;
     let zone = turnout::build(
@@ -369,6 +370,7 @@ fn s2_t11_through_the_uk_crossing() {
         origin,
         &m,
         80.0,
+        Some(&check),
     )
     .unwrap();
     let plain = turnout::plain_table(&wheel, &opposite, origin, &m).unwrap();
@@ -385,6 +387,14 @@ fn s2_t11_through_the_uk_crossing() {
     assert!(
         committed.bodies == zone.bodies,
         "rail bodies: rebuild fixtures/turnouts"
+    );
+    let gaps = |z: &turnout::ZoneTable| -> Vec<f64> { z.check.iter().flatten().copied().collect() };
+    assert!(
+        gaps(&committed)
+            .iter()
+            .zip(gaps(&zone))
+            .all(|(a, b)| (a - b).abs() < 1e-12),
+        "check-rail gaps: rebuild fixtures/turnouts"
     );
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * (1.0 + a.abs());
     let same_rows = |x: &[railsim_kernel::contact::profile::TableRow],
@@ -542,4 +552,59 @@ fn a_zone_and_a_support_profile_are_checked_together_in_either_order() {
         other => panic!("{other:?}"),
     }
     assert!(b.contact_zone().is_none() && b.track_support().is_some());
+}
+
+/// A zone's check rail (`contact::zone`, the last number of each row): with a gap of 1 mm
+/// on the left, wheelset 1 moved 3 mm to the right presses its left wheel's flange back
+/// 2 mm into it, and the check rail pushes back with the vehicle's flange spring,
+/// 40 MN/m × 2 mm = 80 kN (the wheelset at rest: no damping), on that wheel alone; ΣY
+/// carries it, and the contact count has one point more. Against the same state in the
+/// same zone without the check rail, so that everything else cancels.
+#[test]
+fn a_check_rail_pushes_the_flange_back_out() {
+    use railsim_kernel::contact::zone::{NO_CHECK_RAIL, ROW_LEN};
+    let v = vehicle(false);
+    let p = params(&v, &[], 1e-4);
+    let positions = [0.0, 40.0];
+    let (plain, n) = zone_rows::<f64>(&v, &positions, |_, _| 0.0);
+    let mut checked = plain.clone();
+    for (b, block) in checked.chunks_exact_mut(n * ROW_LEN).enumerate() {
+        let gap = if b % 2 == 0 { 1e-3 } else { NO_CHECK_RAIL };
+        for r in block.chunks_exact_mut(ROW_LEN) {
+            r[13] = gap;
+        }
+    }
+    fn sim_with<'z>(
+        p: &SimParams<'_>,
+        positions: &'z [f64],
+        rows: &'z [f64],
+        n: usize,
+    ) -> Simulation<'z, f64, 128> {
+        let mut sim: Simulation<f64, 128> = Simulation::new_checked(p).unwrap();
+        let z = ContactZone::new_checked(-20.0, positions, rows, n).unwrap();
+        sim.set_contact_zone(Some(z)).unwrap();
+        sim
+    }
+    let mut a = sim_with(&p, &positions, &checked, n);
+    let mut b = sim_with(&p, &positions, &plain, n);
+    assert_eq!(v.contact.flange_stiffness, 40e6);
+    let o = railsim_kernel::vehicle::model::wheelset(0);
+    for (y, want) in [(-3e-3, 80e3), (-0.9e-3, 0.0), (3e-3, 0.0)] {
+        for s in [&mut a, &mut b] {
+            let mut x = *s.state();
+            x[o] = y;
+            s.set_state(x);
+        }
+        let (oa, ob) = (a.outputs().unwrap(), b.outputs().unwrap());
+        let f = oa.wheels[0].check_y;
+        assert!((f - want).abs() <= 1e-9 * want.max(1.0), "y {y}: {f}");
+        assert!(oa.wheels.iter().skip(1).all(|w| w.check_y == 0.0));
+        assert!(ob.wheels.iter().all(|w| w.check_y == 0.0));
+        assert!(
+            (oa.sum_y[0] - ob.sum_y[0] - want).abs() <= 1e-6 * want.max(1.0),
+            "y {y}"
+        );
+        let extra = u8::from(want > 0.0);
+        assert_eq!(oa.wheels[0].contacts, ob.wheels[0].contacts + extra);
+    }
 }

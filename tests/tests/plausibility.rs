@@ -362,7 +362,7 @@ fn sim_params_envelopes_both_models() {
 }
 
 /// Everything a rejected step must leave as it was: state bits, step counter, time,
-/// position and the 138 output channels.
+/// position and the 146 output channels.
 fn fingerprint<T: Real>(state: &[T], steps: u64, t: T, s: i64, ch: &[T; N_CHANNELS]) -> Vec<u64> {
     let mut f: Vec<u64> = state.iter().map(|x| x.to_bits_u64()).collect();
     f.extend([steps, t.to_bits_u64(), s as u64]);

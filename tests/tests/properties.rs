@@ -496,7 +496,7 @@ proptest! {
     #![proptest_config(config(32))]
 
     /// Snapshot/restore and save_state/restore_state (into a fresh simulation) continue
-    /// bit for bit: state, counters and all 138 channels after every step, under a
+    /// bit for bit: state, counters and all 146 channels after every step, under a
     /// traction/braking torque pattern, after 1…400 steps and for 1…400 more.
     #[test]
     fn snapshot_restore_is_bitwise_identical(case in case(), n1 in 1u32..400, n2 in 1u32..400, torque in 0.0..5000.0f64) {

@@ -37,6 +37,7 @@ fn build(side: CrossingSide) -> tc::Built {
             flange_part_angle: turnout::ZONE_FLANGE_PART_ANGLE,
             ..Mounting::default()
         },
+        check_rail: None,
     })
     .unwrap()
 }
@@ -404,6 +405,7 @@ fn s4_chn60_turnout() {
             at,
             rail_origin: turnout::CONTACT_RAIL_ORIGIN,
             mounting: m.clone(),
+            check_rail: None,
         })
         .unwrap()
     };
@@ -569,56 +571,40 @@ fn panel_maxima_of_the_s2_turnout() {
 }
 
 /// The check rail of S2's crossing panel (31 slices beside the opposite running rail, in
-/// the published data) is not a contact in the model: the geometry's vertical-gap search
-/// cannot find a flange back's lateral contact. This measures that nothing is lost in
-/// S2: the opposite (right) wheel's flange back lies 70 mm inside its tape circle, the
-/// check rail's face (its most field-ward point within 30 mm of its top) 75.2 mm at the
-/// tightest (−0.8 … +0.7 m around the crossing point, flared to 30 mm beyond ±2.8 m), so
-/// a wheelset touches it only if it moves more than 5.2 mm towards the crossing. The two
-/// cases that move the wheelsets most at the crossing, T33 (a 25 m alignment ending at
-/// 80 m) and T53, keep at least 4 mm away from it.
+/// the published data, `fixtures/profiles/uk_check_rail.slcs`) is in the committed zone
+/// as the right side's check-rail gap: the opposite (right) wheel's flange back lies
+/// 70 mm inside its tape circle, the check rail's face (its most field-ward point within
+/// 30 mm of its top) 75.2 mm at the tightest (−0.8 … +0.7 m around the crossing point),
+/// so a wheelset touches it only if it moves more than 5.2 mm towards the crossing. The
+/// two cases that move the wheelsets most at the crossing, T33 (a 25 m alignment ending at
+/// 80 m) and T53, keep at least 3.5 mm away from it, and no check-rail force arises.
 #[test]
 fn the_s2_check_rail_is_never_reached() {
-    let dir = fixtures().join("profiles/uk_crossing");
-    let pos: Vec<f64> = std::fs::read_to_string(dir.join("SectionPositionCheckRail_Thr.txt"))
-        .unwrap()
-        .lines()
-        .filter_map(|l| l.split_whitespace().nth(1)?.parse().ok())
+    let base = fixtures().join("scenarios/s2-manchester-t11-turnout.toml");
+    let z = setup_zone(&base);
+    // The right side's gap along the crossing panel (its sections from 79.0 m).
+    let gaps: Vec<(f64, f64)> = z
+        .positions
+        .iter()
+        .zip(&z.check)
+        .filter(|(_, c)| c[1] < 1.0)
+        .map(|(p, c)| (z.origin + p, c[1]))
         .collect();
-    assert_eq!(pos.len(), 31);
-    // Clearance [m] of the flange back to the check rail's face per slice.
-    let clearance: Vec<f64> = (1..=31)
-        .map(|k| {
-            let p = railsim_harness::profiles::slices::read_slice_file(
-                &dir.join(format!("CheckRail_Thr_{k}.txt")),
-                1.0,
-            )
-            .unwrap();
-            let top = p.points.iter().map(|q| q.1).fold(f64::INFINITY, f64::min);
-            let face = p
-                .points
-                .iter()
-                .filter(|q| q.1 <= top + 0.030)
-                .map(|q| q.0)
-                .fold(f64::MIN, f64::max);
-            -face - 0.070
-        })
-        .collect();
-    let tightest = clearance.iter().copied().fold(f64::MAX, f64::min);
+    assert!(
+        z.check.iter().all(|c| c[0] == 1.0),
+        "no check rail on the left"
+    );
+    let tightest = gaps.iter().map(|g| g.1).fold(f64::MAX, f64::min);
     assert!((0.0051..0.0053).contains(&tightest), "{tightest}");
-    // Sorted by position, interpolated linearly (the slice file lists them in pairs).
-    let mut pc: Vec<(f64, f64)> = pos.iter().copied().zip(clearance).collect();
-    pc.sort_by(|a, b| a.0.total_cmp(&b.0));
     let at = |x: f64| {
-        let k = pc.partition_point(|q| q.0 <= x).clamp(1, pc.len() - 1);
-        let ((x0, c0), (x1, c1)) = (pc[k - 1], pc[k]);
+        let k = gaps.partition_point(|q| q.0 <= x).clamp(1, gaps.len() - 1);
+        let ((x0, c0), (x1, c1)) = (gaps[k - 1], gaps[k]);
         c0 + (c1 - c0) * (x - x0) / (x1 - x0)
     };
-    let (lo, hi) = (pc[0].0, pc[pc.len() - 1].0);
+    let (lo, hi) = (gaps[0].0, gaps[gaps.len() - 1].0);
     let tmp = std::env::temp_dir().join(format!("railsim-check-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).unwrap();
-    let base = fixtures().join("scenarios/s2-manchester-t11-turnout.toml");
     // Wheelset offsets from the carbody centre: bogie centres 19 m, wheelbase 2.56 m.
     let offsets = [10.78, 8.22, -8.22, -10.78];
     for case in ["T33", "T53"] {
@@ -634,26 +620,37 @@ fn the_s2_check_rail_is_never_reached() {
         let p = tmp.join(format!("{case}.toml"));
         std::fs::write(&p, body).unwrap();
         let sc = Scenario::load(&p).unwrap();
-        let ch = ["ws1_y", "ws2_y", "ws3_y", "ws4_y"];
+        let ch = [
+            "ws1_y",
+            "ws2_y",
+            "ws3_y",
+            "ws4_y",
+            "w1r_check_y",
+            "w2r_check_y",
+            "w3r_check_y",
+            "w4r_check_y",
+        ];
         let tr = runner::run_with_traces::<f64>(&sc, &p, None, &ch)
             .unwrap()
             .1;
         let mut worst = f64::MIN;
         for (i, o) in offsets.iter().enumerate() {
             for (s, y) in tr[0].iter().zip(&tr[1 + i]) {
-                let x = s + o - 80.0;
+                let x = s + o;
                 if (lo..hi).contains(&x) {
                     worst = worst.max(y - at(x));
                 }
             }
         }
+        let force = tr[5..].iter().flatten().fold(0.0f64, |m, f| m.max(*f));
         eprintln!(
-            "{case}: the closest a wheelset comes to the check rail: {:.2} mm",
+            "{case}: the closest a wheelset comes to the check rail: {:.2} mm; check-rail force {force} N",
             -worst * 1e3
         );
         // Measured: T33 4.03 mm (wheelset 1 1.17 mm towards it at the tightest part),
         // T53 4.56 mm.
         assert!(worst < -0.0035, "{case}: {worst}");
+        assert_eq!(force, 0.0, "{case}");
     }
 }
 

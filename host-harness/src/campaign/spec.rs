@@ -36,7 +36,7 @@ pub struct CampaignSpec {
     /// Runs whose full trace (all channels, CSV) is kept under DIR/traces/: a list of run
     /// indices, or `"first-of-group"`.
     pub traces: Option<TracesSpec>,
-    /// Channels of the trace files (default: all 138; `t`, `s` and the plotted channels are
+    /// Channels of the trace files (default: all 146; `t`, `s` and the plotted channels are
     /// always included).
     pub trace_channels: Option<Vec<String>>,
     /// Figures written to DIR/plots/ (see [`PlotSpec`]).

@@ -63,7 +63,7 @@ pub fn profile_setup(p: &ProfileArgs) -> anyhow::Result<railsim_harness::profile
 }
 
 pub fn turnout_cmd(
-    (slices, design): (Option<&Path>, Option<&Path>),
+    (slices, design, check_rail): (Option<&Path>, Option<&Path>, Option<&Path>),
     wheel: &str,
     side: &str,
     (at, origin, flange_back, r0, split): (&str, &str, &str, &str, &str),
@@ -93,6 +93,7 @@ pub fn turnout_cmd(
         side,
         at,
         rail_origin: length_arg("rail-origin", origin)?,
+        check_rail,
         mounting: railsim_harness::profiles::geometry::Mounting {
             flange_back: length_arg("flange-back", flange_back)?,
             r0: length_arg("r0", r0)?,

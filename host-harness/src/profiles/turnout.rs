@@ -34,7 +34,8 @@ use super::points::Profile;
 use super::slices::Slices;
 use railsim_kernel::contact::profile::{SecondPoint, TableRow};
 use railsim_kernel::contact::zone::{
-    BODY_RUNNING, ContactZone, NO_SECOND_RISE, ROW_LEN, ZonePoint, encode_row,
+    BODY_RUNNING, ContactZone, NO_CHECK_RAIL, NO_SECOND_RISE, ROW_LEN, ZonePoint,
+    encode_row_checked,
 };
 use railsim_kernel::contact::zone_csv::{self, ZoneCsvReader};
 use railsim_kernel::vehicle::params::PROFILE_ROWS;
@@ -77,6 +78,9 @@ pub struct ZoneTable {
     /// Per section, side and row: the rail bodies under its first and second point
     /// ([`super::bodies`]; 0 for no second point).
     pub bodies: Vec<[Vec<[u8; 2]>; 2]>,
+    /// Per section and side: the check-rail gap [m] (`railsim_kernel::contact::zone`;
+    /// [`NO_CHECK_RAIL`] for none).
+    pub check: Vec<[f64; 2]>,
 }
 
 /// The left and right wheels' rows of a geometry, rises from `centred` [m] (the plain
@@ -119,6 +123,7 @@ pub enum CrossingSide {
 /// slices from the last plain one before the crossing to the first plain one after it
 /// (a slice is plain when its points are `opposite`'s); `origin` [m] is the track
 /// position of the slices' s = 0.
+#[allow(clippy::too_many_arguments)]
 pub fn build(
     wheel: &Profile,
     slices: &Slices,
@@ -127,6 +132,7 @@ pub fn build(
     rail_origin: f64,
     m: &Mounting,
     origin: f64,
+    check_rail: Option<&Slices>,
 ) -> Result<ZoneTable, String> {
     let m = &zone_mounting(m);
     let plain = |k: usize| slices.profiles[k].points == opposite.points;
@@ -168,12 +174,80 @@ pub fn build(
         })
         .collect();
     let (sections, bodies) = sections?.into_iter().unzip();
+    let positions = slices.positions[lo..=hi].to_vec();
+    // The check rail is beside the opposite rail.
+    let gaps = match check_rail {
+        Some(c) => check_gaps(c, &positions, rail_origin, m)?,
+        None => vec![NO_CHECK_RAIL; positions.len()],
+    };
+    let check = gaps
+        .iter()
+        .map(|&g| match side {
+            CrossingSide::Left => [NO_CHECK_RAIL, g],
+            CrossingSide::Right => [g, NO_CHECK_RAIL],
+        })
+        .collect();
     Ok(ZoneTable {
         origin,
-        positions: slices.positions[lo..=hi].to_vec(),
+        positions,
         sections,
         bodies,
+        check,
     })
+}
+
+/// How deep below its top a check rail's face is taken [m]: its most field-ward point
+/// within 30 mm of its top, the depth a wheel's flange back reaches (the S1002 flange is
+/// 28 mm high) **[chosen]**.
+pub const CHECK_FACE_DEPTH: f64 = 0.030;
+
+/// The check-rail gap [m] at each of `positions` [m]: how far the wheel beside the check
+/// rail may move inwards from the centred wheelset before its flange back (at half the
+/// flange-back spacing from the track centre) touches the rail's face (its most
+/// field-ward point within [`CHECK_FACE_DEPTH`] of its top, in the frame of the rail
+/// profiles, `rail_origin` [m] from the centre); linear between the check rail's
+/// slices, [`NO_CHECK_RAIL`] outside them, at most [`NO_CHECK_RAIL`].
+pub fn check_gaps(
+    check: &Slices,
+    positions: &[f64],
+    rail_origin: f64,
+    m: &Mounting,
+) -> Result<Vec<f64>, String> {
+    let gap: Vec<f64> = check
+        .profiles
+        .iter()
+        .zip(&check.positions)
+        .map(|(p, s)| {
+            let top = p.points.iter().map(|q| q.1).fold(f64::INFINITY, f64::min);
+            let face = p
+                .points
+                .iter()
+                .filter(|q| q.1 <= top + CHECK_FACE_DEPTH)
+                .map(|q| q.0)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let g = m.flange_back / 2.0 - (rail_origin + face);
+            if (0.0..NO_CHECK_RAIL).contains(&g) {
+                Ok(g)
+            } else {
+                Err(format!(
+                    "check rail at s = {s} m: its face leaves a gap of {:.1} mm to the flange back (not in 0 … 1000 mm)",
+                    g * 1e3
+                ))
+            }
+        })
+        .collect::<Result<_, _>>()?;
+    let p = &check.positions;
+    Ok(positions
+        .iter()
+        .map(|&s| {
+            if p.is_empty() || s < p[0] || s > p[p.len() - 1] {
+                return NO_CHECK_RAIL;
+            }
+            let k = p.partition_point(|&q| q <= s).clamp(1, p.len() - 1);
+            let w = (s - p[k - 1]) / (p[k] - p[k - 1]);
+            gap[k - 1] + w * (gap[k] - gap[k - 1])
+        })
+        .collect())
 }
 
 /// The plain track's table for the vehicle (the left wheel's rows, mirrored by the
@@ -241,6 +315,7 @@ impl ZoneTable {
             .collect();
         ZoneTable {
             origin,
+            check: vec![[NO_CHECK_RAIL; 2]; sections.len()],
             positions,
             sections,
             bodies,
@@ -262,6 +337,7 @@ impl ZoneTable {
                 .iter()
                 .map(|b| [b[1].clone(), b[0].clone()])
                 .collect(),
+            check: self.check.iter().map(|c| [c[1], c[0]]).collect(),
         }
     }
 
@@ -275,8 +351,8 @@ impl ZoneTable {
     pub fn run_data<T: railsim_kernel::Real>(&self) -> (Vec<T>, Vec<T>) {
         let pos = self.positions.iter().map(|&p| T::from_f64(p)).collect();
         let mut rows = Vec::with_capacity(self.sections.len() * 2 * self.rows_per_side() * ROW_LEN);
-        for (sec, bodies) in self.sections.iter().zip(&self.bodies) {
-            for (side, b) in sec.iter().zip(bodies) {
+        for ((sec, bodies), check) in self.sections.iter().zip(&self.bodies).zip(&self.check) {
+            for ((side, b), &gap) in sec.iter().zip(bodies).zip(check) {
                 for (r, b) in side.iter().zip(b) {
                     let second = r.second.map(|q| ZonePoint {
                         radius: q.radius,
@@ -285,7 +361,12 @@ impl ZoneTable {
                         rise: q.rise,
                         body: b[1],
                     });
-                    rows.extend_from_slice(&encode_row::<T>(r.dy, point(r, b[0]), second));
+                    rows.extend_from_slice(&encode_row_checked::<T>(
+                        r.dy,
+                        point(r, b[0]),
+                        second,
+                        gap,
+                    ));
                 }
             }
         }
@@ -304,8 +385,10 @@ impl ZoneTable {
             .iter()
             .map(|s| [s[0].len(), s[1].len()])
             .collect();
-        if rows != bodies {
-            return Err("contact zone: its rail bodies do not match its rows".into());
+        if rows != bodies || self.check.len() != self.sections.len() {
+            return Err(
+                "contact zone: its rail bodies or check-rail gaps do not match its rows".into(),
+            );
         }
         let (pos, rows) = self.run_data::<f64>();
         ContactZone::new_checked(self.origin, &pos, &rows, self.rows_per_side())
@@ -322,8 +405,10 @@ impl ZoneTable {
         let _ = writeln!(s, "# origin = {:?}", self.origin);
         s.push_str(zone_csv::HEADER);
         s.push('\n');
-        for ((p, sec), bodies) in self.positions.iter().zip(&self.sections).zip(&self.bodies) {
-            for ((side, rows), bodies) in ["left", "right"].iter().zip(sec).zip(bodies) {
+        let sections = self.positions.iter().zip(&self.sections);
+        for (((p, sec), bodies), check) in sections.zip(&self.bodies).zip(&self.check) {
+            let sides = ["left", "right"].iter().zip(sec).zip(bodies).zip(check);
+            for (((side, rows), bodies), gap) in sides {
                 for (r, b) in rows.iter().zip(bodies) {
                     let _ = write!(
                         s,
@@ -338,12 +423,12 @@ impl ZoneTable {
                         Some(q) => {
                             let _ = writeln!(
                                 s,
-                                ",{:?},{:?},{:?},{:?},{},{}",
+                                ",{:?},{:?},{:?},{:?},{},{},{gap:?}",
                                 q.radius, q.angle, q.position, q.rise, b[0], b[1]
                             );
                         }
                         None => {
-                            let _ = writeln!(s, ",,,,,{},", b[0]);
+                            let _ = writeln!(s, ",,,,,{},,{gap:?}", b[0]);
                         }
                     }
                 }
@@ -358,6 +443,7 @@ impl ZoneTable {
         let mut positions: Vec<f64> = Vec::new();
         let mut sections: Vec<[Vec<TableRow>; 2]> = Vec::new();
         let mut bodies: Vec<[Vec<[u8; 2]>; 2]> = Vec::new();
+        let mut check: Vec<[f64; 2]> = Vec::new();
         for line in text.lines() {
             let Some(r) = reader.line(line).map_err(|e| e.to_string())? else {
                 continue;
@@ -366,6 +452,10 @@ impl ZoneTable {
                 positions.push(r.s);
                 sections.push([Vec::new(), Vec::new()]);
                 bodies.push([Vec::new(), Vec::new()]);
+                check.push([NO_CHECK_RAIL; 2]);
+            }
+            if let Some(c) = check.last_mut() {
+                c[r.side] = r.check;
             }
             let (Some(sec), Some(b)) = (sections.last_mut(), bodies.last_mut()) else {
                 return Err("no section".into());
@@ -392,6 +482,7 @@ impl ZoneTable {
             positions,
             sections,
             bodies,
+            check,
         };
         z.check()?;
         Ok(z)
@@ -413,6 +504,7 @@ impl ZoneTable {
             positions: Vec::new(),
             sections: Vec::new(),
             bodies: Vec::new(),
+            check: Vec::new(),
         };
         for (i, z) in panels.iter().enumerate() {
             if z.positions.is_empty() {
@@ -438,6 +530,7 @@ impl ZoneTable {
             out.positions.extend(z.positions.iter().map(|p| p + shift));
             out.sections.extend(z.sections.iter().cloned());
             out.bodies.extend(z.bodies.iter().cloned());
+            out.check.extend(z.check.iter().copied());
         }
         Ok(out)
     }

@@ -182,6 +182,8 @@ pub struct Request<'a> {
     /// Rail profile origins from the track centre [m].
     pub rail_origin: f64,
     pub mounting: Mounting,
+    /// A check rail beside the opposite rail (its slices), for `Source::Slices`.
+    pub check_rail: Option<&'a Path>,
 }
 
 /// The zone and the plain table, built; and the lines the command prints.
@@ -240,7 +242,27 @@ pub fn build(r: &Request) -> Result<Built, String> {
             (sl, d.rail, d.rail_origin, what)
         }
     };
-    let zone = turnout::build(&wheel, &sl, &opposite, r.side, rail_origin, m, r.at)?;
+    let check = match (r.check_rail, &r.source) {
+        (None, _) => None,
+        (Some(p), Source::Slices(_)) => {
+            Some(slices::load(p).map_err(|e| format!("--check-rail: {e}"))?)
+        }
+        (Some(_), Source::Design(_)) => {
+            return Err(
+                "--check-rail: a check rail belongs to a crossing's slices, not a design".into(),
+            );
+        }
+    };
+    let zone = turnout::build(
+        &wheel,
+        &sl,
+        &opposite,
+        r.side,
+        rail_origin,
+        m,
+        r.at,
+        check.as_ref(),
+    )?;
     zone.check()?;
     let plain = turnout::plain_table(&wheel, &opposite, rail_origin, m)?;
     let head = vec![

@@ -25,17 +25,26 @@
 //! Memory: a zone **borrows** its data (positions and rows, in the run-time scalar), so
 //! it lives where the caller keeps it (flash on a microcontroller) and the simulation's
 //! own size does not grow: n_sections × 2 × n_rows × [`ROW_LEN`] numbers (the 148
-//! sections of the 56E1 1:9.25 crossing panel at 63 rows: 242 424 numbers, 970 KB in
+//! sections of the 56E1 1:9.25 crossing panel at 63 rows: 261 072 numbers, 1.04 MB in
 //! f32). Work per wheel and stage: a bounded binary search over the sections
 //! (⌈log₂ n⌉ ≤ 13 steps) once per wheelset and forcing, then O(1) in Δy (equally spaced
 //! rows, the same grid in every section).
 //!
 //! Row layout ([`ROW_LEN`] numbers): Δy [m], then per point (first = tread part, second
 //! = flange part) r [m], sin γ, cos γ, contact position on the wheel [m], rise [m], and
-//! last the rail body under each point ([`ZonePoint::body`], as a whole number: the
-//! geometry never reads it, the outputs do). A row without a second point has its second
+//! then the rail body under each point ([`ZonePoint::body`], as a whole number: the
+//! geometry never reads it, the outputs do), and last the side's **check-rail gap** [m]
+//! at the section (the same in each of its rows): how far the wheel may move inwards
+//! from the centred wheelset before its flange back touches a check rail
+//! ([`NO_CHECK_RAIL`] where there is none). A row without a second point has its second
 //! rise at [`NO_SECOND_RISE`] (never pressed in) and its second body 0. [`encode_row`]
 //! builds a row from angles as the kernel's own tables are built.
+//!
+//! **The check rail** is a lateral contact on the wheel's flange back, rigid and fixed to
+//! the track (its bearers): where the wheel's inward displacement from the track,
+//! −Δy − σ·y_rail, exceeds the gap (interpolated in s like the geometry), the vehicle's
+//! flange spring (`contact.flange_stiffness`, `flange_damping`) pushes the wheel back out
+//! (`vehicle::model`). It keeps a flanging wheelset off a crossing's nose.
 //!
 //! **Rail bodies.** Where a wheel can touch two rails on one side (the stock rail and the
 //! switch rail, the wing rail and the crossing nose) the host says which rail each
@@ -50,8 +59,10 @@ use crate::distance::Distance;
 use crate::scalar::Real;
 
 /// Numbers per row: Δy, then (r, sin γ, cos γ, position, rise) of two points, then the
-/// two points' rail bodies.
-pub const ROW_LEN: usize = 13;
+/// two points' rail bodies and the side's check-rail gap.
+pub const ROW_LEN: usize = 14;
+/// The check-rail gap [m] of a side without a check rail: a metre, never closed.
+pub const NO_CHECK_RAIL: f64 = 1.0;
 /// The rail body of a plain cross-section's rail, and of the running rail (stock rail,
 /// wing rail) where a section has more than one: see the module docs.
 pub const BODY_RUNNING: u8 = 1;
@@ -88,6 +99,8 @@ pub enum ZoneError {
     /// A rail body is not a whole number in 1 ..= [`MAX_BODY`] (the second point's: in
     /// 0 ..= [`MAX_BODY`], 0 for no second point).
     BadBody { section: u32, side: u8, row: u32 },
+    /// The check-rail gap is not in 0 ..= [`NO_CHECK_RAIL`] m.
+    BadCheckGap { section: u32, side: u8, row: u32 },
 }
 
 impl core::fmt::Display for ZoneError {
@@ -99,7 +112,7 @@ impl core::fmt::Display for ZoneError {
                 "contact zone: needs 2 ..= {MAX_SECTIONS} sections of 2 ..= {MAX_ROWS} rows"
             ),
             ZoneError::WrongLength => f.write_str(
-                "contact zone: the rows do not hold sections x 2 sides x rows x 13 numbers",
+                "contact zone: the rows do not hold sections x 2 sides x rows x 14 numbers",
             ),
             ZoneError::BadPosition { section } => {
                 write!(
@@ -138,6 +151,15 @@ impl core::fmt::Display for ZoneError {
                 "contact zone: section {section}, {} side, row {row}: a rail body is not a whole number in 1 ..= {MAX_BODY} (0 for no second point)",
                 side(s)
             ),
+            ZoneError::BadCheckGap {
+                section,
+                side: s,
+                row,
+            } => write!(
+                f,
+                "contact zone: section {section}, {} side, row {row}: the check-rail gap is not in 0 ..= {NO_CHECK_RAIL} m",
+                side(s)
+            ),
         }
     }
 }
@@ -172,6 +194,16 @@ impl Default for ZonePoint {
 /// A row in the run-time form, rounded to `T` from f64 (the sines and cosines taken in
 /// f64): the same numbers [`super::tabulated::Tabulated::new`] makes of a table row.
 pub fn encode_row<T: Real>(dy: f64, first: ZonePoint, second: Option<ZonePoint>) -> [T; ROW_LEN] {
+    encode_row_checked(dy, first, second, NO_CHECK_RAIL)
+}
+
+/// [`encode_row`] on a side with a check rail `check_gap` [m] away (module docs).
+pub fn encode_row_checked<T: Real>(
+    dy: f64,
+    first: ZonePoint,
+    second: Option<ZonePoint>,
+    check_gap: f64,
+) -> [T; ROW_LEN] {
     let r = T::from_f64;
     let s = second.unwrap_or(ZonePoint {
         radius: first.radius,
@@ -194,6 +226,7 @@ pub fn encode_row<T: Real>(dy: f64, first: ZonePoint, second: Option<ZonePoint>)
         r(s.rise),
         r(f64::from(first.body)),
         r(f64::from(s.body)),
+        r(check_gap),
     ]
 }
 
@@ -321,6 +354,13 @@ impl<'a, T: Real> ContactZone<'a, T> {
                     let b = row[j].to_f64();
                     b >= lo && b <= f64::from(MAX_BODY) && libm::floor(b) == b
                 };
+                if !(0.0..=NO_CHECK_RAIL).contains(&row[13].to_f64()) {
+                    return Err(ZoneError::BadCheckGap {
+                        section,
+                        side,
+                        row: i as u32,
+                    });
+                }
                 if !(body(11, 1.0) && body(12, 0.0)) {
                     return Err(ZoneError::BadBody {
                         section,
@@ -507,6 +547,13 @@ impl<T: Real> ZoneLookup<'_, T> {
         let w = self.w_dy;
         let rise = |r0: &[T; ROW_LEN], r1: &[T; ROW_LEN]| (T::ONE - w) * r0[c + 4] + w * r1[c + 4];
         (p, (rise(b0, b1) - rise(a0, a1)) * self.inv_ds)
+    }
+
+    /// The side's check-rail gap [m], interpolated in s between the two sections.
+    #[inline]
+    pub fn check_gap(&self) -> T {
+        let [[a0, _], [b0, _]] = self.rows;
+        a0[13] + self.w_s * (b0[13] - a0[13])
     }
 
     /// The first (tread-part) point and d(rise)/ds [1].
@@ -723,6 +770,19 @@ mod tests {
                     row: 3
                 }),
                 "column {col} = {value}"
+            );
+        }
+        for value in [-1e-6, 1.5, f64::NAN] {
+            let mut d = data.clone();
+            d[(21 + 5) * ROW_LEN + 13] = value; // section 0, right, row 5
+            assert_eq!(
+                ContactZone::new_checked(0.0, &pos, &d, 21),
+                Err(ZoneError::BadCheckGap {
+                    section: 0,
+                    side: 1,
+                    row: 5
+                }),
+                "gap {value}"
             );
         }
         let mut d = data;

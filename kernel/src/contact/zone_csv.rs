@@ -6,8 +6,8 @@
 //! ```text
 //! # any comment lines; one of them gives the track position of the sections' s = 0:
 //! # origin = 80.0
-//! s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2
-//! -0.99474,left,-0.01,0.4597,0.0117,-0.0167,0.0,0.4712,1.05,0.031,-0.009,1,1
+//! s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2,check
+//! -0.99474,left,-0.01,0.4597,0.0117,-0.0167,0.0,0.4712,1.05,0.031,-0.009,1,1,1.0
 //! ...
 //! ```
 //!
@@ -21,14 +21,19 @@
 //!   running rail, 2 … the rails beside it towards the gauge side); `body2` empty (or 0)
 //!   with no second point. Files written before the bodies existed have the 11-column
 //!   header without them: every point is then on the running rail.
+//! * `check`: the side's check-rail gap [m] at the section ([`super::zone`]), the same in
+//!   each of its rows; [`NO_CHECK_RAIL`] (1 m) for none. Files without the column (11 or
+//!   13 columns) have no check rail.
 //!
 //! Errors give the line (1-based) and the reason ([`ZoneCsvError`]).
 
-use super::zone::{BODY_RUNNING, MAX_BODY, ZonePoint};
+use super::zone::{BODY_RUNNING, MAX_BODY, NO_CHECK_RAIL, ZonePoint};
 
-/// The header, with the rail bodies.
-pub const HEADER: &str = "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2";
-/// The header of files without the rail bodies (all on the running rail).
+/// The header, with the rail bodies and the check-rail gap.
+pub const HEADER: &str = "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2,check";
+/// The header of files with the rail bodies but no check-rail gap (no check rail).
+pub const HEADER_WITHOUT_CHECK: &str = "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2";
+/// The header of files without the rail bodies (all on the running rail, no check rail).
 pub const HEADER_WITHOUT_BODIES: &str = "s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2";
 
 /// One data line: section position [m], side (0 left, 1 right), Δy [m], its points.
@@ -39,6 +44,8 @@ pub struct CsvRow {
     pub dy: f64,
     pub first: ZonePoint,
     pub second: Option<ZonePoint>,
+    /// The side's check-rail gap [m] ([`NO_CHECK_RAIL`] for none).
+    pub check: f64,
     /// The first row of a new section.
     pub new_section: bool,
 }
@@ -69,6 +76,9 @@ pub enum CsvErrorKind {
     Side,
     /// A rail body that is not a whole number in range (its column name).
     Body { field: &'static str },
+    /// A check-rail gap outside 0 ..= [`NO_CHECK_RAIL`] m, or not the one of the side's
+    /// first row in the section.
+    Check,
     /// A section's s [m] not after the one before.
     NotIncreasing { s: f64, previous: f64 },
     /// A left row after the section's right rows.
@@ -120,6 +130,10 @@ impl core::fmt::Display for ZoneCsvError {
                 f,
                 "{field}: not a rail body (a whole number 1 ..= {MAX_BODY}; body2 0 or empty without a second point)"
             ),
+            K::Check => write!(
+                f,
+                "check: a check-rail gap in 0 ..= {NO_CHECK_RAIL} m, the same in every row of a section's side"
+            ),
             K::NotIncreasing { s, previous } => {
                 write!(f, "s = {s} m does not follow {previous} m")
             }
@@ -135,8 +149,10 @@ impl core::error::Error for ZoneCsvError {}
 #[derive(Clone, Debug, Default)]
 pub struct ZoneCsvReader {
     line: usize,
-    /// `Some(with bodies)` once the header is read.
-    header: Option<bool>,
+    /// The number of columns once the header is read (11, 13 or 14).
+    columns: Option<usize>,
+    /// The check-rail gap of the current section's side.
+    side_check: Option<(usize, f64)>,
     origin: Option<f64>,
     last_s: Option<f64>,
     sections: usize,
@@ -167,17 +183,21 @@ impl ZoneCsvReader {
             }
             return Ok(None);
         }
-        let Some(with_bodies) = self.header else {
+        let Some(expected) = self.columns else {
             let same = |h: &str| t.split(',').map(str::trim).eq(h.split(','));
-            self.header = Some(match (same(HEADER), same(HEADER_WITHOUT_BODIES)) {
-                (true, _) => true,
-                (_, true) => false,
-                _ => return Err(err(CsvErrorKind::Header)),
+            self.columns = Some(if same(HEADER) {
+                14
+            } else if same(HEADER_WITHOUT_CHECK) {
+                13
+            } else if same(HEADER_WITHOUT_BODIES) {
+                11
+            } else {
+                return Err(err(CsvErrorKind::Header));
             });
             return Ok(None);
         };
-        let expected = if with_bodies { 13 } else { 11 };
-        let mut f = [""; 13];
+        let with_bodies = expected >= 13;
+        let mut f = [""; 14];
         let mut found = 0;
         for (k, v) in t.split(',').enumerate() {
             if let Some(slot) = f.get_mut(k) {
@@ -235,6 +255,14 @@ impl ZoneCsvReader {
             })
         };
         let dy = num(2, "dy")?;
+        let check = if expected == 14 {
+            num(13, "check")?
+        } else {
+            NO_CHECK_RAIL
+        };
+        if !(0.0..=NO_CHECK_RAIL).contains(&check) {
+            return Err(err(CsvErrorKind::Check));
+        }
         let new_section = self.last_s != Some(s);
         if new_section {
             if let Some(previous) = self.last_s {
@@ -250,6 +278,14 @@ impl ZoneCsvReader {
         if side == 0 && self.count[1] > 0 {
             return Err(err(CsvErrorKind::LeftAfterRight));
         }
+        match self.side_check {
+            Some((sd, c)) if sd == side && !new_section && self.count[side] > 0 => {
+                if c != check {
+                    return Err(err(CsvErrorKind::Check));
+                }
+            }
+            _ => self.side_check = Some((side, check)),
+        }
         self.count[side] += 1;
         Ok(Some(CsvRow {
             s,
@@ -257,6 +293,7 @@ impl ZoneCsvReader {
             dy,
             first,
             second,
+            check,
             new_section,
         }))
     }
@@ -305,15 +342,15 @@ mod tests {
     use std::vec::Vec;
 
     const TWO: &str = "# railsim turnout test\n# origin = 10.0\n\
-        s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2\n\
-        0.0,left,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,2\n\
-        0.0,left,0.001,0.46,0.03,0.0,0.0,,,,,2,\n\
-        0.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1\n\
-        0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,0\n\
-        1.0,left,-0.001,0.46,0.02,0.0,0.0001,0.47,1.0,0.05,-0.01,1,1\n\
-        1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,\n\
-        1.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1\n\
-        1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,\n";
+        s,side,dy,r,gamma,pos,rise,r2,gamma2,pos2,rise2,body,body2,check\n\
+        0.0,left,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,2,1.0\n\
+        0.0,left,0.001,0.46,0.03,0.0,0.0,,,,,2,,1.0\n\
+        0.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1,0.005\n\
+        0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,0,0.005\n\
+        1.0,left,-0.001,0.46,0.02,0.0,0.0001,0.47,1.0,0.05,-0.01,1,1,1.0\n\
+        1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,,1.0\n\
+        1.0,right,-0.001,0.46,0.02,0.0,0.0,0.47,1.0,0.05,-0.01,1,1,1.0\n\
+        1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,,1.0\n";
 
     fn read(text: &str) -> Result<(CsvShape, Vec<CsvRow>), String> {
         let mut r = ZoneCsvReader::new();
@@ -346,19 +383,33 @@ mod tests {
             starts,
             [true, false, false, false, true, false, false, false]
         );
-        // The older 11-column form: every point on the running rail.
-        let mut old = String::new();
-        for l in TWO.lines() {
-            let cut = if l.starts_with('#') {
-                l
-            } else {
-                &l[..l.rfind(',').and_then(|k| l[..k].rfind(',')).unwrap()]
-            };
-            old.push_str(cut);
-            old.push('\n');
-        }
-        let (_, rows) = read(&old).unwrap();
-        assert!(rows.iter().all(|r| r.first.body == BODY_RUNNING));
+        assert_eq!(
+            (rows[0].check, rows[2].check, rows[3].check),
+            (1.0, 0.005, 0.005)
+        );
+        // The older forms: without the check column no check rail; without the bodies
+        // too, every point on the running rail.
+        let cut = |n: usize| -> String {
+            let mut old = String::new();
+            for l in TWO.lines() {
+                if l.starts_with('#') {
+                    old.push_str(l);
+                } else {
+                    let f: Vec<&str> = l.split(',').collect();
+                    old.push_str(&f[..f.len() - n].join(","));
+                }
+                old.push('\n');
+            }
+            old
+        };
+        let (_, rows) = read(&cut(1)).unwrap();
+        assert!(rows.iter().all(|r| r.check == NO_CHECK_RAIL));
+        assert_eq!(rows[1].first.body, 2);
+        let (_, rows) = read(&cut(3)).unwrap();
+        assert!(
+            rows.iter()
+                .all(|r| r.first.body == BODY_RUNNING && r.check == NO_CHECK_RAIL)
+        );
         assert_eq!(rows[0].second.unwrap().body, BODY_RUNNING);
     }
 
@@ -376,27 +427,30 @@ mod tests {
         assert!(bad("0.0,right,0.001", "0.0,middle,0.001").starts_with("line 7: side"));
         assert!(bad("1.0,left,-0.001", "-1.0,left,-0.001").starts_with("line 8: s = -1"));
         assert_eq!(
-            bad(",,,,,2,\n", ",,,,2,\n"),
-            "line 5: 12 fields, expected 13"
+            bad(",,,,,2,,1.0\n", ",,,,2,,1.0\n"),
+            "line 5: 13 fields, expected 14"
         );
-        assert!(bad(",,,,,2,\n", ",,,,,0,\n").starts_with("line 5: body:"));
-        assert!(bad(",,,,,2,\n", ",,,,,2,3\n").starts_with("line 5: body2:"));
-        assert!(bad("-0.01,1,2\n", "-0.01,1,\n").starts_with("line 4: body2:"));
-        assert!(bad("-0.01,1,2\n", "-0.01,1,10\n").starts_with("line 4: body2:"));
+        assert!(bad(",,,,,2,,1.0\n", ",,,,,0,,1.0\n").starts_with("line 5: body:"));
+        assert!(bad(",,,,,2,,1.0\n", ",,,,,2,3,1.0\n").starts_with("line 5: body2:"));
+        assert!(bad("-0.01,1,2,", "-0.01,1,,").starts_with("line 4: body2:"));
+        assert!(bad("-0.01,1,2,", "-0.01,1,10,").starts_with("line 4: body2:"));
+        // A gap out of range, or one that differs within a section's side.
+        assert!(bad("-0.01,1,2,1.0", "-0.01,1,2,1.5").starts_with("line 4: check:"));
+        assert!(bad("1,0,0.005", "1,0,0.006").starts_with("line 7: check:"));
         // A section short of a right row: its counts, with its s.
-        let e = bad("0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,0\n", "");
+        let e = bad("0.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,0,0.005\n", "");
         assert_eq!(
             e,
             "section 0 (s = 0 m): 2 left and 1 right rows, expected 2 each"
         );
-        let e = bad("1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,\n", "");
+        let e = bad("1.0,right,0.001,0.46,0.03,0.0,0.0,,,,,1,,1.0\n", "");
         assert_eq!(
             e,
             "section 1 (s = 1 m): 2 left and 1 right rows, expected 2 each"
         );
         let e = bad(
-            "1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,\n",
-            "1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,\n1.0,right,0.0,0.46,0.03,0.0,0.0,,,,,1,\n1.0,left,0.002,0.46,0.03,0.0,0.0,,,,,1,\n",
+            "1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,,1.0\n",
+            "1.0,left,0.001,0.46,0.03,0.0,0.0001,,,,,1,,1.0\n1.0,right,0.0,0.46,0.03,0.0,0.0,,,,,1,,1.0\n1.0,left,0.002,0.46,0.03,0.0,0.0,,,,,1,,1.0\n",
         );
         assert_eq!(e, "line 11: a left row after the section's right rows");
     }

@@ -688,6 +688,9 @@ impl<T: Real> Model<T> {
         let mut cfs = [ContactForces::<T>::default(); 8];
         // Second contact points (two-point tables only; left at no contact otherwise).
         let mut ck2 = [ContactKin::<T>::default(); 8];
+        // The lateral force of a zone's check rail on each wheel's flange back [N] (≥ 0,
+        // outwards; `contact::zone`).
+        let mut check = [T::ZERO; 8];
         let mut cfs2 = [ContactForces::<T>::default(); 8];
         for i in 0..4 {
             let k = i / 2;
@@ -767,6 +770,16 @@ impl<T: Real> Model<T> {
                     (true, Some(z), Some(at)) => zone_contact(z, at, wi, dy),
                     _ => None,
                 };
+                // The check rail is fixed to the track: the wheel's inward displacement
+                // from it is the wheelset's, not relative to the running rail. The
+                // vehicle's flange spring–damper where that exceeds the gap.
+                if let Some((l, _, _)) = &zl {
+                    let pen = -side * (qw[0] - lat.value) - l.check_gap();
+                    if pen > T::ZERO {
+                        let rate = -side * (vw[0] - v * lat.slope);
+                        check[j] = (self.k_flange * pen + self.c_flange * rate).max(T::ZERO);
+                    }
+                }
                 let mut zone_rate = T::ZERO;
                 let (r, sg, cg, pos, rise, rise_slope, look) = match (&zl, self.tread_trig) {
                     (Some((_, p, rate)), _) => {
@@ -1244,6 +1257,16 @@ impl<T: Real> Model<T> {
                     fy += fy2;
                     fz += fz2;
                 }
+                // The check rail's force on the wheelset (at the rail's level), its
+                // reaction to the track's bearers, not the running rail; in ΣY.
+                if TWO_POINT && check[j] > T::ZERO {
+                    let f_check = side * check[j];
+                    lw[i].add_y(&[T::ZERO, side * self.b0, -c.r], f_check);
+                    sum_y += f_check;
+                    if out.is_some() {
+                        p_in -= check[j] * ddy_p;
+                    }
+                }
                 power += p;
                 power_input += p_in;
                 sum_y += fy;
@@ -1279,7 +1302,8 @@ impl<T: Real> Model<T> {
                     };
                     let on = |pressed: bool, body: u8| if pressed { body } else { 0 };
                     e.wheels[j] = WheelOut {
-                        contacts: u8::from(on1) + u8::from(on2),
+                        contacts: u8::from(on1) + u8::from(on2) + u8::from(check[j] > T::ZERO),
+                        check_y: check[j],
                         bodies: [on(on1, labels[0]), on(on2, labels[1])],
                         cp_wheel: c.pos,
                         cp_rail: c.dy - c.pos,

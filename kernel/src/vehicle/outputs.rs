@@ -23,10 +23,13 @@ pub struct WheelOut<T: Real> {
     /// Spin moment of the rail on the wheel about the tread contact normal [N·m].
     pub mz: T,
     pub flange: bool,
-    /// Contact points carrying load [1]: 0 (lifted), 1, or 2 (a two-point wheel's tread
+    /// Contact points carrying load [1]: 0 (lifted), 1, 2 (a two-point wheel's tread
     /// and flange parts both pressed in; the tread and the flange spring of a cone or a
-    /// one-point table).
+    /// one-point table), 3 with a check rail's on the flange back.
     pub contacts: u8,
+    /// Lateral force of a check rail on the wheel's flange back [N] (≥ 0, outwards; a
+    /// contact zone's check rail, `crate::contact::zone`).
+    pub check_y: T,
     /// The rail body under the tread point and under the flange point (a two-point
     /// wheel's flange part, or the flange spring), 0 where that point carries no load: 1
     /// the running rail, 2 … the rails beside it towards the gauge side in a contact zone
