@@ -643,14 +643,14 @@ fn drive<T: Real>(
         say += o.body_ay[0].to_f64().powi(2);
         saz += o.body_az[0].to_f64().powi(2);
         out.peaks.observe(&o);
+        // The wheelsets' track positions [m].
+        let at = offsets.map(|x| o.s.to_f64() + x);
         if let Some(tr) = &mut transfers {
-            let s_c = o.s.to_f64();
-            tr.observe(o.t.to_f64(), offsets.map(|x| s_c + x), &o);
+            tr.observe(o.t.to_f64(), at, &o);
         }
         if !setup.panels.is_empty() {
-            let s_c = o.s.to_f64();
             for (p, e) in panel_peaks.iter_mut().zip(&setup.panels) {
-                let inside = offsets.map(|x| (e.from_m..=e.to_m).contains(&(s_c + x)));
+                let inside = at.map(|x| (e.from_m..=e.to_m).contains(&x));
                 if inside.iter().any(|&b| b) {
                     p.observe_wheelsets(&o, inside);
                 }

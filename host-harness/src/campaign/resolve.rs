@@ -542,14 +542,7 @@ impl Campaign {
     /// The scenario of a run: the base document with the overrides, validated.
     pub fn scenario(&self, p: &RunPlan) -> anyhow::Result<(Scenario, Setup)> {
         let doc = self.document(p)?;
-        let what = || {
-            format!(
-                "campaign {} run {} ({})",
-                self.file.display(),
-                p.index,
-                self.describe(p)
-            )
-        };
+        let what = || self.run_label(p);
         let sc: Scenario = serde_path_to_error::deserialize(doc).map_err(|e| {
             let field = e.path().to_string();
             anyhow::Error::from(ScenarioError {
@@ -577,14 +570,7 @@ impl Campaign {
             level_idx[k] = g % f.levels.len();
             g /= f.levels.len();
         }
-        let what = || {
-            format!(
-                "campaign {} run {} ({})",
-                self.file.display(),
-                p.index,
-                self.describe(p)
-            )
-        };
+        let what = || self.run_label(p);
         let mut sets: Vec<(&str, toml::Value)> = self
             .set
             .iter()
@@ -618,6 +604,16 @@ impl Campaign {
             })?;
         }
         Ok(doc)
+    }
+
+    /// "campaign FILE run K (its levels)", for errors.
+    fn run_label(&self, p: &RunPlan) -> String {
+        format!(
+            "campaign {} run {} ({})",
+            self.file.display(),
+            p.index,
+            self.describe(p)
+        )
     }
 
     fn describe(&self, p: &RunPlan) -> String {

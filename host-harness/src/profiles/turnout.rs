@@ -567,10 +567,7 @@ impl LoadedZone {
         let text =
             crate::input::read_input(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let table = ZoneTable::parse_csv(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        // FNV-1a of the text.
-        let hash = text.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3)
-        });
+        let hash = crate::input::fnv1a_bytes(text.as_bytes());
         Ok(LoadedZone { table, hash })
     }
 
