@@ -1,16 +1,19 @@
 //! Determinism of `railsim run` on every built-in vehicle scenario, in both precisions:
-//! two runs give the same hash (FNV-1a over every output sample), and so does a run
-//! interrupted in the middle by `snapshot` → 50 disturbing steps → `restore`, and one
-//! whose state is carried over `save_state` → fresh `Simulation` → `restore_state`.
+//! a run interrupted in the middle by `snapshot` → 50 disturbing steps → `restore`, and
+//! one whose state is carried over `save_state` → fresh `Simulation` → `restore_state`,
+//! give the hash (FNV-1a over every output sample) and row count of the scenario's
+//! committed golden, which the golden test (`golden.rs`) reproduces with an
+//! uninterrupted run in the same process: three runs, one hash.
 
+use railsim_harness::golden;
 use railsim_harness::runner::{self, RunOptions, Setup, Split};
-use railsim_harness::scenario::Scenario;
+use railsim_harness::scenario::{Precision, Scenario};
 use railsim_kernel::Real;
 use std::path::{Path, PathBuf};
 
 fn vehicle_scenarios() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/scenarios");
-    let v: Vec<PathBuf> = railsim_harness::golden::scenarios_in(&dir)
+    let v: Vec<PathBuf> = golden::scenarios_in(&dir)
         .unwrap()
         .into_iter()
         .filter(|p| Scenario::load(p).unwrap().vehicle.is_some())
@@ -32,22 +35,42 @@ fn hash<T: Real>(setup: &Setup, path: &Path, split: Split) -> (String, u64) {
     (o.summary.hash, o.summary.rows)
 }
 
+/// The hash and row count the committed golden of `path` records for precision `T`.
+fn golden_hash<T: Real>(path: &Path) -> (String, u64) {
+    let p = if T::NAME == "f32" {
+        Precision::F32
+    } else {
+        Precision::F64
+    };
+    let stem = path.file_stem().unwrap().to_string_lossy();
+    let (file, _) = golden::files(&golden::dir_for(path), &stem, p);
+    let g: golden::Stored = toml::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    (g.hash, g.rows)
+}
+
 fn check<T: Real>(split: Split) {
     for p in vehicle_scenarios() {
         let setup = Setup::new(&Scenario::load(&p).unwrap(), &p).unwrap();
-        let a = hash::<T>(&setup, &p, Split::None);
-        let b = hash::<T>(&setup, &p, split);
-        eprintln!("{} {} {split:?}: {} / {}", p.display(), T::NAME, a.0, b.0);
+        let got = hash::<T>(&setup, &p, split);
+        let want = golden_hash::<T>(&p);
+        eprintln!(
+            "{} {} {split:?}: {} / golden {}",
+            p.display(),
+            T::NAME,
+            got.0,
+            want.0
+        );
         // Bit-exact: the same sample count and the same 64-bit hash.
-        assert_eq!(a, b, "{} {} {split:?}", p.display(), T::NAME);
-        assert!(a.1 > 1000, "{} rows", a.1);
+        assert_eq!(
+            got,
+            want,
+            "{} {} {split:?}: not the golden's run (if the golden test fails too, the \
+             golden is stale; if only this one, the {split:?} changed the run)",
+            p.display(),
+            T::NAME
+        );
+        assert!(got.1 > 1000, "{} rows", got.1);
     }
-}
-
-#[test]
-fn two_runs_are_identical() {
-    check::<f32>(Split::None);
-    check::<f64>(Split::None);
 }
 
 #[test]

@@ -170,6 +170,23 @@ fn slope_variance_matches_design() {
     }
 }
 
+/// The FFT autocorrelation the correlation tests use is the direct sums': 20 000 samples
+/// (5 km of FRA class 4 track at 0.25 m), lags to 2000, to 1e-12 of ρ(0) = 1 (rounding
+/// of a 22 000-point transform is ~1e-15 relative per term).
+#[test]
+fn autocorrelation_by_fft_is_the_direct_sum() {
+    let x = &channels::<f64>(&preset_params(Preset::Fra(4), 0.25, 11), 20_000)[1];
+    let (fast, direct) = (autocorr(x, 2000), autocorr_direct(x, 2000));
+    assert_eq!(fast.len(), 2001);
+    let worst = fast
+        .iter()
+        .zip(&direct)
+        .fold(0.0f64, |w, (a, b)| w.max((a - b).abs()));
+    eprintln!("autocorrelation, FFT against direct: worst {worst:.1e}");
+    assert!(worst < 1e-12, "{worst}");
+    assert!((direct[0] - 1.0).abs() < 1e-12 && direct[500].abs() < 1.0);
+}
+
 #[test]
 fn channels_and_seeds_are_uncorrelated() {
     // |r| within four standard errors (Bartlett, using the records' own autocorrelations

@@ -305,24 +305,24 @@ impl SideGeo {
         }
     }
 
-    /// Rail surface height Z [m] at track Y, `None` beyond the rail.
-    fn rail_z(&self, y_track: f64) -> Option<f64> {
-        self.rail
-            .z_at(self.sign * y_track - self.rail_origin)
-            .map(|z| -z)
-    }
-
     /// Gaps of every wheel sample (index-aligned with `wheel`; ∞ beyond the rail) for the
     /// wheelset at displacement y, roll φ and axle height zc.
     fn gaps(&self, y: f64, roll: f64, zc: f64, out: &mut Vec<f64>) {
         let (s, c) = (self.sign * roll).sin_cos();
         out.clear();
+        let mut cursor = 0;
         for &(_, yw, zw) in &self.wheel {
             // Rotation in the side's own frame (Y mirrored for the right side).
             let y_side = self.sign * y + yw * c - zw * s;
             let z = zc + yw * s + zw * c;
-            out.push(match self.rail_z(self.sign * y_side) {
-                Some(zr) => z - zr,
+            // The rail's surface height −z at track Y = sign·y_side (beyond the rail: no
+            // contact), walking along the rail with the samples.
+            let rail = self.rail.z_at_near(
+                self.sign * (self.sign * y_side) - self.rail_origin,
+                &mut cursor,
+            );
+            out.push(match rail {
+                Some(zr) => z + zr,
                 None => f64::INFINITY,
             });
         }
@@ -366,20 +366,19 @@ impl SideGeo {
 
     /// dz/dy of the wheel profile by least squares over ±`half` around `y`.
     fn wheel_slope(&self, y: f64, half: f64) -> f64 {
-        let pts: Vec<(f64, f64)> = self
-            .wheel_profile
-            .points
-            .iter()
-            .copied()
-            .filter(|p| (p.0 - y).abs() <= half)
-            .collect();
-        let pts = if pts.len() >= 2 {
-            pts
+        // The points with |y_i − y| ≤ half: one run of the sorted profile (y_i − y rounds
+        // monotonically in y_i), found by bisection rather than by scanning every point.
+        let p = &self.wheel_profile.points;
+        let lo = p.partition_point(|q| q.0 - y < -half);
+        let hi = p.partition_point(|q| q.0 - y <= half).max(lo);
+        let segment;
+        let pts: &[(f64, f64)] = if hi - lo >= 2 {
+            &p[lo..hi]
         } else {
             // Sparse points: the segment around y.
-            let p = &self.wheel_profile.points;
             let k = p.partition_point(|q| q.0 <= y).clamp(1, p.len() - 1);
-            vec![p[k - 1], p[k]]
+            segment = [p[k - 1], p[k]];
+            &segment
         };
         let n = pts.len() as f64;
         let (my, mz) = (

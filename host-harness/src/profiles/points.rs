@@ -353,12 +353,43 @@ impl Profile {
         if y < p[0].0 || y > p[p.len() - 1].0 {
             return None;
         }
-        let i = p.partition_point(|q| q.0 <= y).clamp(1, p.len() - 1);
+        Some(self.between(p.partition_point(|q| q.0 <= y), y))
+    }
+
+    /// [`Profile::z_at`] for a run of nearby y, the bits of `z_at`: `cursor` is where the
+    /// last lookup ended (start with 0), and the search walks from it instead of
+    /// bisecting. A wheel's samples cross a rail in order, so each lookup takes a step or
+    /// two (the contact geometry's inner loop: it spent two thirds of its time bisecting).
+    pub fn z_at_near(&self, y: f64, cursor: &mut usize) -> Option<f64> {
+        let p = &self.points;
+        if y.is_nan() {
+            return self.z_at(y);
+        }
+        if y < p[0].0 || y > p[p.len() - 1].0 {
+            return None;
+        }
+        // The partition point (the first point beyond y), which is unique in a sorted
+        // profile: walk up past points ≤ y, then down past points > y.
+        let mut k = (*cursor).min(p.len());
+        while k < p.len() && p[k].0 <= y {
+            k += 1;
+        }
+        while k > 0 && p[k - 1].0 > y {
+            k -= 1;
+        }
+        *cursor = k;
+        Some(self.between(k, y))
+    }
+
+    /// z at y between the points around partition point `i` (`y` inside the profile).
+    fn between(&self, i: usize, y: f64) -> f64 {
+        let p = &self.points;
+        let i = i.clamp(1, p.len() - 1);
         let (a, b) = (p[i - 1], p[i]);
         if b.0 == a.0 {
-            return Some(a.1.min(b.1));
+            return a.1.min(b.1);
         }
-        Some(a.1 + (b.1 - a.1) * (y - a.0) / (b.0 - a.0))
+        a.1 + (b.1 - a.1) * (y - a.0) / (b.0 - a.0)
     }
 
     /// The y range [m].

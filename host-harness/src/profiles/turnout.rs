@@ -431,46 +431,55 @@ impl ZoneTable {
     /// ([`railsim_kernel::contact::zone`]'s layout), with the points' elastic ratios (a
     /// zone with curvatures).
     pub fn run_data<T: railsim_kernel::Real>(&self) -> Result<(Vec<T>, Vec<T>), String> {
-        self.encode::<T>(true)
+        self.encode::<T>(self.elasticity()?.as_ref())
     }
 
-    /// [`Self::run_data`], with the elastic ratios (`elastic`) or without (the
-    /// structural check: the ratios' Hertz constants are the slow part, a few µs a point).
-    fn encode<T: railsim_kernel::Real>(&self, elastic: bool) -> Result<(Vec<T>, Vec<T>), String> {
-        let pos = self.positions.iter().map(|&p| T::from_f64(p)).collect();
-        let mut rows = Vec::with_capacity(self.sections.len() * 2 * self.rows_per_side() * ROW_LEN);
-        let reference = match (self.curvatures.is_empty() || !elastic, self.reference) {
-            (true, _) => None,
-            (false, Some(f)) => Some(elastic_of(f[0], f[1], [f[2], f[3]])?),
-            (false, None) => {
-                return Err("contact zone: curvatures without a reference point".into());
-            }
-        };
-        // Every distinct point's constants (a plain side's rows repeat in every section),
-        // on all cores.
-        let known: std::collections::HashMap<[u64; 4], ZoneElastic> = match reference {
-            None => Default::default(),
-            Some(_) => {
-                let mut keys: Vec<[u64; 4]> = Vec::new();
-                for (sec, curv) in self.sections.iter().zip(&self.curvatures) {
-                    for (rows_of, curv) in sec.iter().zip(curv) {
-                        for (r, c) in rows_of.iter().zip(curv) {
-                            keys.push([r.radius, r.angle, c[0][0], c[0][1]].map(f64::to_bits));
-                            if let Some(q) = r.second {
-                                keys.push([q.radius, q.angle, c[1][0], c[1][1]].map(f64::to_bits));
-                            }
-                        }
+    /// The elastic constants of the reference point and of every distinct point (a plain
+    /// side's rows repeat in every section), made on all cores; `None` for a zone without
+    /// curvatures. The slow part of [`Self::run_data`] (Hertz's eccentricity solve, a few
+    /// µs a point), and the same for both precisions: [`LoadedZone`] keeps it.
+    pub fn elasticity(&self) -> Result<Option<ZoneElasticity>, String> {
+        if self.curvatures.is_empty() {
+            return Ok(None);
+        }
+        let f = self
+            .reference
+            .ok_or("contact zone: curvatures without a reference point")?;
+        let reference = elastic_of(f[0], f[1], [f[2], f[3]])?;
+        let mut keys: Vec<[u64; 4]> = Vec::new();
+        for (sec, curv) in self.sections.iter().zip(&self.curvatures) {
+            for (rows_of, curv) in sec.iter().zip(curv) {
+                for (r, c) in rows_of.iter().zip(curv) {
+                    keys.push([r.radius, r.angle, c[0][0], c[0][1]].map(f64::to_bits));
+                    if let Some(q) = r.second {
+                        keys.push([q.radius, q.angle, c[1][0], c[1][1]].map(f64::to_bits));
                     }
                 }
-                keys.sort_unstable();
-                keys.dedup();
-                keys.into_par_iter()
-                    .map(|k| {
-                        let [r, g, w, c] = k.map(f64::from_bits);
-                        elastic_of(r, g, [w, c]).map(|e| (k, e))
-                    })
-                    .collect::<Result<_, String>>()?
             }
+        }
+        keys.sort_unstable();
+        keys.dedup();
+        let points = keys
+            .into_par_iter()
+            .map(|k| {
+                let [r, g, w, c] = k.map(f64::from_bits);
+                elastic_of(r, g, [w, c]).map(|e| (k, e))
+            })
+            .collect::<Result<_, String>>()?;
+        Ok(Some(ZoneElasticity { reference, points }))
+    }
+
+    /// [`Self::run_data`] with the zone's [`Self::elasticity`], or without the elastic
+    /// ratios (`None`: the structural check).
+    fn encode<T: railsim_kernel::Real>(
+        &self,
+        elasticity: Option<&ZoneElasticity>,
+    ) -> Result<(Vec<T>, Vec<T>), String> {
+        let pos = self.positions.iter().map(|&p| T::from_f64(p)).collect();
+        let mut rows = Vec::with_capacity(self.sections.len() * 2 * self.rows_per_side() * ROW_LEN);
+        let (reference, known) = match elasticity {
+            Some(e) => (Some(e.reference), &e.points),
+            None => (None, &Default::default()),
         };
         let ratios = |p: ZonePoint, k: [f64; 2], f: &ZoneElastic| -> Result<ZonePoint, String> {
             let key = [p.radius, p.angle, k[0], k[1]].map(f64::to_bits);
@@ -558,7 +567,7 @@ impl ZoneTable {
         }
         // The curvatures are checked where the ratios are made (`run_data`): every point's
         // a Hertz contact. Here the rest, as the kernel checks it.
-        let (pos, rows) = self.encode::<f64>(false)?;
+        let (pos, rows) = self.encode::<f64>(None)?;
         ContactZone::new_checked(self.origin, &pos, &rows, self.rows_per_side())
             .map(|_| ())
             .map_err(|e| e.to_string())
@@ -629,8 +638,10 @@ impl ZoneTable {
     }
 
     /// Reads the zone CSV (the kernel's reader); errors name the line and the reason.
+    /// The points' elastic ratios are made later, once per distinct point
+    /// ([`Self::elasticity`]); the reader checks their curvatures.
     pub fn parse_csv(text: &str) -> Result<ZoneTable, String> {
-        let mut reader = ZoneCsvReader::new();
+        let mut reader = ZoneCsvReader::checking_curvatures();
         let mut positions: Vec<f64> = Vec::new();
         let mut sections: Vec<[Vec<TableRow>; 2]> = Vec::new();
         let mut bodies: Vec<[Vec<[u8; 2]>; 2]> = Vec::new();
@@ -771,6 +782,13 @@ pub struct LoadedZone {
     pub hash: u64,
 }
 
+/// A zone's elastic constants ([`ZoneTable::elasticity`]): its reference point's and
+/// every distinct point's, keyed by the bits of (r, γ, κ_wheel, κ_rail).
+pub struct ZoneElasticity {
+    reference: ZoneElastic,
+    points: std::collections::HashMap<[u64; 4], ZoneElastic>,
+}
+
 impl LoadedZone {
     /// Reads and validates the zone CSV at `path`.
     pub fn load(path: &std::path::Path) -> Result<LoadedZone, String> {
@@ -811,7 +829,12 @@ impl LoadedZone {
     /// The run-time positions and rows in `T`, made once per zone and precision and kept
     /// for the process's life (a simulation borrows them for `'static`).
     pub fn run_data<T: railsim_kernel::Real>(&self) -> Result<&'static (Vec<T>, Vec<T>), String> {
-        crate::kept::try_kept_for_process(vec![self.hash], || self.table.run_data::<T>())
+        // The elastic constants once for both precisions (they are f64), then the rows.
+        let elasticity =
+            crate::kept::try_kept_for_process(vec![self.hash], || self.table.elasticity())?;
+        crate::kept::try_kept_for_process(vec![self.hash], || {
+            self.table.encode::<T>(elasticity.as_ref())
+        })
     }
 
     /// The kernel's zone over the run-time data, at the table's origin.

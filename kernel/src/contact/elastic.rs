@@ -111,6 +111,19 @@ impl ZoneElastic {
         Self::from_relative_curvatures(a, b)
     }
 
+    /// Whether [`Self::from_curvatures`] accepts the point, without making its constants
+    /// (the elliptic integrals): the same errors for the same inputs but for overflow at
+    /// extremes (E*·A near `f64::MAX`).
+    pub fn check_curvatures(
+        radius: f64,
+        angle: f64,
+        curv_wheel: f64,
+        curv_rail: f64,
+    ) -> Result<(), ContactError> {
+        let (a, b) = hertz::wheel_rail_curvatures(radius, angle, curv_wheel, curv_rail)?;
+        hertz::check_curvatures(a, b)
+    }
+
     /// This point's constants over those of `reference` (the zone's plain-track point).
     pub fn relative_to(&self, reference: &ZoneElastic) -> ElasticRatios {
         ElasticRatios {

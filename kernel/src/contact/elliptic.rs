@@ -15,9 +15,12 @@
 //! D(m) = (K − E)/m (Jahnke–Emde's D) is formed without cancellation, also at m → 0
 //! where D → π/4: this is what the Hertz eccentricity solve needs in the circular limit.
 //!
-//! The iteration count is fixed ([`AGM_STEPS`]), never data-dependent: the AGM converges
-//! quadratically once b/a is near 1, and ln(b/a) halves per step before that, so even
-//! k' = 1e-300 is converged after ~15 steps; extra steps change nothing (c_n is 0).
+//! The iteration count is bounded ([`AGM_STEPS`]): the AGM converges quadratically once
+//! b/a is near 1, and ln(b/a) halves per step before that, so even k' = 1e-300 is
+//! converged after ~15 steps. The loop stops early once no further step can change a
+//! bit of the result (a = b and the series' terms below the sum's rounding): the same
+//! bits as all [`AGM_STEPS`] steps, in 4–6 steps for a wheel–rail ellipse (this is the
+//! inner loop of the Hertz eccentricity solve; `early_stop_is_bit_exact`).
 //!
 //! Domain: m ≤ 1 (m < 0 is valid, k' > 1). At m = 1 (k' = 0) the limits K = D = +∞,
 //! E = 1 are returned (no panic); m > 1 or NaN gives NaN.
@@ -90,7 +93,16 @@ fn agm<T: Real>(m: T, kc: T, steps: usize) -> Complete<T> {
         r = q * r / den;
         q = q * q / den;
         w *= T::TWO;
-        sum_r += w * r;
+        let sum_next = sum_r + w * r;
+        // Converged, to the bit: a = b and √(a·a) = a keep a fixed, and with |q| ≤ a² each
+        // later term w·r is at most 1/8 (rounding included) of this one, which no longer
+        // changes the sum, so no later one does (rounding is monotone). Every remaining
+        // step would leave a and the sum, all that K, E and D use, as they are.
+        let settled = sum_next == sum_r && a == b && (a * a).sqrt() == a && q.abs() <= a * a;
+        sum_r = sum_next;
+        if settled {
+            break;
+        }
     }
     let k = T::PI / (T::TWO * a);
     let d = k * sum_r;
@@ -169,6 +181,51 @@ mod tests {
         assert!(complete(1.0_f64).k.is_infinite() && complete(1.0_f64).e == 1.0);
         assert!(complete_from_complement(0.0_f32).k.is_infinite());
         assert!(complete(1.5_f64).k.is_nan());
+    }
+
+    /// The loop as it was, all `steps` steps without the early stop: the reference.
+    fn agm_all_steps<T: Real>(m: T, kc: T, steps: usize) -> Complete<T> {
+        let sixteen = T::from_f64(16.0);
+        let (mut a, mut b, mut q, mut r, mut w) = (T::ONE, kc, m, T::ONE, T::HALF);
+        let mut sum_r = w * r;
+        for _ in 0..steps {
+            let a_next = (a + b) * T::HALF;
+            b = (a * b).sqrt();
+            a = a_next;
+            let den = sixteen * a * a;
+            r = q * r / den;
+            q = q * q / den;
+            w *= T::TWO;
+            sum_r += w * r;
+        }
+        let k = T::PI / (T::TWO * a);
+        let d = k * sum_r;
+        Complete { k, e: k - m * d, d }
+    }
+
+    /// The early stop changes no bit: K, E and D equal those of all [`AGM_STEPS`] steps
+    /// for 20 001 complements k' log-spaced over 1e-300 … 10 (m from 1 to −99) and 4 000
+    /// in f32 over 1e-30 … 10.
+    #[test]
+    fn early_stop_is_bit_exact() {
+        for i in 0..=20_000 {
+            let kc = libm::pow(10.0, -300.0 + 301.0 * i as f64 / 20_000.0);
+            let m = (1.0 - kc) * (1.0 + kc);
+            assert_eq!(
+                agm(m, kc, AGM_STEPS),
+                agm_all_steps(m, kc, AGM_STEPS),
+                "k' = {kc:e}"
+            );
+        }
+        for i in 0..=4_000 {
+            let kc = libm::powf(10.0, -30.0 + 31.0 * i as f32 / 4_000.0);
+            let m = (1.0 - kc) * (1.0 + kc);
+            assert_eq!(
+                agm(m, kc, AGM_STEPS),
+                agm_all_steps(m, kc, AGM_STEPS),
+                "k' = {kc:e}"
+            );
+        }
     }
 
     #[test]

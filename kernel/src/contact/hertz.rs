@@ -37,8 +37,10 @@ use super::elliptic;
 use super::{ContactError, positive};
 use crate::scalar::Real;
 
-/// Bisection steps for the eccentricity (halves g ∈ (0, 1] each step: 100 steps resolve
-/// g to 2⁻¹⁰⁰, below the `f64` spacing of any representable g).
+/// Most bisection steps for the eccentricity (halves g ∈ (0, 1] each step: 100 steps
+/// resolve g to 2⁻¹⁰⁰, below the `f64` spacing of any representable g). The solve stops
+/// once a step no longer moves the bracket (after 54–70 steps, at adjacent doubles), which
+/// gives the bits of all 100 (`early_stops_are_bit_exact`).
 pub const BISECTION_STEPS: usize = 100;
 
 /// Largest accepted curvature ratio max(A, B)/min(A, B): g = b/a ≈ 1.7e-5 there. Beyond
@@ -80,9 +82,7 @@ pub struct HertzConstants<T: Real = f64> {
 /// assert!(a > b && a > 5e-3 && b > 4e-3);
 /// ```
 pub fn hertz(a_curv: f64, b_curv: f64, e_star: f64) -> Result<HertzConstants, ContactError> {
-    if !(a_curv.is_finite() && a_curv > 0.0 && b_curv.is_finite() && b_curv > 0.0) {
-        return Err(ContactError::BadCurvature);
-    }
+    check_curvatures(a_curv, b_curv)?;
     if !(e_star.is_finite() && e_star > 0.0) {
         return Err(ContactError::BadModulus);
     }
@@ -91,11 +91,7 @@ pub fn hertz(a_curv: f64, b_curv: f64, e_star: f64) -> Result<HertzConstants, Co
     } else {
         (b_curv, a_curv)
     };
-    let ratio = large / small;
-    if ratio.is_nan() || ratio > MAX_CURVATURE_RATIO {
-        return Err(ContactError::CurvatureRatioTooLarge);
-    }
-    let g = axis_ratio(ratio);
+    let g = axis_ratio(large / small);
     let c = elliptic::complete_from_complement(g);
     let two_pi = 2.0 * core::f64::consts::PI;
     // Long semi-axis at P = 1 N, then short; δ at 1 N.
@@ -116,7 +112,22 @@ pub fn hertz(a_curv: f64, b_curv: f64, e_star: f64) -> Result<HertzConstants, Co
     Ok(HertzConstants { c_h, a1, b1 })
 }
 
-/// g = b/a ∈ (0, 1] solving (K − D)/(g²·D) = `ratio` (≥ 1), by fixed-count bisection.
+/// Whether [`hertz`] accepts the relative curvatures A, B [1/m] (both finite and > 0, the
+/// larger at most [`MAX_CURVATURE_RATIO`] times the smaller), without solving for the
+/// ellipse: what a reader checks of each point before the constants are made.
+pub fn check_curvatures(a_curv: f64, b_curv: f64) -> Result<(), ContactError> {
+    if !(a_curv.is_finite() && a_curv > 0.0 && b_curv.is_finite() && b_curv > 0.0) {
+        return Err(ContactError::BadCurvature);
+    }
+    let ratio = a_curv.max(b_curv) / a_curv.min(b_curv);
+    if ratio.is_nan() || ratio > MAX_CURVATURE_RATIO {
+        return Err(ContactError::CurvatureRatioTooLarge);
+    }
+    Ok(())
+}
+
+/// g = b/a ∈ (0, 1] solving (K − D)/(g²·D) = `ratio` (≥ 1), by bisection (at most
+/// [`BISECTION_STEPS`]).
 /// The left side falls monotonically from +∞ at g → 0 to exactly 1 at g = 1.
 pub fn axis_ratio(ratio: f64) -> f64 {
     if !positive(ratio - 1.0) {
@@ -127,11 +138,17 @@ pub fn axis_ratio(ratio: f64) -> f64 {
     let mut hi = 1.0_f64;
     for _ in 0..BISECTION_STEPS {
         let mid = 0.5 * (lo + hi);
-        if curvature_ratio(mid) > ratio {
-            lo = mid; // ellipse too elongated: g must grow
+        let (l, h) = if curvature_ratio(mid) > ratio {
+            (mid, hi) // ellipse too elongated: g must grow
         } else {
-            hi = mid;
+            (lo, mid)
+        };
+        if l == lo && h == hi {
+            // The bracket is down to adjacent doubles (or one) and this step kept it: every
+            // later step would repeat this one, so stopping changes no bit.
+            break;
         }
+        (lo, hi) = (l, h);
     }
     0.5 * (lo + hi)
 }
@@ -385,6 +402,59 @@ mod tests {
         assert!(h.series_root(f64::NAN, beta0, 1.0) == 0.0);
     }
 
+    /// The bisection as it was: all [`BISECTION_STEPS`] steps, each with all the AGM's.
+    fn axis_ratio_all_steps(ratio: f64) -> f64 {
+        if !positive(ratio - 1.0) {
+            return 1.0;
+        }
+        let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+        for _ in 0..BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            let c = full_agm(mid);
+            if (c.k - c.d) / (mid * mid * c.d) > ratio {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// K and D from k' by all 20 AGM steps (elliptic.rs's loop without its early stop).
+    fn full_agm(kc: f64) -> elliptic::Complete<f64> {
+        let m = (1.0 - kc) * (1.0 + kc);
+        let (mut a, mut b, mut q, mut r, mut w) = (1.0_f64, kc, m, 1.0_f64, 0.5_f64);
+        let mut sum_r = w * r;
+        for _ in 0..elliptic::AGM_STEPS {
+            let a_next = (a + b) * 0.5;
+            b = libm::sqrt(a * b);
+            a = a_next;
+            let den = 16.0 * a * a;
+            r = q * r / den;
+            q = q * q / den;
+            w *= 2.0;
+            sum_r += w * r;
+        }
+        let k = core::f64::consts::PI / (2.0 * a);
+        let d = k * sum_r;
+        elliptic::Complete { k, e: k - m * d, d }
+    }
+
+    /// The early stops (bisection and AGM) change no bit of the axis ratio or of the
+    /// constants: 3 001 curvature ratios log-spaced over 1 … 1e8 (the accepted range),
+    /// each against all 100 × 20 steps.
+    #[test]
+    fn early_stops_are_bit_exact() {
+        for i in 0..=3_000 {
+            let ratio = libm::pow(10.0, 8.0 * i as f64 / 3_000.0);
+            assert_eq!(
+                axis_ratio(ratio).to_bits(),
+                axis_ratio_all_steps(ratio).to_bits(),
+                "{ratio:e}"
+            );
+        }
+    }
+
     #[test]
     fn sphere_on_plane_closed_form() {
         // A = B = 1/(2R): a = (3PR/(4E*))^{1/3}, δ = a²/R (Johnson §4.2). Both
@@ -510,5 +580,19 @@ mod tests {
             wheel_rail_curvatures(0.46, 0.0, -1.0 / 0.3, 1.0 / 0.3),
             Err(ContactError::BadCurvature)
         );
+    }
+}
+#[cfg(test)]
+mod tmp_speed {
+    extern crate std;
+    #[test]
+    fn tmp_speed() {
+        let t = std::time::Instant::now();
+        let mut s = 0.0;
+        for i in 0..20000 {
+            let h = super::hertz(0.5 + i as f64 * 1e-4, 3.0, 1.0).unwrap();
+            s += h.c_h;
+        }
+        std::eprintln!("new {:?} per call {s}", t.elapsed() / 20000);
     }
 }

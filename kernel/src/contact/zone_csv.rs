@@ -195,11 +195,26 @@ pub struct ZoneCsvReader {
     sections: usize,
     count: [usize; 2],
     per_side: Option<usize>,
+    /// Leave the points' `elastic` ratios `None` (checking only that their curvatures give
+    /// a Hertz contact): [`ZoneCsvReader::checking_curvatures`].
+    no_ratios: bool,
 }
 
 impl ZoneCsvReader {
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A reader that checks each point's curvatures as [`ZoneCsvReader::new`]'s does (the
+    /// same errors, with the line) but does not make the points' elastic ratios: their
+    /// `elastic` is `None`, the curvatures are in [`CsvRow::curvatures`]. For a reader that
+    /// makes the ratios itself, once per distinct point (the host: the elliptic integrals
+    /// per line were most of reading a crossing's zone).
+    pub fn checking_curvatures() -> Self {
+        Self {
+            no_ratios: true,
+            ..Self::default()
+        }
     }
 
     /// The next line (without its line end): `Some` row for a data line, `None` for a
@@ -294,6 +309,7 @@ impl ZoneCsvReader {
         };
         // A point's elastic ratios from its curvatures (columns `j`, `j + 1`).
         let reference = self.reference.map(|(e, _)| e);
+        let no_ratios = self.no_ratios;
         let mut curvatures = [None; 2];
         let mut elastic = |k: usize, p: &ZonePoint, field: [&'static str; 2]| {
             let Some(reference) = reference.filter(|_| expected == 18) else {
@@ -302,9 +318,15 @@ impl ZoneCsvReader {
             let j = 14 + 2 * k;
             let (w, r) = (num(j, field[0])?, num(j + 1, field[1])?);
             curvatures[k] = Some([w, r]);
+            let bad = |_| err(CsvErrorKind::Elastic { field: field[0] });
+            if no_ratios {
+                return ZoneElastic::check_curvatures(p.radius, p.angle, w, r)
+                    .map(|()| None)
+                    .map_err(bad);
+            }
             ZoneElastic::from_curvatures(p.radius, p.angle, w, r)
                 .map(|e| Some(e.relative_to(&reference)))
-                .map_err(|_| err(CsvErrorKind::Elastic { field: field[0] }))
+                .map_err(bad)
         };
         let mut first = ZonePoint {
             radius: num(3, "r")?,
@@ -499,6 +521,48 @@ mod tests {
             e.starts_with("line 4: curv_wheel2: the point's curvatures give no Hertz contact"),
             "{e}"
         );
+        // The reader that leaves the ratios to its caller: the same rows but for their
+        // `elastic`, and the same errors, for every line of these files, and for a
+        // point whose curvatures differ too much (B/A beyond 1e8).
+        let steep = body.replacen("-60.0,77.0", "-60.0,1e9", 1);
+        for t in [
+            std::format!("{head}{header}{body}{second}"),
+            std::format!("# origin = 0\n{header}{body}"),
+            std::format!("{flat}{header}{body}"),
+            std::format!("{head}{header}{conformal}"),
+            std::format!("{head}{header}{steep}"),
+        ] {
+            let mut checking = ZoneCsvReader::checking_curvatures();
+            let mut fast = std::vec::Vec::new();
+            let mut outcome = Ok(());
+            for l in t.lines() {
+                match checking.line(l) {
+                    Ok(Some(row)) => fast.push(row),
+                    Ok(None) => {}
+                    Err(e) => {
+                        outcome = Err(e.to_string());
+                        break;
+                    }
+                }
+            }
+            let full = read(&t);
+            match (outcome, full) {
+                (Ok(()), Ok((shape, rows))) => {
+                    assert_eq!(checking.finish().unwrap(), shape);
+                    assert_eq!(fast.len(), rows.len());
+                    for (f, r) in fast.iter().zip(&rows) {
+                        assert_eq!(f.first.elastic, None);
+                        let strip = |p: ZonePoint| ZonePoint { elastic: None, ..p };
+                        assert_eq!(f.first, strip(r.first));
+                        assert_eq!(f.second, r.second.map(strip));
+                        assert_eq!((f.curvatures, f.dy, f.s), (r.curvatures, r.dy, r.s));
+                    }
+                }
+                (Err(a), Err(b)) => assert_eq!(a, b),
+                (a, b) => panic!("checking reader {a:?}, full reader {:?}", b.map(|_| ())),
+            }
+        }
+        assert!(read(&std::format!("{head}{header}{steep}")).is_err());
     }
 
     #[test]

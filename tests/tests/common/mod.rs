@@ -73,8 +73,33 @@ pub fn psd_integral(psd: &RationalPsd) -> f64 {
     s * h / 3.0
 }
 
-/// Normalised autocorrelation at lags 0..=max_lag.
+/// Normalised autocorrelation ρ(l) = Σ_{i<n−l} (x_i − m)(x_{i+l} − m)/(n·v) at lags
+/// 0..=max_lag, by FFT (Wiener–Khinchin on the record zero-padded to n + max_lag, so no
+/// lag wraps around): the direct sums are n·max_lag products, 8e8 for 100 km of track at
+/// 2000 lags. They agree to 1e-12 (`autocorrelation_by_fft_is_the_direct_sum`).
 pub fn autocorr(x: &[f64], max_lag: usize) -> Vec<f64> {
+    use rustfft::{FftPlanner, num_complex::Complex};
+    let m = mean(x);
+    let v = variance(x);
+    let n = x.len();
+    let len = n + max_lag;
+    let mut buf: Vec<Complex<f64>> = (0..len)
+        .map(|i| Complex::new(if i < n { x[i] - m } else { 0.0 }, 0.0))
+        .collect();
+    let mut planner = FftPlanner::new();
+    planner.plan_fft_forward(len).process(&mut buf);
+    for c in &mut buf {
+        *c = Complex::new(c.norm_sqr(), 0.0);
+    }
+    planner.plan_fft_inverse(len).process(&mut buf);
+    // rustfft's inverse is unnormalised: a factor len.
+    (0..=max_lag.min(n - 1))
+        .map(|l| buf[l].re / (len as f64 * n as f64 * v))
+        .collect()
+}
+
+/// [`autocorr`] as the direct sums (the reference of its test).
+pub fn autocorr_direct(x: &[f64], max_lag: usize) -> Vec<f64> {
     let m = mean(x);
     let v = variance(x);
     let n = x.len();
