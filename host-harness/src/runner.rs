@@ -158,6 +158,9 @@ pub struct Setup {
     pub weight: f64,
     /// The turnout zone the track has, if any (`[track.turnout]`).
     pub turnout: Option<std::sync::Arc<crate::profiles::turnout::LoadedZone>>,
+    /// An asymmetric wheel–rail pair's contact zone, over all the run can reach
+    /// (`crate::vehicle::Vehicle::pair_zone`; never with a turnout).
+    pub pair: Option<std::sync::Arc<crate::profiles::turnout::LoadedZone>>,
     /// The rail support along the track (`[[track.support]]`), if given.
     pub support: Option<std::sync::Arc<crate::scenario::SupportData>>,
     /// The turnout's panels, each where it lies (empty without a turnout).
@@ -195,6 +198,10 @@ fn located(sc: &Scenario, path: &Path, e: anyhow::Error) -> anyhow::Error {
 /// Most steps one run may take (≈ 11.6 days simulated at 0.5 ms).
 pub const MAX_STEPS: u64 = 2_000_000_000;
 
+/// How far an asymmetric pair's zone reaches beyond the run's start and its farthest
+/// end [m]: more than a vehicle's length, so every wheelset is in it from the start.
+pub const PAIR_ZONE_MARGIN: f64 = 1000.0;
+
 impl Setup {
     /// Validates `sc` (read from `path`) for a vehicle run. Errors are [`ScenarioError`]s
     /// naming the field; one found after parsing (a value out of its range, a track that
@@ -205,7 +212,10 @@ impl Setup {
     }
 
     fn validate(sc: &Scenario, path: &Path) -> anyhow::Result<Setup> {
-        let vehicle = sc.vehicle_params(path)?;
+        let crate::vehicle::Vehicle {
+            params: vehicle,
+            pair_zone,
+        } = sc.vehicle(path)?;
         let input = TrackInput::from_scenario(sc, path)?;
         // Track errors name their section, defect or the irregularities.
         input.validate(path, sc.run.start.0)?;
@@ -295,6 +305,48 @@ impl Setup {
                 Some(std::sync::Arc::new(z))
             }
         };
+        // An asymmetric pair's contact zone, over everything the run can reach.
+        let pair = match (pair_zone, &turnout) {
+            (None, _) => None,
+            (Some(_), Some(_)) => {
+                return Err(err(
+                    path,
+                    "track.turnout",
+                    "a vehicle with an asymmetric wheel-rail pair (contact.profile.wheel_right, \
+                     rail_right or inclination_right) cannot run through a turnout: the \
+                     turnout's zone is built for one wheel on both sides"
+                        .into(),
+                ));
+            }
+            (Some(z), None) => {
+                let top = match &speed {
+                    Speed::Constant(v) => *v,
+                    Speed::Profile(p) => p.iter().map(|x| x.1).fold(0.0, f64::max),
+                };
+                let start = sc.run.start.0;
+                let (from, to) = (
+                    start - PAIR_ZONE_MARGIN,
+                    start + top * dt * max_steps + PAIR_ZONE_MARGIN,
+                );
+                if !(railsim_kernel::Distance::representable(from)
+                    && railsim_kernel::Distance::representable(to))
+                {
+                    return Err(err(
+                        path,
+                        "run",
+                        format!("the run's reach {from:.0} .. {to:.0} m is not representable"),
+                    ));
+                }
+                let table = z
+                    .spanning(from, to)
+                    .map_err(|e| err(path, "vehicle.contact.profile", e))?;
+                let hash = crate::input::fnv1a_bytes(table.csv(&[]).as_bytes());
+                Some(std::sync::Arc::new(crate::profiles::turnout::LoadedZone {
+                    table,
+                    hash,
+                }))
+            }
+        };
         let support = sc
             .track
             .support_data()
@@ -302,6 +354,7 @@ impl Setup {
             .map(std::sync::Arc::new);
         let setup = Setup {
             turnout,
+            pair,
             support,
             panels: extents,
             min_speed: sc.solver.min_speed.map(|s| s.0).unwrap_or(lowest),
@@ -374,6 +427,13 @@ impl Setup {
                 ),
                 _ => err(path, "solver.dt", e.to_string()),
             })?;
+        }
+        if let Some(z) = &self.pair {
+            let kz = z
+                .kernel_zone::<T>()
+                .map_err(|e| err(path, "vehicle.contact.profile", e))?;
+            sim.set_contact_zone(Some(kz))
+                .map_err(|e| err(path, "solver.dt", e.to_string()))?;
         }
         if let Some(d) = &self.support {
             let p = railsim_kernel::track::support::SupportProfile::new_checked(

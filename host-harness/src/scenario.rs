@@ -1053,6 +1053,11 @@ impl Scenario {
         &self,
         path: &Path,
     ) -> Result<railsim_kernel::vehicle::params::VehicleParams, ScenarioError> {
+        self.vehicle(path).map(|v| v.params)
+    }
+
+    /// [`Self::vehicle_params`] with the vehicle's asymmetric-pair zone, if it has one.
+    pub fn vehicle(&self, path: &Path) -> Result<crate::vehicle::Vehicle, ScenarioError> {
         let spec = self.vehicle.as_ref().ok_or_else(|| {
             Self::err(
                 path,
@@ -1060,7 +1065,7 @@ impl Scenario {
                 "missing [vehicle] table (preset = \"manchester\" | \"uic-z\" | \"emu\" | \"us-transit\", or file = \"my-vehicle.toml\")",
             )
         })?;
-        crate::vehicle::from_scenario(spec, path, self.source.as_deref())
+        crate::vehicle::resolve_scenario(spec, path, self.source.as_deref())
     }
 }
 

@@ -6,6 +6,7 @@
 
 mod common;
 
+mod asymmetric_pair;
 mod bad_input;
 mod bad_scenarios;
 mod campaign;

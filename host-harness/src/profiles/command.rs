@@ -244,14 +244,41 @@ impl Setup {
         if self.right.is_some() {
             return Err(
                 "an asymmetric pair has no kernel table: the kernel's one table \
-                        serves both wheels, mirrored (the geometry and the conicity take the \
-                        pair)"
+                        serves both wheels, mirrored (a run takes the pair as a contact zone; \
+                        the geometry and the conicity take the pair)"
                     .into(),
             );
         }
+        Ok(self.kernel_rows(&self.kernel_grid_rows()?))
+    }
+
+    /// The geometry on the grid the kernel's rows are taken from: Δy = ±[`KERNEL_RANGE`]
+    /// three times finer than the table (an asymmetric pair's zone is made from it:
+    /// `super::turnout::uniform_zone`).
+    pub fn kernel_grid_rows(&self) -> Result<Vec<Row>, String> {
         let n = railsim_kernel::vehicle::params::PROFILE_ROWS - 1;
-        let rows = self.rows(KERNEL_RANGE, 2.0 * KERNEL_RANGE / (3 * (n - 1)) as f64)?;
-        Ok(self.kernel_rows(&rows))
+        self.rows(KERNEL_RANGE, 2.0 * KERNEL_RANGE / (3 * (n - 1)) as f64)
+    }
+
+    /// Whether this is an asymmetric pair (its right side is not the left's mirrored).
+    pub fn is_asymmetric(&self) -> bool {
+        self.right.is_some()
+    }
+
+    /// The kernel table of the left side on both rails (the right side's ignored): an
+    /// asymmetric pair's vehicle table, which its runs replace by its contact zone
+    /// (`super::turnout::uniform_zone`).
+    pub fn left_kernel_table(
+        &self,
+    ) -> Result<Vec<railsim_kernel::contact::profile::TableRow>, String> {
+        Setup {
+            wheel: self.wheel.clone(),
+            rail: self.rail.clone(),
+            mounting: self.mounting.clone(),
+            right: None,
+            left_already: self.left_already,
+        }
+        .kernel_table()
     }
 }
 

@@ -268,6 +268,37 @@ pub fn build(
     })
 }
 
+/// A wheel–rail pair as a contact zone that is the same all along the track: what lets a
+/// run use an **asymmetric pair** (a worn right wheel, a left rail of another
+/// inclination), which the vehicle's own table cannot describe (the kernel mirrors it for
+/// the right wheel). `rows` is the pair's geometry on the kernel table's grid
+/// ([`super::command::Setup::rows`]); each side gets its own wheel's rows, every point its
+/// curvatures (raised where flatter than a Hertz contact, as in a turnout) and so its own
+/// elastic constants, relative to the left wheel's centred tread point. Two equal sections
+/// at s = 0 and 1 m, origin 0: the caller places it over the run ([`ZoneTable::spanning`]).
+pub fn uniform_zone(rows: &[Row], m: &Mounting) -> Result<ZoneTable, String> {
+    let lever = m.flange_back / 2.0 + m.flange_back_offset;
+    let centred = super::table::centred_height(rows);
+    let section = side_rows(rows, centred, lever);
+    let curvatures: [Vec<[[f64; 2]; 2]>; 2] = [0, 1].map(|side| {
+        super::table::wheel_curvatures(rows, PROFILE_ROWS, side)
+            .into_iter()
+            .map(|c| c.map(|k| hertzian_curvatures(k).0))
+            .collect()
+    });
+    let mid = section[0].len() / 2;
+    let (r, k) = (
+        section[0].get(mid).ok_or("no geometry rows")?,
+        curvatures[0].get(mid).ok_or("no geometry rows")?,
+    );
+    let reference = [r.radius, r.angle, k[0][0], k[0][1]];
+    let mut z = ZoneTable::on_running_rail(0.0, vec![0.0, 1.0], vec![section.clone(), section]);
+    z.curvatures = vec![curvatures.clone(), curvatures];
+    z.reference = Some(reference);
+    z.check()?;
+    Ok(z)
+}
+
 /// How deep below its top a check rail's face is taken [m]: its most field-ward point
 /// within 30 mm of its top, the depth a wheel's flange back reaches (the S1002 flange is
 /// 28 mm high) **[chosen]**.
@@ -395,6 +426,20 @@ impl ZoneTable {
             curvatures: Vec::new(),
             reference: None,
         }
+    }
+
+    /// A zone of two equal sections ([`uniform_zone`]) placed to cover the track from
+    /// `from` to `to` [m]: the first section at `from`, the second at `to`.
+    pub fn spanning(mut self, from: f64, to: f64) -> Result<ZoneTable, String> {
+        if self.sections.len() != 2 || self.sections[0] != self.sections[1] {
+            return Err("contact zone: not a uniform zone of two equal sections".into());
+        }
+        if !(from.is_finite() && to.is_finite() && to > from) {
+            return Err(format!("contact zone: cannot span {from} .. {to} m"));
+        }
+        self.origin = from;
+        self.positions = vec![0.0, to - from];
+        Ok(self)
     }
 
     /// The same zone with its left and right rails swapped: each side's rows are its own

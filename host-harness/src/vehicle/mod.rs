@@ -102,6 +102,9 @@ struct ProfilesSpec {
     inclination: String,
     gauge: f64,
     flange_back: f64,
+    /// The right side of an asymmetric pair (`wheel_right`, `rail_right`,
+    /// `inclination_right`; each `None` for the left's).
+    right: [Option<String>; 3],
 }
 
 impl ProfilesSpec {
@@ -114,6 +117,7 @@ impl ProfilesSpec {
             inclination: "1:40".into(),
             gauge: 1.435,
             flange_back: 1.360,
+            right: [None, None, None],
         }
     }
 
@@ -138,6 +142,8 @@ struct Builder {
     written: BTreeMap<String, &'static str>,
     /// Real profiles to tabulate at the end.
     profiles: Option<ProfilesSpec>,
+    /// An asymmetric pair's contact zone, made when the profiles are tabulated.
+    pair_zone: Option<crate::profiles::turnout::ZoneTable>,
 }
 
 impl Builder {
@@ -151,6 +157,7 @@ impl Builder {
             preset: None,
             written: BTreeMap::new(),
             profiles: None,
+            pair_zone: None,
         }
     }
 
@@ -358,13 +365,16 @@ impl Builder {
     /// rail a built-in name (`profiles::command::BUILTIN_WHEELS`, `BUILTIN_RAILS`) or a
     /// file relative to the layer's file.
     fn profile_spec(&self, layer: usize, t: &toml::Table) -> Result<ProfilesSpec, ScenarioError> {
-        const KEYS: [&str; 6] = [
+        const KEYS: [&str; 9] = [
             "kind",
             "wheel",
             "rail",
             "inclination",
             "gauge",
             "flange_back",
+            "wheel_right",
+            "rail_right",
+            "inclination_right",
         ];
         if let Some(k) = t.keys().find(|k| !KEYS.contains(&k.as_str())) {
             return Err(self.err(
@@ -412,6 +422,19 @@ impl Builder {
             inclination: text("inclination", "1:40", &|_| true)?,
             gauge: len("gauge", 1.435)?,
             flange_back: len("flange_back", 1.360)?,
+            right: [
+                (
+                    "wheel_right",
+                    &pc::is_builtin_wheel as &dyn Fn(&str) -> bool,
+                ),
+                ("rail_right", &pc::is_builtin_rail),
+                ("inclination_right", &|_| true),
+            ]
+            .into_iter()
+            .map(|(k, builtin)| t.contains_key(k).then(|| text(k, "", builtin)).transpose())
+            .collect::<Result<Vec<_>, _>>()?
+            .try_into()
+            .unwrap_or([None, None, None]),
         })
     }
 
@@ -438,8 +461,33 @@ impl Builder {
             p.flange_back,
             self.v.wheel_radius,
         )
-        .map_err(|e| self.err(p.layer, &format!("contact.profile.{}", e.input), e.reason))?;
-        let k = s.kernel_table().map_err(|m| self.err(p.layer, at, m))?;
+        .and_then(|s| {
+            let [w, r, i] = &p.right;
+            s.with_right(
+                w.as_deref(),
+                r.as_deref(),
+                i.as_deref(),
+                (&p.wheel, &p.rail),
+            )
+        })
+        .map_err(|e| {
+            // The right side's inputs are named as the vehicle file writes them.
+            let field = e.input.replace('-', "_");
+            self.err(p.layer, &format!("contact.profile.{field}"), e.reason)
+        })?;
+        // An asymmetric pair runs on its own contact zone (over the whole run); the
+        // vehicle's own table, which the kernel mirrors, is its left side's.
+        let k = if s.is_asymmetric() {
+            let zone = s
+                .kernel_grid_rows()
+                .and_then(|rows| crate::profiles::turnout::uniform_zone(&rows, &s.mounting))
+                .map_err(|m| self.err(p.layer, at, m))?;
+            self.pair_zone = Some(zone);
+            s.left_kernel_table()
+        } else {
+            s.kernel_table()
+        }
+        .map_err(|m| self.err(p.layer, at, m))?;
         let table = Table::new_checked(&k)
             .map_err(|e| self.err(p.layer, at, format!("the contact table: {e}")))?;
         self.v.contact.profile = Profile::Table(table);
@@ -481,7 +529,7 @@ impl Builder {
     }
 
     /// Defaults, derived fields, the missing-field check, the axle load and validation.
-    fn finish(mut self, axle_load: Option<(usize, f64)>) -> Result<VehicleParams, ScenarioError> {
+    fn finish(mut self, axle_load: Option<(usize, f64)>) -> Result<Vehicle, ScenarioError> {
         if self.profiles.is_some() && !self.v.wheel_radius.is_nan() {
             self.tabulate()?;
         }
@@ -606,8 +654,21 @@ impl Builder {
             };
             self.err_at_field(path, why)
         })?;
-        Ok(self.v)
+        Ok(Vehicle {
+            params: self.v,
+            pair_zone: self.pair_zone,
+        })
     }
+}
+
+/// A resolved vehicle: the kernel's parameters and, for an asymmetric wheel–rail pair
+/// (`contact.profile.wheel_right`, `rail_right`, `inclination_right`), the contact zone
+/// its runs use over their whole length (`profiles::turnout::uniform_zone`; its
+/// `params` table is then the left side's).
+#[derive(Clone, Debug)]
+pub struct Vehicle {
+    pub params: VehicleParams,
+    pub pair_zone: Option<crate::profiles::turnout::ZoneTable>,
 }
 
 /// The value of field `path` as text with its SI unit (for error messages).
@@ -866,6 +927,15 @@ pub fn from_scenario(
     scenario: &Path,
     text: Option<&str>,
 ) -> Result<VehicleParams, ScenarioError> {
+    resolve_scenario(spec, scenario, text).map(|v| v.params)
+}
+
+/// [`from_scenario`] with an asymmetric pair's contact zone, if the vehicle has one.
+pub fn resolve_scenario(
+    spec: &toml::Table,
+    scenario: &Path,
+    text: Option<&str>,
+) -> Result<Vehicle, ScenarioError> {
     let mut b = Builder::new(Layer {
         file: scenario.into(),
         text: text.map(String::from),
@@ -937,5 +1007,5 @@ pub fn load(path: &Path) -> Result<VehicleParams, ScenarioError> {
     b.v = base(preset);
     b.profiles = ProfilesSpec::of_preset(&b.v, 0);
     b.apply(0, &t)?;
-    b.finish(axle.map(|m| (0, m)))
+    b.finish(axle.map(|m| (0, m))).map(|v| v.params)
 }
