@@ -630,6 +630,25 @@ fn drive<T: Real>(
         ..Default::default()
     };
     if setup.initial == crate::scenario::Initial::Equilibrium {
+        // An asymmetric pair's equilibrium lies off the centre: its Newton solve starts
+        // from the rolling line (every body moved across to where the pair's rolling
+        // radii are equal), not from the centred state.
+        if let Some(y0) = setup.pair.as_ref().and_then(|z| z.table.rolling_line(0)) {
+            use railsim_kernel::vehicle::model::{CARBODY, bogie, wheelset};
+            let mut x = *sim.state();
+            for i in [
+                CARBODY,
+                bogie(0),
+                bogie(1),
+                wheelset(0),
+                wheelset(1),
+                wheelset(2),
+                wheelset(3),
+            ] {
+                x[i] += T::from_f64(y0);
+            }
+            sim.set_state(x);
+        }
         out.equilibrium = Some(settle(sim, profile.as_ref(), &inp, path)?);
     }
     let start = railsim_kernel::Distance::from_metres(setup.start);

@@ -77,16 +77,16 @@ const WHEELSETS: [&str; 4] = ["ws1_y", "ws2_y", "ws3_y", "ws4_y"];
 ///   run stays (measured: 0.25002 and 0.24996 mm); the pair the other way round mirrors
 ///   the run (measured within 1.7e-11 m: only the vehicle's own, left-side table differs,
 ///   its centred rolling radius 25 µm in 460 mm).
-/// * δ = 0.25 mm (y* = 2.5 mm, a millimetre from the flange): started centred, every
-///   wheelset arrives there within 400 m (measured: 2.4995–2.5002 mm). The start
-///   equilibrium is not found from the centred state this far off centre
-///   (docs/contact-geometry.md).
+/// * δ = 0.25 mm (y* = 2.5 mm, a millimetre from the flange): so does the start
+///   equilibrium, whose Newton solve starts from the pair's rolling line (from the
+///   centred state it was not found); started centred, every wheelset arrives there
+///   within 400 m (measured: 2.4995–2.5002 mm).
 #[test]
 fn a_larger_right_wheel_runs_where_the_rolling_radii_are_equal() {
     let d = dir("cone");
     let lambda = 0.05;
     cone(lambda, 0.0, &d.join("cone.txt"));
-    for (delta, centred) in [(2.5e-5, false), (2.5e-4, true)] {
+    for (delta, centred) in [(2.5e-5, false), (2.5e-4, false), (2.5e-4, true)] {
         let larger = format!("cone-{delta}.txt");
         cone(lambda, delta, &d.join(&larger));
         let pair = command::setup(
@@ -138,7 +138,7 @@ fn a_larger_right_wheel_runs_where_the_rolling_radii_are_equal() {
                 assert!((y / y_star - 1.0).abs() < 0.01, "{y} vs {y_star}");
             }
         }
-        if centred {
+        if centred || delta > 1e-4 {
             continue;
         }
         let path = d.join(format!("left-{delta}.toml"));
@@ -279,6 +279,26 @@ fn asymmetric_pairs_refused_with_their_field() {
         e.contains("contact.profile.wheel_right") && e.contains("no-such-wheel.txt"),
         "{e}"
     );
+    // A wheel not measured from its tape circle: the benchmark's S1002 5 mm larger.
+    let prw = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/profiles/MBench_S1002_v3.prw"),
+    )
+    .unwrap()
+    .replace(
+        "shift.z        = +0.000000000000000e+00",
+        "shift.z        = +5.000000000000000e+00",
+    );
+    std::fs::write(d.join("s1002-plus-5mm.prw"), prw).unwrap();
+    std::fs::write(
+        &path,
+        scenario("wheel_right = \"s1002-plus-5mm.prw\"", true),
+    )
+    .unwrap();
+    let e = Setup::new(&Scenario::load(&path).unwrap(), &path)
+        .map(|_| ())
+        .expect_err("refused")
+        .to_string();
+    assert!(e.contains("tape circle") && e.contains("-5."), "{e}");
     std::fs::write(&path, scenario("inclination_right = \"1:2\"", true)).unwrap();
     let e = Setup::new(&Scenario::load(&path).unwrap(), &path)
         .map(|_| ())

@@ -268,6 +268,12 @@ pub fn build(
     })
 }
 
+/// The largest rolling-radius difference [m] an asymmetric pair may have at the centred
+/// wheelset: 3 mm **[chosen]**, six times the 0.5 mm of radius (1 mm of diameter) that
+/// wheel-maintenance limits allow between the wheels of one wheelset, so that a worn pair
+/// always passes and a profile not referenced to its tape circle does not.
+pub const MAX_PAIR_RADIUS_DIFFERENCE: f64 = 3e-3;
+
 /// A wheel–rail pair as a contact zone that is the same all along the track: what lets a
 /// run use an **asymmetric pair** (a worn right wheel, a left rail of another
 /// inclination), which the vehicle's own table cannot describe (the kernel mirrors it for
@@ -278,6 +284,23 @@ pub fn build(
 /// at s = 0 and 1 m, origin 0: the caller places it over the run ([`ZoneTable::spanning`]).
 pub fn uniform_zone(rows: &[Row], m: &Mounting) -> Result<ZoneTable, String> {
     let lever = m.flange_back / 2.0 + m.flange_back_offset;
+    // A wheel whose profile is not measured from its own tape circle makes a "pair" whose
+    // radii differ by centimetres (a measured worn wheel's points, taken as they are, by
+    // 35 mm): no vehicle runs on that, and the run would only show it as a derailment.
+    let centre = rows
+        .iter()
+        .min_by(|a, b| a.y.abs().total_cmp(&b.y.abs()))
+        .ok_or("no geometry rows")?;
+    let within = centre.delta_r().abs() <= MAX_PAIR_RADIUS_DIFFERENCE;
+    if !within {
+        return Err(format!(
+            "the pair's rolling radii differ by {:.2} mm at the centred wheelset ({:.2} mm left, {:.2} mm right), more than {} mm: is each wheel's profile measured from its own tape circle (its radius r0 there)?",
+            centre.delta_r() * 1e3,
+            centre.left.radius * 1e3,
+            centre.right.radius * 1e3,
+            MAX_PAIR_RADIUS_DIFFERENCE * 1e3
+        ));
+    }
     let centred = super::table::centred_height(rows);
     let section = side_rows(rows, centred, lever);
     let curvatures: [Vec<[[f64; 2]; 2]>; 2] = [0, 1].map(|side| {
@@ -426,6 +449,27 @@ impl ZoneTable {
             curvatures: Vec::new(),
             reference: None,
         }
+    }
+
+    /// Where a wheelset on section `k` rolls on equal radii: the lateral displacement y
+    /// [m] (positive to the left) with r_left(y) = r_right(−y) (each side's rows are its
+    /// own wheel's, Δy outwards), linear between rows, the root nearest y = 0; `None`
+    /// without a sign change of the difference or without mirrored Δy grids.
+    pub fn rolling_line(&self, k: usize) -> Option<f64> {
+        let [l, r] = self.sections.get(k)?;
+        let n = l.len();
+        if n < 2 || r.len() != n || (0..n).any(|i| l[i].dy != -r[n - 1 - i].dy) {
+            return None;
+        }
+        let d: Vec<f64> = (0..n).map(|i| l[i].radius - r[n - 1 - i].radius).collect();
+        (0..n - 1)
+            .filter(|&i| d[i] == 0.0 || (d[i] < 0.0) != (d[i + 1] < 0.0))
+            .map(|i| {
+                let (a, b) = (d[i], d[i + 1]);
+                let w = if a == b { 0.0 } else { a / (a - b) };
+                l[i].dy + w * (l[i + 1].dy - l[i].dy)
+            })
+            .min_by(|a, b| a.abs().total_cmp(&b.abs()))
     }
 
     /// A zone of two equal sections ([`uniform_zone`]) placed to cover the track from
