@@ -137,11 +137,17 @@ pub fn command(scenario: &Path, out: &Path, lib: Option<&Path>) -> anyhow::Resul
     let stop = setup.max_steps as f64 * setup.dt;
     let step = setup.every as f64 * setup.dt;
     // A turnout's panels travel as one zone CSV at the scenario's positions (the FMU's
-    // `zone` parameter's start value, resources/zone.csv).
-    let zone = setup.turnout.as_ref().map(|z| {
+    // `zone` parameter's start value, resources/zone.csv); so does an asymmetric pair's
+    // zone (never both: the runner refuses the pair through a turnout).
+    let zone = match (&setup.turnout, &setup.pair) {
+        (Some(z), _) => Some((z, "its [track.turnout] panels as one zone")),
+        (None, Some(z)) => Some((z, "its vehicle's asymmetric wheel-rail pair over the run")),
+        (None, None) => None,
+    }
+    .map(|(z, what)| {
         z.table
             .csv(&[format!(
-                "the contact zone of {} (railsim fmu): its [track.turnout] panels as one zone",
+                "the contact zone of {} (railsim fmu): {what}",
                 scenario.display()
             )])
             .into_bytes()
@@ -173,7 +179,7 @@ pub fn command(scenario: &Path, out: &Path, lib: Option<&Path>) -> anyhow::Resul
         setup.dt,
         step,
         stop,
-        match &setup.turnout {
+        match setup.turnout.as_ref().or(setup.pair.as_ref()) {
             Some(z) => format!(
                 ", contact zone of {} sections in resources/{}",
                 z.table.positions.len(),

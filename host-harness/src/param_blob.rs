@@ -56,6 +56,13 @@ pub fn load(scenario: &Path) -> anyhow::Result<(Setup, Vec<u8>)> {
 /// profile is refused rather than left out, with how a rig passes the profile.
 pub fn from_scenario(scenario: &Path) -> anyhow::Result<(Setup, Vec<u8>)> {
     let (setup, b) = load(scenario)?;
+    if let Some(z) = &setup.pair {
+        anyhow::bail!(
+            "{}: the vehicle's asymmetric wheel-rail pair runs on its own contact zone ({} rows a side), which is not in a parameter blob (the blob's table is the pair's left side): a rig attaches the zone as a turnout's, through the C ABI (`railsim_zone_row`, docs/rigs.md) or as an FMU's `zone` parameter, which `railsim fmu` packs from the scenario",
+            scenario.display(),
+            z.table.rows_per_side()
+        );
+    }
     if let Some(d) = &setup.support {
         anyhow::bail!(
             "{}: [[track.support]] ({} points) is not in a parameter blob, which holds the kernel's SimParams only; a rig attaches it to the simulation: through the C ABI with `railsim_set_track_support` (origin = the first point's `at`, positions from it, 9 doubles a point: docs/rigs.md), or in an FMU as its `support` parameter, which `railsim fmu` packs from the scenario (resources/support.csv)",

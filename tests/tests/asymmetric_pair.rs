@@ -78,9 +78,9 @@ const WHEELSETS: [&str; 4] = ["ws1_y", "ws2_y", "ws3_y", "ws4_y"];
 ///   the run (measured within 1.7e-11 m: only the vehicle's own, left-side table differs,
 ///   its centred rolling radius 25 µm in 460 mm).
 /// * δ = 0.25 mm (y* = 2.5 mm, a millimetre from the flange): so does the start
-///   equilibrium, whose Newton solve starts from the pair's rolling line (from the
-///   centred state it was not found); started centred, every wheelset arrives there
-///   within 400 m (measured: 2.4995–2.5002 mm).
+///   equilibrium, which the runner solves again from the pair's rolling line when it is
+///   not found from the centred state (it is not, here); started centred, every
+///   wheelset arrives there within 400 m (measured: 2.4995–2.5002 mm).
 #[test]
 fn a_larger_right_wheel_runs_where_the_rolling_radii_are_equal() {
     let d = dir("cone");
