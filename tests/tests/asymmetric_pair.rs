@@ -246,12 +246,21 @@ fn a_symmetric_pair_on_its_zone_is_the_vehicle_table() {
     }
 }
 
+/// The error of the scenario `text` read as the file `path`.
+fn refused(path: &Path, text: &str) -> String {
+    let sc = Scenario::parse(text, path).unwrap();
+    match Setup::new(&sc, path) {
+        Ok(_) => panic!("{}: not refused", path.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
 /// An asymmetric pair is refused where its zone cannot go (a turnout: its zone is built
 /// for one wheel on both sides) and its broken right-side input is named.
 #[test]
 fn asymmetric_pairs_refused_with_their_field() {
     let d = dir("refused");
-    let path = d.join("turnout.toml");
+    let path = d.join("pair.toml");
     let fixtures = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/scenarios");
     let t11 = std::fs::read_to_string(fixtures.join("s2-manchester-t11-turnout.toml")).unwrap();
     let text = t11.replace(
@@ -259,22 +268,16 @@ fn asymmetric_pairs_refused_with_their_field() {
         "contact.profile = { kind = \"profiles\", wheel_right = \"S1002-EN13715\" }",
     );
     assert_ne!(text, t11);
-    let e = Setup::new(
-        &Scenario::parse(&text, &fixtures.join("x.toml")).unwrap(),
-        &fixtures.join("x.toml"),
-    )
-    .map(|_| ())
-    .expect_err("refused")
-    .to_string();
+    // The scenario as if it were a file beside the fixtures (its zone paths resolve).
+    let e = refused(&fixtures.join("x.toml"), &text);
     assert!(
         e.contains("track.turnout") && e.contains("asymmetric"),
         "{e}"
     );
-    std::fs::write(&path, scenario("wheel_right = \"no-such-wheel.txt\"", true)).unwrap();
-    let e = Setup::new(&Scenario::load(&path).unwrap(), &path)
-        .map(|_| ())
-        .expect_err("refused")
-        .to_string();
+    let e = refused(
+        &path,
+        &scenario("wheel_right = \"no-such-wheel.txt\"", true),
+    );
     assert!(
         e.contains("contact.profile.wheel_right") && e.contains("no-such-wheel.txt"),
         "{e}"
@@ -289,20 +292,11 @@ fn asymmetric_pairs_refused_with_their_field() {
         "shift.z        = +5.000000000000000e+00",
     );
     std::fs::write(d.join("s1002-plus-5mm.prw"), prw).unwrap();
-    std::fs::write(
+    let e = refused(
         &path,
-        scenario("wheel_right = \"s1002-plus-5mm.prw\"", true),
-    )
-    .unwrap();
-    let e = Setup::new(&Scenario::load(&path).unwrap(), &path)
-        .map(|_| ())
-        .expect_err("refused")
-        .to_string();
+        &scenario("wheel_right = \"s1002-plus-5mm.prw\"", true),
+    );
     assert!(e.contains("tape circle") && e.contains("-5."), "{e}");
-    std::fs::write(&path, scenario("inclination_right = \"1:2\"", true)).unwrap();
-    let e = Setup::new(&Scenario::load(&path).unwrap(), &path)
-        .map(|_| ())
-        .expect_err("refused")
-        .to_string();
+    let e = refused(&path, &scenario("inclination_right = \"1:2\"", true));
     assert!(e.contains("contact.profile.inclination_right"), "{e}");
 }

@@ -200,19 +200,11 @@ pub fn build(
     let centred = super::table::centred_height(&plain_rows);
     // The elastic constants' reference: the centred wheel's tread point on the plain
     // rail (the left wheel's table row at Δy = 0, the middle one).
-    let reference = {
-        let rows = super::table::wheel_rows(&plain_rows, PROFILE_ROWS, lever, centred, 0);
-        let k = super::table::wheel_curvatures(&plain_rows, PROFILE_ROWS, 0);
-        let mid = rows.len() / 2;
-        let (r, k) = (
-            rows.get(mid).ok_or("no plain row")?,
-            k.get(mid).ok_or("no plain row")?,
-        );
-        let [w, c] = hertzian_curvatures(k[0]).0;
-        [r.radius, r.angle, w, c]
-    };
+    let reference = reference_point(
+        &super::table::wheel_rows(&plain_rows, PROFILE_ROWS, lever, centred, 0),
+        &side_curvatures(&plain_rows)[0],
+    )?;
     let plain_body = BodyMap::single();
-    type Curvatures = [Vec<[[f64; 2]; 2]>; 2];
     type Section = ([Vec<TableRow>; 2], ([Vec<[u8; 2]>; 2], Curvatures));
     let sections: Result<Vec<Section>, String> = (lo..=hi)
         .into_par_iter()
@@ -229,16 +221,9 @@ pub fn build(
             let rows =
                 geometry::compute_placed(wheel, wheel, (l, rail_origin), (r, rail_origin), m, &ys)
                     .map_err(|e| format!("slice {} (s = {} m): {e}", k + 1, slices.positions[k]))?;
-            // Each point's curvatures, raised where flatter than a Hertz contact.
-            let k: Curvatures = [0, 1].map(|side| {
-                super::table::wheel_curvatures(&rows, PROFILE_ROWS, side)
-                    .into_iter()
-                    .map(|c| c.map(|k| hertzian_curvatures(k).0))
-                    .collect()
-            });
             Ok((
                 side_rows(&rows, centred, lever),
-                (side_bodies(&rows, maps), k),
+                (side_bodies(&rows, maps), side_curvatures(&rows)),
             ))
         })
         .collect();
@@ -266,6 +251,31 @@ pub fn build(
         curvatures,
         reference: Some(reference),
     })
+}
+
+/// Per side and row, the curvatures of wheel and rail at its first and second point
+/// ([`super::table::wheel_curvatures`]), raised where flatter than a Hertz contact.
+type Curvatures = [Vec<[[f64; 2]; 2]>; 2];
+
+fn side_curvatures(rows: &[Row]) -> Curvatures {
+    [0, 1].map(|side| {
+        super::table::wheel_curvatures(rows, PROFILE_ROWS, side)
+            .into_iter()
+            .map(|c| c.map(|k| hertzian_curvatures(k).0))
+            .collect()
+    })
+}
+
+/// The elastic constants' reference of a zone: the centred wheel's tread point (the
+/// middle row of the left wheel's `rows`, with its raised curvatures `curvatures`):
+/// r [m], γ [rad], κ_wheel, κ_rail [1/m].
+fn reference_point(rows: &[TableRow], curvatures: &[[[f64; 2]; 2]]) -> Result<[f64; 4], String> {
+    let mid = rows.len() / 2;
+    let (r, k) = (
+        rows.get(mid).ok_or("no geometry rows")?,
+        curvatures.get(mid).ok_or("no geometry rows")?,
+    );
+    Ok([r.radius, r.angle, k[0][0], k[0][1]])
 }
 
 /// The largest rolling-radius difference [m] an asymmetric pair may have at the centred
@@ -303,18 +313,8 @@ pub fn uniform_zone(rows: &[Row], m: &Mounting) -> Result<ZoneTable, String> {
     }
     let centred = super::table::centred_height(rows);
     let section = side_rows(rows, centred, lever);
-    let curvatures: [Vec<[[f64; 2]; 2]>; 2] = [0, 1].map(|side| {
-        super::table::wheel_curvatures(rows, PROFILE_ROWS, side)
-            .into_iter()
-            .map(|c| c.map(|k| hertzian_curvatures(k).0))
-            .collect()
-    });
-    let mid = section[0].len() / 2;
-    let (r, k) = (
-        section[0].get(mid).ok_or("no geometry rows")?,
-        curvatures[0].get(mid).ok_or("no geometry rows")?,
-    );
-    let reference = [r.radius, r.angle, k[0][0], k[0][1]];
+    let curvatures = side_curvatures(rows);
+    let reference = reference_point(&section[0], &curvatures[0])?;
     let mut z = ZoneTable::on_running_rail(0.0, vec![0.0, 1.0], vec![section.clone(), section]);
     z.curvatures = vec![curvatures.clone(), curvatures];
     z.reference = Some(reference);

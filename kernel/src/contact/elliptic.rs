@@ -109,6 +109,28 @@ fn agm<T: Real>(m: T, kc: T, steps: usize) -> Complete<T> {
     Complete { k, e: k - m * d, d }
 }
 
+/// The loop as it was, all `steps` steps without the early stop: the reference of the
+/// early-stop tests (here and in `hertz`).
+#[cfg(test)]
+pub(crate) fn agm_all_steps<T: Real>(m: T, kc: T, steps: usize) -> Complete<T> {
+    let sixteen = T::from_f64(16.0);
+    let (mut a, mut b, mut q, mut r, mut w) = (T::ONE, kc, m, T::ONE, T::HALF);
+    let mut sum_r = w * r;
+    for _ in 0..steps {
+        let a_next = (a + b) * T::HALF;
+        b = (a * b).sqrt();
+        a = a_next;
+        let den = sixteen * a * a;
+        r = q * r / den;
+        q = q * q / den;
+        w *= T::TWO;
+        sum_r += w * r;
+    }
+    let k = T::PI / (T::TWO * a);
+    let d = k * sum_r;
+    Complete { k, e: k - m * d, d }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,26 +203,6 @@ mod tests {
         assert!(complete(1.0_f64).k.is_infinite() && complete(1.0_f64).e == 1.0);
         assert!(complete_from_complement(0.0_f32).k.is_infinite());
         assert!(complete(1.5_f64).k.is_nan());
-    }
-
-    /// The loop as it was, all `steps` steps without the early stop: the reference.
-    fn agm_all_steps<T: Real>(m: T, kc: T, steps: usize) -> Complete<T> {
-        let sixteen = T::from_f64(16.0);
-        let (mut a, mut b, mut q, mut r, mut w) = (T::ONE, kc, m, T::ONE, T::HALF);
-        let mut sum_r = w * r;
-        for _ in 0..steps {
-            let a_next = (a + b) * T::HALF;
-            b = (a * b).sqrt();
-            a = a_next;
-            let den = sixteen * a * a;
-            r = q * r / den;
-            q = q * q / den;
-            w *= T::TWO;
-            sum_r += w * r;
-        }
-        let k = T::PI / (T::TWO * a);
-        let d = k * sum_r;
-        Complete { k, e: k - m * d, d }
     }
 
     /// The early stop changes no bit: K, E and D equal those of all [`AGM_STEPS`] steps

@@ -410,7 +410,7 @@ mod tests {
         let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
         for _ in 0..BISECTION_STEPS {
             let mid = 0.5 * (lo + hi);
-            let c = full_agm(mid);
+            let c = elliptic::agm_all_steps((1.0 - mid) * (1.0 + mid), mid, elliptic::AGM_STEPS);
             if (c.k - c.d) / (mid * mid * c.d) > ratio {
                 lo = mid;
             } else {
@@ -418,26 +418,6 @@ mod tests {
             }
         }
         0.5 * (lo + hi)
-    }
-
-    /// K and D from k' by all 20 AGM steps (elliptic.rs's loop without its early stop).
-    fn full_agm(kc: f64) -> elliptic::Complete<f64> {
-        let m = (1.0 - kc) * (1.0 + kc);
-        let (mut a, mut b, mut q, mut r, mut w) = (1.0_f64, kc, m, 1.0_f64, 0.5_f64);
-        let mut sum_r = w * r;
-        for _ in 0..elliptic::AGM_STEPS {
-            let a_next = (a + b) * 0.5;
-            b = libm::sqrt(a * b);
-            a = a_next;
-            let den = 16.0 * a * a;
-            r = q * r / den;
-            q = q * q / den;
-            w *= 2.0;
-            sum_r += w * r;
-        }
-        let k = core::f64::consts::PI / (2.0 * a);
-        let d = k * sum_r;
-        elliptic::Complete { k, e: k - m * d, d }
     }
 
     /// The early stops (bisection and AGM) change no bit of the axis ratio or of the
