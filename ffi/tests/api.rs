@@ -1756,14 +1756,16 @@ fn a_support_too_stiff_for_the_step_is_refused() {
 }
 
 /// A zone and a profile each within the step's limit but not together (the quasi-static
-/// rail at 0.25 ms: a flange at 80° in the zone, twice the lateral support): whichever
-/// is attached second is refused with the time-step status, in either order, and the
-/// simulation keeps the first alone.
+/// rail at 0.5 ms, whose spin admits 0.57 ms at 15 m/s: a flange at 85° in the zone
+/// admits 0.65 ms, twice the vertical pad stiffness 1.23 ms, both 0.33 ms; the massless
+/// rail's flange rate, `Model::flange_rail_rate`): whichever is attached second is
+/// refused with the time-step status, in either order, and the simulation keeps the
+/// first alone.
 #[test]
 fn a_zone_and_a_support_profile_are_checked_together() {
     let mut v = VehicleParams::manchester();
     v.track.mass = [0.0, 0.0];
-    let qs = blob_of(&v, 2.5e-4);
+    let qs = blob_of(&v, 5e-4);
     let p = RAILSIM_F64;
     let size = railsim_sim_size(p);
     let create = || {
@@ -1777,10 +1779,10 @@ fn a_zone_and_a_support_profile_are_checked_together() {
         .rows
         .chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN)
     {
-        r[7] = libm::sin(80f64.to_radians());
-        r[8] = libm::cos(80f64.to_radians());
+        r[7] = libm::sin(85f64.to_radians());
+        r[8] = libm::cos(85f64.to_radians());
     }
-    let f = [2.0, 2.0, 1.0, 1.0, 2.0, 2.0, 1.0, 1.0];
+    let f = [1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 2.0, 1.0];
     let s = Support::new(5.0, &[(0.0, f), (1.0, f)]);
     let (zn, sn) = (z.bytes(p), s.bytes(p));
     for zone_first in [true, false] {

@@ -675,9 +675,9 @@ mod tests {
                 },
                 defects: &[],
             },
-            // S1002 admits 0.285 ms on the quasi-static track (its flange's Hertz contact
-            // on the massless lateral rail) and 0.37 ms co-running at 30 m/s (both creep
-            // points on the 100 kg rail).
+            // S1002 admits 1.14 ms on the quasi-static track (both creep points on the
+            // wheelset's spin) and 0.37 ms co-running at 30 m/s (both creep points on the
+            // 100 kg rail).
             dt: 2.5e-4,
             start,
             min_speed: 30.0,

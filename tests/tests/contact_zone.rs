@@ -238,7 +238,7 @@ fn a_zone_needs_a_table_and_its_steepest_angle_within_the_step() {
     // quasi-static rail's step limit (the flange's Hertz contact on the massless rail)
     // falls below 0.25 ms; the step is refused and the simulation keeps running plain.
     let vq = vehicle(true);
-    let pq = params(&vq, &[], 2.5e-4);
+    let pq = params(&vq, &[], 5e-4);
     let mut qs: Simulation<f64, 128> = Simulation::new_checked(&pq).unwrap();
     let mut steep = rows.clone();
     for r in steep.chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN) {
@@ -503,27 +503,28 @@ output_every = 1
 /// A zone and a rail support profile that each fit the step but not together are
 /// refused in either order (the kernel checks the zone's steepest flange with the
 /// profile's stiffest support, whichever came first), and the simulation keeps what it
-/// had: the quasi-static track at 0.25 ms, a zone whose flange is at 80°, the lateral
-/// support twice as stiff (its damping as it was: the massless rail relaxes at
-/// (k + k_flange)/c).
+/// had: the quasi-static track at 0.5 ms (the spin admits 0.57 ms at 15 m/s), a zone
+/// whose flange is at 85° (0.65 ms alone), the vertical pad twice as stiff (its damping
+/// as it was: 1.23 ms alone); together 0.33 ms: the massless lateral rail's flange rate
+/// grows with the pad's stiffness over its damping (`Model::flange_rail_rate`).
 #[test]
 fn a_zone_and_a_support_profile_are_checked_together_in_either_order() {
     use railsim_kernel::track::support::SupportProfile;
     let vq = vehicle(true);
-    let pq = params(&vq, &[], 2.5e-4);
+    let pq = params(&vq, &[], 5e-4);
     let positions = [0.0, 1.0];
     let (rows, n) = zone_rows::<f64>(&vq, &positions, |_, _| 0.0);
     let mut steep = rows.clone();
     for r in steep.chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN) {
-        r[7] = libm::sin(80f64.to_radians());
-        r[8] = libm::cos(80f64.to_radians());
+        r[7] = libm::sin(85f64.to_radians());
+        r[8] = libm::cos(85f64.to_radians());
     }
     let zone = ContactZone::new_checked(10.0, &positions, &steep, n).unwrap();
-    // Lateral stiffness x2, lateral damping x1, from 0 to 100 m around the zone.
+    // Vertical stiffness x2, vertical damping x1, from 0 to 100 m around the zone.
     let mut data = Vec::new();
     for s in [0.0, 100.0] {
         data.push(s);
-        data.extend_from_slice(&[2.0, 1.0, 1.0, 1.0, 2.0, 1.0, 1.0, 1.0]);
+        data.extend_from_slice(&[1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 2.0, 1.0]);
     }
     let support = SupportProfile::new_checked(0.0, &data).unwrap();
     let fresh = || -> Simulation<f64, 128> { Simulation::new_checked(&pq).unwrap() };
@@ -549,7 +550,7 @@ fn a_zone_and_a_support_profile_are_checked_together_in_either_order() {
             Err(SimError::TimeStepTooLarge { max_dt: x }),
             Err(SimError::TimeStepTooLarge { max_dt: y }),
         ) => {
-            eprintln!("flange 80° with lateral support x2: largest dt {x:.4e} / {y:.4e} s");
+            eprintln!("flange 85° with vertical support x2: largest dt {x:.4e} / {y:.4e} s");
             assert!((x - y).abs() <= 1e-12 * x, "{x} {y}");
         }
         other => panic!("{other:?}"),

@@ -20,8 +20,8 @@ use railsim_kernel::vehicle::model::{self, Inputs};
 use railsim_kernel::vehicle::params::VehicleParams;
 
 /// The Manchester vehicle on its former 0.15 cone: the quasi-static track's 2 ms step is a
-/// cone's. On S1002/60E1 the flange's Hertz contact on the massless lateral rail relaxes
-/// at (k + k_H·sin²γ)/c and admits 0.285 ms (docs/design.md#quasi-static-track).
+/// cone's. On S1002/60E1 both points' longitudinal creep on the wheelset's spin admits
+/// 1.06 ms at 100 km/h and 1.14 ms at 30 m/s (docs/design.md#quasi-static-track).
 fn vehicle(rail_mass: f64) -> VehicleParams {
     let mut v = VehicleParams::manchester().with_cone();
     v.track.mass = [rail_mass, rail_mass];
@@ -174,31 +174,50 @@ fn t43_twist_dip_matches_the_co_running_limit() {
     }
 }
 
-/// T43 on the preset's S1002/60E1, where the flange part's Hertz contact on the massless
-/// lateral rail sets the step (0.285 ms admitted; run at 0.25 ms), against 1 kg co-running
-/// rails at 2 µs (the lightest the envelope admits: 5 kg ones strike the flange with their
-/// own inertia, +3 % on the leading wheel's Q at 47 m), over the 30–60 m of the dip
-/// where the leading wheelset flanges: within 1.5 % of each channel's range (RMS) and 2 %
-/// on the maxima. Measured: worst RMS 1.19 % (Q and ΔQ/Q; the lateral channels ≤ 0.35 %),
-/// worst maximum +1.8 % (ΣY), Q's maximum −0.02 %. Before
-/// the lateral balance took its normal forces exactly and a secant step, the
-/// quasi-static run lifted a wheel at 0.05 ms (ΔQ/Q 0.44 against 0.31).
+/// The Manchester preset on S1002/60E1 with rails of `mass` [kg] (0: quasi-static).
+fn s1002(mass: f64) -> VehicleParams {
+    let mut v = VehicleParams::manchester();
+    v.track.mass = [mass, mass];
+    v
+}
+
+/// T43 on the preset's S1002/60E1 over the 30–60 m of the dip where the leading wheelset
+/// flanges, against 1 kg co-running rails at 2 µs (the lightest the envelope admits: 5 kg
+/// ones strike the flange with their own inertia, +3 % on the leading wheel's Q at 47 m),
+/// at 0.25 ms and at 1 ms (1.06 ms admitted at 100 km/h: the spin on both points'
+/// longitudinal creep; the flange point's normal contact on the massless lateral rail
+/// relaxes at 1 170 1/s, `Model::flange_rail_rate`).
+/// * 0.25 ms: within 1.5 % of each channel's range (RMS) and 2 % on the maxima. Measured:
+///   worst RMS 1.19 % (Q and ΔQ/Q; the lateral channels ≤ 0.35 %), worst maximum +1.80 %
+///   (ΣY), Q's maximum −0.02 %. Before the lateral balance took its normal forces exactly
+///   and a secant step, the quasi-static run lifted a wheel at 0.05 ms (ΔQ/Q 0.44 against
+///   0.31).
+/// * 1 ms: the same RMS bound (worst 1.09 %, Q) and maxima within 2 % except ΣY's, the
+///   flange impact's peak, within 5 %: measured +4.10 % (+2.33 % at 0.5 ms; the other
+///   maxima within 0.35 %).
 #[test]
 fn t43_on_s1002_matches_the_co_running_limit() {
-    let s1002 = |m: f64| {
-        let mut v = VehicleParams::manchester();
-        v.track.mass = [m, m];
-        v
-    };
     let defects = railsim_harness::studies::s2_case("T43").unwrap();
     let (v, start) = (100.0 / 3.6, 30.0);
     let t = 30.0 / v;
     let run = |m: f64, dt: f64| history(sim_at(&s1002(m), &defects, None, dt, v, start), dt, v, t);
-    let limit = compare(&run(0.0, 2.5e-4), &run(1.0, 2e-6));
-    report("T43 S1002 quasi-static 0.25 ms vs 1 kg rail", &limit);
-    for c in 0..7 {
-        assert!(limit[c].0 < 0.015, "{}: rms {}", NAMES[c], limit[c].0);
-        assert!(limit[c].1.abs() < 0.02, "{}: max {}", NAMES[c], limit[c].1);
+    let reference = run(1.0, 2e-6);
+    for (dt, sum_y_bound) in [(2.5e-4, 0.02), (1e-3, 0.05)] {
+        let limit = compare(&run(0.0, dt), &reference);
+        report(
+            &format!("T43 S1002 quasi-static {} ms vs 1 kg rail", 1e3 * dt),
+            &limit,
+        );
+        for c in 0..7 {
+            assert!(limit[c].0 < 0.015, "{dt} {}: rms {}", NAMES[c], limit[c].0);
+            let bound = if c == 4 { sum_y_bound } else { 0.02 };
+            assert!(
+                limit[c].1.abs() < bound,
+                "{dt} {}: max {}",
+                NAMES[c],
+                limit[c].1
+            );
+        }
     }
 }
 
@@ -301,23 +320,36 @@ fn static_equilibrium_is_exact() {
     assert!(dq < 1e-9 && yr < 1e-12, "{dq} {yr}");
 }
 
-/// The stability estimate holds: at 5 … 83 m/s on FRA class 6 the quasi-static track runs
-/// at 0.95 of its admitted step (capped at 4 ms) for 3 s with every wheel load finite and
-/// below 4·Q₀ (measured up to 2.9·Q₀ at 83 m/s; an unstable run leaves that range by
-/// orders of magnitude); the admitted step at 30 m/s is at least 2 ms (the benchmark's).
+/// The stability estimate holds: on FRA class 6 the quasi-static track runs at 0.95 of
+/// its admitted step (capped at 4 ms) for 3 s with every wheel load finite and below
+/// 4·Q₀ (an unstable run leaves that range by orders of magnitude): on the 0.15 cone at
+/// 5 … 83 m/s (measured up to 2.9·Q₀ at 83 m/s), and on S1002/60E1 at 5 … 45 m/s
+/// (1.43·Q₀ at 30 m/s; above 50 m/s FRA 6 lifts its wheels at any step: 3.4·Q₀ and wheels
+/// off 0.1 % of the time at 60 m/s, at 0.25 ms as at 1 ms). The admitted step at 30 m/s
+/// is at least 2 ms on the cone (the benchmark's) and 1 ms on S1002 (the other
+/// benchmark's).
 #[test]
 fn stability_limit_is_safe() {
-    let v = vehicle(0.0);
-    let m = model::Model::<f64>::new_checked(&v).unwrap();
+    let cone = vehicle(0.0);
+    let m = model::Model::<f64>::new_checked(&cone).unwrap();
     assert!(
         m.stability_limit(30.0) >= 2e-3,
         "{}",
         m.stability_limit(30.0)
     );
-    let q0 = m.static_wheel_load();
-    for speed in [5.0, 15.0, 30.0, 60.0, 83.0] {
+    let real = s1002(0.0);
+    let m_real = model::Model::<f64>::new_checked(&real).unwrap();
+    assert!(
+        m_real.stability_limit(30.0) >= 1e-3,
+        "{}",
+        m_real.stability_limit(30.0)
+    );
+    let cone_cases = [5.0, 15.0, 30.0, 60.0, 83.0].map(|s| ("cone", &cone, &m, s));
+    let real_cases = [5.0, 15.0, 30.0, 45.0].map(|s| ("S1002", &real, &m_real, s));
+    for (label, v, m, speed) in cone_cases.into_iter().chain(real_cases) {
+        let q0 = m.static_wheel_load();
         let dt = (0.95 * m.stability_limit(speed)).min(4e-3);
-        let mut s = sim(&v, &[], Some(6), dt, speed);
+        let mut s = sim(v, &[], Some(6), dt, speed);
         let inp = Inputs {
             speed,
             ..Default::default()
@@ -330,10 +362,13 @@ fn stability_limit_is_safe() {
             }
         }
         eprintln!(
-            "{speed} m/s: dt {:.3} ms, max Q {:.3} Q0",
+            "{label} {speed} m/s: dt {:.3} ms, max Q {:.3} Q0",
             1e3 * dt,
             qmax / q0
         );
-        assert!(qmax.is_finite() && qmax < 4.0 * q0, "{speed}: {qmax}");
+        assert!(
+            qmax.is_finite() && qmax < 4.0 * q0,
+            "{label} {speed}: {qmax}"
+        );
     }
 }

@@ -99,12 +99,13 @@ fn stress_vehicle() -> Option<()> {
 }
 
 /// The stress run on the preset's built-in S1002/60E1 two-point table (flash) and the
-/// quasi-static track: massless rails at dt = 0.25 ms (the flange's Hertz contact on the
-/// massless lateral rail admits 0.285 ms, against the cone's 2 ms).
+/// quasi-static track: massless rails at dt = 1 ms, one step per 1 kHz frame (both
+/// points' longitudinal creep on the wheelset's spin admits 1.14 ms at 30 m/s, against
+/// the cone's 2 ms).
 fn stress_s1002(name: &str) -> Option<()> {
     let mut v = railsim_kernel::vehicle::params::VehicleParams::manchester();
     v.track.mass = [0.0, 0.0];
-    let dt = 2.5e-4;
+    let dt = 1e-3;
     let (mut sim, mut inp) =
         selftest::full_on_fra::<f32>(&v, 4, 7, dt, &selftest::STRESS_SECTIONS)?;
     let mut n = 0u32;
@@ -181,7 +182,7 @@ fn stress_vehicle_s1002_zone() -> Option<()> {
 
 #[inline(never)]
 fn stress_quasi_static_s1002() -> Option<()> {
-    stress_s1002("stress vehicle quasi-static S1002 f32 (dt 0.25 ms)")
+    stress_s1002("stress vehicle quasi-static S1002 f32 (dt 1 ms)")
 }
 
 /// The full model on the quasi-static track (massless rails) at dt = 1 ms, one step per
