@@ -630,35 +630,10 @@ fn drive<T: Real>(
         ..Default::default()
     };
     if setup.initial == crate::scenario::Initial::Equilibrium {
-        // An asymmetric pair's equilibrium lies off the centre. Its Newton solve starts
-        // centred, as every other's (and as the FMU's and a rig's, which then agree bit
-        // for bit); where that is not found, it starts again from the pair's rolling line
-        // (every body moved across to where the rolling radii are equal): the same
-        // equations, solved from a nearer guess.
-        let centred = *sim.state();
-        let first = settle(sim, profile.as_ref(), &inp, path);
-        let line = setup.pair.as_ref().and_then(|z| z.table.rolling_line(0));
-        out.equilibrium = Some(match (first, line) {
-            (Ok(r), _) => r,
-            (Err(e), None) => return Err(e),
-            (Err(_), Some(y0)) => {
-                use railsim_kernel::vehicle::model::{CARBODY, bogie, wheelset};
-                let mut x = centred;
-                for i in [
-                    CARBODY,
-                    bogie(0),
-                    bogie(1),
-                    wheelset(0),
-                    wheelset(1),
-                    wheelset(2),
-                    wheelset(3),
-                ] {
-                    x[i] += T::from_f64(y0);
-                }
-                sim.set_state(x);
-                settle(sim, profile.as_ref(), &inp, path)?
-            }
-        });
+        // (An asymmetric pair's equilibrium lies off the centre: where the solve from the
+        // centred state fails, the kernel's settle solves again from its zone's rolling
+        // line, as an FMU's and a rig's do.)
+        out.equilibrium = Some(settle(sim, profile.as_ref(), &inp, path)?);
     }
     let start = railsim_kernel::Distance::from_metres(setup.start);
     let travelled = |sim: &Simulation<T, WINDOW>| sim.position().metres_since::<f64>(start);

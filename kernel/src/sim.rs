@@ -1363,8 +1363,10 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
     /// its track-following frame, every acceleration zero, each wheelset at its steady
     /// spin ([`crate::equilibrium`]). In a constant curve this is the steady state, so a
     /// run started from it has no start-up transient; on tangent it leaves state zero
-    /// bit for bit. Bounded work, no allocation; `work` holds the Jacobian. On error
-    /// nothing changes.
+    /// bit for bit. In a contact zone of an asymmetric wheel–rail pair, where the solve
+    /// from the current state fails, it is solved once more from the zone's rolling line
+    /// (at most twice the work). Bounded work, no allocation; `work` holds the Jacobian.
+    /// On error nothing changes.
     pub fn settle(
         &mut self,
         inputs: &Inputs<T>,
@@ -1381,8 +1383,40 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
             .forcing(&self.track, self.s)
             .map_err(SimError::Track)?;
         let mut x = self.state;
-        let report = crate::equilibrium::solve(&self.model, &f, &inputs, &mut x, settings, work)
-            .map_err(SimError::Equilibrium)?;
+        let report =
+            match crate::equilibrium::solve(&self.model, &f, &inputs, &mut x, settings, work) {
+                Ok(r) => r,
+                // An asymmetric pair's equilibrium (a contact zone whose wheels roll on equal
+                // radii off the centre, [`crate::contact::zone::ContactZone::rolling_line`])
+                // may be out of the Newton solve's reach from the state given: solved again
+                // with every body moved across to the rolling line of the leading wheelset's
+                // section. The same equations from a nearer guess; where the first solve
+                // converges this is never tried.
+                Err(e) => {
+                    let lead = self.model.wheelset_offsets()[0];
+                    let line = self.track.contact_zone().and_then(|z| {
+                        z.rolling_line(self.s.saturating_add(Distance::from_metres(lead)))
+                    });
+                    let Some(y0) = line else {
+                        return Err(SimError::Equilibrium(e));
+                    };
+                    use crate::vehicle::model::{CARBODY, bogie, wheelset};
+                    x = self.state;
+                    for i in [
+                        CARBODY,
+                        bogie(0),
+                        bogie(1),
+                        wheelset(0),
+                        wheelset(1),
+                        wheelset(2),
+                        wheelset(3),
+                    ] {
+                        x[i] += y0;
+                    }
+                    crate::equilibrium::solve(&self.model, &f, &inputs, &mut x, settings, work)
+                        .map_err(SimError::Equilibrium)?
+                }
+            };
         self.state = x;
         self.last_inputs = inputs;
         self.forcing_at = NO_FORCING;

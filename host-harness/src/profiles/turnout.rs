@@ -451,27 +451,6 @@ impl ZoneTable {
         }
     }
 
-    /// Where a wheelset on section `k` rolls on equal radii: the lateral displacement y
-    /// [m] (positive to the left) with r_left(y) = r_right(−y) (each side's rows are its
-    /// own wheel's, Δy outwards), linear between rows, the root nearest y = 0; `None`
-    /// without a sign change of the difference or without mirrored Δy grids.
-    pub fn rolling_line(&self, k: usize) -> Option<f64> {
-        let [l, r] = self.sections.get(k)?;
-        let n = l.len();
-        if n < 2 || r.len() != n || (0..n).any(|i| l[i].dy != -r[n - 1 - i].dy) {
-            return None;
-        }
-        let d: Vec<f64> = (0..n).map(|i| l[i].radius - r[n - 1 - i].radius).collect();
-        (0..n - 1)
-            .filter(|&i| d[i] == 0.0 || (d[i] < 0.0) != (d[i + 1] < 0.0))
-            .map(|i| {
-                let (a, b) = (d[i], d[i + 1]);
-                let w = if a == b { 0.0 } else { a / (a - b) };
-                l[i].dy + w * (l[i + 1].dy - l[i].dy)
-            })
-            .min_by(|a, b| a.abs().total_cmp(&b.abs()))
-    }
-
     /// A zone of two equal sections ([`uniform_zone`]) placed to cover the track from
     /// `from` to `to` [m]: the first section at `from`, the second at `to`.
     pub fn spanning(mut self, from: f64, to: f64) -> Result<ZoneTable, String> {

@@ -528,6 +528,48 @@ impl<'a, T: Real> ContactZone<'a, T> {
             inv_ds,
         })
     }
+
+    /// Where a wheelset at position `s` rolls on equal radii: the lateral displacement y
+    /// [m] (to the left) with r_left(Δy = y) = r_right(Δy = −y) on the section at or
+    /// before `s` (each side's rows are its own wheel's, Δy outwards), linear between
+    /// rows, the root nearest y = 0. `None` outside the zone, without a sign change of
+    /// the difference, or where the two sides' Δy grids are not mirror images (to 1e-6
+    /// of their spacing). An
+    /// asymmetric wheel–rail pair's equilibrium lies near it, not at the centre
+    /// ([`crate::sim::Simulation::settle`] starts there when the centred start fails).
+    /// Bounded work: one pass over the section's rows.
+    pub fn rolling_line(&self, s: Distance) -> Option<T> {
+        let k = self.locate(s)?.section as usize;
+        let n = self.n_rows as usize;
+        let base = k * 2 * n * ROW_LEN;
+        let left = self.rows.get(base..base + n * ROW_LEN)?;
+        let right = self.rows.get(base + n * ROW_LEN..base + 2 * n * ROW_LEN)?;
+        let dy = |side: &[T], i: usize| side.get(i * ROW_LEN).copied();
+        let radius = |side: &[T], i: usize| side.get(i * ROW_LEN + 1).copied();
+        // The difference d(y) = r_left(y) − r_right(−y) at the left side's row i.
+        let d = |i: usize| Some(radius(left, i)? - radius(right, n - 1 - i)?);
+        let mut best: Option<T> = None;
+        // Mirrored to 1e-6 of the grid's spacing (as `uniform` is judged).
+        let tol = T::from_f64(1e-6) / self.inv_step;
+        for i in 0..n {
+            if (dy(left, i)? + dy(right, n - 1 - i)?).abs() > tol {
+                return None;
+            }
+        }
+        for i in 0..n - 1 {
+            let (a, b) = (d(i)?, d(i + 1)?);
+            if !(a == T::ZERO || (a < T::ZERO) != (b < T::ZERO)) {
+                continue;
+            }
+            let w = if a == b { T::ZERO } else { a / (a - b) };
+            let (y0, y1) = (dy(left, i)?, dy(left, i + 1)?);
+            let y = y0 + w * (y1 - y0);
+            if best.is_none_or(|b| y.abs() < b.abs()) {
+                best = Some(y);
+            }
+        }
+        best
+    }
 }
 
 impl<'a, T: Real> ZoneRows<'a, T> {
@@ -972,5 +1014,71 @@ mod tests {
             v.extend_from_slice(side);
         }
         v
+    }
+
+    /// A cone pair: left r = r₀ + λ·Δy, right r = r₀ + δ + λ·Δy (the right wheel δ
+    /// larger), so r_left(y) − r_right(−y) = 2λ·y − δ: the rolling line is δ/(2λ), exact
+    /// where the radii are linear (to rounding, f64 and f32); outside the zone, on a
+    /// grid not symmetric about 0 and without a sign change there is none.
+    #[test]
+    fn rolling_line_of_a_cone_pair() {
+        let (lambda, delta) = (0.05, 2.5e-4);
+        let side = |extra: f64, shift: f64| -> std::vec::Vec<f64> {
+            let mut v = std::vec::Vec::new();
+            for i in 0..21 {
+                let dy = -0.01 + 0.001 * i as f64 + shift;
+                let first = ZonePoint {
+                    radius: 0.46 + extra + lambda * dy,
+                    angle: libm::atan(lambda),
+                    position: dy,
+                    rise: lambda * dy,
+                    ..Default::default()
+                };
+                v.extend_from_slice(&encode_row::<f64>(dy, first, None));
+            }
+            v
+        };
+        let zone_data = |right: f64| {
+            let mut data = std::vec::Vec::new();
+            for _ in 0..2 {
+                data.extend(side(0.0, 0.0));
+                data.extend(side(right, 0.0));
+            }
+            data
+        };
+        let pos = [0.0f64, 100.0];
+        let data = zone_data(delta);
+        let z = ContactZone::new_checked(10.0, &pos, &data, 21).unwrap();
+        let at = |s: f64| Distance::from_metres(s);
+        let y = z.rolling_line(at(50.0)).unwrap();
+        assert!((y - delta / (2.0 * lambda)).abs() < 1e-15, "{y}");
+        assert_eq!(z.rolling_line(at(5.0)), None);
+        let d32: std::vec::Vec<f32> = data.iter().map(|&x| x as f32).collect();
+        let p32 = [0.0f32, 100.0];
+        let z32 = ContactZone::new_checked(10.0, &p32, &d32, 21).unwrap();
+        let y32 = z32.rolling_line(at(50.0)).unwrap();
+        assert!(
+            (f64::from(y32) - delta / (2.0 * lambda)).abs() < 1e-6,
+            "{y32}"
+        );
+        // Both sides' grid shifted by 1 mm (a zone has one grid): not mirrored.
+        let shifted = {
+            let mut data = std::vec::Vec::new();
+            for _ in 0..2 {
+                data.extend(side(0.0, 1e-3));
+                data.extend(side(delta, 1e-3));
+            }
+            data
+        };
+        let zs = ContactZone::new_checked(10.0, &pos, &shifted, 21).unwrap();
+        assert_eq!(zs.rolling_line(at(50.0)), None);
+        // δ beyond the grid's reach (2λ·10 mm = 1 mm): no root.
+        let far = zone_data(2e-3);
+        let zf = ContactZone::new_checked(10.0, &pos, &far, 21).unwrap();
+        assert_eq!(zf.rolling_line(at(50.0)), None);
+        // The symmetric pair rolls on the centre.
+        let sym = zone_data(0.0);
+        let z0 = ContactZone::new_checked(10.0, &pos, &sym, 21).unwrap();
+        assert_eq!(z0.rolling_line(at(50.0)).map(f64::abs), Some(0.0));
     }
 }
