@@ -1386,33 +1386,14 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         let report =
             match crate::equilibrium::solve(&self.model, &f, &inputs, &mut x, settings, work) {
                 Ok(r) => r,
-                // An asymmetric pair's equilibrium (a contact zone whose wheels roll on equal
-                // radii off the centre, [`crate::contact::zone::ContactZone::rolling_line`])
-                // may be out of the Newton solve's reach from the state given: solved again
-                // with every body moved across to the rolling line of the leading wheelset's
-                // section. The same equations from a nearer guess; where the first solve
-                // converges this is never tried.
+                // An asymmetric pair's equilibrium may be out of the Newton solve's reach from
+                // the state given: solved again from its rolling line. The same equations
+                // from a nearer guess; where the first solve converges this is never tried.
                 Err(e) => {
-                    let lead = self.model.wheelset_offsets()[0];
-                    let line = self.track.contact_zone().and_then(|z| {
-                        z.rolling_line(self.s.saturating_add(Distance::from_metres(lead)))
-                    });
-                    let Some(y0) = line else {
+                    let Some(start) = self.rolling_line_start() else {
                         return Err(SimError::Equilibrium(e));
                     };
-                    use crate::vehicle::model::{CARBODY, bogie, wheelset};
-                    x = self.state;
-                    for i in [
-                        CARBODY,
-                        bogie(0),
-                        bogie(1),
-                        wheelset(0),
-                        wheelset(1),
-                        wheelset(2),
-                        wheelset(3),
-                    ] {
-                        x[i] += y0;
-                    }
+                    x = start;
                     crate::equilibrium::solve(&self.model, &f, &inputs, &mut x, settings, work)
                         .map_err(SimError::Equilibrium)?
                 }
@@ -1421,6 +1402,31 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         self.last_inputs = inputs;
         self.forcing_at = NO_FORCING;
         Ok(report)
+    }
+
+    /// The state with every body moved across to the rolling line of the contact zone's
+    /// section under the leading wheelset (a zone whose wheels roll on equal radii off
+    /// the centre: [`crate::contact::zone::ContactZone::rolling_line`]); `None` without
+    /// one.
+    fn rolling_line_start(&self) -> Option<[T; N]> {
+        use crate::vehicle::model::{CARBODY, bogie, wheelset};
+        let lead = self
+            .s
+            .saturating_add(Distance::from_metres(self.model.wheelset_offsets()[0]));
+        let y0 = self.track.contact_zone()?.rolling_line(lead)?;
+        let mut x = self.state;
+        for i in [
+            CARBODY,
+            bogie(0),
+            bogie(1),
+            wheelset(0),
+            wheelset(1),
+            wheelset(2),
+            wheelset(3),
+        ] {
+            x[i] += y0;
+        }
+        Some(x)
     }
 
     /// Friction per wheel from the adhesion zones at the current position (a wheel

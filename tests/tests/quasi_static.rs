@@ -332,18 +332,12 @@ fn static_equilibrium_is_exact() {
 fn stability_limit_is_safe() {
     let cone = vehicle(0.0);
     let m = model::Model::<f64>::new_checked(&cone).unwrap();
-    assert!(
-        m.stability_limit(30.0) >= 2e-3,
-        "{}",
-        m.stability_limit(30.0)
-    );
     let real = s1002(0.0);
     let m_real = model::Model::<f64>::new_checked(&real).unwrap();
-    assert!(
-        m_real.stability_limit(30.0) >= 1e-3,
-        "{}",
-        m_real.stability_limit(30.0)
-    );
+    for (m, least) in [(&m, 2e-3), (&m_real, 1e-3)] {
+        let limit = m.stability_limit(30.0);
+        assert!(limit >= least, "{limit}");
+    }
     let cone_cases = [5.0, 15.0, 30.0, 60.0, 83.0].map(|s| ("cone", &cone, &m, s));
     let real_cases = [5.0, 15.0, 30.0, 45.0].map(|s| ("S1002", &real, &m_real, s));
     for (label, v, m, speed) in cone_cases.into_iter().chain(real_cases) {
