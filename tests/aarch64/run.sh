@@ -20,7 +20,7 @@ what=${1:-all}
 case "$what" in all|selftest|goldens) ;; *) echo "usage: $0 [all|selftest|goldens]"; exit 2;; esac
 if [ "$what" != goldens ]; then
   cargo build -q -p railsim-harness
-  # No debug info for the cross build: it only runs, and that saves a third of its compile.
+  # No debug info at all for the cross build (not even line tables): it only runs.
   CARGO_PROFILE_DEV_DEBUG=0 cargo build -q -p railsim-harness --target $t
   host=$(./target/debug/railsim selftest)
   arm=$(qemu-aarch64 ./target/$t/debug/railsim selftest)
