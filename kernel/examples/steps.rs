@@ -34,7 +34,7 @@ fn run<T: Real>(
     }
     let dt = match (quasi_static, s1002) {
         (true, false) => 2e-3,
-        (true, true) => 1e-3,
+        (true, true) => 2e-3,
         // S1002 co-running admits 0.37 ms at 30 m/s (both creep contacts counted).
         (false, true) => 3.3e-4,
         _ => 5e-4,

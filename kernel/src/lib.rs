@@ -85,6 +85,7 @@ pub mod selftest;
 pub mod sim;
 pub mod solver;
 pub mod speed;
+pub mod stiff;
 pub mod track;
 pub mod vehicle;
 

@@ -11,6 +11,10 @@
 //!   Hairer, Nørsett & Wanner, *Solving ODEs I*, 2nd ed., §II.1, Table 1.2). Exactly four
 //!   derivative evaluations per successful step, global error O(h⁴). This is the
 //!   production scheme.
+//!   A system may name a few stiff states with their own linear rates at the step's
+//!   start ([`System::derivative_diagonal`]); those are integrated by exponential time
+//!   differencing (ETDRK4, [`crate::stiff`]), which is RK4 term for term where the rate
+//!   is 0, and which lifts RK4's limit h·λ ≥ −2.785 for them.
 //! * [`Heun`]: the explicit trapezoidal rule (Heun's method; *ibid.*, §II.1), two
 //!   evaluations per step, global error O(h²). It is the cheaper scheme measured against
 //!   RK4: for heavily damped, slow subsystems where half the cost matters more than
@@ -47,6 +51,7 @@
 //! index), `x` is not written. A non-finite `h` shows up as a non-finite stage state.
 
 use crate::scalar::Real;
+use crate::stiff::{Coefficients, Diagonal, MAX_STIFF};
 
 /// RK4 stability bound on the negative real axis, |hλ| ≤ 2.785 (true value
 /// 2.785 293 563…, rounded down).
@@ -87,6 +92,21 @@ pub trait System<T: Real, const N: usize> {
     /// so an unwritten component reads as 0.
     fn derivative(&self, f: &Self::Forcing, x: &[T; N], dx: &mut [T; N])
     -> Result<(), Self::Error>;
+
+    /// [`System::derivative`] at a step's start, naming in `d` the states to integrate
+    /// exponentially with their own linear rates λ [1/s] at (F, x) (see
+    /// [`crate::stiff`]): [`Rk4`] then takes those states by ETDRK4 with λ frozen over
+    /// the step, and the rest by RK4 as before. The default names none (plain RK4).
+    fn derivative_diagonal(
+        &self,
+        f: &Self::Forcing,
+        x: &[T; N],
+        dx: &mut [T; N],
+        d: &mut Diagonal<T, N>,
+    ) -> Result<(), Self::Error> {
+        let _ = d;
+        self.derivative(f, x, dx)
+    }
 }
 
 /// Why a step was rejected. The state is untouched in every case.
@@ -297,6 +317,12 @@ impl<T: Real, const N: usize> Rk4<T, N> {
     /// evaluated exactly in that order per component (h/2 = h·½ and 2·k are exact; h/6 is
     /// one division), with no fused operations. Exactly four derivative calls; a
     /// non-finite result (from any stage, see `eval`) is rejected and `x` is untouched.
+    ///
+    /// The states the system names stiff at the step's start
+    /// ([`System::derivative_diagonal`]) take ETDRK4's stages and result instead
+    /// ([`crate::stiff`]): the same four evaluations, each stage state of those
+    /// components replaced after RK4's loop, in the order a, b, c and
+    /// x ← ((e^z·x + f₁·N₁) + 2f₂·(N₂ + N₃)) + f₃·N₄.
     #[inline]
     pub fn step<S: System<T, N>>(
         &mut self,
@@ -334,9 +360,34 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         if !f_is_start {
             forcing(sys, t, T::ZERO, f)?;
         }
-        eval(sys, f, x, &mut self.k1)?;
+        let mut d = Diagonal::new();
+        self.k1 = [T::ZERO; N];
+        sys.derivative_diagonal(f, x, &mut self.k1, &mut d)
+            .map_err(StepError::System)?;
+        // The stiff states' coefficients and their stage values N(·) = k − λ·(stage
+        // state) and stage states a, b, c (ETDRK4, `stiff`): written over RK4's stage
+        // states after each RK4 loop, so every other state is RK4's, bit for bit.
+        let mut co = [Coefficients::default(); MAX_STIFF];
+        let mut st = [Stiff::default(); MAX_STIFF];
+        for ((c, s), (i, rate)) in co.iter_mut().zip(st.iter_mut()).zip(d.entries()) {
+            *c = Coefficients::new(h, rate);
+            s.index = i;
+            s.rate = rate;
+        }
+        let stiff = d.len();
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k1[i];
+        }
+        for (c, s) in co.iter().zip(st.iter_mut()).take(stiff) {
+            if let (Some(&xi), Some(&k), Some(t)) = (
+                x.get(s.index),
+                self.k1.get(s.index),
+                self.tmp.get_mut(s.index),
+            ) {
+                s.n[0] = k - s.rate * xi;
+                s.a = c.e_half * xi + c.q * s.n[0];
+                *t = s.a;
+            }
         }
         // One forcing for both midpoint stages.
         let mut fm = S::Forcing::default();
@@ -345,9 +396,27 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k2[i];
         }
+        for (c, s) in co.iter().zip(st.iter_mut()).take(stiff) {
+            if let (Some(&xi), Some(&k), Some(t)) = (
+                x.get(s.index),
+                self.k2.get(s.index),
+                self.tmp.get_mut(s.index),
+            ) {
+                s.n[1] = k - s.rate * s.a;
+                s.b = c.e_half * xi + c.q * s.n[1];
+                *t = s.b;
+            }
+        }
         eval(sys, &fm, &self.tmp, &mut self.k3)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k3[i];
+        }
+        for (c, s) in co.iter().zip(st.iter_mut()).take(stiff) {
+            if let (Some(&k), Some(t)) = (self.k3.get(s.index), self.tmp.get_mut(s.index)) {
+                s.n[2] = k - s.rate * s.b;
+                s.c = c.e_half * s.a + c.q * (T::TWO * s.n[2] - s.n[0]);
+                *t = s.c;
+            }
         }
         forcing(sys, t, h, f)?;
         eval(sys, f, &self.tmp, &mut self.k4)?;
@@ -357,10 +426,33 @@ impl<T: Real, const N: usize> Rk4<T, N> {
             let s = s + self.k4[i];
             self.tmp[i] = x[i] + h6 * s;
         }
+        for (c, s) in co.iter().zip(st.iter()).take(stiff) {
+            if let (Some(&xi), Some(&k), Some(t)) = (
+                x.get(s.index),
+                self.k4.get(s.index),
+                self.tmp.get_mut(s.index),
+            ) {
+                let n3 = k - s.rate * s.c;
+                let mid = T::TWO * c.f[1] * (s.n[1] + s.n[2]);
+                *t = ((c.e_full * xi + c.f[0] * s.n[0]) + mid) + c.f[2] * n3;
+            }
+        }
         check(&self.tmp)?;
         *x = self.tmp;
         Ok(())
     }
+}
+
+/// One stiff state's ETDRK4 stage values within a step.
+#[derive(Clone, Copy, Debug, Default)]
+struct Stiff<T: Real> {
+    index: usize,
+    rate: T,
+    /// N at the first three stages and the stage states a, b, c.
+    n: [T; 3],
+    a: T,
+    b: T,
+    c: T,
 }
 
 /// Heun's method (explicit trapezoidal rule, 2nd order) with its stage scratch.
@@ -852,5 +944,131 @@ mod tests {
         assert!(libm::fabs(f64::from(acc) - 1000.0) > 1.0);
         assert_eq!(time_at(3, 0.5f64), 1.5);
         assert_eq!(time_at(u64::MAX, 1.0f64), i64::MAX as f64);
+    }
+
+    /// y′ = −y + w, w′ = λ·(w − sin t) + cos t with λ = −10⁴: w = sin t + w₀·e^{λt},
+    /// y = (sin t − cos t)/2 + C·e^{−t} + w₀·e^{λt}/(λ + 1). `stiff` names w with λ.
+    struct StiffPair {
+        lambda: f64,
+        stiff: bool,
+    }
+
+    impl System<f64, 2> for StiffPair {
+        type Error = Infallible;
+        type Forcing = f64;
+        fn forcing(&self, t: f64, tau: f64, f: &mut f64) -> Result<(), Infallible> {
+            *f = t + tau;
+            Ok(())
+        }
+        fn derivative(&self, t: &f64, x: &[f64; 2], dx: &mut [f64; 2]) -> Result<(), Infallible> {
+            dx[0] = -x[0] + x[1];
+            dx[1] = self.lambda * (x[1] - libm::sin(*t)) + libm::cos(*t);
+            Ok(())
+        }
+        fn derivative_diagonal(
+            &self,
+            t: &f64,
+            x: &[f64; 2],
+            dx: &mut [f64; 2],
+            d: &mut Diagonal<f64, 2>,
+        ) -> Result<(), Infallible> {
+            if self.stiff {
+                d.push(1, self.lambda);
+            }
+            self.derivative(t, x, dx)
+        }
+    }
+
+    /// Errors of y and of w at t = 1 s from y₀ = 1, w₀ = 0 (on w's slow manifold
+    /// w = sin t; ∞ if the run did not stay finite).
+    fn stiff_pair_error(stiff: bool, per_second: u32) -> (f64, f64) {
+        let lambda = -1e4;
+        let sys = StiffPair { lambda, stiff };
+        let h = 1.0 / f64::from(per_second);
+        let (y0, w0) = (1.0, 0.0);
+        let mut x = [y0, w0];
+        let mut rk = Rk4::new();
+        for n in 0..u64::from(per_second) {
+            if rk.step(&sys, time_at(n, h), h, &mut x).is_err() {
+                return (f64::INFINITY, f64::INFINITY);
+            }
+        }
+        let t = time_at(u64::from(per_second), h);
+        let c = y0 + 0.5 - w0 / (lambda + 1.0);
+        let e = libm::exp(lambda * t);
+        let y = (libm::sin(t) - libm::cos(t)) / 2.0 + c * libm::exp(-t) + w0 * e / (lambda + 1.0);
+        let w = libm::sin(t) + w0 * e;
+        (libm::fabs(x[0] - y), libm::fabs(x[1] - w))
+    }
+
+    /// ETDRK4 on the named stiff state at h = 10, 5, 2.5 ms (h·λ = −100 … −25; RK4's
+    /// limit is −2.785, and plain RK4 diverges). The stiff state itself: within 5e-10
+    /// (measured 4.3e-10, 1.0e-10, 2.2e-11: order 2 in this stiff regime, the known
+    /// order reduction of Cox and Matthews' scheme). The slow state coupled to it: within
+    /// 1e-3 (measured 8.0e-4, 3.8e-4, 1.7e-4, order ≈ 1): its RK4 stages see the stiff
+    /// state's first stage a = x + Q·k₁, which holds w at the step's start on the
+    /// manifold instead of at t + h/2 (Q ≈ 1/|λ| against h/2). Both errors printed and
+    /// bounded from both sides, so a change of scheme shows. In the vehicle the spin
+    /// reaches the other states only through the yaw moment of the two wheels'
+    /// longitudinal creep forces' difference (a wheelset has no longitudinal degree of
+    /// freedom), so this coupling is weak there: tests/tests/quasi_static.rs measures the
+    /// runs.
+    #[test]
+    fn exponential_step_on_a_stiff_state() {
+        assert!(
+            stiff_pair_error(false, 100).0 > 1.0,
+            "RK4 should diverge at hλ = −100"
+        );
+        let e: [(f64, f64); 3] = [100, 200, 400].map(|n| stiff_pair_error(true, n));
+        println!("ETDRK4 errors (y, w) at h = 1/100, 1/200, 1/400 s: {e:?}");
+        assert!(e[0].1 < 5e-10 && e[0].1 > 2e-10, "{e:?}");
+        assert!(e[0].1 / e[1].1 > 3.5 && e[1].1 / e[2].1 > 3.5, "{e:?}");
+        assert!(e[0].0 < 1e-3 && e[0].0 > 5e-4, "{e:?}");
+        assert!(e[0].0 / e[1].0 > 1.8 && e[1].0 / e[2].0 > 1.8, "{e:?}");
+        // Where both are stable (h·λ = −2): RK4 is the better scheme for the coupled
+        // state (measured y 4.2e-13 against ETDRK4's 6.6e-7; w 4.2e-9 against 1.1e-14).
+        // Naming a state stiff is for where RK4 cannot go.
+        let rk = stiff_pair_error(false, 5000);
+        let ex = stiff_pair_error(true, 5000);
+        println!("h·λ = −2: RK4 {rk:?}, ETDRK4 {ex:?}");
+        assert!(rk.0 < 1e-12 && rk.1 < 1e-8, "{rk:?}");
+        assert!(ex.0 < 1e-6 && ex.1 < 1e-13, "{ex:?}");
+    }
+
+    /// Naming a state changes only what the methods' errors allow, and a stiff state's
+    /// failure is caught like any other (a NaN rate is refused by `push`, so the NaN
+    /// derivative reaches the check and the state is left as it was).
+    #[test]
+    fn no_stiff_state_is_plain_rk4() {
+        let a = StiffPair {
+            lambda: -10.0,
+            stiff: false,
+        };
+        let b = StiffPair {
+            lambda: -10.0,
+            stiff: true,
+        };
+        let (mut xa, mut xb) = ([1.0, 0.5], [1.0, 0.5]);
+        let mut rk = Rk4::new();
+        for n in 0..100 {
+            rk.step(&a, time_at(n, 1e-3), 1e-3, &mut xa).unwrap();
+            rk.step(&b, time_at(n, 1e-3), 1e-3, &mut xb).unwrap();
+        }
+        // At h·λ = −0.01 the two methods agree to their errors (≈ 1e-11 here), and
+        // differ: the stiff state is integrated by the other one.
+        assert!(
+            (xa[1] - xb[1]).abs() < 1e-10 && xa[1] != xb[1],
+            "{xa:?} {xb:?}"
+        );
+        assert!((xa[0] - xb[0]).abs() < 1e-10, "{xa:?} {xb:?}");
+        let nan = StiffPair {
+            lambda: f64::NAN,
+            stiff: true,
+        };
+        let mut x = [1.0, 0.5];
+        let r = Rk4::new().step(&nan, 0.0, 1e-3, &mut x);
+        // (y sees w's NaN from the second stage on: the first non-finite state is 0.)
+        assert_eq!(r, Err(StepError::NonFinite { index: 0 }));
+        assert_eq!(x, [1.0, 0.5]);
     }
 }

@@ -101,12 +101,12 @@ fn run_errors_name_the_field() {
         e.contains("vehicle.track_model") && e.contains("quasi-static"),
         "{e}"
     );
-    // The quasi-static track admits 2 ms at 100 km/h on the 0.15 cone but not at 10 m/s
-    // (the spin mode's creep damping grows as 1/V), and says so; on the preset's S1002
-    // (both points' longitudinal creep on the spin) it admits 1.056 ms.
-    let qs = "[vehicle]\npreset = \"manchester\"\nconicity = 0.15\ntrack_model = \"quasi-static\"\n[solver]\ndt = \"2 ms\"\n";
-    let e = run("[vehicle]\npreset = \"manchester\"\ntrack_model = \"quasi-static\"\n[solver]\ndt = \"2 ms\"\n[run]\nspeed = \"100 km/h\"\ndistance = \"5 m\"\n").unwrap_err();
-    assert!(e.contains("largest admissible dt is 1.056e-3 s"), "{e}");
+    // The quasi-static track on the preset's S1002 admits 2 ms at 100 km/h but not at
+    // 10 m/s (the wheelset's yaw on both points' longitudinal creep, whose damping grows
+    // as 1/V), and says so; beyond 2.377 ms the flange point on the massless rail.
+    let qs = "[vehicle]\npreset = \"manchester\"\ntrack_model = \"quasi-static\"\n[solver]\ndt = \"2 ms\"\n";
+    let e = run("[vehicle]\npreset = \"manchester\"\ntrack_model = \"quasi-static\"\n[solver]\ndt = \"2.5 ms\"\n[run]\nspeed = \"100 km/h\"\ndistance = \"5 m\"\n").unwrap_err();
+    assert!(e.contains("largest admissible dt is 2.377e-3 s"), "{e}");
     run(&format!(
         "{qs}[run]\nspeed = \"100 km/h\"\ndistance = \"5 m\"\n"
     ))

@@ -19,9 +19,8 @@ use railsim_kernel::track::stream::StreamParams;
 use railsim_kernel::vehicle::model::{self, Inputs};
 use railsim_kernel::vehicle::params::VehicleParams;
 
-/// The Manchester vehicle on its former 0.15 cone: the quasi-static track's 2 ms step is a
-/// cone's. On S1002/60E1 both points' longitudinal creep on the wheelset's spin admits
-/// 1.06 ms at 100 km/h and 1.14 ms at 30 m/s (docs/design.md#quasi-static-track).
+/// The Manchester vehicle on its former 0.15 cone (the S2 comparisons below were made on
+/// it; S1002/60E1: `s1002`, docs/design.md#quasi-static-track).
 fn vehicle(rail_mass: f64) -> VehicleParams {
     let mut v = VehicleParams::manchester().with_cone();
     v.track.mass = [rail_mass, rail_mass];
@@ -184,17 +183,19 @@ fn s1002(mass: f64) -> VehicleParams {
 /// T43 on the preset's S1002/60E1 over the 30–60 m of the dip where the leading wheelset
 /// flanges, against 1 kg co-running rails at 2 µs (the lightest the envelope admits: 5 kg
 /// ones strike the flange with their own inertia, +3 % on the leading wheel's Q at 47 m),
-/// at 0.25 ms and at 1 ms (1.06 ms admitted at 100 km/h: the spin on both points'
-/// longitudinal creep; the flange point's normal contact on the massless lateral rail
-/// relaxes at 1 170 1/s, `Model::flange_rail_rate`).
+/// at 0.25, 1 and 2 ms (2.38 ms admitted at 100 km/h: the flange point's normal contact
+/// on the massless lateral rail relaxes at 1 170 1/s, `Model::flange_rail_rate`; the
+/// spin, 2 550 1/s on two points, is integrated exponentially).
 /// * 0.25 ms: within 1.5 % of each channel's range (RMS) and 2 % on the maxima. Measured:
 ///   worst RMS 1.19 % (Q and ΔQ/Q; the lateral channels ≤ 0.35 %), worst maximum +1.80 %
 ///   (ΣY), Q's maximum −0.02 %. Before the lateral balance took its normal forces exactly
 ///   and a secant step, the quasi-static run lifted a wheel at 0.05 ms (ΔQ/Q 0.44 against
 ///   0.31).
 /// * 1 ms: the same RMS bound (worst 1.09 %, Q) and maxima within 2 % except ΣY's, the
-///   flange impact's peak, within 5 %: measured +4.10 % (+2.33 % at 0.5 ms; the other
-///   maxima within 0.35 %).
+///   flange impact's peak, within 5 %: measured +4.03 % (explicit RK4 on the spin: +4.10 %).
+/// * 2 ms: the same bounds as at 0.25 ms. Measured: worst RMS 1.12 % (Q), ΣY's maximum
+///   −1.29 %, the others within 0.76 %. At 2.5 ms (beyond the admitted step) the lateral
+///   channels are off by 28 … 31 % at their maxima.
 #[test]
 fn t43_on_s1002_matches_the_co_running_limit() {
     let defects = railsim_harness::studies::s2_case("T43").unwrap();
@@ -202,7 +203,7 @@ fn t43_on_s1002_matches_the_co_running_limit() {
     let t = 30.0 / v;
     let run = |m: f64, dt: f64| history(sim_at(&s1002(m), &defects, None, dt, v, start), dt, v, t);
     let reference = run(1.0, 2e-6);
-    for (dt, sum_y_bound) in [(2.5e-4, 0.02), (1e-3, 0.05)] {
+    for (dt, sum_y_bound) in [(2.5e-4, 0.02), (1e-3, 0.05), (2e-3, 0.02)] {
         let limit = compare(&run(0.0, dt), &reference);
         report(
             &format!("T43 S1002 quasi-static {} ms vs 1 kg rail", 1e3 * dt),
@@ -324,17 +325,18 @@ fn static_equilibrium_is_exact() {
 /// its admitted step (capped at 4 ms) for 3 s with every wheel load finite and below
 /// 4·Q₀ (an unstable run leaves that range by orders of magnitude): on the 0.15 cone at
 /// 5 … 83 m/s (measured up to 2.9·Q₀ at 83 m/s), and on S1002/60E1 at 5 … 45 m/s
-/// (1.43·Q₀ at 30 m/s; above 50 m/s FRA 6 lifts its wheels at any step: 3.4·Q₀ and wheels
+/// (1.42·Q₀ at 30 m/s; above 50 m/s FRA 6 lifts its wheels at any step: 3.4·Q₀ and wheels
 /// off 0.1 % of the time at 60 m/s, at 0.25 ms as at 1 ms). The admitted step at 30 m/s
-/// is at least 2 ms on the cone (the benchmark's) and 1 ms on S1002 (the other
-/// benchmark's).
+/// is at least 2 ms on the cone and on S1002 (the benchmarks' step; measured 2.38 ms on
+/// S1002, the flange point on the massless rail, since the spin is integrated
+/// exponentially).
 #[test]
 fn stability_limit_is_safe() {
     let cone = vehicle(0.0);
     let m = model::Model::<f64>::new_checked(&cone).unwrap();
     let real = s1002(0.0);
     let m_real = model::Model::<f64>::new_checked(&real).unwrap();
-    for (m, least) in [(&m, 2e-3), (&m_real, 1e-3)] {
+    for (m, least) in [(&m, 2e-3), (&m_real, 2e-3)] {
         let limit = m.stability_limit(30.0);
         assert!(limit >= least, "{limit}");
     }

@@ -58,6 +58,7 @@ use crate::contact::zone::{BODY_RUNNING, Bracket, ZoneRows};
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::System;
+use crate::stiff::Diagonal;
 use crate::track::geometry::GeometryPoint;
 use crate::track::{Track, TrackError};
 
@@ -408,7 +409,7 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-    ) {
+    ) -> [T; 4] {
         // Monomorphised per track and contact kind: the one-point path carries none of
         // the second points' arrays and branches (measured: 1.8 k instructions a step
         // when it did, callgrind).
@@ -416,12 +417,10 @@ impl<T: Real> Model<T> {
         // copy per track and contact kind, shared by the step and the outputs path), so
         // that plain track keeps its code and the image its size.
         if let Some(rows) = &fc.support {
-            self.evaluate_supported(fc, inp, x, dx, out, rows);
-            return;
+            return self.evaluate_supported(fc, inp, x, dx, out, rows);
         }
         if self.two_point && fc.zone.as_ref().is_some_and(|z| z.elastic()) {
-            self.evaluate_elastic(fc, inp, x, dx, out);
-            return;
+            return self.evaluate_elastic(fc, inp, x, dx, out);
         }
         let s = PlainSupport(self);
         match (self.massless[0], self.two_point) {
@@ -445,7 +444,7 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-    ) {
+    ) -> [T; 4] {
         let s = PlainSupport(self);
         if self.massless[0] {
             self.evaluate_impl::<true, true, true, _>(fc, inp, x, dx, out, s)
@@ -467,7 +466,7 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
         rows: &crate::track::support::SupportRows<'_, T>,
-    ) {
+    ) -> [T; 4] {
         // (With a two-point table the copy that reads a zone's elastic constants where it
         // has them: this path is unspecialised anyway.)
         let s = self.wheel_support(rows, &fc.support_at);
@@ -493,7 +492,7 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         mut out: Option<&mut Eval<T>>,
         sup: S,
-    ) {
+    ) -> [T; 4] {
         let v = inp.speed;
         let ve = (v * v + self.v_eps2).sqrt();
         let inv_ve = T::ONE / ve;
@@ -1231,8 +1230,13 @@ impl<T: Real> Model<T> {
         // equations.
         let mut power = T::ZERO;
         let mut power_input = T::ZERO;
+        // Each wheelset spin's own creep damping ∂ω̇/∂ω [1/s] (`spin_rate`, for the
+        // integrator).
+        let mut spin_rate = [T::ZERO; 4];
         for i in 0..4 {
             let o = wheelset(i);
+            // Σ f11·r² [N·m²] over the points in contact.
+            let mut spin_damping = T::ZERO;
             let vw = [x[o + 4], x[o + 5], x[o + 6], T::ZERO, x[o + 7]];
             let tp = &tps[i];
             let kappa = tp.geometry.curvature;
@@ -1290,6 +1294,7 @@ impl<T: Real> Model<T> {
                         &[fc.fx, T::ZERO, T::ZERO],
                     );
                     dx[o + 8] -= fc.radius * fc.fx * self.inv_i_w[1];
+                    spin_damping += fc.f11 * fc.radius * fc.radius;
                     p -= ve * fc.fx * fc.xi_x;
                     fx += fc.fx;
                 }
@@ -1308,6 +1313,7 @@ impl<T: Real> Model<T> {
                     c.cg * cfs[j].mz,
                 );
                 dx[o + 8] -= (c.r * tx + side * c.sg * cfs[j].mz) * self.inv_i_w[1];
+                spin_damping += cfs[j].f11 * c.r * c.r;
                 // A two-point table's second (flange-part) point: its forces at its own
                 // point, like the tread's; Q and Y below are the wheel's totals.
                 if TWO_POINT && cfs2[j].normal > T::ZERO {
@@ -1321,6 +1327,7 @@ impl<T: Real> Model<T> {
                         c2.cg * f2.mz,
                     );
                     dx[o + 8] -= (c2.r * f2.tx + side * c2.sg * f2.mz) * self.inv_i_w[1];
+                    spin_damping += f2.f11 * c2.r * c2.r;
                     if out.is_some() {
                         p_in += prescribed(c2, f2);
                     }
@@ -1418,6 +1425,10 @@ impl<T: Real> Model<T> {
             dx[o + 7] = (l.m[2] - self.i_w[1] * omega * vw[2]) * self.inv_i_w[2]
                 - v * v * gp.curvature_rate;
             dx[o + 8] += inp.torque[i] * self.inv_i_w[1] - inp.accel * self.inv_r0;
+            // The spin enters each point's ξx as −ω·r/V: ∂(−r·T_x/I_y)/∂ω = −f11·r²/(V·I_y)
+            // with Kalker's unsaturated f11 (a saturated law's tangent is below it: the
+            // integrator is stable with the rate over-estimated, `stiff`).
+            spin_rate[i] = -spin_damping * inv_ve * self.inv_i_w[1];
         }
 
         // Bogie and carbody equations.
@@ -1473,6 +1484,7 @@ impl<T: Real> Model<T> {
             e.power = power;
             e.power_input = power_input;
         }
+        spin_rate
     }
 }
 
@@ -1527,6 +1539,23 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
     ) -> Result<(), TrackError> {
         // The step path: specialised to "no outputs" (see evaluate_dispatch).
         self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
+        Ok(())
+    }
+    /// The wheelsets' spin perturbations are stiff (their own creep damping
+    /// Σ f11·r²/(V·I_y), ≈ 1 300 1/s for the Manchester vehicle at 100 km/h on one point
+    /// a wheel, twice that on two): named with their rates at the step's start, they
+    /// are integrated exponentially ([`crate::stiff`]) and set no step limit.
+    fn derivative_diagonal(
+        &self,
+        f: &Forcing<'z, T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+        d: &mut Diagonal<T, N>,
+    ) -> Result<(), TrackError> {
+        let rates = self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
+        for (i, rate) in rates.into_iter().enumerate() {
+            d.push(wheelset(i) + 8, rate);
+        }
         Ok(())
     }
 }

@@ -67,11 +67,11 @@ impl<T: Real> Model<T> {
         let f11 = points * gab * self.elastic.c11;
         let f22 = points * gab * self.elastic.c22;
         let mut lam = T::TWO * f22 / (ve * self.m_w);
-        // The spin perturbation against both wheels' longitudinal creep: 2·f11·r₀²/(V·I_y)
-        // (it was written with one wheel's f11: twice too slow, harmless at the 0.5 ms of
-        // the co-running track, unstable on the quasi-static track at 2 ms below
-        // 25 m/s; `railsim modes` gives 1599/s at 20 m/s for the Manchester vehicle).
-        lam = lam.max(T::TWO * f11 * self.r0 * self.r0 / (ve * self.i_w[1]));
+        // The spin perturbation against both wheels' longitudinal creep,
+        // 2·f11·r₀²/(V·I_y) (`railsim modes`: 1 276 1/s at 100 km/h for the Manchester
+        // vehicle, twice that on two points), is integrated exponentially
+        // (`Stepping::derivative_diagonal`): it sets no limit. The wheelset's yaw on the
+        // same creep does.
         lam = lam.max(T::TWO * f11 * self.b0 * self.b0 / (ve * self.i_w[2]));
         // A massive rail's lateral velocity is in ξy: the same creep damping f22/V acts
         // on the rail mass (100 kg against a 1.8 t wheelset: usually the fastest rate at

@@ -79,6 +79,7 @@ impl<T: Real> Model<T> {
             radius: fp.radius,
             fx: ff.fx,
             xi_x,
+            f11: self.shear * a * b * self.elastic.c11,
         })
     }
 
@@ -189,6 +190,11 @@ impl<T: Real> Model<T> {
             ty: cf.fy,
             mz: cf.mz,
             power: cf.power,
+            f11: if nf > T::ZERO {
+                self.shear * sab * sab * el.c11
+            } else {
+                T::ZERO
+            },
         };
         // The tangent lateral creep coefficient −∂T_y/∂ξy = τ·G·a·b·C22 [N].
         (forces, cf.slope_y * self.shear * sab * sab * el.c22)
@@ -235,6 +241,8 @@ pub(super) struct ContactForces<T: Real> {
     /// Spin moment about the contact normal [N·m].
     pub(super) mz: T,
     pub(super) power: T,
+    /// Kalker's longitudinal creep coefficient G·a·b·C11 [N] (0 without contact).
+    pub(super) f11: T,
 }
 
 /// A flange contact ([`Model::flange_contact`]).
@@ -250,6 +258,8 @@ pub(crate) struct FlangeContact<T: Real> {
     /// Longitudinal creep force on the wheel [N] and its creepage [1].
     pub(crate) fx: T,
     pub(crate) xi_x: T,
+    /// Kalker's longitudinal creep coefficient G·a·b·C11 [N].
+    pub(crate) f11: T,
 }
 
 /// A wheel's rows in a contact zone and its first point (with its rise's rate along s),
