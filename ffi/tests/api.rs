@@ -1756,7 +1756,7 @@ fn a_support_too_stiff_for_the_step_is_refused() {
 }
 
 /// A zone and a profile each within the step's limit but not together (the quasi-static
-/// rail at 0.5 ms, whose spin admits 0.57 ms at 15 m/s: a flange at 85° in the zone
+/// rail at 0.5 ms, which admits 2.15 ms at 15 m/s: a flange at 85° in the zone
 /// admits 0.65 ms, twice the vertical pad stiffness 1.23 ms, both 0.33 ms; the massless
 /// rail's flange rate, `Model::flange_rail_rate`): whichever is attached second is
 /// refused with the time-step status, in either order, and the simulation keeps the

@@ -797,13 +797,14 @@ pub fn step_error(
     };
     let what = crate::states::layout()
         .get(*index)
-        .map(|i| {
-            let kind = match i.kind {
-                crate::states::Kind::Position => "displacement",
-                crate::states::Kind::Rate => "velocity",
-                crate::states::Kind::Energy => "energy",
-            };
-            format!("{} ({} {kind})", i.name, i.motion)
+        .map(|i| match i.kind {
+            // The energy integral of the dissipated power: it overflows first when the
+            // forces and velocities are still finite but absurd.
+            crate::states::Kind::Energy => {
+                "the accumulated contact energy (the dissipated power overflowed)".to_string()
+            }
+            crate::states::Kind::Position => format!("{} ({} displacement)", i.name, i.motion),
+            crate::states::Kind::Rate => format!("{} ({} velocity)", i.name, i.motion),
         })
         .unwrap_or_else(|| format!("state {index}"));
     let mut m = format!(

@@ -56,13 +56,13 @@ fn the_summary_says_where_what_and_against_which_limit() {
     assert!(text.contains("carbody front, 0.4-10 Hz: ay rms"), "{text}");
     let (verbose, _) = railsim(&["run", scenario, "-v"]);
     assert!(
-        verbose.contains("21600 steps, 10800 output rows, hash 933a64ab8f8d3b44"),
+        verbose.contains("21600 steps, 10800 output rows, hash 0fbfa2d04d0f3fc0"),
         "{verbose}"
     );
     assert!(verbose.contains("no output file"), "{verbose}");
     let (json, _) = railsim(&["run", scenario, "--json"]);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
-    assert_eq!(v["summary"]["hash"], "933a64ab8f8d3b44");
+    assert_eq!(v["summary"]["hash"], "0fbfa2d04d0f3fc0");
     let limits = v["limits"].as_array().unwrap();
     assert_eq!(limits.len(), 4);
     assert_eq!(limits[0]["peak"]["at"], "w3r");

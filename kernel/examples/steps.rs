@@ -5,8 +5,8 @@
 //! A fourth argument `qs` runs the quasi-static track instead; a fifth, `cone`, the
 //! vehicle on the 0.15 cone it had before its S1002/60E1 1:40 table
 //! (`VehicleParams::with_cone`; `s1002`, the preset's own table, is the default). The
-//! quasi-static track runs at 2 ms on the cone and at 1 ms on S1002 (both points'
-//! longitudinal creep on the wheelset's spin admits 1.14 ms). A sixth, `zone`, the
+//! quasi-static track runs at 2 ms on the cone and on S1002 (2.38 ms admitted: the
+//! flange point on the massless rail; the spin is integrated exponentially). A sixth, `zone`, the
 //! table also as a contact zone of 301 equal sections every 0.2 m over the whole run
 //! (the turnout lookup's cost: the same results bit for bit); `zone-elastic`, the same
 //! zone with every point's elastic ratios 1 (`contact::elastic`: the per-point constants'

@@ -675,8 +675,8 @@ mod tests {
                 },
                 defects: &[],
             },
-            // S1002 admits 1.14 ms on the quasi-static track (both creep points on the
-            // wheelset's spin) and 0.37 ms co-running at 30 m/s (both creep points on the
+            // S1002 admits 2.38 ms on the quasi-static track (the flange point on the
+            // massless rail) and 0.37 ms co-running at 30 m/s (both creep points on the
             // 100 kg rail).
             dt: 2.5e-4,
             start,

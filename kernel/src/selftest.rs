@@ -124,7 +124,7 @@ pub fn manchester_cone_on_fra<T: Real>(
 /// equilibrium with its velocity in the creepage, vertical in series with the Hertz
 /// spring; [`crate::vehicle::params::TrackSupport`]), the same supports, on the 0.15
 /// cone the preset had before its S1002 table ([`VehicleParams::with_cone`]): the 2 ms
-/// configuration the speed benchmarks run (on S1002 the track admits 1.14 ms at 30 m/s).
+/// configuration the speed benchmarks run (on S1002 the track admits 2.38 ms at 30 m/s).
 pub fn manchester_quasi_static_on_fra<T: Real>(
     class: u8,
     seed: u64,

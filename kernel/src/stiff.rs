@@ -50,8 +50,10 @@
 
 use crate::scalar::Real;
 
-/// How many stiff states a system may name (the vehicle names its four wheelsets' spin).
-pub const MAX_STIFF: usize = 8;
+/// How many stiff states a system may name: the vehicle names its four wheelsets' spin.
+/// Their stage values live on the step's stack (14 numbers each), which a Cortex-M4F
+/// counts: 8 cost 1 152 B more than RK4 in f64, 4 cost half that.
+pub const MAX_STIFF: usize = 4;
 
 /// Series length for |z| < 1 (see the module notes).
 const TERMS: usize = 18;
@@ -141,7 +143,8 @@ impl<T: Real> Coefficients<T> {
         let z = h * rate;
         let half = z * T::HALF;
         let e_half = half.exp();
-        let e_full = z.exp();
+        // e^z as (e^{z/2})²: one exp instead of two (2 ulps, against libm's 1).
+        let e_full = e_half * e_half;
         let (phi1_half, f) = if z.abs() < T::ONE {
             (series_phi1(half), series_f(z))
         } else {

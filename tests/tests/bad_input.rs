@@ -902,11 +902,18 @@ fn a_diverged_run_names_the_state_the_place_and_the_likely_cause() {
         panic!("the run should diverge");
     };
     let m = format!("{e:#}");
+    // Which state overflows first is the divergence's detail (a velocity until the spin
+    // was integrated exponentially, the contact energy's integral since): it is named.
+    assert!(
+        ["velocity", "displacement", "the accumulated contact energy"]
+            .iter()
+            .any(|k| m.contains(k)),
+        "{m}"
+    );
     assert_has(
         &m,
         &[
             "the simulation diverged",
-            "velocity",
             "km/h",
             "R 50 m, cant 0 mm",
             "unbalanced lateral acceleration of 61.7 m/s²",

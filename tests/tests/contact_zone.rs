@@ -503,7 +503,7 @@ output_every = 1
 /// A zone and a rail support profile that each fit the step but not together are
 /// refused in either order (the kernel checks the zone's steepest flange with the
 /// profile's stiffest support, whichever came first), and the simulation keeps what it
-/// had: the quasi-static track at 0.5 ms (the spin admits 0.57 ms at 15 m/s), a zone
+/// had: the quasi-static track at 0.5 ms (it admits 2.15 ms at 15 m/s), a zone
 /// whose flange is at 85° (0.65 ms alone), the vertical pad twice as stiff (its damping
 /// as it was: 1.23 ms alone); together 0.33 ms: the massless lateral rail's flange rate
 /// grows with the pad's stiffness over its damping (`Model::flange_rail_rate`).

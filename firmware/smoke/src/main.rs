@@ -99,9 +99,9 @@ fn stress_vehicle() -> Option<()> {
 }
 
 /// The stress run on the preset's built-in S1002/60E1 two-point table (flash) and the
-/// quasi-static track: massless rails at dt = 1 ms, one step per 1 kHz frame (both
-/// points' longitudinal creep on the wheelset's spin admits 1.14 ms at 30 m/s, against
-/// the cone's 2 ms).
+/// quasi-static track: massless rails at dt = 1 ms, one step per 1 kHz frame (the track
+/// admits 2.38 ms at 30 m/s, the flange point on the massless rail; the wheelset's spin
+/// is integrated exponentially).
 fn stress_s1002(name: &str) -> Option<()> {
     let mut v = railsim_kernel::vehicle::params::VehicleParams::manchester();
     v.track.mass = [0.0, 0.0];
