@@ -1344,7 +1344,6 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
             track: &self.track,
             s0: self.s,
             inputs,
-            spin_rates: Default::default(),
         };
         let t = self.time();
         let reuse = self.forcing_at == self.s && self.s != NO_FORCING;

@@ -366,7 +366,8 @@ impl<T: Real, const N: usize> Rk4<T, N> {
             .map_err(StepError::System)?;
         // The stiff states' coefficients and their stage values N(·) = k − λ·(stage
         // state) and stage states a, b, c (ETDRK4, `stiff`): written over RK4's stage
-        // states after each RK4 loop, so every other state is RK4's, bit for bit.
+        // states after each RK4 loop, so every other state takes RK4's formulas (on
+        // stage states that hold the stiff ones' values).
         let mut co = [Coefficients::default(); MAX_STIFF];
         let mut st = [Stiff::default(); MAX_STIFF];
         for ((c, s), (i, rate)) in co.iter_mut().zip(st.iter_mut()).zip(d.entries()) {

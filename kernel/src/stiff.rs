@@ -35,11 +35,12 @@
 //! integrals. Here z is real and ≤ 0, so a fixed-length Taylor series does it for
 //! |z| < 1: f₁/h = Σ (j+1)²/(j+3)!·z^j, f₂/h = Σ (j+1)/(j+3)!·z^j,
 //! f₃/h = Σ (1−j)/(j+3)!·z^j, φ₁ = Σ z^j/(j+1)! (the coefficients of the φ
-//! combinations, collected), 18 terms: the first one left out is below 2⁻⁵⁵ of the sum.
+//! combinations, collected), 18 terms: the first one left out is below 10⁻¹⁶ of the sum.
 //! For |z| ≥ 1 the closed forms, whose terms are then O(1/|z|) and whose absolute error
-//! is a few ulps. Bounded work either way (two `exp`s and a fixed series), no branches
-//! that depend on anything but z, no fused operations (`tests`: the two forms agree to
-//! 4e-15 at the seam, and the series against an exact rational evaluation).
+//! is a few ulps. Bounded work either way (one `exp`, then the series or the closed
+//! forms), no branches that depend on anything but z, no fused operations (`tests`: the
+//! two forms agree to 4e-15 at the seam, and the closed forms with a 60-term series at
+//! z = −1, −2, −10).
 //!
 //! **Stability** (`tests`): with the true rate J·x and the frozen λ of the step's start
 //! (N then carries (J − λ)·x explicitly), the amplification is ≤ 1 for every
@@ -50,10 +51,10 @@
 
 use crate::scalar::Real;
 
-/// How many stiff states a system may name: the vehicle names its four wheelsets' spin.
-/// Their stage values live on the step's stack (14 numbers each), which a Cortex-M4F
-/// counts: 8 cost 1 152 B more than RK4 in f64, 4 cost half that.
-pub const MAX_STIFF: usize = 4;
+/// How many stiff states a system may name (the vehicle names its four wheelsets'
+/// spin). Their stage values live on the step's stack (14 numbers each): 536 B (f32)
+/// and 1 008 B (f64) more than RK4 on the Cortex-M4F, measured.
+pub const MAX_STIFF: usize = 8;
 
 /// Series length for |z| < 1 (see the module notes).
 const TERMS: usize = 18;

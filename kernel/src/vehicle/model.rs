@@ -61,7 +61,6 @@ use crate::solver::System;
 use crate::stiff::Diagonal;
 use crate::track::geometry::GeometryPoint;
 use crate::track::{Track, TrackError};
-use core::cell::Cell;
 
 pub use super::construction::ModelError;
 pub use super::inputs::{Faults, Inputs};
@@ -1519,8 +1518,6 @@ pub struct Stepping<'a, 'z, T: Real, const W: usize> {
     /// Carbody position at the step start.
     pub s0: Distance,
     pub inputs: Inputs<T>,
-    /// The wheelsets' spin rates [1/s] of the last evaluation (`derivative_diagonal`).
-    pub spin_rates: Cell<[T; 4]>,
 }
 
 impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
@@ -1540,13 +1537,11 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         x: &[T; N],
         dx: &mut [T; N],
     ) -> Result<(), TrackError> {
-        // The step path: specialised to "no outputs" (see evaluate_dispatch). The spins'
-        // rates go to `spin_rates` for `derivative_diagonal`, which calls this: one copy
-        // of the evaluation serves both (a copy inlined into each doubles the step
-        // path's code; an out-of-line wrapper returning the rates broke the no-panic
-        // proof).
-        self.spin_rates
-            .set(self.model.evaluate_dispatch(f, &self.inputs, x, dx, None));
+        // The step path: specialised to "no outputs" (see evaluate_dispatch). Called
+        // here and in `derivative_diagonal`, each with its inlined copy: the M4F image
+        // grew from 1.23 to 1.66 MB. One copy out of line (either this method or a
+        // wrapper returning the rates) gives 1.09 MB but breaks the no-panic proof.
+        self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
         Ok(())
     }
     /// The wheelsets' spin perturbations are stiff (their own creep damping
@@ -1560,8 +1555,8 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
         d: &mut Diagonal<T, N>,
     ) -> Result<(), TrackError> {
-        self.derivative(f, x, dx)?;
-        for (i, rate) in self.spin_rates.get().into_iter().enumerate() {
+        let rates = self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
+        for (i, rate) in rates.into_iter().enumerate() {
             d.push(wheelset(i) + 8, rate);
         }
         Ok(())
