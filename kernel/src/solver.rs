@@ -252,6 +252,20 @@ fn eval<T: Real, const N: usize, S: System<T, N>>(
     sys.derivative(f, x, dx).map_err(StepError::System)
 }
 
+/// [`eval`] at a step's start, with the states the system names stiff into `d`.
+#[inline]
+fn eval_diagonal<T: Real, const N: usize, S: System<T, N>>(
+    sys: &S,
+    f: &S::Forcing,
+    x: &[T; N],
+    dx: &mut [T; N],
+    d: &mut Diagonal<T, N>,
+) -> Result<(), StepError<S::Error>> {
+    *dx = [T::ZERO; N];
+    sys.derivative_diagonal(f, x, dx, d)
+        .map_err(StepError::System)
+}
+
 /// F(t + τ) for a stage, into `f`.
 #[inline]
 fn forcing<T: Real, const N: usize, S: System<T, N>>(
@@ -361,9 +375,7 @@ impl<T: Real, const N: usize> Rk4<T, N> {
             forcing(sys, t, T::ZERO, f)?;
         }
         let mut d = Diagonal::new();
-        self.k1 = [T::ZERO; N];
-        sys.derivative_diagonal(f, x, &mut self.k1, &mut d)
-            .map_err(StepError::System)?;
+        eval_diagonal(sys, f, x, &mut self.k1, &mut d)?;
         // The stiff states' coefficients and their stage values N(·) = k − λ·(stage
         // state) and stage states a, b, c (ETDRK4, `stiff`): written over RK4's stage
         // states after each RK4 loop, so every other state takes RK4's formulas (on

@@ -229,7 +229,6 @@ fn closed_f<T: Real>(z: T, e: T) -> [T; 3] {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used)]
 mod tests {
     extern crate std;
     use super::*;
