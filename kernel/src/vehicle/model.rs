@@ -397,6 +397,22 @@ impl<T: Real> Model<T> {
         self.evaluate_dispatch(fc, inp, x, dx, out);
     }
 
+    /// The step path's evaluation (specialised to "no outputs"), returning the spin
+    /// rates: out of line, so that both integrator calls ([`Stepping::derivative`] and
+    /// `derivative_diagonal`) share one copy. Each with its own inlined copy, the M4F
+    /// image was 1.66 MB against 1.11 MB now, and the two copies competed for the
+    /// instruction cache on every step.
+    #[inline(never)]
+    fn evaluate_step(
+        &self,
+        fc: &Forcing<'_, T>,
+        inp: &Inputs<T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+    ) -> [T; 4] {
+        self.evaluate_dispatch(fc, inp, x, dx, None)
+    }
+
     /// The two compiled versions of the evaluation, so that the co-running one carries
     /// nothing of the massless lateral rail's solve (600 instructions per step less,
     /// callgrind). Inlined: the step path ([`Stepping`]) gets both specialised to "no
@@ -1090,13 +1106,15 @@ impl<T: Real> Model<T> {
             // A second point's lateral force on the wheel [N].
             let lateral =
                 |c: &ContactKin<T>, f: &ContactForces<T>| -c.side * f.normal * c.sg + f.ty * c.cg;
-            // The contact kinematics at rail velocity v.
-            let at = |c: &ContactKin<T>, v: T| {
-                let mut c = *c;
-                c.ddy -= c.side * v;
-                c.ddelta -= c.side * c.ddelta_dy * v;
-                c.xi_y -= c.cg * v * inv_ve;
-                c
+            // The three fields of a contact's kinematics that the rail's velocity moves:
+            // their values at v = 0, and the contact at rail velocity v from them,
+            // written in place (copying the whole struct for each pass cost 3 k
+            // instructions a step).
+            let rest = |c: &ContactKin<T>| [c.ddy, c.ddelta, c.xi_y];
+            let at = |c: &mut ContactKin<T>, at_rest: &[T; 3], v: T| {
+                c.ddy = at_rest[0] - c.side * v;
+                c.ddelta = at_rest[1] - c.side * c.ddelta_dy * v;
+                c.xi_y = at_rest[2] - c.cg * v * inv_ve;
             };
             // On a table (one point or two) the balance below is solved exactly in the
             // normal forces and with a secant step; on a cone by the Newton step alone.
@@ -1171,13 +1189,15 @@ impl<T: Real> Model<T> {
                 // The cone: the Newton step alone, the contact re-evaluated in place (no
                 // copies: 1.7 k instructions a step less than through the loop below).
                 for j in 0..8 {
-                    ck[j] = at(&ck[j], v_rail[j]);
+                    let r = rest(&ck[j]);
+                    at(&mut ck[j], &r, v_rail[j]);
                 }
                 for j in 0..8 {
                     (cfs[j], _) = self.tread(&ck[j], el(0, j), mu_w[j], ve);
                 }
             } else {
-                let (ck_0, ck2_0) = (ck, ck2);
+                let rest_1 = ck.map(|c| rest(&c));
+                let rest_2 = ck2.map(|c| rest(&c));
                 // The balance's residual R = lead − F_r, lead = k·y_r (+ c·v), both points'
                 // loads at the contacts given.
                 let residual =
@@ -1194,9 +1214,10 @@ impl<T: Real> Model<T> {
                 }
                 for pass in 0..2 {
                     for j in 0..8 {
-                        ck[j] = at(&ck_0[j], v_rail[j]);
-                        if TWO_POINT {
-                            ck2[j] = at(&ck2_0[j], v_rail[j]);
+                        at(&mut ck[j], &rest_1[j], v_rail[j]);
+                        // A second point clear of the rail is not used (no forces).
+                        if TWO_POINT && ck2[j].delta > T::ZERO {
+                            at(&mut ck2[j], &rest_2[j], v_rail[j]);
                         }
                     }
                     for j in 0..8 {
@@ -1313,7 +1334,7 @@ impl<T: Real> Model<T> {
                     c.cg * cfs[j].mz,
                 );
                 dx[o + 8] -= (c.r * tx + side * c.sg * cfs[j].mz) * self.inv_i_w[1];
-                spin_damping += cfs[j].f11 * c.r * c.r;
+                spin_damping += self.f11(c, el(0, j), nf) * c.r * c.r;
                 // A two-point table's second (flange-part) point: its forces at its own
                 // point, like the tread's; Q and Y below are the wheel's totals.
                 if TWO_POINT && cfs2[j].normal > T::ZERO {
@@ -1327,7 +1348,7 @@ impl<T: Real> Model<T> {
                         c2.cg * f2.mz,
                     );
                     dx[o + 8] -= (c2.r * f2.tx + side * c2.sg * f2.mz) * self.inv_i_w[1];
-                    spin_damping += f2.f11 * c2.r * c2.r;
+                    spin_damping += self.f11(c2, el(1, j), f2.normal) * c2.r * c2.r;
                     if out.is_some() {
                         p_in += prescribed(c2, f2);
                     }
@@ -1537,11 +1558,8 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         x: &[T; N],
         dx: &mut [T; N],
     ) -> Result<(), TrackError> {
-        // The step path: specialised to "no outputs" (see evaluate_dispatch). Called
-        // here and in `derivative_diagonal`, each with its inlined copy: the M4F image
-        // grew from 1.23 to 1.66 MB. One copy out of line (either this method or a
-        // wrapper returning the rates) gives 1.09 MB but breaks the no-panic proof.
-        self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
+        // The step path: one out-of-line copy for both integrator calls.
+        self.model.evaluate_step(f, &self.inputs, x, dx);
         Ok(())
     }
     /// The wheelsets' spin perturbations are stiff (their own creep damping
@@ -1555,7 +1573,7 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
         d: &mut Diagonal<T, N>,
     ) -> Result<(), TrackError> {
-        let rates = self.model.evaluate_dispatch(f, &self.inputs, x, dx, None);
+        let rates = self.model.evaluate_step(f, &self.inputs, x, dx);
         for (i, rate) in rates.into_iter().enumerate() {
             d.push(wheelset(i) + 8, rate);
         }

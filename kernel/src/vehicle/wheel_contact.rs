@@ -190,14 +190,23 @@ impl<T: Real> Model<T> {
             ty: cf.fy,
             mz: cf.mz,
             power: cf.power,
-            f11: if nf > T::ZERO {
-                self.shear * sab * sab * el.c11
-            } else {
-                T::ZERO
-            },
         };
         // The tangent lateral creep coefficient −∂T_y/∂ξy = τ·G·a·b·C22 [N].
         (forces, cf.slope_y * self.shear * sab * sab * el.c22)
+    }
+
+    /// Kalker's longitudinal creep coefficient G·a·b·C11 [N] of a point with the normal
+    /// force `normal` [N] from [`Self::tread`] (0 without contact): only the final
+    /// evaluation's, for the spin's creep damping (`tread` runs up to three times a
+    /// wheel per evaluation).
+    #[inline(always)]
+    pub(super) fn f11(&self, c: &ContactKin<T>, el: &PointElastic<T>, normal: T) -> T {
+        let sab = el.sab_pen * c.root;
+        if normal > T::ZERO {
+            self.shear * sab * sab * el.c11
+        } else {
+            T::ZERO
+        }
     }
 }
 
@@ -241,8 +250,6 @@ pub(super) struct ContactForces<T: Real> {
     /// Spin moment about the contact normal [N·m].
     pub(super) mz: T,
     pub(super) power: T,
-    /// Kalker's longitudinal creep coefficient G·a·b·C11 [N] (0 without contact).
-    pub(super) f11: T,
 }
 
 /// A flange contact ([`Model::flange_contact`]).
