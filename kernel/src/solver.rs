@@ -380,28 +380,24 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         // state) and stage states a, b, c (ETDRK4, `stiff`): written over RK4's stage
         // states after each RK4 loop, so every other state takes RK4's formulas (on
         // stage states that hold the stiff ones' values).
-        let mut co = [Coefficients::default(); MAX_STIFF];
-        let mut st = [Stiff::default(); MAX_STIFF];
-        for ((c, s), (i, rate)) in co.iter_mut().zip(st.iter_mut()).zip(d.entries()) {
-            *c = Coefficients::new(h, rate);
-            s.index = i;
-            s.rate = rate;
+        let mut all = [Stiff::default(); MAX_STIFF];
+        for (s, (index, rate)) in all.iter_mut().zip(d.entries()) {
+            *s = Stiff {
+                index,
+                rate,
+                co: Coefficients::new(h, rate),
+                ..Stiff::default()
+            };
         }
-        let stiff = d.len();
+        let st = all.get_mut(..d.len()).unwrap_or_default();
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k1[i];
         }
-        for (c, s) in co.iter().zip(st.iter_mut()).take(stiff) {
-            if let (Some(&xi), Some(&k), Some(t)) = (
-                x.get(s.index),
-                self.k1.get(s.index),
-                self.tmp.get_mut(s.index),
-            ) {
-                s.n[0] = k - s.rate * xi;
-                s.a = c.e_half * xi + c.q * s.n[0];
-                *t = s.a;
-            }
-        }
+        stiff_stage(st, x, &self.k1, &mut self.tmp, |s, xi, k| {
+            s.n[0] = k - s.rate * xi;
+            s.a = s.co.e_half * xi + s.co.q * s.n[0];
+            s.a
+        });
         // One forcing for both midpoint stages.
         let mut fm = S::Forcing::default();
         forcing(sys, t, h2, &mut fm)?;
@@ -409,28 +405,20 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k2[i];
         }
-        for (c, s) in co.iter().zip(st.iter_mut()).take(stiff) {
-            if let (Some(&xi), Some(&k), Some(t)) = (
-                x.get(s.index),
-                self.k2.get(s.index),
-                self.tmp.get_mut(s.index),
-            ) {
-                s.n[1] = k - s.rate * s.a;
-                s.b = c.e_half * xi + c.q * s.n[1];
-                *t = s.b;
-            }
-        }
+        stiff_stage(st, x, &self.k2, &mut self.tmp, |s, xi, k| {
+            s.n[1] = k - s.rate * s.a;
+            s.b = s.co.e_half * xi + s.co.q * s.n[1];
+            s.b
+        });
         eval(sys, &fm, &self.tmp, &mut self.k3)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k3[i];
         }
-        for (c, s) in co.iter().zip(st.iter_mut()).take(stiff) {
-            if let (Some(&k), Some(t)) = (self.k3.get(s.index), self.tmp.get_mut(s.index)) {
-                s.n[2] = k - s.rate * s.b;
-                s.c = c.e_half * s.a + c.q * (T::TWO * s.n[2] - s.n[0]);
-                *t = s.c;
-            }
-        }
+        stiff_stage(st, x, &self.k3, &mut self.tmp, |s, _, k| {
+            s.n[2] = k - s.rate * s.b;
+            s.c = s.co.e_half * s.a + s.co.q * (T::TWO * s.n[2] - s.n[0]);
+            s.c
+        });
         forcing(sys, t, h, f)?;
         eval(sys, f, &self.tmp, &mut self.k4)?;
         for i in 0..N {
@@ -439,33 +427,48 @@ impl<T: Real, const N: usize> Rk4<T, N> {
             let s = s + self.k4[i];
             self.tmp[i] = x[i] + h6 * s;
         }
-        for (c, s) in co.iter().zip(st.iter()).take(stiff) {
-            if let (Some(&xi), Some(&k), Some(t)) = (
-                x.get(s.index),
-                self.k4.get(s.index),
-                self.tmp.get_mut(s.index),
-            ) {
-                let n3 = k - s.rate * s.c;
-                let mid = T::TWO * c.f[1] * (s.n[1] + s.n[2]);
-                *t = ((c.e_full * xi + c.f[0] * s.n[0]) + mid) + c.f[2] * n3;
-            }
-        }
+        stiff_stage(st, x, &self.k4, &mut self.tmp, |s, xi, k| {
+            let n3 = k - s.rate * s.c;
+            let mid = T::TWO * s.co.f[1] * (s.n[1] + s.n[2]);
+            ((s.co.e_full * xi + s.co.f[0] * s.n[0]) + mid) + s.co.f[2] * n3
+        });
         check(&self.tmp)?;
         *x = self.tmp;
         Ok(())
     }
 }
 
-/// One stiff state's ETDRK4 stage values within a step.
+/// One stiff state's ETDRK4 coefficients and stage values within a step.
 #[derive(Clone, Copy, Debug, Default)]
 struct Stiff<T: Real> {
     index: usize,
     rate: T,
+    co: Coefficients<T>,
     /// N at the first three stages and the stage states a, b, c.
     n: [T; 3],
     a: T,
     b: T,
     c: T,
+}
+
+/// Writes each stiff state's stage value `stage(s, x_i, k_i)` over RK4's in `out`, from
+/// its start value in `x` and its stage derivative in `k`.
+#[inline(always)]
+fn stiff_stage<T: Real, const N: usize>(
+    st: &mut [Stiff<T>],
+    x: &[T; N],
+    k: &[T; N],
+    out: &mut [T; N],
+    stage: impl Fn(&mut Stiff<T>, T, T) -> T,
+) {
+    for s in st {
+        // `get`: the indices were checked (< N) when named; no panic branch.
+        if let (Some(&xi), Some(&ki), Some(o)) =
+            (x.get(s.index), k.get(s.index), out.get_mut(s.index))
+        {
+            *o = stage(s, xi, ki);
+        }
+    }
 }
 
 /// Heun's method (explicit trapezoidal rule, 2nd order) with its stage scratch.
