@@ -394,15 +394,14 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
     ) {
-        self.evaluate_dispatch(fc, inp, x, dx, out, false);
+        self.evaluate_dispatch(fc, inp, x, dx, out);
     }
 
-    /// The step path's evaluation (specialised to "no outputs"), out of line, so that
-    /// both integrator calls ([`Stepping::derivative`] and `derivative_diagonal`)
-    /// share one copy: with an inlined copy each, the M4F image was 1.66 MB against
-    /// 1.11 MB. With `rates`, it also returns each wheelset spin's creep damping
-    /// ∂ω̇/∂ω [1/s] (zeros without): only the step's first stage needs them, and the
-    /// sums cost 1.9 k instructions a step in all four (callgrind, co-running S1002).
+    /// The step path's evaluation (specialised to "no outputs"), returning the spin
+    /// rates: out of line, so that both integrator calls ([`Stepping::derivative`] and
+    /// `derivative_diagonal`) share one copy. Each with its own inlined copy, the M4F
+    /// image was 1.66 MB against 1.11 MB now, and the two copies competed for the
+    /// instruction cache on every step.
     #[inline(never)]
     fn evaluate_step(
         &self,
@@ -410,9 +409,8 @@ impl<T: Real> Model<T> {
         inp: &Inputs<T>,
         x: &[T; N],
         dx: &mut [T; N],
-        rates: bool,
     ) -> [T; 4] {
-        self.evaluate_dispatch(fc, inp, x, dx, None, rates)
+        self.evaluate_dispatch(fc, inp, x, dx, None)
     }
 
     /// The two compiled versions of the evaluation, so that the co-running one carries
@@ -427,7 +425,6 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-        rates: bool,
     ) -> [T; 4] {
         // Monomorphised per track and contact kind: the one-point path carries none of
         // the second points' arrays and branches (measured: 1.8 k instructions a step
@@ -436,25 +433,17 @@ impl<T: Real> Model<T> {
         // copy per track and contact kind, shared by the step and the outputs path), so
         // that plain track keeps its code and the image its size.
         if let Some(rows) = &fc.support {
-            return self.evaluate_supported(fc, inp, x, dx, out, rows, rates);
+            return self.evaluate_supported(fc, inp, x, dx, out, rows);
         }
         if self.two_point && fc.zone.as_ref().is_some_and(|z| z.elastic()) {
-            return self.evaluate_elastic(fc, inp, x, dx, out, rates);
+            return self.evaluate_elastic(fc, inp, x, dx, out);
         }
         let s = PlainSupport(self);
         match (self.massless[0], self.two_point) {
-            (true, false) => {
-                self.evaluate_impl::<true, false, false, _>(fc, inp, x, dx, out, s, rates)
-            }
-            (false, false) => {
-                self.evaluate_impl::<false, false, false, _>(fc, inp, x, dx, out, s, rates)
-            }
-            (true, true) => {
-                self.evaluate_impl::<true, true, false, _>(fc, inp, x, dx, out, s, rates)
-            }
-            (false, true) => {
-                self.evaluate_impl::<false, true, false, _>(fc, inp, x, dx, out, s, rates)
-            }
+            (true, false) => self.evaluate_impl::<true, false, false, _>(fc, inp, x, dx, out, s),
+            (false, false) => self.evaluate_impl::<false, false, false, _>(fc, inp, x, dx, out, s),
+            (true, true) => self.evaluate_impl::<true, true, false, _>(fc, inp, x, dx, out, s),
+            (false, true) => self.evaluate_impl::<false, true, false, _>(fc, inp, x, dx, out, s),
         }
     }
 
@@ -471,13 +460,12 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-        rates: bool,
     ) -> [T; 4] {
         let s = PlainSupport(self);
         if self.massless[0] {
-            self.evaluate_impl::<true, true, true, _>(fc, inp, x, dx, out, s, rates)
+            self.evaluate_impl::<true, true, true, _>(fc, inp, x, dx, out, s)
         } else {
-            self.evaluate_impl::<false, true, true, _>(fc, inp, x, dx, out, s, rates)
+            self.evaluate_impl::<false, true, true, _>(fc, inp, x, dx, out, s)
         }
     }
 
@@ -486,7 +474,6 @@ impl<T: Real> Model<T> {
     /// more on the Cortex-M4F, QEMU icount; with, what it cost before profiles existed).
     #[cold]
     #[inline(never)]
-    #[allow(clippy::too_many_arguments)]
     fn evaluate_supported(
         &self,
         fc: &Forcing<'_, T>,
@@ -495,29 +482,19 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
         rows: &crate::track::support::SupportRows<'_, T>,
-        rates: bool,
     ) -> [T; 4] {
         // (With a two-point table the copy that reads a zone's elastic constants where it
         // has them: this path is unspecialised anyway.)
         let s = self.wheel_support(rows, &fc.support_at);
         match (self.massless[0], self.two_point) {
-            (true, false) => {
-                self.evaluate_impl::<true, false, false, _>(fc, inp, x, dx, out, s, rates)
-            }
-            (false, false) => {
-                self.evaluate_impl::<false, false, false, _>(fc, inp, x, dx, out, s, rates)
-            }
-            (true, true) => {
-                self.evaluate_impl::<true, true, true, _>(fc, inp, x, dx, out, s, rates)
-            }
-            (false, true) => {
-                self.evaluate_impl::<false, true, true, _>(fc, inp, x, dx, out, s, rates)
-            }
+            (true, false) => self.evaluate_impl::<true, false, false, _>(fc, inp, x, dx, out, s),
+            (false, false) => self.evaluate_impl::<false, false, false, _>(fc, inp, x, dx, out, s),
+            (true, true) => self.evaluate_impl::<true, true, true, _>(fc, inp, x, dx, out, s),
+            (false, true) => self.evaluate_impl::<false, true, true, _>(fc, inp, x, dx, out, s),
         }
     }
 
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     fn evaluate_impl<
         const MASSLESS_LATERAL: bool,
         const TWO_POINT: bool,
@@ -531,7 +508,6 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         mut out: Option<&mut Eval<T>>,
         sup: S,
-        rates: bool,
     ) -> [T; 4] {
         let v = inp.speed;
         let ve = (v * v + self.v_eps2).sqrt();
@@ -1276,11 +1252,12 @@ impl<T: Real> Model<T> {
         let mut power = T::ZERO;
         let mut power_input = T::ZERO;
         // Each wheelset spin's own creep damping ∂ω̇/∂ω [1/s] (`spin_rate`, for the
-        // integrator), and a cone's flange contact's share f11·r² [N·m²] of it.
+        // integrator).
         let mut spin_rate = [T::ZERO; 4];
-        let mut flange_damping = [T::ZERO; 8];
         for i in 0..4 {
             let o = wheelset(i);
+            // Σ f11·r² [N·m²] over the points in contact.
+            let mut spin_damping = T::ZERO;
             let vw = [x[o + 4], x[o + 5], x[o + 6], T::ZERO, x[o + 7]];
             let tp = &tps[i];
             let kappa = tp.geometry.curvature;
@@ -1338,7 +1315,7 @@ impl<T: Real> Model<T> {
                         &[fc.fx, T::ZERO, T::ZERO],
                     );
                     dx[o + 8] -= fc.radius * fc.fx * self.inv_i_w[1];
-                    flange_damping[j] = fc.f11 * fc.radius * fc.radius;
+                    spin_damping += fc.f11 * fc.radius * fc.radius;
                     p -= ve * fc.fx * fc.xi_x;
                     fx += fc.fx;
                 }
@@ -1357,6 +1334,7 @@ impl<T: Real> Model<T> {
                     c.cg * cfs[j].mz,
                 );
                 dx[o + 8] -= (c.r * tx + side * c.sg * cfs[j].mz) * self.inv_i_w[1];
+                spin_damping += self.f11(c, el(0, j), nf) * c.r * c.r;
                 // A two-point table's second (flange-part) point: its forces at its own
                 // point, like the tread's; Q and Y below are the wheel's totals.
                 if TWO_POINT && cfs2[j].normal > T::ZERO {
@@ -1370,6 +1348,7 @@ impl<T: Real> Model<T> {
                         c2.cg * f2.mz,
                     );
                     dx[o + 8] -= (c2.r * f2.tx + side * c2.sg * f2.mz) * self.inv_i_w[1];
+                    spin_damping += self.f11(c2, el(1, j), f2.normal) * c2.r * c2.r;
                     if out.is_some() {
                         p_in += prescribed(c2, f2);
                     }
@@ -1467,27 +1446,10 @@ impl<T: Real> Model<T> {
             dx[o + 7] = (l.m[2] - self.i_w[1] * omega * vw[2]) * self.inv_i_w[2]
                 - v * v * gp.curvature_rate;
             dx[o + 8] += inp.torque[i] * self.inv_i_w[1] - inp.accel * self.inv_r0;
-        }
-        // Each wheelset spin's own creep damping, for the step's first stage only. The
-        // spin enters each point's ξx as −ω·r/V: ∂(−r·T_x/I_y)/∂ω = −f11·r²/(V·I_y) with
-        // Kalker's unsaturated f11 (a saturated law's tangent is below it: the integrator
-        // is stable with the rate over-estimated, `stiff`), summed over the points in
-        // contact: a cone's flange, the tread, the second point (adding a flange's +0
-        // where there is none changes no bit: every term is ≥ +0).
-        if rates {
-            for (i, rate) in spin_rate.iter_mut().enumerate() {
-                let mut damping = T::ZERO;
-                for wi in 0..2 {
-                    let j = (2 * i + wi) & 7;
-                    let (c, c2) = (&ck[j], &ck2[j]);
-                    damping += flange_damping[j];
-                    damping += self.f11(c, el(0, j), cfs[j].normal) * c.r * c.r;
-                    if TWO_POINT && cfs2[j].normal > T::ZERO {
-                        damping += self.f11(c2, el(1, j), cfs2[j].normal) * c2.r * c2.r;
-                    }
-                }
-                *rate = -damping * inv_ve * self.inv_i_w[1];
-            }
+            // The spin enters each point's ξx as −ω·r/V: ∂(−r·T_x/I_y)/∂ω = −f11·r²/(V·I_y)
+            // with Kalker's unsaturated f11 (a saturated law's tangent is below it: the
+            // integrator is stable with the rate over-estimated, `stiff`).
+            spin_rate[i] = -spin_damping * inv_ve * self.inv_i_w[1];
         }
 
         // Bogie and carbody equations.
@@ -1597,7 +1559,7 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
     ) -> Result<(), TrackError> {
         // The step path: one out-of-line copy for both integrator calls.
-        self.model.evaluate_step(f, &self.inputs, x, dx, false);
+        self.model.evaluate_step(f, &self.inputs, x, dx);
         Ok(())
     }
     /// The wheelsets' spin perturbations are stiff (their own creep damping
@@ -1611,7 +1573,7 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
         d: &mut Diagonal<T, N>,
     ) -> Result<(), TrackError> {
-        let rates = self.model.evaluate_step(f, &self.inputs, x, dx, true);
+        let rates = self.model.evaluate_step(f, &self.inputs, x, dx);
         for (i, rate) in rates.into_iter().enumerate() {
             d.push(wheelset(i) + 8, rate);
         }
