@@ -399,9 +399,10 @@ impl<T: Real> Model<T> {
 
     /// The step path's evaluation (specialised to "no outputs"), returning the spin
     /// rates: out of line, so that both integrator calls ([`Stepping::derivative`] and
-    /// `derivative_diagonal`) share one copy. Each with its own inlined copy, the M4F
-    /// image was 1.66 MB against 1.11 MB now, and the two copies competed for the
-    /// instruction cache on every step.
+    /// `derivative_diagonal`) share one copy. With an inlined copy in each, the M4F
+    /// image was 1.66 MB against 1.11 MB (docs/rigs.md). Only the first stage uses the
+    /// rates, but summing them there only saved 0.5 % of a step on x86_64 and cost
+    /// 1.5 % on the M4F, so every stage sums them (docs/performance.md).
     #[inline(never)]
     fn evaluate_step(
         &self,
