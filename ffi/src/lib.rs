@@ -1666,7 +1666,10 @@ pub unsafe extern "C" fn railsim_settle(
 
 fn channels<T: Real>(h: &mut Handle<T>) -> Result<&[T; N_CHANNELS], railsim_status> {
     if !h.cache_valid {
-        let o = h.sim.outputs().map_err(|_| RAILSIM_ERR_STEP)?;
+        let o = h
+            .sim
+            .outputs_for_next_step()
+            .map_err(|_| RAILSIM_ERR_STEP)?;
         o.write_channels(&mut h.cache);
         h.cache_valid = true;
     }

@@ -563,7 +563,11 @@ impl Instance {
         if let Some(c) = self.cache {
             return Ok(c);
         }
-        let o = self.st.sim.outputs().map_err(|e| e.to_string())?;
+        let o = self
+            .st
+            .sim
+            .outputs_for_next_step()
+            .map_err(|e| e.to_string())?;
         let mut c = [0.0; N_CHANNELS];
         o.write_channels(&mut c);
         self.cache = Some(c);

@@ -694,7 +694,9 @@ fn drive<T: Real>(
         if !k.is_multiple_of(setup.every) && !last && !done {
             continue;
         }
-        let o = sim.outputs().map_err(|e| anyhow::anyhow!("{e}"))?;
+        let o = sim
+            .outputs_for_next_step()
+            .map_err(|e| anyhow::anyhow!("{e}"))?;
         o.write_channels(&mut vals);
         for v in &vals {
             h.write_real(*v);

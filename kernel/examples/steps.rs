@@ -54,7 +54,9 @@ fn run<T: Real>(
     for _ in 0..n {
         sim.step(&inp).expect("step");
         if outputs {
-            sim.outputs().expect("outputs").write_channels(&mut ch);
+            sim.outputs_for_next_step()
+                .expect("outputs")
+                .write_channels(&mut ch);
             acc += ch[12];
         }
     }

@@ -1033,6 +1033,26 @@ pub(crate) fn speed_plausible<T: Real>(v: T) -> Result<(), SimError> {
     }
 }
 
+/// The two inputs are equal bit for bit (a `PartialEq` of floats takes −0 for +0, and an
+/// evaluation need not).
+fn same_bits<T: Real>(a: &Inputs<T>, b: &Inputs<T>) -> bool {
+    let eq = |x: &T, y: &T| x.to_bits_u64() == y.to_bits_u64();
+    let all = |x: &[T], y: &[T]| x.iter().zip(y).all(|(x, y)| eq(x, y));
+    eq(&a.speed, &b.speed)
+        && eq(&a.accel, &b.accel)
+        && all(&a.torque, &b.torque)
+        && match (&a.friction, &b.friction) {
+            (Some(x), Some(y)) => all(x, y),
+            (None, None) => true,
+            _ => false,
+        }
+        && a.body_loads
+            .iter()
+            .zip(&b.body_loads)
+            .all(|(x, y)| all(x, y))
+        && a.faults == b.faults
+}
+
 /// The checks [`Simulation::step`] applies to its inputs before anything else, for a
 /// caller that holds inputs over later steps (the C ABI, the FMU) and wants them
 /// rejected when set: [`SimError::BadInput`] (non-finite, negative speed, friction ≤ 0,
@@ -1131,6 +1151,11 @@ pub struct Simulation<'z, T: Real, const W: usize> {
     /// ([`NO_FORCING`]: none; not an `Option`, 8 bytes less of the f32 simulation's
     /// 16 KiB.)
     forcing_at: Distance,
+    /// [`Simulation::outputs_for_next_step`] left its evaluation at the current state in
+    /// the integrator's first stage, with its spin rates ([`Rk4::kept`]); cleared by every
+    /// change of the state, the position, the track's contact zone or support, and by a
+    /// step. (A flag and the integrator's scratch: the f32 simulation has a 16 KiB budget.)
+    primed: bool,
     dt: T,
     steps: u64,
     s0: Distance,
@@ -1197,6 +1222,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
             rk: Rk4::new(),
             forcing: Forcing::default(),
             forcing_at: NO_FORCING,
+            primed: false,
             dt: T::from_f64(p.dt),
             steps: 0,
             s0,
@@ -1225,6 +1251,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
     /// Overwrites the state (e.g. an initial lateral offset for a hunting test).
     pub fn set_state(&mut self, x: [T; N]) {
         self.state = x;
+        self.primed = false;
     }
     /// Steps taken.
     pub fn steps(&self) -> u64 {
@@ -1281,6 +1308,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         }
         self.track.set_contact_zone(zone);
         self.forcing_at = NO_FORCING;
+        self.primed = false;
         Ok(())
     }
 
@@ -1303,6 +1331,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         }
         self.track.set_support(profile);
         self.forcing_at = NO_FORCING;
+        self.primed = false;
         Ok(())
     }
 
@@ -1347,10 +1376,26 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         };
         let t = self.time();
         let reuse = self.forcing_at == self.s && self.s != NO_FORCING;
+        // The outputs' evaluation at this state is the first stage if the inputs are the
+        // ones it was made with, bit for bit (the outputs read the last step's inputs).
+        let first = match self.rk.kept::<4>() {
+            Some(rates) if self.primed && same_bits(&inputs, &self.last_inputs) => {
+                Some(model::spin_diagonal(*rates))
+            }
+            _ => None,
+        };
         // Invalid until the step succeeds (on failure the buffer is unspecified).
         self.forcing_at = NO_FORCING;
-        self.rk
-            .step_reusing(&sys, t, self.dt, &mut self.state, &mut self.forcing, reuse)?;
+        self.primed = false;
+        self.rk.step_from(
+            &sys,
+            t,
+            self.dt,
+            &mut self.state,
+            &mut self.forcing,
+            reuse,
+            first,
+        )?;
         self.steps += 1;
         self.s = self.s.saturating_add(ds);
         self.forcing_at = self.s;
@@ -1399,6 +1444,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
                 }
             };
         self.state = x;
+        self.primed = false;
         self.last_inputs = inputs;
         self.forcing_at = NO_FORCING;
         Ok(report)
@@ -1465,15 +1511,40 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
 
     /// Outputs at the current state (one extra derivative evaluation).
     pub fn outputs(&self) -> Result<Outputs<T>, SimError> {
-        let mut e = Eval::default();
         let mut dx = [T::ZERO; N];
-        self.model
-            .evaluate(
+        self.outputs_with(&mut dx).map(|(o, _)| o)
+    }
+
+    /// [`Simulation::outputs`], keeping its derivative evaluation for the next step: if
+    /// that step has the same inputs as the last one (bit for bit) and nothing changed
+    /// the state, the zone or the support in between, it is the step's first stage, and
+    /// the step costs three evaluations instead of four, with the same result. A rig or
+    /// a run reading the outputs after every step pays four evaluations a step instead
+    /// of five.
+    pub fn outputs_for_next_step(&mut self) -> Result<Outputs<T>, SimError> {
+        self.primed = false;
+        let mut dx = [T::ZERO; N];
+        let (o, rates) = self.outputs_with(&mut dx)?;
+        if let Some((first, kept)) = self.rk.first_stage_mut::<4>() {
+            *first = dx;
+            *kept = rates;
+            self.primed = true;
+        }
+        Ok(o)
+    }
+
+    /// The outputs, the derivative `dx` (zeros on entry) and the spin rates at the
+    /// current state.
+    fn outputs_with(&self, dx: &mut [T; N]) -> Result<(Outputs<T>, [T; 4]), SimError> {
+        let mut e = Eval::default();
+        let rates = self
+            .model
+            .evaluate_rates(
                 &self.track,
                 self.s,
                 &self.last_inputs,
                 &self.state,
-                &mut dx,
+                dx,
                 Some(&mut e),
             )
             .map_err(SimError::Track)?;
@@ -1514,7 +1585,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         let (a, dp) = (self.model.x_wb[0], self.model.dp);
         o.bogie1_ay_fr = dx[b + 5] + a * dx[b + 9];
         o.bogie1_az_fr = dx[b + 6] - a * dx[b + 8] - dp * dx[b + 7];
-        finite_outputs(o)
+        Ok((finite_outputs(o)?, rates))
     }
 
     /// The state derivative at the current state with `inputs` (for linearisation and
@@ -1589,6 +1660,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
     }
 
     fn put_state(&mut self, st: &SimState<T>) {
+        self.primed = false;
         self.state = st.state;
         self.steps = st.steps;
         self.s = st.s;
@@ -1597,6 +1669,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
 
     /// Restores a snapshot taken from this simulation.
     pub fn restore(&mut self, snap: &Snapshot<T, W>) {
+        self.primed = false;
         self.state = snap.state;
         self.steps = snap.steps;
         self.s = snap.s;
@@ -1609,5 +1682,53 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         self.track.set_contact_zone(zone);
         self.track.set_support(support);
         self.forcing_at = NO_FORCING;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vehicle::params::VehicleParams;
+
+    fn sim() -> (Simulation<'static, f64, 128>, Inputs<f64>) {
+        let mut v = VehicleParams::manchester();
+        v.track.mass = [0.0, 0.0];
+        crate::selftest::full_on_fra::<f64>(&v, 6, 3, 2e-3, &[]).unwrap()
+    }
+
+    /// The evaluation [`Simulation::outputs_for_next_step`] keeps is the next step's
+    /// first stage exactly when the inputs are the same bits: spoiling the kept stage
+    /// changes that step's result, and does not where the inputs changed (there the
+    /// step evaluates its own). The bit-identity with plain steps is in
+    /// tests/tests/first_stage.rs.
+    #[test]
+    fn the_kept_evaluation_is_the_first_stage_when_the_inputs_are_the_same() {
+        let (mut a, inp) = sim();
+        for _ in 0..20 {
+            a.step(&inp).unwrap();
+        }
+        let mut torque = inp;
+        torque.torque[1] = -0.0;
+        for (next, used) in [(inp, true), (torque, false)] {
+            let (mut kept, mut spoilt) = (a.clone(), a.clone());
+            kept.outputs_for_next_step().unwrap();
+            spoilt.outputs_for_next_step().unwrap();
+            spoilt.rk.first_stage_mut::<4>().unwrap().0[model::wheelset(0)] += 1.0;
+            kept.step(&next).unwrap();
+            spoilt.step(&next).unwrap();
+            let same = kept.state().map(f64::to_bits) == spoilt.state().map(f64::to_bits);
+            assert_eq!(same, !used, "inputs {:?}", next.torque);
+        }
+        // Kept, then invalidated by a change of state: the step evaluates its own.
+        let mut spoilt = a.clone();
+        spoilt.outputs_for_next_step().unwrap();
+        spoilt.rk.first_stage_mut::<4>().unwrap().0[model::wheelset(0)] += 1.0;
+        spoilt.set_state(*a.state());
+        a.step(&inp).unwrap();
+        spoilt.step(&inp).unwrap();
+        assert_eq!(
+            a.state().map(f64::to_bits),
+            spoilt.state().map(f64::to_bits)
+        );
     }
 }

@@ -368,14 +368,54 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         f: &mut S::Forcing,
         f_is_start: bool,
     ) -> Result<(), StepError<S::Error>> {
+        self.step_from(sys, t, h, x, f, f_is_start, None)
+    }
+
+    /// The first stage's slot, for a caller that evaluates the system at the next
+    /// step's start anyway (a simulation's outputs): it writes f(x) there and passes
+    /// its stiff states to [`Rk4::step_from`]. With it, a slot for `R` values the caller
+    /// keeps until that step (the second stage's, which nothing reads between steps:
+    /// no memory of its own); `None` if N < R.
+    pub fn first_stage_mut<const R: usize>(&mut self) -> Option<(&mut [T; N], &mut [T; R])> {
+        let kept = self.k2.first_chunk_mut::<R>()?;
+        Some((&mut self.k1, kept))
+    }
+
+    /// The `R` values kept with the first stage ([`Rk4::first_stage_mut`]), until a step.
+    pub fn kept<const R: usize>(&self) -> Option<&[T; R]> {
+        self.k2.first_chunk::<R>()
+    }
+
+    /// [`Rk4::step_reusing`], with the first stage given when `first` holds its stiff
+    /// states: then [`Rk4::first_stage_mut`] must hold f(F(t + 0), x) as the system's
+    /// `derivative_diagonal` computes it, bit for bit, and the step costs one evaluation
+    /// fewer (three instead of four) with the same result.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn step_from<S: System<T, N>>(
+        &mut self,
+        sys: &S,
+        t: T,
+        h: T,
+        x: &mut [T; N],
+        f: &mut S::Forcing,
+        f_is_start: bool,
+        first: Option<Diagonal<T, N>>,
+    ) -> Result<(), StepError<S::Error>> {
         let h2 = h * T::HALF;
         let h6 = h / T::from_f64(6.0);
 
         if !f_is_start {
             forcing(sys, t, T::ZERO, f)?;
         }
-        let mut d = Diagonal::new();
-        eval_diagonal(sys, f, x, &mut self.k1, &mut d)?;
+        let d = match first {
+            Some(d) => d,
+            None => {
+                let mut d = Diagonal::new();
+                eval_diagonal(sys, f, x, &mut self.k1, &mut d)?;
+                d
+            }
+        };
         // The stiff states' coefficients and their stage values N(·) = k − λ·(stage
         // state) and stage states a, b, c (ETDRK4, `stiff`): written over RK4's stage
         // states after each RK4 loop, so every other state takes RK4's formulas (on

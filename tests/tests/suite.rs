@@ -21,6 +21,7 @@ mod determinism;
 mod docs_keys;
 mod energy_balance;
 mod faults;
+mod first_stage;
 mod fuzz_regressions;
 mod golden;
 mod golden_tamper;

@@ -274,9 +274,24 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
     ) -> Result<(), TrackError> {
-        let f = self.forcing(track, s_c)?;
-        self.evaluate_forced(&f, inp, x, dx, out);
+        self.evaluate_rates(track, s_c, inp, x, dx, out)?;
         Ok(())
+    }
+
+    /// [`Model::evaluate`], also returning each wheelset spin's own creep damping
+    /// ∂ω̇/∂ω [1/s] (≤ 0), as the step's first stage names them stiff
+    /// ([`spin_diagonal`]).
+    pub(crate) fn evaluate_rates<const W: usize>(
+        &self,
+        track: &Track<'_, T, W>,
+        s_c: Distance,
+        inp: &Inputs<T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+        out: Option<&mut Eval<T>>,
+    ) -> Result<[T; 4], TrackError> {
+        let f = self.forcing(track, s_c)?;
+        Ok(self.evaluate_forced(&f, inp, x, dx, out))
     }
 
     /// The track as the vehicle sees it with its carbody centre at `s_c`: geometry at
@@ -393,8 +408,8 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-    ) {
-        self.evaluate_dispatch(fc, inp, x, dx, out);
+    ) -> [T; 4] {
+        self.evaluate_dispatch(fc, inp, x, dx, out)
     }
 
     /// The step path's evaluation (specialised to "no outputs"), returning the spin
@@ -1574,10 +1589,18 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
         d: &mut Diagonal<T, N>,
     ) -> Result<(), TrackError> {
-        let rates = self.model.evaluate_step(f, &self.inputs, x, dx);
-        for (i, rate) in rates.into_iter().enumerate() {
-            d.push(wheelset(i) + 8, rate);
-        }
+        *d = spin_diagonal(self.model.evaluate_step(f, &self.inputs, x, dx));
         Ok(())
     }
+}
+
+/// The stiff states of a step's first stage: each wheelset's spin with its own creep
+/// damping `rates` [1/s] ([`Stepping::derivative_diagonal`]; a rate ≥ 0, a wheelset
+/// without contact, is left to RK4).
+pub(crate) fn spin_diagonal<T: Real>(rates: [T; 4]) -> Diagonal<T, N> {
+    let mut d = Diagonal::new();
+    for (i, rate) in rates.into_iter().enumerate() {
+        d.push(wheelset(i) + 8, rate);
+    }
+    d
 }

@@ -25,7 +25,7 @@ use railsim_kernel::sim::{Outputs, SimError, Simulation, Snapshot};
 use railsim_kernel::vehicle::model::Inputs;
 
 macro_rules! checked {
-    ($step:ident, $out:ident, $save:ident, $restore:ident, $sim:ty, $t:ty) => {
+    ($step:ident, $out:ident, $keep:ident, $save:ident, $restore:ident, $sim:ty, $t:ty) => {
         #[no_panic]
         #[inline(never)]
         fn $step(sim: &mut $sim, inp: &Inputs<$t>) -> Result<(), SimError> {
@@ -35,6 +35,11 @@ macro_rules! checked {
         #[inline(never)]
         fn $out(sim: &$sim) -> Result<Outputs<$t>, SimError> {
             sim.outputs()
+        }
+        #[no_panic]
+        #[inline(never)]
+        fn $keep(sim: &mut $sim) -> Result<Outputs<$t>, SimError> {
+            sim.outputs_for_next_step()
         }
         #[no_panic]
         #[inline(never)]
@@ -49,8 +54,8 @@ macro_rules! checked {
     };
 }
 
-checked!(step64, out64, save64, restore64, Simulation<f64, 128>, f64);
-checked!(step32, out32, save32, restore32, Simulation<f32, 128>, f32);
+checked!(step64, out64, keep64, save64, restore64, Simulation<f64, 128>, f64);
+checked!(step32, out32, keep32, save32, restore32, Simulation<f32, 128>, f32);
 
 #[no_panic]
 #[inline(never)]
@@ -91,9 +96,13 @@ fn main() -> std::process::ExitCode {
         return std::process::ExitCode::FAILURE;
     };
     let mut ok = true;
-    for _ in 0..20 {
+    for k in 0..20 {
         ok &= step64(&mut a, &ia).is_ok() && step32(&mut b, &ib).is_ok();
         ok &= lateral_step64(&mut c, &ic).is_ok() && lateral_step32(&mut d, &id).is_ok();
+        // Every other step reads the outputs keeping their evaluation for the next.
+        if k % 2 == 0 {
+            ok &= keep64(&mut a).is_ok() && keep32(&mut b).is_ok();
+        }
     }
     let (sa, sb) = (save64(&a), save32(&b));
     restore64(&mut a, &sa);
