@@ -1380,7 +1380,9 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         // ones it was made with, bit for bit (the outputs read the last step's inputs).
         let first = match self.rk.kept::<4>() {
             Some(rates) if self.primed && same_bits(&inputs, &self.last_inputs) => {
-                Some(model::spin_diagonal(*rates))
+                let mut d = crate::stiff::Diagonal::new();
+                model::push_spins(&mut d, *rates);
+                Some(d)
             }
             _ => None,
         };

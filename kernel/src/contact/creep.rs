@@ -307,8 +307,8 @@ fn she_fast<T: Real>(law: CreepLaw<T>, inputs: &CreepInputs<T>, sab: T) -> Optio
         let fy = -k * (inputs.c22 * inputs.xi_y + sab * inputs.c23 * inputs.xi_sp);
         let f2 = fx * fx + fy * fy;
         // 0 < f2 < ∞, i.e. finite and positive (NaN fails both): two comparisons, where
-        // `is_finite` tests the exponent bits (17 instructions a call on x86_64, 1.2 k a
-        // step on the quasi-static track's 96 calls).
+        // `is_finite` tests the exponent bits (17 instructions a call on x86_64; 500 a
+        // step less on the quasi-static S1002 track, callgrind).
         if f2 > T::ZERO && f2 < T::from_f64(f64::INFINITY) {
             let f_lin = f2.sqrt();
             let mu_n = inputs.mu * inputs.normal_force;

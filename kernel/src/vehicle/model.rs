@@ -280,7 +280,7 @@ impl<T: Real> Model<T> {
 
     /// [`Model::evaluate`], also returning each wheelset spin's own creep damping
     /// ∂ω̇/∂ω [1/s] (≤ 0), as the step's first stage names them stiff
-    /// ([`spin_diagonal`]).
+    /// ([`push_spins`]).
     pub(crate) fn evaluate_rates<const W: usize>(
         &self,
         track: &Track<'_, T, W>,
@@ -1124,8 +1124,8 @@ impl<T: Real> Model<T> {
                 |c: &ContactKin<T>, f: &ContactForces<T>| -c.side * f.normal * c.sg + f.ty * c.cg;
             // The three fields of a contact's kinematics that the rail's velocity moves:
             // their values at v = 0, and the contact at rail velocity v from them,
-            // written in place (copying the whole struct for each pass cost 3 k
-            // instructions a step).
+            // written in place (copying the whole struct for each pass cost 3.7 k
+            // instructions a step, callgrind, quasi-static S1002).
             let rest = |c: &ContactKin<T>| [c.ddy, c.ddelta, c.xi_y];
             let at = |c: &mut ContactKin<T>, at_rest: &[T; 3], v: T| {
                 c.ddy = at_rest[0] - c.side * v;
@@ -1589,18 +1589,16 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
         d: &mut Diagonal<T, N>,
     ) -> Result<(), TrackError> {
-        *d = spin_diagonal(self.model.evaluate_step(f, &self.inputs, x, dx));
+        push_spins(d, self.model.evaluate_step(f, &self.inputs, x, dx));
         Ok(())
     }
 }
 
-/// The stiff states of a step's first stage: each wheelset's spin with its own creep
-/// damping `rates` [1/s] ([`Stepping::derivative_diagonal`]; a rate ≥ 0, a wheelset
-/// without contact, is left to RK4).
-pub(crate) fn spin_diagonal<T: Real>(rates: [T; 4]) -> Diagonal<T, N> {
-    let mut d = Diagonal::new();
+/// Names each wheelset's spin stiff in `d` with its own creep damping `rates` [1/s]
+/// ([`Stepping::derivative_diagonal`]; a rate ≥ 0, a wheelset without contact, is left
+/// to RK4).
+pub(crate) fn push_spins<T: Real>(d: &mut Diagonal<T, N>, rates: [T; 4]) {
     for (i, rate) in rates.into_iter().enumerate() {
         d.push(wheelset(i) + 8, rate);
     }
-    d
 }
