@@ -722,8 +722,15 @@ impl<T: Real, const W: usize> LateralSimulation<T, W> {
             .forcing_at
             .is_some_and(|(s, v)| s == self.s && v.to_bits_u64() == inputs.speed.to_bits_u64());
         self.forcing_at = None;
-        self.rk
-            .step_reusing(&sys, t, self.dt, &mut self.state, &mut self.forcing, reuse)?;
+        self.rk.step_reusing(
+            &sys,
+            t,
+            self.dt,
+            &mut self.state,
+            &mut self.forcing,
+            reuse,
+            None,
+        )?;
         self.steps += 1;
         self.s = self.s.saturating_add(ds);
         self.forcing_at = Some((self.s, inputs.speed));

@@ -1389,7 +1389,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         // Invalid until the step succeeds (on failure the buffer is unspecified).
         self.forcing_at = NO_FORCING;
         self.primed = false;
-        self.rk.step_from(
+        self.rk.step_reusing(
             &sys,
             t,
             self.dt,

@@ -346,7 +346,22 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         x: &mut [T; N],
     ) -> Result<(), StepError<S::Error>> {
         let mut f = S::Forcing::default();
-        self.step_reusing(sys, t, h, x, &mut f, false)
+        self.step_reusing(sys, t, h, x, &mut f, false, None)
+    }
+
+    /// The first stage's slot, for a caller that evaluates the system at the next
+    /// step's start anyway (a simulation's outputs): it writes f(x) there and passes
+    /// its stiff states to [`Rk4::step_reusing`]. With it, a slot for `R` values the
+    /// caller keeps until that step (the second stage's, which nothing reads between
+    /// steps: no memory of its own); `None` if N < R.
+    pub fn first_stage_mut<const R: usize>(&mut self) -> Option<(&mut [T; N], &mut [T; R])> {
+        let kept = self.k2.first_chunk_mut::<R>()?;
+        Some((&mut self.k1, kept))
+    }
+
+    /// The `R` values kept with the first stage ([`Rk4::first_stage_mut`]), until a step.
+    pub fn kept<const R: usize>(&self) -> Option<&[T; R]> {
+        self.k2.first_chunk::<R>()
     }
 
     /// [`Rk4::step`] with the forcing buffer `f` supplied by the caller: if `f_is_start`,
@@ -358,41 +373,14 @@ impl<T: Real, const N: usize> Rk4<T, N> {
     /// computing t + τ in floating point (t′ = (n+1)·h need not equal t + h). The caller
     /// decides (the simulations key the buffer by position). On failure the content of
     /// `f` is unspecified.
-    #[inline]
-    pub fn step_reusing<S: System<T, N>>(
-        &mut self,
-        sys: &S,
-        t: T,
-        h: T,
-        x: &mut [T; N],
-        f: &mut S::Forcing,
-        f_is_start: bool,
-    ) -> Result<(), StepError<S::Error>> {
-        self.step_from(sys, t, h, x, f, f_is_start, None)
-    }
-
-    /// The first stage's slot, for a caller that evaluates the system at the next
-    /// step's start anyway (a simulation's outputs): it writes f(x) there and passes
-    /// its stiff states to [`Rk4::step_from`]. With it, a slot for `R` values the caller
-    /// keeps until that step (the second stage's, which nothing reads between steps:
-    /// no memory of its own); `None` if N < R.
-    pub fn first_stage_mut<const R: usize>(&mut self) -> Option<(&mut [T; N], &mut [T; R])> {
-        let kept = self.k2.first_chunk_mut::<R>()?;
-        Some((&mut self.k1, kept))
-    }
-
-    /// The `R` values kept with the first stage ([`Rk4::first_stage_mut`]), until a step.
-    pub fn kept<const R: usize>(&self) -> Option<&[T; R]> {
-        self.k2.first_chunk::<R>()
-    }
-
-    /// [`Rk4::step_reusing`], with the first stage given when `first` holds its stiff
-    /// states: then [`Rk4::first_stage_mut`] must hold f(F(t + 0), x) as the system's
-    /// `derivative_diagonal` computes it, bit for bit, and the step costs one evaluation
-    /// fewer (three instead of four) with the same result.
+    ///
+    /// With `first` the first stage is given: `first` holds its stiff states, and
+    /// [`Rk4::first_stage_mut`] f(F(t + 0), x) as the system's `derivative_diagonal`
+    /// computes it, bit for bit. The step then costs one evaluation fewer (three instead
+    /// of four) with the same result.
     #[inline]
     #[allow(clippy::too_many_arguments)]
-    pub fn step_from<S: System<T, N>>(
+    pub fn step_reusing<S: System<T, N>>(
         &mut self,
         sys: &S,
         t: T,
@@ -922,7 +910,8 @@ mod tests {
                 v,
                 forcings: Cell::new(0),
             };
-            rb.step_reusing(&sb, t, h, &mut b, &mut f, n > 0).unwrap();
+            rb.step_reusing(&sb, t, h, &mut b, &mut f, n > 0, None)
+                .unwrap();
             fb += sb.forcings.get();
             assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "step {n}");
         }
