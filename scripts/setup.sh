@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the tools railsim's optional checks need on a fresh Debian/Ubuntu machine, and
-# nothing that is already there (safe to run again). `.ci/run` calls it as its first step.
+# nothing that is already there (safe to run again). `.ci/run` calls it as its first step,
+# without the fuzz group (CI replays the fuzz corpus on stable: tests/tests/fuzz_corpus.rs).
 #
 #   bash scripts/setup.sh [GROUP...]        default: all groups
 #

@@ -13,6 +13,16 @@
 //!   not failed, and the other invariants stay checked;
 //! * after a step that returned `Err`, the state, the step counter, the time, the
 //!   position and the outputs are bit-identical to what they were before the step.
+//!
+//! Each target's logic is a module here (`run(data)`), which `fuzz_targets/NAME.rs`
+//! wraps in `fuzz_target!` and `tests/tests/fuzz_corpus.rs` replays on the committed
+//! corpus. That test includes this file as a module of its own crate: the modules
+//! therefore name the shared items below as `super::`, never `crate::`.
+
+pub mod blob;
+pub mod scenario;
+pub mod snapshot;
+pub mod step;
 
 use railsim_kernel::Real;
 use railsim_kernel::lateral::LateralSimulation;

@@ -22,6 +22,7 @@ mod docs_keys;
 mod energy_balance;
 mod faults;
 mod first_stage;
+mod fuzz_corpus;
 mod fuzz_regressions;
 mod golden;
 mod golden_tamper;
