@@ -1,6 +1,6 @@
 //! Full-vehicle step benchmarks: Manchester vehicle on its former 0.15 cone (the steps
 //! below are a cone's: on the preset's S1002 co-running admits 0.37 ms at 30 m/s and the
-//! quasi-static track 2.38 ms; `qs_s1002_*` runs the preset on S1002 at 2 ms), FRA class 6 irregularities on all
+//! quasi-static track 4.29 ms; `qs_s1002_*` runs the preset on S1002 at 4 ms), FRA class 6 irregularities on all
 //! four channels, 30 m/s on tangent and in a 1500 m curve, f64 and f32: on the co-running
 //! track (100 kg rails) at dt = 0.5 ms (the accuracy check in
 //! `tests/tests/vehicle_accuracy.rs` shows this step is accurate), and on the quasi-static
@@ -16,10 +16,12 @@ use railsim_kernel::track::geometry::{SectionParams, SpiralLaw};
 pub const DT: f64 = 5e-4;
 /// The quasi-static track's step [s].
 pub const DT_QS: f64 = 2e-3;
-/// The quasi-static track's step on the preset's S1002/60E1 [s] (2.38 ms admitted at
-/// 30 m/s: the flange point on the massless lateral rail; the spin is integrated
-/// exponentially).
-pub const DT_QS_S1002: f64 = 2e-3;
+/// The quasi-static track's step on the preset's S1002/60E1 [s] (4.29 ms admitted at
+/// 30 m/s: the wheelset's yaw on its creep; the spin and the massless lateral rail are
+/// integrated exponentially; `tests/tests/quasi_static.rs`,
+/// `s1002_at_four_milliseconds_is_accurate_on_the_quasi_static_track`, shows this step
+/// accurate).
+pub const DT_QS_S1002: f64 = 4e-3;
 
 fn bench_one<T: Real>(c: &mut Criterion, name: &str, sections: &[SectionParams]) {
     let (mut sim, inp) = if name.starts_with("qs_s1002") {

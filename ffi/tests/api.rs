@@ -600,6 +600,11 @@ use railsim_kernel::vehicle::params::VehicleParams;
 
 /// The blob of `v` on smooth tangent track at time step `dt` (lowest speed 15 m/s).
 fn blob_of(v: &VehicleParams, dt: f64) -> Vec<u8> {
+    blob_at(v, dt, 15.0)
+}
+
+/// [`blob_of`] with the lowest speed the step must hold at [m/s].
+fn blob_at(v: &VehicleParams, dt: f64, min_speed: f64) -> Vec<u8> {
     let p = railsim_kernel::sim::SimParams {
         vehicle: v,
         track: railsim_kernel::track::TrackParams {
@@ -614,7 +619,7 @@ fn blob_of(v: &VehicleParams, dt: f64) -> Vec<u8> {
         },
         dt,
         start: 0.0,
-        min_speed: 15.0,
+        min_speed,
         body_sensor_height: v.carbody.cg_height,
         fade_in: 20.0,
         adhesion_zones: &[],
@@ -717,7 +722,12 @@ fn set_zone(sim: *mut railsim_sim, z: &railsim_zone, mem: &mut Mem, size: usize)
 
 /// `n` steps at 30 m/s, the output hash after each.
 fn zone_run(sim: *mut railsim_sim, n: usize) -> u64 {
-    assert_eq!(unsafe { railsim_set_speed(sim, 30.0) }, RAILSIM_OK);
+    zone_run_at(sim, n, 30.0)
+}
+
+/// [`zone_run`] at `speed` [m/s].
+fn zone_run_at(sim: *mut railsim_sim, n: usize, speed: f64) -> u64 {
+    assert_eq!(unsafe { railsim_set_speed(sim, speed) }, RAILSIM_OK);
     let mut h = RAILSIM_FNV_OFFSET;
     for _ in 0..n {
         assert_eq!(unsafe { railsim_step(sim, 1) }, RAILSIM_OK);
@@ -996,12 +1006,13 @@ fn zones_need_a_table_and_a_stable_step() {
     assert_eq!(s, RAILSIM_ERR_PARAMS);
     assert_eq!(hash_now(m.sim()), here);
 
-    // The quasi-static rail (massless) at 0.25 ms: with the vehicle's flange it is
-    // stable; a zone whose flange stands at 89° is laterally stiffer and needs a shorter
-    // step (the kernel's contact_zone test), so it is refused and the run stays plain.
+    // The quasi-static rail (massless) at 2 ms: a zone whose flange stands at 89°,
+    // laterally far stiffer than the vehicle's 68°, is taken (the massless rail is
+    // integrated exponentially relative to its wheel: the flange sets no step limit) and
+    // runs. A zone refused for the step: `a_zone_and_a_support_profile_are_checked_together`.
     let mut v = VehicleParams::manchester();
     v.track.mass = [0.0, 0.0];
-    let qs = blob_of(&v, 2.5e-4);
+    let qs = blob_of(&v, 2e-3);
     assert_eq!(create(&mut m, &qs), RAILSIM_OK);
     let mut steep = Zone::at(5.0, |_| 0.0);
     for r in steep
@@ -1011,13 +1022,8 @@ fn zones_need_a_table_and_a_stable_step() {
         r[7] = libm::sin(89f64.to_radians());
         r[8] = libm::cos(89f64.to_radians());
     }
-    assert_eq!(
-        set_zone(m.sim(), &steep.abi(), &mut zm, n),
-        RAILSIM_ERR_TIME_STEP
-    );
-    assert_eq!(create(&mut fresh, &qs), RAILSIM_OK);
-    assert_eq!(zone_run(m.sim(), 20), zone_run(fresh.sim(), 20));
-    assert_eq!(set_zone(m.sim(), &z.abi(), &mut zm, n), RAILSIM_OK);
+    assert_eq!(set_zone(m.sim(), &steep.abi(), &mut zm, n), RAILSIM_OK);
+    zone_run(m.sim(), 20);
 }
 
 /// `railsim_create_blob_zone` is `railsim_create_blob` then `railsim_set_zone`, and
@@ -1755,22 +1761,21 @@ fn a_support_too_stiff_for_the_step_is_refused() {
     }
 }
 
-/// A zone and a profile each within the step's limit but not together (the quasi-static
-/// rail at 0.5 ms, which admits 2.15 ms at 15 m/s: a flange at 85° in the zone
-/// admits 0.65 ms, twice the vertical pad stiffness 1.23 ms, both 0.33 ms; the massless
-/// rail's flange rate, `Model::flange_rail_rate`): whichever is attached second is
-/// refused with the time-step status, in either order, and the simulation keeps the
-/// first alone.
+/// A zone and a profile each within the step's limit but not together (the co-running
+/// track from 100 m/s up, where the flange's Hertz contact on the 100 kg lateral rail
+/// mass bounds the step: 0.764 ms plain, a flange at 89° in the zone and ten times the
+/// lateral support stiffness each within 0.755 ms, both 0.751 ms; tests/tests/
+/// contact_zone.rs has the same case): whichever is attached second is refused with the
+/// time-step status, in either order, and the simulation keeps the first alone.
 #[test]
 fn a_zone_and_a_support_profile_are_checked_together() {
-    let mut v = VehicleParams::manchester();
-    v.track.mass = [0.0, 0.0];
-    let qs = blob_of(&v, 5e-4);
+    let v = VehicleParams::manchester();
+    let blob = blob_at(&v, 7.55e-4, 100.0);
     let p = RAILSIM_F64;
     let size = railsim_sim_size(p);
     let create = || {
         let mut m = Mem::new(size);
-        let st = unsafe { railsim_create_blob(m.ptr(), size, p, qs.as_ptr(), qs.len()) };
+        let st = unsafe { railsim_create_blob(m.ptr(), size, p, blob.as_ptr(), blob.len()) };
         assert_eq!(st, RAILSIM_OK);
         m
     };
@@ -1779,10 +1784,10 @@ fn a_zone_and_a_support_profile_are_checked_together() {
         .rows
         .chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN)
     {
-        r[7] = libm::sin(85f64.to_radians());
-        r[8] = libm::cos(85f64.to_radians());
+        r[7] = libm::sin(89f64.to_radians());
+        r[8] = libm::cos(89f64.to_radians());
     }
-    let f = [1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 2.0, 1.0];
+    let f = [10.0, 1.0, 1.0, 1.0, 10.0, 1.0, 1.0, 1.0];
     let s = Support::new(5.0, &[(0.0, f), (1.0, f)]);
     let (zn, sn) = (z.bytes(p), s.bytes(p));
     for zone_first in [true, false] {
@@ -1806,8 +1811,8 @@ fn a_zone_and_a_support_profile_are_checked_together() {
             assert_eq!(set_support(only.sim(), &s.abi(), &mut osm, sn), RAILSIM_OK);
         }
         assert_eq!(
-            zone_run(m.sim(), 20),
-            zone_run(only.sim(), 20),
+            zone_run_at(m.sim(), 20, 100.0),
+            zone_run_at(only.sim(), 20, 100.0),
             "zone first: {zone_first}"
         );
     }

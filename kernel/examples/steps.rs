@@ -5,8 +5,9 @@
 //! A fourth argument `qs` runs the quasi-static track instead; a fifth, `cone`, the
 //! vehicle on the 0.15 cone it had before its S1002/60E1 1:40 table
 //! (`VehicleParams::with_cone`; `s1002`, the preset's own table, is the default). The
-//! quasi-static track runs at 2 ms on the cone and on S1002 (2.38 ms admitted: the
-//! flange point on the massless rail; the spin is integrated exponentially). A sixth, `zone`, the
+//! quasi-static track runs at 2 ms on the cone and on S1002 (4.29 ms admitted on S1002:
+//! the wheelset's yaw on its creep; the spin and the massless lateral rail are
+//! integrated exponentially; `dt=SECONDS` after the count runs another step). A sixth, `zone`, the
 //! table also as a contact zone of 301 equal sections every 0.2 m over the whole run
 //! (the turnout lookup's cost: the same results bit for bit); `zone-elastic`, the same
 //! zone with every point's elastic ratios 1 (`contact::elastic`: the per-point constants'
@@ -24,6 +25,7 @@ fn run<T: Real>(
     s1002: bool,
     zone: Option<bool>,
     outputs: bool,
+    dt_override: Option<f64>,
 ) -> T {
     let mut v = VehicleParams::manchester();
     if !s1002 {
@@ -39,6 +41,7 @@ fn run<T: Real>(
         (false, true) => 3.3e-4,
         _ => 5e-4,
     };
+    let dt = dt_override.unwrap_or(dt);
     let (mut sim, inp) =
         railsim_kernel::selftest::full_on_fra::<T>(&v, 6, 3, dt, sections).expect("valid scenario");
     let (positions, rows, n_rows) = zone_data::<T>(&v, zone == Some(true));
@@ -112,8 +115,13 @@ fn main() {
         _ => None,
     };
     let outputs = args.get(7).map(String::as_str) == Some("outputs");
+    // `dt=SECONDS` anywhere after the count: that step instead of the case's own.
+    let dt = args
+        .iter()
+        .skip(3)
+        .find_map(|a| a.strip_prefix("dt=").and_then(|d| d.parse().ok()));
     match args.get(1).map(String::as_str) {
-        Some("f32") => println!("{}", run::<f32>(n, sections, qs, s1002, zone, outputs)),
-        _ => println!("{}", run::<f64>(n, sections, qs, s1002, zone, outputs)),
+        Some("f32") => println!("{}", run::<f32>(n, sections, qs, s1002, zone, outputs, dt)),
+        _ => println!("{}", run::<f64>(n, sections, qs, s1002, zone, outputs, dt)),
     }
 }

@@ -675,9 +675,9 @@ mod tests {
                 },
                 defects: &[],
             },
-            // S1002 admits 2.38 ms on the quasi-static track (the flange point on the
-            // massless rail) and 0.37 ms co-running at 30 m/s (both creep points on the
-            // 100 kg rail).
+            // S1002 admits 4.29 ms on the quasi-static track (the wheelset's yaw on its
+            // creep) and 0.37 ms co-running at 30 m/s (both creep points on the 100 kg
+            // rail).
             dt: 2.5e-4,
             start,
             min_speed: 30.0,

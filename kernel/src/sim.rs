@@ -1378,10 +1378,10 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         let reuse = self.forcing_at == self.s && self.s != NO_FORCING;
         // The outputs' evaluation at this state is the first stage if the inputs are the
         // ones it was made with, bit for bit (the outputs read the last step's inputs).
-        let first = match self.rk.kept::<4>() {
+        let first = match self.rk.kept::<{ model::RATES }>() {
             Some(rates) if self.primed && same_bits(&inputs, &self.last_inputs) => {
                 let mut d = crate::stiff::Diagonal::new();
-                model::push_spins(&mut d, *rates);
+                model::push_spins(&mut d, rates);
                 Some(d)
             }
             _ => None,
@@ -1527,7 +1527,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         self.primed = false;
         let mut dx = [T::ZERO; N];
         let (o, rates) = self.outputs_with(&mut dx)?;
-        if let Some((first, kept)) = self.rk.first_stage_mut::<4>() {
+        if let Some((first, kept)) = self.rk.first_stage_mut::<{ model::RATES }>() {
             *first = dx;
             *kept = rates;
             self.primed = true;
@@ -1537,7 +1537,10 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
 
     /// The outputs, the derivative `dx` (zeros on entry) and the spin rates at the
     /// current state.
-    fn outputs_with(&self, dx: &mut [T; N]) -> Result<(Outputs<T>, [T; 4]), SimError> {
+    fn outputs_with(
+        &self,
+        dx: &mut [T; N],
+    ) -> Result<(Outputs<T>, model::StiffRates<T>), SimError> {
         let mut e = Eval::default();
         let rates = self
             .model
@@ -1732,5 +1735,46 @@ mod tests {
             a.state().map(f64::to_bits),
             spoilt.state().map(f64::to_bits)
         );
+    }
+
+    /// The rate a table's massless lateral rail is named stiff with is its balance's
+    /// ∂ẏ_r/∂y_r, or somewhat above it: against a central difference of the model's own
+    /// ẏ_r (ε = 1 µm), on its tread alone −59.7 against −59.6 1/s, and on a wheel pressed
+    /// onto its flange (6.5 mm: both points in contact) −1 093 against −890 1/s. There
+    /// each point's pad compliance is counted as if it carried the pad alone (the two
+    /// share it: the true stiffness is lower). A named rate at or above the true one is
+    /// what ETDRK4 needs (stable for true/named within 0…2, `crate::stiff`): the test
+    /// asserts 0.5 < true/named ≤ 1.
+    #[test]
+    fn a_table_rail_is_named_with_its_balance_rate() {
+        let (mut a, inp) = sim();
+        for _ in 0..20 {
+            a.step(&inp).unwrap();
+        }
+        let mut x = *a.state();
+        x[model::wheelset(0)] += 0.0065;
+        let eval = |x: &[f64; N]| {
+            let mut dx = [0.0; N];
+            let r = a
+                .model
+                .evaluate_rates(&a.track, a.s, &inp, x, &mut dx, None)
+                .unwrap();
+            (dx, r)
+        };
+        let (_, rates) = eval(&x);
+        let eps = 1e-6;
+        for j in [0usize, 1] {
+            let (mut up, mut down) = (x, x);
+            up[model::rail(j)] += eps;
+            down[model::rail(j)] -= eps;
+            let fd = (eval(&up).0[model::rail(j)] - eval(&down).0[model::rail(j)]) / (2.0 * eps);
+            let named = rates[4 + j];
+            extern crate std;
+            std::eprintln!("wheel {j}: named {named:.1} 1/s, difference {fd:.1} 1/s");
+            assert!(
+                fd / named > 0.5 && fd / named <= 1.0,
+                "wheel {j}: {named} {fd}"
+            );
+        }
     }
 }

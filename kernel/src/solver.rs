@@ -51,7 +51,7 @@
 //! index), `x` is not written. A non-finite `h` shows up as a non-finite stage state.
 
 use crate::scalar::Real;
-use crate::stiff::{Coefficients, Diagonal, MAX_STIFF};
+use crate::stiff::{Anchors, Coefficients, Diagonal, MAX_STIFF};
 
 /// RK4 stability bound on the negative real axis, |hλ| ≤ 2.785 (true value
 /// 2.785 293 563…, rounded down).
@@ -105,6 +105,21 @@ pub trait System<T: Real, const N: usize> {
         d: &mut Diagonal<T, N>,
     ) -> Result<(), Self::Error> {
         let _ = d;
+        self.derivative(f, x, dx)
+    }
+
+    /// [`System::derivative`] at a later stage, also writing into `w` the anchor rates
+    /// of the states `derivative_diagonal` named with anchors
+    /// ([`Diagonal::push_anchored`]), each at its slot. The default writes none (a
+    /// system that names no anchors).
+    fn derivative_anchored(
+        &self,
+        f: &Self::Forcing,
+        x: &[T; N],
+        dx: &mut [T; N],
+        w: &mut Anchors<T>,
+    ) -> Result<(), Self::Error> {
+        let _ = w;
         self.derivative(f, x, dx)
     }
 }
@@ -250,6 +265,22 @@ fn eval<T: Real, const N: usize, S: System<T, N>>(
 ) -> Result<(), StepError<S::Error>> {
     *dx = [T::ZERO; N];
     sys.derivative(f, x, dx).map_err(StepError::System)
+}
+
+/// [`eval`] at a later stage of a step whose diagonal has anchors, writing them into `w`
+/// (zeroed first).
+#[inline]
+fn eval_anchored<T: Real, const N: usize, S: System<T, N>>(
+    sys: &S,
+    f: &S::Forcing,
+    x: &[T; N],
+    dx: &mut [T; N],
+    w: &mut Anchors<T>,
+) -> Result<(), StepError<S::Error>> {
+    *dx = [T::ZERO; N];
+    *w = [T::ZERO; MAX_STIFF];
+    sys.derivative_anchored(f, x, dx, w)
+        .map_err(StepError::System)
 }
 
 /// [`eval`] at a step's start, with the states the system names stiff into `d`.
@@ -409,60 +440,93 @@ impl<T: Real, const N: usize> Rk4<T, N> {
         // states after each RK4 loop, so every other state takes RK4's formulas (on
         // stage states that hold the stiff ones' values).
         let mut all = [Stiff::default(); MAX_STIFF];
-        for (s, (index, rate)) in all.iter_mut().zip(d.entries()) {
+        for (s, (index, rate, slot)) in all.iter_mut().zip(d.entries()) {
             *s = Stiff {
                 index,
                 rate,
+                slot,
                 co: Coefficients::new(h, rate),
                 ..Stiff::default()
             };
         }
         let st = all.get_mut(..d.len()).unwrap_or_default();
+        let anchored = d.anchored();
+        // The anchor rates of the stage being fixed up (the first stage's from `d`).
+        let mut w: Anchors<T> = *d.anchors();
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k1[i];
         }
-        stiff_stage(st, x, &self.k1, &mut self.tmp, |s, xi, k| {
-            s.n[0] = k - s.rate * xi;
+        stiff_stage(st, x, &self.k1, &w, &mut self.tmp, |s, xi, k, om| {
+            s.n[0] = (k - om) - s.rate * xi;
             s.a = s.co.e_half * xi + s.co.q * s.n[0];
-            s.a
+            s.w = om;
+            (s.a, h2 * om)
         });
         // One forcing for both midpoint stages.
         let mut fm = S::Forcing::default();
         forcing(sys, t, h2, &mut fm)?;
-        eval(sys, &fm, &self.tmp, &mut self.k2)?;
+        self.eval_stage(sys, &fm, anchored, &mut w, 2)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h2 * self.k2[i];
         }
-        stiff_stage(st, x, &self.k2, &mut self.tmp, |s, xi, k| {
-            s.n[1] = k - s.rate * s.a;
+        stiff_stage(st, x, &self.k2, &w, &mut self.tmp, |s, xi, k, om| {
+            s.n[1] = (k - om) - s.rate * s.a;
             s.b = s.co.e_half * xi + s.co.q * s.n[1];
-            s.b
+            s.w += T::TWO * om;
+            (s.b, h2 * om)
         });
-        eval(sys, &fm, &self.tmp, &mut self.k3)?;
+        self.eval_stage(sys, &fm, anchored, &mut w, 3)?;
         for i in 0..N {
             self.tmp[i] = x[i] + h * self.k3[i];
         }
-        stiff_stage(st, x, &self.k3, &mut self.tmp, |s, _, k| {
-            s.n[2] = k - s.rate * s.b;
+        stiff_stage(st, x, &self.k3, &w, &mut self.tmp, |s, _, k, om| {
+            s.n[2] = (k - om) - s.rate * s.b;
             s.c = s.co.e_half * s.a + s.co.q * (T::TWO * s.n[2] - s.n[0]);
-            s.c
+            s.w += T::TWO * om;
+            (s.c, h * om)
         });
         forcing(sys, t, h, f)?;
-        eval(sys, f, &self.tmp, &mut self.k4)?;
+        self.eval_stage(sys, f, anchored, &mut w, 4)?;
         for i in 0..N {
             let s = self.k1[i] + T::TWO * self.k2[i];
             let s = s + T::TWO * self.k3[i];
             let s = s + self.k4[i];
             self.tmp[i] = x[i] + h6 * s;
         }
-        stiff_stage(st, x, &self.k4, &mut self.tmp, |s, xi, k| {
-            let n3 = k - s.rate * s.c;
+        stiff_stage(st, x, &self.k4, &w, &mut self.tmp, |s, xi, k, om| {
+            let n3 = (k - om) - s.rate * s.c;
             let mid = T::TWO * s.co.f[1] * (s.n[1] + s.n[2]);
-            ((s.co.e_full * xi + s.co.f[0] * s.n[0]) + mid) + s.co.f[2] * n3
+            let u = ((s.co.e_full * xi + s.co.f[0] * s.n[0]) + mid) + s.co.f[2] * n3;
+            (u, h6 * (s.w + om))
         });
         check(&self.tmp)?;
         *x = self.tmp;
         Ok(())
+    }
+}
+
+impl<T: Real, const N: usize> Rk4<T, N> {
+    /// Stage `k` (2, 3 or 4) into its slot, with the anchor rates into `w` if the step
+    /// has anchors.
+    #[inline(always)]
+    fn eval_stage<S: System<T, N>>(
+        &mut self,
+        sys: &S,
+        f: &S::Forcing,
+        anchored: bool,
+        w: &mut Anchors<T>,
+        k: u8,
+    ) -> Result<(), StepError<S::Error>> {
+        let out = match k {
+            2 => &mut self.k2,
+            3 => &mut self.k3,
+            _ => &mut self.k4,
+        };
+        if anchored {
+            eval_anchored(sys, f, &self.tmp, out, w)
+        } else {
+            eval(sys, f, &self.tmp, out)
+        }
     }
 }
 
@@ -471,6 +535,10 @@ impl<T: Real, const N: usize> Rk4<T, N> {
 struct Stiff<T: Real> {
     index: usize,
     rate: T,
+    /// Its anchor's slot, if it has one.
+    slot: Option<usize>,
+    /// The anchor rates summed with RK4's weights so far (ω₁ + 2ω₂ + 2ω₃).
+    w: T,
     co: Coefficients<T>,
     /// N at the first three stages and the stage states a, b, c.
     n: [T; 3],
@@ -479,22 +547,28 @@ struct Stiff<T: Real> {
     c: T,
 }
 
-/// Writes each stiff state's stage value `stage(s, x_i, k_i)` over RK4's in `out`, from
-/// its start value in `x` and its stage derivative in `k`.
+/// Writes each stiff state's stage value over RK4's in `out`: `stage(s, x_i, k_i, ω)`
+/// gives it from its start value in `x`, its stage derivative in `k` and its anchor's
+/// rate ω in `w` as (the deviation's value, the anchor's increment); the increment is
+/// added only for a state with an anchor (ω is 0 without one, and x + 0 is not x for
+/// x = −0: a state without an anchor keeps its bits).
 #[inline(always)]
 fn stiff_stage<T: Real, const N: usize>(
     st: &mut [Stiff<T>],
     x: &[T; N],
     k: &[T; N],
+    w: &Anchors<T>,
     out: &mut [T; N],
-    stage: impl Fn(&mut Stiff<T>, T, T) -> T,
+    stage: impl Fn(&mut Stiff<T>, T, T, T) -> (T, T),
 ) {
     for s in st {
         // `get`: the indices were checked (< N) when named; no panic branch.
         if let (Some(&xi), Some(&ki), Some(o)) =
             (x.get(s.index), k.get(s.index), out.get_mut(s.index))
         {
-            *o = stage(s, xi, ki);
+            let om = s.slot.and_then(|i| w.get(i).copied());
+            let (u, inc) = stage(s, xi, ki, om.unwrap_or(T::ZERO));
+            *o = if om.is_some() { u + inc } else { u };
         }
     }
 }
@@ -996,6 +1070,8 @@ mod tests {
     struct StiffPair {
         lambda: f64,
         stiff: bool,
+        /// w named relative to the anchor sin t (its rate cos t at each stage).
+        anchored: bool,
     }
 
     impl System<f64, 2> for StiffPair {
@@ -1017,9 +1093,21 @@ mod tests {
             dx: &mut [f64; 2],
             d: &mut Diagonal<f64, 2>,
         ) -> Result<(), Infallible> {
-            if self.stiff {
+            if self.stiff && self.anchored {
+                d.push_anchored(1, self.lambda, 0, libm::cos(*t));
+            } else if self.stiff {
                 d.push(1, self.lambda);
             }
+            self.derivative(t, x, dx)
+        }
+        fn derivative_anchored(
+            &self,
+            t: &f64,
+            x: &[f64; 2],
+            dx: &mut [f64; 2],
+            w: &mut Anchors<f64>,
+        ) -> Result<(), Infallible> {
+            w[0] = libm::cos(*t);
             self.derivative(t, x, dx)
         }
     }
@@ -1027,8 +1115,16 @@ mod tests {
     /// Errors of y and of w at t = 1 s from y₀ = 1, w₀ = 0 (on w's slow manifold
     /// w = sin t; ∞ if the run did not stay finite).
     fn stiff_pair_error(stiff: bool, per_second: u32) -> (f64, f64) {
+        stiff_pair_error_with(stiff, false, per_second)
+    }
+
+    fn stiff_pair_error_with(stiff: bool, anchored: bool, per_second: u32) -> (f64, f64) {
         let lambda = -1e4;
-        let sys = StiffPair { lambda, stiff };
+        let sys = StiffPair {
+            lambda,
+            stiff,
+            anchored,
+        };
         let h = 1.0 / f64::from(per_second);
         let (y0, w0) = (1.0, 0.0);
         let mut x = [y0, w0];
@@ -1080,6 +1176,31 @@ mod tests {
         assert!(ex.0 < 1e-6 && ex.1 < 1e-13, "{ex:?}");
     }
 
+    /// The same pair with w named relative to its moving manifold's anchor sin t (rate
+    /// cos t at each stage, `Diagonal::push_anchored`): the deviation w − sin t is
+    /// integrated exponentially and the anchor by RK4, so the coupled state's stages
+    /// see w where it is at t + h/2. At h = 10, 5, 2.5 ms (h·λ = −100 … −25) the slow
+    /// state's error falls from plain ETDRK4's 8.0e-4, 3.8e-4, 1.7e-4 (order 1, above)
+    /// to 7.2e-9, 9.1e-10, 1.2e-10 (order 3); w's own is 2.2e-8, 2.6e-9, 3.0e-10
+    /// (plain: 4.3e-10 … 2.2e-11). Bounded: y 10⁴ times below plain, w below 5e-8, and
+    /// both falling at least 6-fold per halving of h.
+    #[test]
+    fn an_anchored_stiff_state_keeps_the_coupled_state_accurate() {
+        let e = [100, 200, 400].map(|n| stiff_pair_error_with(true, true, n));
+        let plain = [100, 200, 400].map(|n| stiff_pair_error_with(true, false, n));
+        println!("anchored: {e:?}; plain: {plain:?}");
+        for (a, p) in e.iter().zip(&plain) {
+            assert!(a.0 < 1e-4 * p.0, "{a:?} {p:?}");
+            assert!(a.1 < 5e-8, "{a:?}");
+        }
+        for k in 0..2 {
+            assert!(
+                e[k].0 / e[k + 1].0 > 6.0 && e[k].1 / e[k + 1].1 > 6.0,
+                "{e:?}"
+            );
+        }
+    }
+
     /// Naming a state changes only what the methods' errors allow, and a stiff state's
     /// failure is caught like any other (a NaN rate is refused by `push`, so the NaN
     /// derivative reaches the check and the state is left as it was).
@@ -1088,10 +1209,12 @@ mod tests {
         let a = StiffPair {
             lambda: -10.0,
             stiff: false,
+            anchored: false,
         };
         let b = StiffPair {
             lambda: -10.0,
             stiff: true,
+            anchored: false,
         };
         let (mut xa, mut xb) = ([1.0, 0.5], [1.0, 0.5]);
         let mut rk = Rk4::new();
@@ -1109,6 +1232,7 @@ mod tests {
         let nan = StiffPair {
             lambda: f64::NAN,
             stiff: true,
+            anchored: false,
         };
         let mut x = [1.0, 0.5];
         let r = Rk4::new().step(&nan, 0.0, 1e-3, &mut x);

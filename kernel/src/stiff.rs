@@ -29,6 +29,18 @@
 //! (f₁ = f₂ = f₃ = h/6, Q = h/2), so a system names only its stiff states and the rest
 //! are integrated by the RK4 code as before ([`crate::solver::Rk4`]).
 //!
+//! **Anchored states.** On its slow manifold a stiff state's stage values a, b, c hold
+//! the manifold's place at the step's start (a ≈ −N(t, x)/λ): fine for a state whose
+//! manifold hardly moves, wrong for one that follows another state closely (a massless
+//! rail pressed by a flange follows its wheel), since every coupled stage then sees it
+//! where it was. Such a state is named with an *anchor* W that moves at a rate ω the
+//! system reports at every stage ([`Diagonal::push_anchored`],
+//! [`crate::solver::System::derivative_anchored`]): its deviation u = x − W takes the
+//! scheme above with N = (k − ω) − λ·u, and W takes RK4's stages (h/2·ω₁, h/2·ω₂, h·ω₃,
+//! h/6·(ω₁ + 2ω₂ + 2ω₃ + ω₄)). The scheme is invariant to a constant shift of u, so W
+//! starts at 0 each step and x = u + W. With ω = 0 it is the scheme above term for term;
+//! a state without an anchor keeps its bits exactly (the increment is not added).
+//!
 //! **The coefficients.** The closed forms cancel catastrophically as z → 0 (their error
 //! grows as ε/|z|³), which is why Kassam and Trefethen ("Fourth-order time-stepping for
 //! stiff PDEs", SIAM J. Sci. Comput. 26 (2005) 1214–1233) evaluate them by contour
@@ -52,12 +64,19 @@
 use crate::scalar::Real;
 
 /// How many stiff states a system may name (the vehicle names its four wheelsets'
-/// spin). Their stage values live on the step's stack (14 numbers each): 536 B (f32)
-/// and 1 008 B (f64) more than RK4 on the Cortex-M4F, measured.
-pub const MAX_STIFF: usize = 8;
+/// spin and, on a massless lateral rail, its eight rails). Their stage values live on
+/// the step's stack (16 numbers each).
+pub const MAX_STIFF: usize = 12;
+
+/// No anchor ([`Diagonal::push_anchored`]).
+const NO_ANCHOR: u8 = u8::MAX;
 
 /// Series length for |z| < 1 (see the module notes).
 const TERMS: usize = 18;
+
+/// The anchor rates of a step stage [units of the states per second], by the slot the
+/// system named them under ([`Diagonal::push_anchored`]).
+pub type Anchors<T> = [T; MAX_STIFF];
 
 /// Up to [`MAX_STIFF`] states of an N-state system with their linear rates λ [1/s],
 /// λ < 0, finite: what [`crate::solver::System::derivative_diagonal`] fills in at a
@@ -66,6 +85,9 @@ const TERMS: usize = 18;
 pub struct Diagonal<T: Real, const N: usize> {
     index: [usize; MAX_STIFF],
     rate: [T; MAX_STIFF],
+    slot: [u8; MAX_STIFF],
+    /// The first stage's anchor rates, by slot.
+    anchors: Anchors<T>,
     len: usize,
 }
 
@@ -81,6 +103,8 @@ impl<T: Real, const N: usize> Diagonal<T, N> {
         Self {
             index: [0; MAX_STIFF],
             rate: [T::ZERO; MAX_STIFF],
+            slot: [NO_ANCHOR; MAX_STIFF],
+            anchors: [T::ZERO; MAX_STIFF],
             len: 0,
         }
     }
@@ -91,26 +115,63 @@ impl<T: Real, const N: usize> Diagonal<T, N> {
     /// exponentially, so the step's own check still sees them), or when
     /// [`MAX_STIFF`] states are named.
     pub fn push(&mut self, index: usize, rate: T) -> bool {
+        self.push_slot(index, rate, NO_ANCHOR)
+    }
+
+    /// [`Diagonal::push`] for a state that relaxes towards a moving point: its
+    /// deviation from an anchor that moves at the rate the system reports in `slot`
+    /// (< [`MAX_STIFF`]) of every stage's anchors
+    /// ([`crate::solver::System::derivative_anchored`]), `anchor` [1/s·units] at this
+    /// first stage, is integrated exponentially and the anchor's own motion by RK4. See
+    /// the module notes. Refused as `push` is, and for a slot out of range.
+    pub fn push_anchored(&mut self, index: usize, rate: T, slot: usize, anchor: T) -> bool {
+        let Some(a) = self.anchors.get_mut(slot) else {
+            return false;
+        };
+        *a = anchor;
+        self.push_slot(index, rate, slot as u8)
+    }
+
+    fn push_slot(&mut self, index: usize, rate: T, slot: u8) -> bool {
         let usable = index < N && rate.is_finite() && rate < T::ZERO;
-        if !usable || self.len >= MAX_STIFF || self.entries().any(|(i, _)| i == index) {
+        let named = self.index.get(..self.len).unwrap_or_default();
+        if !usable || self.len >= MAX_STIFF || named.contains(&index) {
             return false;
         }
         // len < MAX_STIFF here; `get_mut` keeps the step path free of panic branches.
-        if let (Some(i), Some(r)) = (self.index.get_mut(self.len), self.rate.get_mut(self.len)) {
+        if let (Some(i), Some(r), Some(s)) = (
+            self.index.get_mut(self.len),
+            self.rate.get_mut(self.len),
+            self.slot.get_mut(self.len),
+        ) {
             *i = index;
             *r = rate;
+            *s = slot;
             self.len += 1;
         }
         true
     }
 
-    /// The named states and their rates, in the order they were named.
-    pub fn entries(&self) -> impl Iterator<Item = (usize, T)> + '_ {
+    /// The named states, their rates and their anchor slots, in the order they were
+    /// named.
+    pub fn entries(&self) -> impl Iterator<Item = (usize, T, Option<usize>)> + '_ {
         self.index
             .iter()
             .copied()
             .zip(self.rate.iter().copied())
+            .zip(self.slot.iter().copied())
+            .map(|((i, r), s)| (i, r, (s != NO_ANCHOR).then_some(usize::from(s))))
             .take(self.len)
+    }
+
+    /// The first stage's anchor rates, by slot.
+    pub const fn anchors(&self) -> &Anchors<T> {
+        &self.anchors
+    }
+
+    /// Whether a state is named with an anchor.
+    pub fn anchored(&self) -> bool {
+        self.entries().any(|(_, _, s)| s.is_some())
     }
 
     /// How many states are named.
@@ -342,7 +403,10 @@ mod tests {
         assert!(!d.push(2, 1.0));
         assert!(!d.push(2, f64::NAN));
         assert!(!d.push(2, f64::NEG_INFINITY));
-        assert_eq!(d.entries().collect::<std::vec::Vec<_>>(), [(1, -10.0)]);
+        assert_eq!(
+            d.entries().collect::<std::vec::Vec<_>>(),
+            [(1, -10.0, None)]
+        );
         let mut d = Diagonal::<f64, 16>::new();
         for i in 0..MAX_STIFF {
             assert!(d.push(i, -1.0));

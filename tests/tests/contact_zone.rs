@@ -234,26 +234,42 @@ fn a_zone_needs_a_table_and_its_steepest_angle_within_the_step() {
     );
     assert!(sim.contact_zone().is_none());
 
-    // A zone whose flange is at 89°: laterally stiffer than the vehicle's 68°, so the
-    // quasi-static rail's step limit (the flange's Hertz contact on the massless rail)
-    // falls below 0.25 ms; the step is refused and the simulation keeps running plain.
+    // A zone whose flange is at 89°, laterally far stiffer than the vehicle's 68°, on
+    // the quasi-static track: its massless rail is integrated exponentially, so the
+    // zone is taken at the step the track admits at its lowest speed (2.145 ms at
+    // 15 m/s, the wheelset's yaw on its creep), and a wheelset pressed 8 mm into that
+    // flange runs a second there with every load finite and below 4·Q₀.
     let vq = vehicle(true);
-    let pq = params(&vq, &[], 5e-4);
+    let pq = params(&vq, &[], 2e-3);
     let mut qs: Simulation<f64, 128> = Simulation::new_checked(&pq).unwrap();
+    let positions = [0.0, 100.0];
+    let (rows, n) = zone_rows::<f64>(&vq, &positions, |_, _| 0.0);
     let mut steep = rows.clone();
     for r in steep.chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN) {
         r[7] = libm::sin(89f64.to_radians());
         r[8] = libm::cos(89f64.to_radians());
     }
-    let z2 = ContactZone::new_checked(10.0, &positions, &steep, n).unwrap();
-    match qs.set_contact_zone(Some(z2)) {
-        Err(SimError::TimeStepTooLarge { max_dt }) => assert!(max_dt < 2.5e-4, "{max_dt}"),
-        other => panic!("{other:?}"),
+    let z2 = ContactZone::new_checked(-10.0, &positions, &steep, n).unwrap();
+    qs.set_contact_zone(Some(z2)).unwrap();
+    let mut x = *qs.state();
+    x[railsim_kernel::vehicle::model::wheelset(0)] += 0.008;
+    qs.set_state(x);
+    let q0 = railsim_kernel::vehicle::model::Model::<f64>::new_checked(&vq)
+        .unwrap()
+        .static_wheel_load();
+    let inp = Inputs {
+        speed: 30.0,
+        ..Default::default()
+    };
+    let mut qmax = 0.0f64;
+    for _ in 0..500 {
+        qs.step(&inp).unwrap();
+        for w in &qs.outputs().unwrap().wheels {
+            qmax = qmax.max(w.q);
+        }
     }
-    assert!(qs.contact_zone().is_none());
-    let ok = ContactZone::new_checked(10.0, &positions, &rows, n).unwrap();
-    qs.set_contact_zone(Some(ok)).unwrap();
-    assert!(qs.contact_zone().is_some());
+    eprintln!("89° zone, quasi-static at 2 ms: max Q {:.3} Q0", qmax / q0);
+    assert!(qmax.is_finite() && qmax < 4.0 * q0, "{qmax}");
 }
 
 /// `[track.turnout]` through the harness: a zone CSV whose sections are the vehicle's own
@@ -503,28 +519,31 @@ output_every = 1
 /// A zone and a rail support profile that each fit the step but not together are
 /// refused in either order (the kernel checks the zone's steepest flange with the
 /// profile's stiffest support, whichever came first), and the simulation keeps what it
-/// had: the quasi-static track at 0.5 ms (it admits 2.15 ms at 15 m/s), a zone
-/// whose flange is at 85° (0.65 ms alone), the vertical pad twice as stiff (its damping
-/// as it was: 1.23 ms alone); together 0.33 ms: the massless lateral rail's flange rate
-/// grows with the pad's stiffness over its damping (`Model::flange_rail_rate`).
+/// had. On the co-running track, where the flange's Hertz contact on the 100 kg lateral
+/// rail mass, (k_H·sin²γ + k_y)/m, bounds the step once the creep rates are small (a
+/// lowest speed of 100 m/s): the plain track admits 0.764 ms, a zone whose flange is at
+/// 89° and a lateral support ten times as stiff each fit 0.755 ms, together 0.751 ms.
+/// (The quasi-static track's massless rail is integrated exponentially: there neither
+/// sets a limit.)
 #[test]
 fn a_zone_and_a_support_profile_are_checked_together_in_either_order() {
     use railsim_kernel::track::support::SupportProfile;
-    let vq = vehicle(true);
-    let pq = params(&vq, &[], 5e-4);
+    let vq = vehicle(false);
+    let mut pq = params(&vq, &[], 7.55e-4);
+    pq.min_speed = 100.0;
     let positions = [0.0, 1.0];
     let (rows, n) = zone_rows::<f64>(&vq, &positions, |_, _| 0.0);
     let mut steep = rows.clone();
     for r in steep.chunks_exact_mut(railsim_kernel::contact::zone::ROW_LEN) {
-        r[7] = libm::sin(85f64.to_radians());
-        r[8] = libm::cos(85f64.to_radians());
+        r[7] = libm::sin(89f64.to_radians());
+        r[8] = libm::cos(89f64.to_radians());
     }
     let zone = ContactZone::new_checked(10.0, &positions, &steep, n).unwrap();
-    // Vertical stiffness x2, vertical damping x1, from 0 to 100 m around the zone.
+    // Lateral stiffness x10, everything else x1, from 0 to 100 m around the zone.
     let mut data = Vec::new();
     for s in [0.0, 100.0] {
         data.push(s);
-        data.extend_from_slice(&[1.0, 1.0, 2.0, 1.0, 1.0, 1.0, 2.0, 1.0]);
+        data.extend_from_slice(&[10.0, 1.0, 1.0, 1.0, 10.0, 1.0, 1.0, 1.0]);
     }
     let support = SupportProfile::new_checked(0.0, &data).unwrap();
     let fresh = || -> Simulation<f64, 128> { Simulation::new_checked(&pq).unwrap() };
@@ -550,8 +569,9 @@ fn a_zone_and_a_support_profile_are_checked_together_in_either_order() {
             Err(SimError::TimeStepTooLarge { max_dt: x }),
             Err(SimError::TimeStepTooLarge { max_dt: y }),
         ) => {
-            eprintln!("flange 85° with vertical support x2: largest dt {x:.4e} / {y:.4e} s");
+            eprintln!("flange 89° with lateral support x10: largest dt {x:.4e} / {y:.4e} s");
             assert!((x - y).abs() <= 1e-12 * x, "{x} {y}");
+            assert!(x < 7.55e-4 && x > 7.4e-4, "{x}");
         }
         other => panic!("{other:?}"),
     }

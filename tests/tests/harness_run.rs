@@ -103,10 +103,11 @@ fn run_errors_name_the_field() {
     );
     // The quasi-static track on the preset's S1002 admits 2 ms at 100 km/h but not at
     // 10 m/s (the wheelset's yaw on both points' longitudinal creep, whose damping grows
-    // as 1/V), and says so; beyond 2.377 ms the flange point on the massless rail.
+    // as 1/V), and says so; at 100 km/h up to 3.973 ms, the same yaw (the massless rail
+    // under the flange point, integrated exponentially, sets no limit).
     let qs = "[vehicle]\npreset = \"manchester\"\ntrack_model = \"quasi-static\"\n[solver]\ndt = \"2 ms\"\n";
-    let e = run("[vehicle]\npreset = \"manchester\"\ntrack_model = \"quasi-static\"\n[solver]\ndt = \"2.5 ms\"\n[run]\nspeed = \"100 km/h\"\ndistance = \"5 m\"\n").unwrap_err();
-    assert!(e.contains("largest admissible dt is 2.377e-3 s"), "{e}");
+    let e = run("[vehicle]\npreset = \"manchester\"\ntrack_model = \"quasi-static\"\n[solver]\ndt = \"4.5 ms\"\n[run]\nspeed = \"100 km/h\"\ndistance = \"5 m\"\n").unwrap_err();
+    assert!(e.contains("largest admissible dt is 3.973e-3 s"), "{e}");
     run(&format!(
         "{qs}[run]\nspeed = \"100 km/h\"\ndistance = \"5 m\"\n"
     ))

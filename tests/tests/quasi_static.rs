@@ -183,19 +183,26 @@ fn s1002(mass: f64) -> VehicleParams {
 /// T43 on the preset's S1002/60E1 over the 30–60 m of the dip where the leading wheelset
 /// flanges, against 1 kg co-running rails at 2 µs (the lightest the envelope admits: 5 kg
 /// ones strike the flange with their own inertia, +3 % on the leading wheel's Q at 47 m),
-/// at 0.25, 1 and 2 ms (2.38 ms admitted at 100 km/h: the flange point's normal contact
-/// on the massless lateral rail relaxes at 1 170 1/s, `Model::flange_rail_rate`; the
-/// spin, 2 550 1/s on two points, is integrated exponentially).
+/// at 0.25, 1 and 2 ms (3.97 ms admitted at 100 km/h, the wheelset's yaw on its creep:
+/// the massless lateral rail and the spin are integrated exponentially).
 /// * 0.25 ms: within 1.5 % of each channel's range (RMS) and 2 % on the maxima. Measured:
 ///   worst RMS 1.19 % (Q and ΔQ/Q; the lateral channels ≤ 0.35 %), worst maximum +1.80 %
 ///   (ΣY), Q's maximum −0.02 %. Before the lateral balance took its normal forces exactly
 ///   and a secant step, the quasi-static run lifted a wheel at 0.05 ms (ΔQ/Q 0.44 against
 ///   0.31).
 /// * 1 ms: the same RMS bound (worst 1.09 %, Q) and maxima within 2 % except ΣY's, the
-///   flange impact's peak, within 5 %: measured +4.03 % (explicit RK4 on the spin: +4.10 %).
-/// * 2 ms: the same bounds as at 0.25 ms. Measured: worst RMS 1.12 % (Q), ΣY's maximum
-///   −1.29 %, the others within 0.76 %. At 2.5 ms (beyond the admitted step) the lateral
-///   channels are off by 28 … 31 % at their maxima.
+///   flange impact's peak, within 5 %: measured +4.08 %.
+/// * 2 ms: the same bounds as at 0.25 ms. Measured: worst RMS 1.11 % (Q), ΣY's maximum
+///   +1.36 %, the others within 0.49 %.
+///
+/// The comparison is sensitive to the step near 2 ms and beyond: at 0.61 s the leading
+/// wheel reaches Δy = 6.13 mm, where the table's contact point jumps onto the flange
+/// root (Q +12 kN, Y +5 kN within 1.5 ms in the reference). A run that stops 0.01 mm
+/// short of it misses the jump: RMS 8–9 % on Q and −31 % on ΣY's maximum. Measured
+/// (sampled every 2·dt): with the rail integrated by RK4 (as before) it missed at 1.9,
+/// 2.1 and 2.2 ms and hit at 2.0 and 2.3 ms; integrated exponentially it hits at 2, 3.0
+/// and 3.2 ms and misses at 3.1 and 3.3 ms. The statistics on FRA 6 do not have that
+/// threshold: `s1002_at_four_milliseconds_is_accurate_on_the_quasi_static_track`.
 #[test]
 fn t43_on_s1002_matches_the_co_running_limit() {
     let defects = railsim_harness::studies::s2_case("T43").unwrap();
@@ -366,5 +373,86 @@ fn stability_limit_is_safe() {
             qmax.is_finite() && qmax < 4.0 * q0,
             "{label} {speed}: {qmax}"
         );
+    }
+}
+
+/// [`history`] sampled every `grid` [s] (a multiple of `dt`).
+fn history_every(
+    mut s: Simulation<f64, 128>,
+    dt: f64,
+    speed: f64,
+    duration: f64,
+    grid: f64,
+) -> Vec<[f64; 7]> {
+    let inp = Inputs {
+        speed,
+        ..Default::default()
+    };
+    let every = (grid / dt).round() as usize;
+    let mut out = Vec::new();
+    for k in 1..=(duration / dt).round() as usize {
+        s.step(&inp).unwrap();
+        if k % every == 0 {
+            let o = s.outputs().unwrap();
+            out.push([
+                o.wheels[1].q,
+                o.wheels[1].y,
+                o.yq[1],
+                o.dqq[1],
+                o.sum_y[0],
+                o.body_ay[0],
+                o.body_az[0],
+            ]);
+        }
+    }
+    out
+}
+
+/// The benchmark's S1002 case at the step it now admits: on the quasi-static track the
+/// massless lateral rail is integrated exponentially relative to its wheel, so at
+/// 30 m/s the step is bounded by the wheelset's yaw on its creep (4.29 ms), not by the
+/// flange point on the rail (2.38 ms before). At 4 ms, FRA class 6, 3 s sampled every
+/// 4 ms after the first second, the statistics are those of 0.1 ms and of the
+/// co-running limit (5 kg rails at 20 µs) within `vehicle_accuracy.rs`'s acceptance:
+/// RMS of Q and ΣY within 0.5 %, maxima within 2 %.
+#[test]
+fn s1002_at_four_milliseconds_is_accurate_on_the_quasi_static_track() {
+    let stats = |m: f64, dt: f64| {
+        let grid = 4e-3;
+        let h = history_every(sim(&s1002(m), &[], Some(6), dt, 30.0), dt, 30.0, 3.0, grid);
+        let (mut sq, mut mq, mut sy, mut my, mut myq, mut n) =
+            (0.0, 0.0f64, 0.0, 0.0f64, 0.0f64, 0.0);
+        for r in h.iter().skip((1.0 / grid).round() as usize) {
+            sq += r[0] * r[0];
+            mq = mq.max(r[0]);
+            myq = myq.max(r[2].abs());
+            sy += r[4] * r[4];
+            my = my.max(r[4].abs());
+            n += 1.0;
+        }
+        [(sq / n).sqrt(), mq, (sy / n).sqrt(), my, myq]
+    };
+    assert!(
+        model::Model::<f64>::new_checked(&s1002(0.0))
+            .unwrap()
+            .stability_limit(30.0)
+            > 4e-3
+    );
+    let coarse = stats(0.0, 4e-3);
+    let reference = stats(0.0, 1e-4);
+    let light = stats(5.0, 2e-5);
+    let names = ["rms Q", "max Q", "rms ΣY", "max |ΣY|", "max |Y/Q|"];
+    for k in 0..5 {
+        let step = coarse[k] / reference[k] - 1.0;
+        let limit = coarse[k] / light[k] - 1.0;
+        eprintln!(
+            "S1002, FRA 6, 30 m/s: {:9} 4 ms vs 0.1 ms {:+.3} %, vs 5 kg rail {:+.3} %",
+            names[k],
+            100.0 * step,
+            100.0 * limit
+        );
+        let bound = if k == 0 || k == 2 { 0.005 } else { 0.02 };
+        assert!(step.abs() < bound, "{}: {step}", names[k]);
+        assert!(limit.abs() < bound, "{}: {limit}", names[k]);
     }
 }

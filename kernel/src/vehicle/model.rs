@@ -58,7 +58,7 @@ use crate::contact::zone::{BODY_RUNNING, Bracket, ZoneRows};
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::System;
-use crate::stiff::Diagonal;
+use crate::stiff::{Anchors, Diagonal};
 use crate::track::geometry::GeometryPoint;
 use crate::track::{Track, TrackError};
 
@@ -289,7 +289,7 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-    ) -> Result<[T; 4], TrackError> {
+    ) -> Result<StiffRates<T>, TrackError> {
         let f = self.forcing(track, s_c)?;
         Ok(self.evaluate_forced(&f, inp, x, dx, out))
     }
@@ -408,7 +408,7 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-    ) -> [T; 4] {
+    ) -> StiffRates<T> {
         self.evaluate_dispatch(fc, inp, x, dx, out)
     }
 
@@ -425,7 +425,7 @@ impl<T: Real> Model<T> {
         inp: &Inputs<T>,
         x: &[T; N],
         dx: &mut [T; N],
-    ) -> [T; 4] {
+    ) -> StiffRates<T> {
         self.evaluate_dispatch(fc, inp, x, dx, None)
     }
 
@@ -441,7 +441,7 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-    ) -> [T; 4] {
+    ) -> StiffRates<T> {
         // Monomorphised per track and contact kind: the one-point path carries none of
         // the second points' arrays and branches (measured: 1.8 k instructions a step
         // when it did, callgrind).
@@ -476,7 +476,7 @@ impl<T: Real> Model<T> {
         x: &[T; N],
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
-    ) -> [T; 4] {
+    ) -> StiffRates<T> {
         let s = PlainSupport(self);
         if self.massless[0] {
             self.evaluate_impl::<true, true, true, _>(fc, inp, x, dx, out, s)
@@ -498,7 +498,7 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         out: Option<&mut Eval<T>>,
         rows: &crate::track::support::SupportRows<'_, T>,
-    ) -> [T; 4] {
+    ) -> StiffRates<T> {
         // (With a two-point table the copy that reads a zone's elastic constants where it
         // has them: this path is unspecialised anyway.)
         let s = self.wheel_support(rows, &fc.support_at);
@@ -524,7 +524,7 @@ impl<T: Real> Model<T> {
         dx: &mut [T; N],
         mut out: Option<&mut Eval<T>>,
         sup: S,
-    ) -> [T; 4] {
+    ) -> StiffRates<T> {
         let v = inp.speed;
         let ve = (v * v + self.v_eps2).sqrt();
         let inv_ve = T::ONE / ve;
@@ -1109,6 +1109,10 @@ impl<T: Real> Model<T> {
         // c·ẏ + k·y = F(0)) 0.475. The rail's mass itself hardly matters there: 5 kg and
         // 100 kg give 0.442 and 0.441.
         let mut v_rail = [T::ZERO; 8];
+        // Each massless lateral rail's relaxation rate and its anchor's rate
+        // ([`StiffRates`]).
+        let mut rail_rate = [T::ZERO; 8];
+        let mut anchor = [T::ZERO; 8];
         if MASSLESS_LATERAL {
             // The rail's load F_r [N] and the flange damping engaged [N·s/m] of a contact.
             let load = |c: &ContactKin<T>, f: &ContactForces<T>, y0: T| -> (T, T) {
@@ -1170,6 +1174,7 @@ impl<T: Real> Model<T> {
                     let base = f0 - sup.at(j).k[0] * x[rail(j & 7)];
                     let mut active = [n[0] > T::ZERO, n[1] > T::ZERO];
                     let mut v = T::ZERO;
+                    let mut den_v = slope;
                     for _ in 0..3 {
                         let (mut num, mut den) = (base, slope);
                         for (p, c) in pts.iter().enumerate() {
@@ -1179,6 +1184,7 @@ impl<T: Real> Model<T> {
                             }
                         }
                         v = num / den;
+                        den_v = den;
                         let now = [0, 1].map(|p| {
                             let c = pts[p];
                             c.delta > T::ZERO && n[p] - c.c_n * c.side * c.ddelta_dy * v > T::ZERO
@@ -1189,6 +1195,29 @@ impl<T: Real> Model<T> {
                         active = now;
                     }
                     v_rail[j] = v;
+                    // A table's rail (one point or two) is integrated exponentially
+                    // relative to its wheel (`StiffRates`, `crate::stiff`): its rate
+                    // ∂v/∂y_r from the support and each pressed point's normal stiffness
+                    // seen laterally, sin γ·∂δ/∂Δy·k_n (k_n the Hertz tangent
+                    // 3/2·c_h·√δ, in series with a quasi-static pad), over the balance's
+                    // ∂R/∂v; its anchor's rate is the wheel's lateral velocity less the
+                    // irregularity's, σ·Δẏ at v = 0. (The creep forces' change with the
+                    // contact geometry is left out of the rate: N carries it. A table has
+                    // no flange spring: its points are all the contact there is.)
+                    let mut stiff = sup.at(j).k[0];
+                    for (p, c) in pts.iter().enumerate() {
+                        if active[p] {
+                            let kh = T::from_f64(1.5) * el(p, j).c_h * c.root;
+                            let kn = if self.massless[1] {
+                                kh / (T::ONE + c.cg * c.cg * sup.at(j).inv_k_v * kh)
+                            } else {
+                                kh
+                            };
+                            stiff += c.sg * c.ddelta_dy * kn;
+                        }
+                    }
+                    rail_rate[j] = -stiff / den_v;
+                    anchor[j] = ck[j].side * ck[j].ddy;
                 } else {
                     v_rail[j] = (f0 - sup.at(j).k[0] * x[rail(j & 7)]) / slope;
                 }
@@ -1521,7 +1550,12 @@ impl<T: Real> Model<T> {
             e.power = power;
             e.power_input = power_input;
         }
-        spin_rate
+        let mut rates = [T::ZERO; RATES];
+        let all = spin_rate.into_iter().chain(rail_rate).chain(anchor);
+        for (r, v) in rates.iter_mut().zip(all) {
+            *r = v;
+        }
+        rates
     }
 }
 
@@ -1589,16 +1623,44 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
         d: &mut Diagonal<T, N>,
     ) -> Result<(), TrackError> {
-        push_spins(d, self.model.evaluate_step(f, &self.inputs, x, dx));
+        push_spins(d, &self.model.evaluate_step(f, &self.inputs, x, dx));
+        Ok(())
+    }
+    fn derivative_anchored(
+        &self,
+        f: &Forcing<'z, T>,
+        x: &[T; N],
+        dx: &mut [T; N],
+        w: &mut Anchors<T>,
+    ) -> Result<(), TrackError> {
+        let r = self.model.evaluate_step(f, &self.inputs, x, dx);
+        for (w, r) in w.iter_mut().zip(r.into_iter().skip(ANCHOR)) {
+            *w = r;
+        }
         Ok(())
     }
 }
 
+/// What an evaluation returns for the integrator's stiff states
+/// ([`Stepping::derivative_diagonal`]): each wheelset spin's own creep damping ∂ω̇/∂ω
+/// [1/s] (0..4), each massless lateral rail's relaxation rate ∂ẏ_r/∂y_r [1/s] (4..12;
+/// 0 where it is not treated so) and the rate of its anchor, the wheel's lateral
+/// velocity less the rail irregularity's, ẏ_w − V·η′_lat [m/s] (12..20).
+pub(crate) type StiffRates<T> = [T; RATES];
+/// Length of [`StiffRates`], and where its spin rates, rail rates and anchor rates start.
+pub(crate) const RATES: usize = 20;
+const SPIN: usize = 0;
+const RAIL: usize = 4;
+const ANCHOR: usize = 12;
+
 /// Names each wheelset's spin stiff in `d` with its own creep damping `rates` [1/s]
 /// ([`Stepping::derivative_diagonal`]; a rate ≥ 0, a wheelset without contact, is left
 /// to RK4).
-pub(crate) fn push_spins<T: Real>(d: &mut Diagonal<T, N>, rates: [T; 4]) {
-    for (i, rate) in rates.into_iter().enumerate() {
-        d.push(wheelset(i) + 8, rate);
+pub(crate) fn push_spins<T: Real>(d: &mut Diagonal<T, N>, rates: &StiffRates<T>) {
+    for i in 0..4 {
+        d.push(wheelset(i) + 8, rates[SPIN + i]);
+    }
+    for j in 0..8 {
+        d.push_anchored(rail(j), rates[RAIL + j], j, rates[ANCHOR + j]);
     }
 }

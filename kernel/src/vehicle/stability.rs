@@ -3,6 +3,7 @@
 //! creep "dampers" f/V.
 
 use super::model::Model;
+use crate::contact::tabulated::RunProfile;
 use crate::scalar::Real;
 
 impl<T: Real> Model<T> {
@@ -99,12 +100,11 @@ impl<T: Real> Model<T> {
             ));
         }
         // A massless lateral rail's position relaxes at most at (k_support + k_flange)/c
-        // (the creep and flange damping in its balance only slow it); on a two-point
-        // table at the rate of its balance with the flange point's normal contact in it
-        // ([`Model::flange_rail_rate`]).
-        if self.massless[0] && self.two_point {
-            lam = lam.max(self.flange_rail_rate(kh));
-        } else if self.massless[0] {
+        // on a cone (the creep and flange damping in its balance only slow it). On a
+        // table it is integrated exponentially relative to its wheel
+        // (`Stepping::derivative_diagonal`): it sets no limit (S1002's flange point
+        // held the step to 2.38 ms at 30 m/s).
+        if self.massless[0] && matches!(self.profile, RunProfile::Conical(_)) {
             lam = lam.max((self.k_r[0] + k_flange) * self.inv_c_r[0]);
         }
         let w = w2.sqrt().max(lam).max(lam_rail);
@@ -113,50 +113,6 @@ impl<T: Real> Model<T> {
 }
 
 impl<T: Real> Model<T> {
-    /// The fastest relaxation [1/s] of a massless lateral rail under a two-point table's
-    /// flange point, at its steepest contact angle γ (`flange_sin2`), with `kh` [N/m] the
-    /// Hertz tangent stiffness at the static load.
-    ///
-    /// The rail's balance c·v + k·y = F(y, v) relaxes at (k + K)/(c + C), where K and C
-    /// are the point's normal stiffness k_n and damping c_n seen laterally: the rail's
-    /// displacement changes the approach by cos γ·(∂rise/∂Δy) = sin γ per metre (the
-    /// rise's slope is tan γ at the contact point) and the normal force acts on it with
-    /// sin γ, so K = sin²γ·k_n and C = sin²γ·c_n (the creep damping in the balance only
-    /// slows it, and is left out).
-    ///
-    /// * Co-running vertical rail: k_n = k_H, c_n = c_contact.
-    /// * Quasi-static vertical rail: the Hertz spring in series with the pad (x = cos²γ·
-    ///   k_H/k_v, `evaluate_impl`'s q = 1/(1 + x)): k_n = k_H/(1 + x) and c_n =
-    ///   (c_contact + c_v·x²/cos²γ)/(1 + x)². Here the pad's own c_v/k_v bounds the rate,
-    ///   not the Hertz spring: the flange presses the rail down its pad as much as
-    ///   sideways. Its rate over x has an interior maximum; it is taken over x from
-    ///   2⁻¹² to 2¹² times x at the static load (in steps of 2^⅛: λ varies by less than
-    ///   1 % between them), so any load is covered, not only the static one.
-    ///
-    /// For the Manchester vehicle on S1002/60E1 (68°): 1 170 1/s quasi-static (the
-    /// maximum near x = 1; 1 130 at the static load), 5 368 1/s co-running vertical. The
-    /// k_H·sin²γ/c this replaces was 9 770 1/s, i.e. 0.285 ms.
-    pub(crate) fn flange_rail_rate(&self, kh: T) -> T {
-        let s2 = self.flange_sin2.to_f64();
-        let c2 = 1.0 - s2;
-        let (k, c) = (self.k_r[0].to_f64(), self.c_r[0].to_f64());
-        let (kh, cc) = (kh.to_f64(), self.c_contact.to_f64());
-        let rate = |kn: f64, cn: f64| (k + s2 * kn) / (c + s2 * cn);
-        if !self.massless[1] {
-            return T::from_f64(rate(kh, cc));
-        }
-        let (kv, cv) = (self.k_r[1].to_f64(), self.c_r[1].to_f64());
-        let x0 = c2 * kh / kv;
-        let mut worst = 0.0f64;
-        for i in -96..=96 {
-            let x = x0 * libm::exp2(f64::from(i) / 8.0);
-            let kn = (kv / c2) * x / (1.0 + x);
-            let cn = (cc + cv / c2 * x * x) / ((1.0 + x) * (1.0 + x));
-            worst = worst.max(rate(kn, cn));
-        }
-        T::from_f64(worst)
-    }
-
     /// [`Model::stability_limit`] with the rail support scaled by a support profile's
     /// largest and smallest factors (k_y, c_y, k_z, c_z) [1]: the smaller of the limits
     /// with the stiffest support and the most, and the least, damped one (the rates grow
@@ -187,65 +143,4 @@ impl<T: Real> Model<T> {
 pub(crate) fn rails_on_creep_rate<T: Real>(rail: T, creep: T, wheel: T) -> T {
     let half = (rail + creep + wheel) * T::HALF;
     half + (half * half - rail * wheel).sqrt()
-}
-
-#[cfg(test)]
-mod tests {
-    use crate::vehicle::model::Model;
-    use crate::vehicle::params::VehicleParams;
-
-    fn model(mass: [f64; 2]) -> Model<f64> {
-        let mut v = VehicleParams::manchester();
-        v.track.mass = mass;
-        Model::new_checked(&v).unwrap()
-    }
-
-    /// The Hertz tangent stiffness at the static load, as `stability_limit` takes it.
-    fn kh(m: &Model<f64>) -> f64 {
-        1.5 * m.hertz.normal_force(m.delta0) / m.delta0
-    }
-
-    /// Co-running vertical rail: the closed form (k + sin²γ·k_H)/(c + sin²γ·c_contact).
-    #[test]
-    fn flange_rail_rate_co_running_vertical() {
-        let m = model([0.0, 100.0]);
-        let (k, c, s2) = (m.k_r[0], m.c_r[0], m.flange_sin2);
-        let expect = (k + s2 * kh(&m)) / (c + s2 * m.c_contact);
-        assert_eq!(m.flange_rail_rate(kh(&m)), expect);
-        assert!((expect - 5368.0).abs() < 1.0, "{expect}");
-    }
-
-    /// Quasi-static vertical rail: the grid's maximum is the rate's supremum over every
-    /// load to 1 % (a scan of 200 001 points over x from 1e-6 to 1e6 times the static
-    /// one), and above the rate at the static load; the rate at x → ∞ is the pads'
-    /// (k_y + tan²γ·k_v)/(c_y + tan²γ·c_v).
-    #[test]
-    fn flange_rail_rate_quasi_static_covers_every_load() {
-        let m = model([0.0, 0.0]);
-        let kh = kh(&m);
-        let got = m.flange_rail_rate(kh);
-        let s2 = m.flange_sin2;
-        let c2 = 1.0 - s2;
-        let (k, c, kv, cv, cc) = (m.k_r[0], m.c_r[0], m.k_r[1], m.c_r[1], m.c_contact);
-        let rate = |x: f64| {
-            let kn = (kv / c2) * x / (1.0 + x);
-            let cn = (cc + cv / c2 * x * x) / ((1.0 + x) * (1.0 + x));
-            (k + s2 * kn) / (c + s2 * cn)
-        };
-        let x0 = c2 * kh / kv;
-        let mut sup = 0.0f64;
-        for i in 0..=200_000 {
-            sup = sup.max(rate(
-                x0 * libm::pow(10.0, -6.0 + 12.0 * f64::from(i) / 200_000.0),
-            ));
-        }
-        assert!(got <= sup && got > 0.99 * sup, "{got} {sup}");
-        assert!(got >= rate(x0));
-        let t2 = s2 / c2;
-        let infinite = (k + t2 * kv) / (c + t2 * cv);
-        assert!((rate(1e12 * x0) / infinite - 1.0).abs() < 1e-9);
-        // The values the doc comment gives (Manchester, S1002/60E1).
-        assert!((got - 1170.0).abs() < 10.0, "{got} {}", rate(x0));
-        assert!((rate(x0) - 1130.0).abs() < 10.0, "{}", rate(x0));
-    }
 }
