@@ -58,6 +58,11 @@ pub trait Real:
 
     /// Rounds an `f64` literal or design coefficient to this precision (round to nearest).
     fn from_f64(x: f64) -> Self;
+    /// ETDRK4's series coefficients ([`crate::stiff`]) in this precision, each rounded
+    /// once from f64 at compile time, in static memory: converted at run time they cost
+    /// the Cortex-M4F (no f64 hardware) a library call each, 72 per stiff state and
+    /// step, and as an associated constant each use copied the table.
+    fn etd_series() -> &'static [[Self; 4]; crate::stiff::TERMS];
     /// Exact widening to `f64`.
     fn to_f64(self) -> f64;
     /// Converts an integer (exact below 2^24 / 2^53).
@@ -141,6 +146,24 @@ macro_rules! impl_real {
             #[inline]
             fn from_f64(x: f64) -> Self {
                 x as $t
+            }
+            #[inline]
+            fn etd_series() -> &'static [[Self; 4]; crate::stiff::TERMS] {
+                static TABLE: [[$t; 4]; crate::stiff::TERMS] = {
+                    let f = crate::stiff::SERIES;
+                    let mut out = [[0.0; 4]; crate::stiff::TERMS];
+                    let mut j = 0;
+                    while j < crate::stiff::TERMS {
+                        let mut k = 0;
+                        while k < 4 {
+                            out[j][k] = f[j][k] as $t;
+                            k += 1;
+                        }
+                        j += 1;
+                    }
+                    out
+                };
+                &TABLE
             }
             #[inline]
             fn to_f64(self) -> f64 {

@@ -1381,7 +1381,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         let first = match self.rk.kept::<{ model::RATES }>() {
             Some(rates) if self.primed && same_bits(&inputs, &self.last_inputs) => {
                 let mut d = crate::stiff::Diagonal::new();
-                model::push_spins(&mut d, rates);
+                model::push_spins(&mut d, &model::StiffRates::from_array(rates));
                 Some(d)
             }
             _ => None,
@@ -1529,7 +1529,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         let (o, rates) = self.outputs_with(&mut dx)?;
         if let Some((first, kept)) = self.rk.first_stage_mut::<{ model::RATES }>() {
             *first = dx;
-            *kept = rates;
+            *kept = rates.to_array();
             self.primed = true;
         }
         Ok(o)
@@ -1768,7 +1768,7 @@ mod tests {
             up[model::rail(j)] += eps;
             down[model::rail(j)] -= eps;
             let fd = (eval(&up).0[model::rail(j)] - eval(&down).0[model::rail(j)]) / (2.0 * eps);
-            let named = rates[4 + j];
+            let named = rates.rail[j];
             extern crate std;
             std::eprintln!("wheel {j}: named {named:.1} 1/s, difference {fd:.1} 1/s");
             assert!(

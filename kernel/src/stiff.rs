@@ -72,7 +72,7 @@ pub const MAX_STIFF: usize = 12;
 const NO_ANCHOR: u8 = u8::MAX;
 
 /// Series length for |z| < 1 (see the module notes).
-const TERMS: usize = 18;
+pub(crate) const TERMS: usize = 18;
 
 /// The anchor rates of a step stage [units of the states per second], by the slot the
 /// system named them under ([`Diagonal::push_anchored`]).
@@ -235,7 +235,7 @@ const INV_FACTORIAL: [f64; TERMS + 3] = {
 
 /// The series' coefficients of z^j: φ₁'s 1/(j+1)! and f₁/h, f₂/h, f₃/h's (j+1)²/(j+3)!,
 /// (j+1)/(j+3)!, (1−j)/(j+3)! [1].
-const SERIES: [[f64; 4]; TERMS] = {
+pub(crate) const SERIES: [[f64; 4]; TERMS] = {
     let mut c = [[0.0f64; 4]; TERMS];
     let mut j = 0;
     while j < TERMS {
@@ -255,8 +255,8 @@ const SERIES: [[f64; 4]; TERMS] = {
 /// φ₁(w) = Σ w^j/(j+1)! by Horner over [`TERMS`] terms (|w| < 1).
 fn series_phi1<T: Real>(w: T) -> T {
     let mut s = T::ZERO;
-    for c in SERIES.iter().rev() {
-        s = s * w + T::from_f64(c[0]);
+    for c in T::etd_series().iter().rev() {
+        s = s * w + c[0];
     }
     s
 }
@@ -264,10 +264,10 @@ fn series_phi1<T: Real>(w: T) -> T {
 /// f₁/h, f₂/h, f₃/h by their series (|z| < 1).
 fn series_f<T: Real>(z: T) -> [T; 3] {
     let mut s = [T::ZERO; 3];
-    for c in SERIES.iter().rev() {
-        s[0] = s[0] * z + T::from_f64(c[1]);
-        s[1] = s[1] * z + T::from_f64(c[2]);
-        s[2] = s[2] * z + T::from_f64(c[3]);
+    for c in T::etd_series().iter().rev() {
+        s[0] = s[0] * z + c[1];
+        s[1] = s[1] * z + c[2];
+        s[2] = s[2] * z + c[3];
     }
     s
 }

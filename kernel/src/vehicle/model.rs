@@ -58,7 +58,7 @@ use crate::contact::zone::{BODY_RUNNING, Bracket, ZoneRows};
 use crate::distance::Distance;
 use crate::scalar::Real;
 use crate::solver::System;
-use crate::stiff::{Anchors, Diagonal};
+use crate::stiff::{Anchors, Diagonal, MAX_STIFF};
 use crate::track::geometry::GeometryPoint;
 use crate::track::{Track, TrackError};
 
@@ -1112,7 +1112,7 @@ impl<T: Real> Model<T> {
         // Each massless lateral rail's relaxation rate and its anchor's rate
         // ([`StiffRates`]).
         let mut rail_rate = [T::ZERO; 8];
-        let mut anchor = [T::ZERO; 8];
+        let mut anchor = [T::ZERO; MAX_STIFF];
         if MASSLESS_LATERAL {
             // The rail's load F_r [N] and the flange damping engaged [N·s/m] of a contact.
             let load = |c: &ContactKin<T>, f: &ContactForces<T>, y0: T| -> (T, T) {
@@ -1550,12 +1550,11 @@ impl<T: Real> Model<T> {
             e.power = power;
             e.power_input = power_input;
         }
-        let mut rates = [T::ZERO; RATES];
-        let all = spin_rate.into_iter().chain(rail_rate).chain(anchor);
-        for (r, v) in rates.iter_mut().zip(all) {
-            *r = v;
+        StiffRates {
+            spin: spin_rate,
+            rail: rail_rate,
+            anchor,
         }
-        rates
     }
 }
 
@@ -1633,34 +1632,58 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
         w: &mut Anchors<T>,
     ) -> Result<(), TrackError> {
-        let r = self.model.evaluate_step(f, &self.inputs, x, dx);
-        for (w, r) in w.iter_mut().zip(r.into_iter().skip(ANCHOR)) {
-            *w = r;
-        }
+        *w = self.model.evaluate_step(f, &self.inputs, x, dx).anchor;
         Ok(())
     }
 }
 
 /// What an evaluation returns for the integrator's stiff states
-/// ([`Stepping::derivative_diagonal`]): each wheelset spin's own creep damping ∂ω̇/∂ω
-/// [1/s] (0..4), each massless lateral rail's relaxation rate ∂ẏ_r/∂y_r [1/s] (4..12;
-/// 0 where it is not treated so) and the rate of its anchor, the wheel's lateral
-/// velocity less the rail irregularity's, ẏ_w − V·η′_lat [m/s] (12..20).
-pub(crate) type StiffRates<T> = [T; RATES];
-/// Length of [`StiffRates`], and where its spin rates, rail rates and anchor rates start.
-pub(crate) const RATES: usize = 20;
-const SPIN: usize = 0;
-const RAIL: usize = 4;
-const ANCHOR: usize = 12;
+/// ([`Stepping::derivative_diagonal`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StiffRates<T: Real> {
+    /// Each wheelset spin's own creep damping ∂ω̇/∂ω [1/s].
+    pub spin: [T; 4],
+    /// Each massless lateral rail's relaxation rate ∂ẏ_r/∂y_r [1/s] (0 where it is not
+    /// integrated exponentially: co-running rails and cones).
+    pub rail: [T; 8],
+    /// The rate of each rail's anchor, the wheel's lateral velocity less the rail
+    /// irregularity's, ẏ_w − V·η′_lat [m/s], by slot (rail j in slot j).
+    pub anchor: Anchors<T>,
+}
+
+/// Length of [`StiffRates::to_array`].
+pub(crate) const RATES: usize = 12 + MAX_STIFF;
+
+impl<T: Real> StiffRates<T> {
+    /// Flat, for the integrator's kept first stage ([`crate::solver::Rk4::first_stage_mut`]).
+    pub(crate) fn to_array(self) -> [T; RATES] {
+        let mut a = [T::ZERO; RATES];
+        let all = self.spin.iter().chain(&self.rail).chain(&self.anchor);
+        for (a, v) in a.iter_mut().zip(all) {
+            *a = *v;
+        }
+        a
+    }
+
+    /// From [`StiffRates::to_array`].
+    pub(crate) fn from_array(a: &[T; RATES]) -> Self {
+        let mut r = Self::default();
+        let all = r.spin.iter_mut().chain(&mut r.rail).chain(&mut r.anchor);
+        for (v, a) in all.zip(a) {
+            *v = *a;
+        }
+        r
+    }
+}
 
 /// Names each wheelset's spin stiff in `d` with its own creep damping `rates` [1/s]
 /// ([`Stepping::derivative_diagonal`]; a rate ≥ 0, a wheelset without contact, is left
 /// to RK4).
 pub(crate) fn push_spins<T: Real>(d: &mut Diagonal<T, N>, rates: &StiffRates<T>) {
     for i in 0..4 {
-        d.push(wheelset(i) + 8, rates[SPIN + i]);
+        d.push(wheelset(i) + 8, rates.spin[i]);
     }
     for j in 0..8 {
-        d.push_anchored(rail(j), rates[RAIL + j], j, rates[ANCHOR + j]);
+        d.push_anchored(rail(j), rates.rail[j], j, rates.anchor[j]);
     }
 }
