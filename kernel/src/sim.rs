@@ -1152,7 +1152,7 @@ pub struct Simulation<'z, T: Real, const W: usize> {
     /// 16 KiB.)
     forcing_at: Distance,
     /// [`Simulation::outputs_for_next_step`] left its evaluation at the current state in
-    /// the integrator's first stage, with its spin rates ([`Rk4::kept`]); cleared by every
+    /// the integrator's first stage, with its stiff rates ([`Rk4::kept`]); cleared by every
     /// change of the state, the position, the track's contact zone or support, and by a
     /// step. (A flag and the integrator's scratch: the f32 simulation has a 16 KiB budget.)
     primed: bool,
@@ -1381,7 +1381,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         let first = match self.rk.kept::<{ model::RATES }>() {
             Some(rates) if self.primed && same_bits(&inputs, &self.last_inputs) => {
                 let mut d = crate::stiff::Diagonal::new();
-                model::push_spins(&mut d, &model::StiffRates::from_array(rates));
+                model::push_stiff(&mut d, &model::StiffRates::from_array(rates));
                 Some(d)
             }
             _ => None,
@@ -1535,7 +1535,7 @@ impl<'z, T: Real, const W: usize> Simulation<'z, T, W> {
         Ok(o)
     }
 
-    /// The outputs, the derivative `dx` (zeros on entry) and the spin rates at the
+    /// The outputs, the derivative `dx` (zeros on entry) and the stiff rates at the
     /// current state.
     fn outputs_with(
         &self,

@@ -367,7 +367,9 @@ impl<T: Real, const N: usize> Rk4<T, N> {
     /// ([`System::derivative_diagonal`]) take ETDRK4's stages and result instead
     /// ([`crate::stiff`]): the same four evaluations, each stage state of those
     /// components replaced after RK4's loop, in the order a, b, c and
-    /// x ← ((e^z·x + f₁·N₁) + 2f₂·(N₂ + N₃)) + f₃·N₄.
+    /// x ← ((e^z·x + f₁·N₁) + 2f₂·(N₂ + N₃)) + f₃·N₄; a state named with an anchor
+    /// takes them on its deviation from the anchor, and the anchor RK4's stages
+    /// ([`crate::stiff`], "Anchored states").
     #[inline]
     pub fn step<S: System<T, N>>(
         &mut self,

@@ -278,9 +278,8 @@ impl<T: Real> Model<T> {
         Ok(())
     }
 
-    /// [`Model::evaluate`], also returning each wheelset spin's own creep damping
-    /// ∂ω̇/∂ω [1/s] (≤ 0), as the step's first stage names them stiff
-    /// ([`push_spins`]).
+    /// [`Model::evaluate`], also returning the rates the step's first stage names
+    /// stiff ([`StiffRates`], [`push_stiff`]).
     pub(crate) fn evaluate_rates<const W: usize>(
         &self,
         track: &Track<'_, T, W>,
@@ -1613,8 +1612,10 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
     }
     /// The wheelsets' spin perturbations are stiff (their own creep damping
     /// Σ f11·r²/(V·I_y), ≈ 1 300 1/s for the Manchester vehicle at 100 km/h on one point
-    /// a wheel, twice that on two): named with their rates at the step's start, they
-    /// are integrated exponentially ([`crate::stiff`]) and set no step limit.
+    /// a wheel, twice that on two), and so is a table's massless lateral rail under a
+    /// pressed flange (≈ 900 1/s on S1002/60E1): named with their rates at the step's
+    /// start, the rails relative to their wheels (anchors), they are integrated
+    /// exponentially ([`crate::stiff`]) and set no step limit.
     fn derivative_diagonal(
         &self,
         f: &Forcing<'z, T>,
@@ -1622,7 +1623,7 @@ impl<'z, T: Real, const W: usize> System<T, N> for Stepping<'_, 'z, T, W> {
         dx: &mut [T; N],
         d: &mut Diagonal<T, N>,
     ) -> Result<(), TrackError> {
-        push_spins(d, &self.model.evaluate_step(f, &self.inputs, x, dx));
+        push_stiff(d, &self.model.evaluate_step(f, &self.inputs, x, dx));
         Ok(())
     }
     fn derivative_anchored(
@@ -1676,10 +1677,11 @@ impl<T: Real> StiffRates<T> {
     }
 }
 
-/// Names each wheelset's spin stiff in `d` with its own creep damping `rates` [1/s]
-/// ([`Stepping::derivative_diagonal`]; a rate ≥ 0, a wheelset without contact, is left
-/// to RK4).
-pub(crate) fn push_spins<T: Real>(d: &mut Diagonal<T, N>, rates: &StiffRates<T>) {
+/// Names each wheelset's spin stiff in `d` with its own creep damping, and each massless
+/// rail with its rate and anchor (rail j in anchor slot j), from `rates`
+/// ([`Stepping::derivative_diagonal`]; a rate ≥ 0, a wheelset without contact or a rail
+/// left to RK4, is not named).
+pub(crate) fn push_stiff<T: Real>(d: &mut Diagonal<T, N>, rates: &StiffRates<T>) {
     for i in 0..4 {
         d.push(wheelset(i) + 8, rates.spin[i]);
     }
