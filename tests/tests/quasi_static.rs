@@ -79,29 +79,8 @@ const NAMES: [&str; 7] = [
     "w1r Q", "w1r Y", "w1r Y/Q", "w1r dQ/Q", "ws1 ΣY", "body ay", "body az",
 ];
 
-fn history(mut s: Simulation<f64, 128>, dt: f64, speed: f64, duration: f64) -> Vec<[f64; 7]> {
-    let inp = Inputs {
-        speed,
-        ..Default::default()
-    };
-    let every = (2e-3 / dt).round() as usize;
-    let mut out = Vec::new();
-    for k in 1..=(duration / dt).round() as usize {
-        s.step(&inp).unwrap();
-        if k % every == 0 {
-            let o = s.outputs().unwrap();
-            out.push([
-                o.wheels[1].q,
-                o.wheels[1].y,
-                o.yq[1],
-                o.dqq[1],
-                o.sum_y[0],
-                o.body_ay[0],
-                o.body_az[0],
-            ]);
-        }
-    }
-    out
+fn history(s: Simulation<f64, 128>, dt: f64, speed: f64, duration: f64) -> Vec<[f64; 7]> {
+    history_every(s, dt, speed, duration, 2e-3)
 }
 
 /// Per channel: RMS of the difference over the reference's range, and the relative
@@ -376,7 +355,8 @@ fn stability_limit_is_safe() {
     }
 }
 
-/// [`history`] sampled every `grid` [s] (a multiple of `dt`).
+/// The leading wheelset's channels after every `grid` [s] (a multiple of `dt`) of a run;
+/// [`history`] samples every 2 ms.
 fn history_every(
     mut s: Simulation<f64, 128>,
     dt: f64,
